@@ -1,0 +1,173 @@
+"""A quadratic program built once and re-solved with new coefficients every tick.
+
+Every controller and planner of the project solves a QP of fixed structure
+
+    min_x  1/2 x' H x + f' x
+    s.t.   lb <= A x <= ub
+           A_eq x = b_eq
+
+whose numbers change every tick. Building a MathematicalProgram costs more than solving it, so
+`ParametricQp` builds the program once and only calls `UpdateCoefficients` on its three bindings
+(Drake's own advice; see DRAKE_NOTES "QPs through MathematicalProgram"). The last solution is
+passed as the initial guess, which warm-starts OSQP's primal iterate.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Literal
+
+import numpy as np
+from pydrake.solvers import (
+    ClarabelSolver,
+    MathematicalProgram,
+    OsqpSolver,
+    SolutionResult,
+    SolverOptions,
+)
+
+QpSolverName = Literal["osqp", "clarabel"]
+QP_SOLVERS: tuple[str, ...] = ("osqp", "clarabel")
+
+
+class QpDimensionError(ValueError):
+    """A coefficient matrix does not have the shape the program was built for."""
+
+
+@dataclasses.dataclass
+class QpResult:
+    """The outcome of one solve.
+
+    Attributes:
+        x: the solution (NaN-free only when `ok`).
+        ok: True when the solver reports an optimal solution.
+        status: the solver's SolutionResult name, e.g. "kSolutionFound", "kInfeasibleConstraints".
+        solve_time: the solver's own time [s] (excludes Drake's setup).
+        wall_time: the wall time of the whole `solve` call [s].
+        iterations: the solver's iteration count.
+    """
+
+    x: np.ndarray
+    ok: bool
+    status: str
+    solve_time: float
+    wall_time: float
+    iterations: int
+
+
+def make_solver(name: str):
+    """Returns (solver, options) for `name` in QP_SOLVERS; raises ValueError naming the choices."""
+    options = SolverOptions()
+    if name == "osqp":
+        solver = OsqpSolver()
+        sid = solver.solver_id()
+        # OSQP 1.0 option names (DRAKE_NOTES); tighter than the defaults, which leave N m errors.
+        options.SetOption(sid, "eps_abs", 1e-6)
+        options.SetOption(sid, "eps_rel", 1e-6)
+        options.SetOption(sid, "max_iter", 4000)
+        options.SetOption(sid, "polishing", 1)
+        options.SetOption(sid, "warm_starting", 1)
+        options.SetOption(sid, "adaptive_rho_interval", 25)
+    elif name == "clarabel":
+        solver = ClarabelSolver()
+    else:
+        raise ValueError(f"unknown QP solver {name!r}: choose one of {', '.join(QP_SOLVERS)}")
+    if not solver.available():
+        raise RuntimeError(f"the QP solver {name!r} is not available in this build of Drake")
+    return solver, options
+
+
+class ParametricQp:
+    """min 1/2 x'Hx + f'x  s.t.  lb <= A x <= ub,  A_eq x = b_eq; structure fixed, numbers not.
+
+    Args:
+        num_vars: the number of decision variables.
+        num_ineq: the number of rows of A (two-sided; use +-inf for one-sided rows).
+        num_eq: the number of rows of A_eq (0 for none).
+        solver: "osqp" or "clarabel".
+        name: a prefix for the decision variables' names (for debugging).
+    """
+
+    def __init__(
+        self,
+        num_vars: int,
+        num_ineq: int,
+        num_eq: int,
+        solver: str = "clarabel",
+        name: str = "x",
+    ):
+        if num_vars <= 0:
+            raise QpDimensionError(f"a QP needs at least one variable, got num_vars={num_vars}")
+        self.num_vars, self.num_ineq, self.num_eq = num_vars, num_ineq, num_eq
+        self.solver_name = solver
+        self._solver, self._options = make_solver(solver)
+        self.prog = MathematicalProgram()
+        self.x = self.prog.NewContinuousVariables(num_vars, name)
+        self._cost = self.prog.AddQuadraticCost(
+            np.eye(num_vars), np.zeros(num_vars), self.x, is_convex=True
+        )
+        self._ineq = None
+        if num_ineq > 0:
+            self._ineq = self.prog.AddLinearConstraint(
+                np.zeros((num_ineq, num_vars)),
+                np.full(num_ineq, -np.inf),
+                np.full(num_ineq, np.inf),
+                self.x,
+            )
+        self._eq = None
+        if num_eq > 0:
+            self._eq = self.prog.AddLinearEqualityConstraint(
+                np.zeros((num_eq, num_vars)), np.zeros(num_eq), self.x
+            )
+        self._guess = np.zeros(num_vars)
+
+    def _check(self, label: str, value: np.ndarray, shape: tuple[int, ...]) -> None:
+        if value.shape != shape:
+            raise QpDimensionError(f"{label} has shape {value.shape}, the QP expects {shape}")
+
+    def update(
+        self,
+        H: np.ndarray,
+        f: np.ndarray,
+        A: np.ndarray | None = None,
+        lb: np.ndarray | None = None,
+        ub: np.ndarray | None = None,
+        A_eq: np.ndarray | None = None,
+        b_eq: np.ndarray | None = None,
+    ) -> None:
+        """Replaces the coefficients in place (no new bindings). H must be symmetric PSD."""
+        n = self.num_vars
+        self._check("H", H, (n, n))
+        self._check("f", f, (n,))
+        self._cost.evaluator().UpdateCoefficients(H, f, 0.0, is_convex=True)
+        if self._ineq is not None:
+            self._check("A", A, (self.num_ineq, n))
+            self._check("lb", lb, (self.num_ineq,))
+            self._check("ub", ub, (self.num_ineq,))
+            self._ineq.evaluator().UpdateCoefficients(A, lb, ub)
+        if self._eq is not None:
+            self._check("A_eq", A_eq, (self.num_eq, n))
+            self._check("b_eq", b_eq, (self.num_eq,))
+            self._eq.evaluator().UpdateCoefficients(A_eq, b_eq)
+
+    def solve(self) -> QpResult:
+        """Solves with the current coefficients, warm-started from the last good solution."""
+        start = time.perf_counter()
+        result = self._solver.Solve(self.prog, self._guess, self._options)
+        wall = time.perf_counter() - start
+        status = result.get_solution_result()
+        x = result.GetSolution(self.x)
+        ok = status == SolutionResult.kSolutionFound and bool(np.all(np.isfinite(x)))
+        details = result.get_solver_details()
+        iterations = int(getattr(details, "iter", getattr(details, "iterations", -1)))
+        if ok:
+            self._guess = x
+        return QpResult(
+            x=x,
+            ok=ok,
+            status=status.name,
+            solve_time=float(details.solve_time),
+            wall_time=wall,
+            iterations=iterations,
+        )
