@@ -151,10 +151,16 @@ class ParametricQp:
             self._check("b_eq", b_eq, (self.num_eq,))
             self._eq.evaluator().UpdateCoefficients(A_eq, b_eq)
 
-    def solve(self) -> QpResult:
-        """Solves with the current coefficients, warm-started from the last good solution."""
+    def solve(self, initial_guess: np.ndarray | None = None) -> QpResult:
+        """Solves with the current coefficients.
+
+        Args:
+            initial_guess: the warm start; a system passes the one it keeps in its Context.
+                Without it, the last good solution of this program is used.
+        """
+        guess = self._guess if initial_guess is None else initial_guess
         start = time.perf_counter()
-        result = self._solver.Solve(self.prog, self._guess, self._options)
+        result = self._solver.Solve(self.prog, guess, self._options)
         wall = time.perf_counter() - start
         status = result.get_solution_result()
         x = result.GetSolution(self.x)

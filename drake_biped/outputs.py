@@ -1,0 +1,90 @@
+"""Output functions y(q) of relative degree two, their Jacobians, and the stack the CLF-QP tracks.
+
+Each output is y = h(q) with y_dot = J v and y_ddot = J v_dot + Jdot_v; with a desired
+trajectory (y_d, y_d_dot, y_d_ddot) the CLF-QP drives the error y - y_d to zero (eq. 4 for the
+error). The ZMP half of the chapter ("Setup for Nonlinear CLF-QP") uses COM x, COM z, torso
+angle, and in single support the swing foot's x, z and pitch.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from drake_biped.robot_model import RobotModel, RobotSnapshot
+
+
+@dataclasses.dataclass
+class OutputStack:
+    """k outputs and their desired trajectories, stacked."""
+
+    names: list[str]
+    y: np.ndarray  # (k,)
+    J: np.ndarray  # (k, nv)
+    Jdot_v: np.ndarray  # (k,)
+    y_d: np.ndarray  # (k,)
+    y_d_dot: np.ndarray  # (k,)
+    y_d_ddot: np.ndarray  # (k,)
+
+    @property
+    def num_outputs(self) -> int:
+        return len(self.names)
+
+    def eta(self, v: np.ndarray) -> np.ndarray:
+        """The output coordinates eta = [y - y_d; y_dot - y_d_dot] of eq. (7)."""
+        return np.concatenate([self.y - self.y_d, self.J @ v - self.y_d_dot])
+
+
+class OutputBuilder:
+    """Collects outputs of one snapshot, in order, with their targets."""
+
+    def __init__(self, model: RobotModel, snapshot: RobotSnapshot):
+        self._model, self._snap = model, snapshot
+        self.names: list[str] = []
+        self._rows: list[tuple[float, np.ndarray, float, float, float, float]] = []
+
+    def _add(self, name, y, J, Jdv, target) -> OutputBuilder:
+        pos, vel, acc = target
+        self.names.append(name)
+        self._rows.append((y, J, Jdv, pos, vel, acc))
+        return self
+
+    def com_x(self, target) -> OutputBuilder:
+        s = self._snap
+        return self._add("com_x", s.com[0], s.J_com[0], s.com_Jdot_v[0], target)
+
+    def com_z(self, target) -> OutputBuilder:
+        s = self._snap
+        return self._add("com_z", s.com[1], s.J_com[1], s.com_Jdot_v[1], target)
+
+    def torso_pitch(self, target) -> OutputBuilder:
+        J = self._model.torso_pitch_jacobian()
+        # The base's planar angle is a coordinate: its Jacobian is constant, Jdot_v = 0.
+        return self._add("torso_pitch", self._snap.torso_pitch, J, 0.0, target)
+
+    def sole(self, leg: str, targets) -> OutputBuilder:
+        """The sole frame's x, z and pitch of `leg` (pitch about -y: its rate is -wy)."""
+        sole = self._snap.soles[leg]
+        signs = (1.0, 1.0, -1.0)
+        for i, (axis, target) in enumerate(zip(("x", "z", "pitch"), targets, strict=True)):
+            self._add(
+                f"{leg}_sole_{axis}",
+                sole.pose[i],
+                signs[i] * sole.J[i],
+                signs[i] * sole.Jdot_v[i],
+                target,
+            )
+        return self
+
+    def build(self) -> OutputStack:
+        y, J, Jdv, pos, vel, acc = zip(*self._rows, strict=True)
+        return OutputStack(
+            names=list(self.names),
+            y=np.array(y),
+            J=np.vstack(J),
+            Jdot_v=np.array(Jdv),
+            y_d=np.array(pos),
+            y_d_dot=np.array(vel),
+            y_d_ddot=np.array(acc),
+        )

@@ -1,0 +1,155 @@
+"""One plant builder for the simulation and for every controller's internal model.
+
+The simulation gets AMBER 3 plus the ground in a MultibodyPlant connected to a SceneGraph; each
+controller gets the same model file parsed into its own plant without geometry, so the two never
+disagree about masses, frames or joint order.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Box, HalfSpace, ProximityProperties
+from pydrake.geometry import Rgba
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import PackageMap
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    CoulombFriction,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_biped.model_params import FRICTION, JOINTS, LEGS
+
+PACKAGE_NAME = "drake_biped"
+MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+DEFAULT_MODEL = f"package://{PACKAGE_NAME}/amber3.urdf"
+
+JOINT_NAMES: tuple[str, ...] = tuple(f"{leg}_{j}" for leg in LEGS for j in JOINTS)
+FOOT_BODIES = {leg: f"{leg}_foot" for leg in LEGS}
+SOLE_FRAMES = {leg: f"{leg}_sole" for leg in LEGS}
+
+
+class ModelFileError(FileNotFoundError):
+    """The model file named by a scenario does not exist or is not an AMBER 3 model."""
+
+
+def make_package_map() -> PackageMap:
+    package_map = PackageMap()
+    package_map.Add(PACKAGE_NAME, str(MODELS_DIR))
+    return package_map
+
+
+def resolve_model(model: str) -> Path:
+    """The file behind `model` (a package:// URL or a path); raises ModelFileError if missing."""
+    if model.startswith("package://"):
+        package, _, relative = model[len("package://") :].partition("/")
+        package_map = make_package_map()
+        if not package_map.Contains(package):
+            raise ModelFileError(
+                f"model {model!r}: unknown package {package!r} (known: {PACKAGE_NAME})"
+            )
+        path = Path(package_map.GetPath(package)) / relative
+    else:
+        path = Path(model).expanduser()
+    if not path.is_file():
+        raise ModelFileError(f"model file {model!r} not found (looked for {path})")
+    return path
+
+
+def _parse_robot(plant: MultibodyPlant, model: str) -> ModelInstanceIndex:
+    path = resolve_model(model)
+    parser = Parser(plant)
+    parser.package_map().AddMap(make_package_map())
+    (instance,) = parser.AddModels(str(path))
+    missing = [
+        name
+        for name in JOINT_NAMES
+        if not plant.HasJointNamed(name, instance)
+    ] + [name for name in SOLE_FRAMES.values() if not plant.HasFrameNamed(name, instance)]
+    if missing:
+        raise ModelFileError(f"model file {str(path)!r} lacks the AMBER 3 elements {missing}")
+    return instance
+
+
+def _add_ground(plant: MultibodyPlant) -> None:
+    """A half-space for contact and a thin box to see it (Meshcat draws no half-space)."""
+    props = ProximityProperties()
+    props.AddProperty("material", "coulomb_friction", CoulombFriction(FRICTION, FRICTION))
+    world = plant.world_body()
+    plant.RegisterCollisionGeometry(world, RigidTransform(), HalfSpace(), "ground", props)
+    plant.RegisterVisualGeometry(
+        world,
+        RigidTransform([3.0, 0.0, -0.01]),
+        Box(10.0, 1.0, 0.02),
+        "ground_visual",
+        Rgba(0.75, 0.78, 0.72, 1.0),
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotIndices:
+    """Where things are in the plant's vectors (never assume an order: look it up here)."""
+
+    base_x: int  # position index of the base x [m]
+    base_z: int  # position index of the base z [m]
+    base_pitch: int  # position index of the planar base angle [rad] (about -y)
+    joint_q: tuple[int, ...]  # position index of each joint in JOINT_NAMES order
+    joint_v: tuple[int, ...]  # velocity index of each joint in JOINT_NAMES order
+    nq: int
+    nv: int
+    nu: int
+
+
+def robot_indices(plant: MultibodyPlant) -> RobotIndices:
+    base = plant.GetJointByName("base")
+    joints = [plant.GetJointByName(name) for name in JOINT_NAMES]
+    # Actuators must come in JOINT_NAMES order: the controllers' u follows it.
+    actuated = [
+        plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices()
+    ]
+    if tuple(actuated) != JOINT_NAMES:
+        raise ModelFileError(f"actuators {actuated} are not in the order {list(JOINT_NAMES)}")
+    start = base.position_start()
+    return RobotIndices(
+        base_x=start,
+        base_z=start + 1,
+        base_pitch=start + 2,
+        joint_q=tuple(j.position_start() for j in joints),
+        joint_v=tuple(j.velocity_start() for j in joints),
+        nq=plant.num_positions(),
+        nv=plant.num_velocities(),
+        nu=plant.num_actuators(),
+    )
+
+
+def add_simulation_plant(
+    builder: DiagramBuilder, model: str, plant_config: MultibodyPlantConfig
+) -> tuple[MultibodyPlant, object, ModelInstanceIndex]:
+    """AMBER 3 and the ground in a plant + scene graph added to `builder` (finalized)."""
+    plant, scene_graph = AddMultibodyPlant(plant_config, builder)
+    instance = _parse_robot(plant, model)
+    _add_ground(plant)
+    plant.Finalize()
+    robot_indices(plant)  # validates the actuator order
+    return plant, scene_graph, instance
+
+
+def make_control_plant(model: str) -> MultibodyPlant:
+    """The controller's internal model: the same file, a continuous plant, no geometry."""
+    plant = MultibodyPlant(time_step=0.0)
+    _parse_robot(plant, model)
+    plant.Finalize()
+    robot_indices(plant)
+    return plant
+
+
+def effort_limits(plant: MultibodyPlant) -> np.ndarray:
+    """The model's torque limit of each actuator in JOINT_NAMES order [N m]."""
+    return np.asarray(plant.GetEffortUpperLimits(), dtype=float)

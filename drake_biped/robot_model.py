@@ -1,0 +1,131 @@
+"""The controller's view of the robot: dynamics and kinematics of one state, in the plane.
+
+`RobotModel.evaluate(x)` fills a `RobotSnapshot` from the controller's own plant and context:
+the terms of eq. (1) (D = M, H = bias, B) and the planar kinematics every output and contact
+constraint needs. Planar quantities keep Drake's world components: translations (x, z) and the
+angular component about +y (`wy`); planar angles (pitch) turn about -y like every joint of the
+model, so a pitch rate is -wy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from drake_biped.model_params import LEGS
+from drake_biped.plant import SOLE_FRAMES, make_control_plant, robot_indices
+
+# Rows of Drake's 6-row spatial Jacobians / accelerations that the plane keeps: (vx, vz, wy).
+PLANAR_ROWS = np.array([3, 5, 1])
+
+
+@dataclasses.dataclass
+class SoleKinematics:
+    """A sole frame's pose, velocity, Jacobian and bias acceleration in the plane."""
+
+    pose: np.ndarray  # (x [m], z [m], pitch [rad] about -y)
+    velocity: np.ndarray  # (vx, vz [m/s], wy [rad/s] about +y)
+    J: np.ndarray  # (3, nv): rows vx, vz, wy of the sole frame origin
+    Jdot_v: np.ndarray  # (3,): bias acceleration (vx, vz, wy)
+
+
+@dataclasses.dataclass
+class RobotSnapshot:
+    """Everything a controller tick needs about one state x = (q, v)."""
+
+    q: np.ndarray
+    v: np.ndarray
+    M: np.ndarray  # (nv, nv) mass matrix D(q) of eq. (1)
+    bias: np.ndarray  # (nv,) H(q, v) of eq. (1): Coriolis minus gravity generalized forces
+    com: np.ndarray  # (x, z) [m]
+    com_velocity: np.ndarray  # (vx, vz) [m/s]
+    J_com: np.ndarray  # (2, nv)
+    com_Jdot_v: np.ndarray  # (2,)
+    torso_pitch: float  # [rad] about -y
+    torso_pitch_rate: float  # [rad/s]
+    soles: dict[str, SoleKinematics]
+
+    def accelerations(self, B: np.ndarray, columns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(M^-1 [B J^T], -M^-1 H): v_dot = first @ u_bar + second for u_bar = [u; F]."""
+        sol = np.linalg.solve(self.M, np.column_stack([columns, self.bias]))
+        return sol[:, :-1], -sol[:, -1]
+
+
+class RobotModel:
+    """Evaluates `RobotSnapshot`s with a private plant and context built from `model`.
+
+    Args:
+        model: the model file (package URL or path) the simulation uses.
+    """
+
+    def __init__(self, model: str):
+        self.plant: MultibodyPlant = make_control_plant(model)
+        self.context = self.plant.CreateDefaultContext()
+        self.indices = robot_indices(self.plant)
+        self.B = self.plant.MakeActuationMatrix()
+        self._world = self.plant.world_frame()
+        self._soles = {leg: self.plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in LEGS}
+        self._torso_pitch_q = self.indices.base_pitch
+        self._torso_pitch_v = self.plant.GetJointByName("base").velocity_start() + 2
+        self._origin = np.zeros(3)
+
+    @property
+    def nv(self) -> int:
+        return self.indices.nv
+
+    def evaluate(self, state: np.ndarray) -> RobotSnapshot:
+        plant, ctx, world = self.plant, self.context, self._world
+        nq = self.indices.nq
+        q, v = state[:nq], state[nq:]
+        plant.SetPositionsAndVelocities(ctx, state)
+        M = plant.CalcMassMatrix(ctx)
+        bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+        com = plant.CalcCenterOfMassPositionInWorld(ctx)
+        J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(
+            ctx, JacobianWrtVariable.kV, world, world
+        )
+        com_bias = plant.CalcBiasCenterOfMassTranslationalAcceleration(
+            ctx, JacobianWrtVariable.kV, world, world
+        )
+        soles = {}
+        for leg, frame in self._soles.items():
+            J = plant.CalcJacobianSpatialVelocity(
+                ctx, JacobianWrtVariable.kV, frame, self._origin, world, world
+            )[PLANAR_ROWS]
+            Ab = plant.CalcBiasSpatialAcceleration(
+                ctx, JacobianWrtVariable.kV, frame, self._origin, world, world
+            )
+            X = frame.CalcPoseInWorld(ctx)
+            R = X.rotation().matrix()
+            pitch = float(np.arctan2(R[2, 0], R[0, 0]))  # about -y: x axis turned toward +z
+            p = X.translation()
+            soles[leg] = SoleKinematics(
+                pose=np.array([p[0], p[2], pitch]),
+                velocity=J @ v,
+                J=J,
+                Jdot_v=np.array(
+                    [Ab.translational()[0], Ab.translational()[2], Ab.rotational()[1]]
+                ),
+            )
+        J_com_xz = J_com[[0, 2]]
+        return RobotSnapshot(
+            q=q.copy(),
+            v=v.copy(),
+            M=M,
+            bias=bias,
+            com=com[[0, 2]],
+            com_velocity=J_com_xz @ v,
+            J_com=J_com_xz,
+            com_Jdot_v=com_bias[[0, 2]],
+            torso_pitch=float(q[self._torso_pitch_q]),
+            torso_pitch_rate=float(v[self._torso_pitch_v]),
+            soles=soles,
+        )
+
+    def torso_pitch_jacobian(self) -> np.ndarray:
+        row = np.zeros(self.nv)
+        row[self._torso_pitch_v] = 1.0
+        return row
