@@ -23,7 +23,6 @@ The small regularization picks the internal forces between two feet in double su
 do not move the robot, so eq. 35 alone leaves them free) and keeps the QP strictly convex.
 """
 
-from __future__ import annotations
 
 import dataclasses
 
@@ -120,6 +119,7 @@ class ClfQp:
         self._wrench = wrench_rows(
             config.friction, config.min_normal_force, config.zmp_back, config.zmp_front
         )
+        self._templates: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         for stance, k in modes.items():
             n = self.nu + WRENCH_SIZE * len(stance) + 1
             num_ineq = 1 + self.nu + len(self._wrench[1]) * len(stance)
@@ -127,6 +127,24 @@ class ClfQp:
                 n, num_ineq, WRENCH_SIZE * len(stance), config.solver, name="z"
             )
             self._clfs[stance] = ResClf(k, config.epsilon)
+            self._templates[stance] = self._constant_rows(stance, n, num_ineq)
+
+    def _constant_rows(self, stance, n, num_ineq):
+        """The inequality rows that never change: torque limits and the wrench rows."""
+        cfg, nu = self.config, self.nu
+        A_in = np.zeros((num_ineq, n))
+        lb = np.full(num_ineq, -np.inf)
+        ub = np.full(num_ineq, np.inf)
+        A_in[1 : 1 + nu, :nu] = np.eye(nu)
+        lb[1 : 1 + nu], ub[1 : 1 + nu] = -cfg.torque_limit, cfg.torque_limit
+        Aw, lbw, ubw = self._wrench
+        row = 1 + nu
+        for i in range(len(stance)):
+            col = nu + WRENCH_SIZE * i
+            A_in[row : row + len(lbw), col : col + WRENCH_SIZE] = Aw
+            lb[row : row + len(lbw)], ub[row : row + len(lbw)] = lbw, ubw
+            row += len(lbw)
+        return A_in, lb, ub
 
     def num_variables(self, stance: tuple[str, ...]) -> int:
         return self._qps[stance].num_vars
@@ -167,22 +185,11 @@ class ClfQp:
         H[nu:-1, nu:-1] += 2.0 * cfg.force_regularization * scale * np.eye(nc)
         H[-1, -1] = 2.0 * cfg.relaxation_weight
 
-        A_in = np.zeros((qp.num_ineq, n))
-        lb = np.full(qp.num_ineq, -np.inf)
-        ub = np.full(qp.num_ineq, np.inf)
+        A_in, lb, ub = self._templates[stance]
         # RES-CLF (eq. 33): LgV A u_bar - delta <= -rate V - LfV - LgV L_f.
         A_in[0, :-1] = LgV @ A
         A_in[0, -1] = -1.0
         ub[0] = -clf.rate * V - LfV - LgV @ L_f
-        A_in[1 : 1 + nu, :nu] = np.eye(nu)
-        lb[1 : 1 + nu], ub[1 : 1 + nu] = -cfg.torque_limit, cfg.torque_limit
-        Aw, lbw, ubw = self._wrench
-        row = 1 + nu
-        for i in range(len(stance)):
-            col = nu + WRENCH_SIZE * i
-            A_in[row : row + len(lbw), col : col + WRENCH_SIZE] = Aw
-            lb[row : row + len(lbw)], ub[row : row + len(lbw)] = lbw, ubw
-            row += len(lbw)
 
         # Contact (eq. 34): J_c v_dot = -Jdot_v - k_d J_c v.
         A_eq = np.zeros((nc, n))

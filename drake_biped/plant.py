@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import Box, HalfSpace, ProximityProperties
-from pydrake.geometry import Rgba
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import PackageMap
 from pydrake.multibody.parsing import Parser
@@ -89,7 +88,7 @@ def _add_ground(plant: MultibodyPlant) -> None:
         RigidTransform([3.0, 0.0, -0.01]),
         Box(10.0, 1.0, 0.02),
         "ground_visual",
-        Rgba(0.75, 0.78, 0.72, 1.0),
+        np.array([0.75, 0.78, 0.72, 1.0]),
     )
 
 

@@ -1,0 +1,26 @@
+# AMBER 3 (parameter set A) standing in a slight squat under the double-support RES-CLF-QP.
+name: stand
+model: package://drake_biped/amber3.urdf
+duration: 10.0
+plant_config:
+  time_step: 0.001
+  discrete_contact_approximation: lagged
+  contact_model: point
+initial_pose:
+  hip_height: 0.80
+  com_ahead_of_ankle: 0.03
+controller:
+  kind: stand
+  period: 0.001
+  qp:
+    solver: clarabel
+    epsilon: 50.0
+    relaxation_weight: 1000.0
+    torque_limit: 30.0
+    min_normal_force: 5.0
+    friction: 0.7
+visualization:
+  publish_period: 0.02
+  publish_contacts: true
+metrics:
+  fall_hip_height: 0.45

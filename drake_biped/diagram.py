@@ -1,0 +1,136 @@
+"""One diagram builder: a scenario in, the whole diagram out.
+
+    plant + scene graph  <-  controller (and, later, planner)  <-  state
+    push injector -> plant.applied_spatial_force
+    foot wrench sensor, loggers, visualization
+
+Every subsystem is added by name and wired by port name; the diagram exports `robot_state`,
+`actuation` and `foot_wrench` for tests.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Literal
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.lcm import DrakeLcm
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.visualization import ApplyVisualizationConfig
+
+from drake_biped.plant import add_simulation_plant
+from drake_biped.pose import standing_pose
+from drake_biped.scenario import Scenario
+from drake_biped.systems.clf_qp_controller import ClfQpController
+from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
+from drake_biped.systems.push_injector import PushInjector
+
+Visualize = Literal["meshcat", "meldis", "none"]
+VISUALIZE_CHOICES = ("meshcat", "meldis", "none")
+LOGGED = ("state", "actuation", "diagnostics", "foot_wrench", "other_contacts")
+
+
+@dataclasses.dataclass
+class BuiltDiagram:
+    diagram: Diagram
+    plant: MultibodyPlant
+    controller: ClfQpController
+    loggers: dict[str, VectorLogSink]
+    scenario: Scenario
+    initial_positions: np.ndarray
+    meshcat: Meshcat | None = None
+
+    def set_initial_state(self, context: Context) -> None:
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        self.plant.SetPositions(plant_context, self.initial_positions)
+        self.plant.SetVelocities(plant_context, np.zeros(self.plant.num_velocities()))
+
+
+def make_controller(scenario: Scenario) -> ClfQpController:
+    return ClfQpController(scenario.model, scenario.controller.qp, scenario.controller.period)
+
+
+def build_diagram(
+    scenario: Scenario,
+    visualize: Visualize = "none",
+    meshcat: Meshcat | None = None,
+    lcm: DrakeLcm | None = None,
+) -> BuiltDiagram:
+    """Builds the diagram of `scenario` (never mutated).
+
+    Args:
+        scenario: the loaded scenario.
+        visualize: "meshcat" (needs `meshcat`), "meldis" (LCM for
+            `python -m pydrake.visualization.meldis`) or "none".
+        meshcat: the Meshcat instance for "meshcat".
+        lcm: the LCM bus for "meldis" (default: the default URL); tests pass memq://.
+    """
+    if visualize not in VISUALIZE_CHOICES:
+        raise ValueError(f"visualize must be one of {VISUALIZE_CHOICES}, got {visualize!r}")
+    if visualize == "meshcat" and meshcat is None:
+        raise ValueError("visualize='meshcat' needs a Meshcat instance")
+    builder = DiagramBuilder()
+    plant, scene_graph, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
+
+    controller = builder.AddNamedSystem("controller", make_controller(scenario))
+    state_port = plant.get_state_output_port()
+    builder.Connect(state_port, controller.GetInputPort("robot_state"))
+    builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port())
+
+    push = scenario.push
+    if push.force != 0.0:
+        injector = builder.AddNamedSystem(
+            "push_injector",
+            PushInjector(plant, push.force, push.start, push.duration, push.height),
+        )
+        builder.Connect(
+            injector.GetOutputPort("applied_spatial_force"),
+            plant.get_applied_spatial_force_input_port(),
+        )
+
+    sensor = builder.AddNamedSystem("foot_wrench_sensor", FootWrenchSensor(plant))
+    builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
+    builder.Connect(state_port, sensor.GetInputPort("robot_state"))
+
+    period = scenario.controller.period
+    sources = {
+        "state": state_port,
+        "actuation": controller.GetOutputPort("actuation"),
+        "diagnostics": controller.GetOutputPort("diagnostics"),
+        "foot_wrench": sensor.GetOutputPort("foot_wrench"),
+        "other_contacts": sensor.GetOutputPort("other_contacts"),
+    }
+    loggers = {}
+    for name, port in sources.items():
+        logger = LogVectorOutput(port, builder, period)
+        logger.set_name(f"{name}_logger")
+        loggers[name] = logger
+
+    if visualize == "meshcat":
+        ApplyVisualizationConfig(
+            scenario.visualization, builder, meshcat=meshcat, lcm=DrakeLcm("memq://")
+        )
+    elif visualize == "meldis":
+        config = dataclasses.replace(scenario.visualization, enable_meshcat_creation=False)
+        ApplyVisualizationConfig(config, builder, lcm=lcm or DrakeLcm())
+
+    builder.ExportOutput(state_port, "robot_state")
+    builder.ExportOutput(controller.GetOutputPort("actuation"), "actuation")
+    builder.ExportOutput(sensor.GetOutputPort("foot_wrench"), "foot_wrench")
+    diagram = builder.Build()
+    diagram.set_name(f"drake_biped_{scenario.name}")
+
+    pose = scenario.initial_pose
+    q0 = standing_pose(plant, pose.hip_height, pose.com_ahead_of_ankle, pose.ankle_x)
+    return BuiltDiagram(
+        diagram=diagram,
+        plant=plant,
+        controller=controller,
+        loggers=loggers,
+        scenario=scenario,
+        initial_positions=q0,
+        meshcat=meshcat if visualize == "meshcat" else None,
+    )

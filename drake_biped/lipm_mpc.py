@@ -1,0 +1,529 @@
+"""LIPM-MPC walking pattern generation (chapter eqs. 27, 28, 36): the problem, then the QP.
+
+The problem description (`MpcConfig`, `MpcStructure`, `build_mpc_problem` -> `MpcProblem`) is pure
+numpy and knows nothing of solvers; it exposes plain matrices so the unified QP of eq. 37 can
+embed it as a block. `LipmMpc` builds one `ParametricQp` per horizon structure once and updates it
+in place on every `plan`; `simulate_closed_loop` runs it in receding horizon on the LIPM itself.
+
+Decision variables: U = [u_0 .. u_{N-1}], the ZMP rates [m/s] over the N samples of the horizon.
+
+Cost. Eq. 36 is w1 U'U + w2 |X_z - X_z^goal|^2. Its terms do not depend on the COM at all (the ZMP
+rows of eq. 27 are a pure integrator), so without the terminal equalities nothing would stop the
+COM from diverging at the rate omega. We add one term that mends this, the anticipative
+divergent-component (DCM, capture point) residual at the end of the horizon, discounted to t0:
+
+    r = e^{-omega T} (xi_N - xi_tail),   xi_N = x_c,N + xdot_c,N / omega,
+    xi_tail = omega int_0^inf e^{-omega s} x_z^goal(t_N + s) ds,
+
+weighted by w_dcm. r = 0 is the condition for the COM to stay bounded if the ZMP follows the
+reference after the horizon (the "stability constraint" of intrinsically stable MPC, Scianca et
+al. 2020); the discount makes its row O(1) instead of O(e^{omega T}) ~ 3e4 at T = 3 s, so the QP
+stays well conditioned for every N. On the set where the terminal equalities hold, r is a
+constant, so with them on the term does not change the solution.
+
+Terminal constraints (optional, `terminal_constraints`): x_c,N = x_c^goal and xdot_c,N = 0 with
+x_c^goal the desired ZMP at t_N, the end of the horizon. The source's COM_plan.m plans one step from
+double support to a goal one step ahead with the terminal velocity at 0 (its `desireV` is set and
+then overwritten with 0); COM_replan.m uses a goal and velocity that drift with the phase time in
+the stance-foot frame. Taking the goal from the schedule's desired ZMP is COM_plan.m's choice for
+any t0: the COM comes to rest above the planned ZMP at the end of every horizon (a capturable
+plan), and at the end of the walk that is the final midpoint.
+
+ZMP bounds (eq. 28): the ZMP is linear between samples (zero-order-hold input), so sample k is
+kept inside the intersection of the supports over (t_k - dT, t_k + dT); then the ZMP lies inside
+the support at every instant, even when phase changes fall between samples. The three domains
+N1, N2, N3 of the chapter fall out of sampling the gait schedule at t0 + k dT.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from drake_biped.gait import GaitSchedule
+from drake_biped.lipm import (
+    DISCRETIZATIONS,
+    LipmPrediction,
+    lipm_omega,
+    lipm_prediction,
+    lipm_state_at,
+)
+from drake_biped.qp import QP_SOLVERS, ParametricQp
+
+# Tail of the DCM integral: sampled until e^{-omega s} < 1e-6, then the last value is held.
+_TAIL_DECAY = 14.0
+# Phase changes closer than this to the edge of a sample's window do not count [s].
+_WINDOW_EPS = 1e-9
+
+
+class InfeasiblePlanError(RuntimeError):
+    """The MPC cannot keep the ZMP inside its bounds (and meet the terminal goal) from x0 at t0.
+
+    Attributes:
+        t0: the plan's start time [s].
+        reason: what failed.
+    """
+
+    def __init__(self, t0: float, reason: str):
+        self.t0 = t0
+        self.reason = reason
+        super().__init__(f"LIPM-MPC plan at t0 = {t0:.3f} s is infeasible: {reason}")
+
+
+@dataclasses.dataclass(frozen=True)
+class MpcConfig:
+    """The LIPM-MPC parameters (defaults: the chapter's Table 1 and the MATLAB source)."""
+
+    com_height: float  # z0, the LIPM's constant COM height [m] (from the caller's robot)
+    dt: float = 0.1  # MPC sampling time dT [s] (Table 1)
+    horizon_steps: int = 30  # N: a 3 s horizon at dT = 0.1 s (Table 1)
+    w1: float = 1.0  # weight on U'U [1/(m/s)^2] (source: COM_replan.m w1)
+    w2: float = 0.1  # weight on |X_z - X_z^goal|^2 [1/m^2] (source: COM_replan.m w2)
+    w_dcm: float = 100.0  # weight on the discounted terminal DCM residual r^2 [1/m^2] (see module)
+    terminal_constraints: bool = False  # x_c,N = x_c^goal and xdot_c,N = 0 (COM_plan.m)
+    g: float = 9.81  # gravity [m/s^2]
+    discretization: str = "exact"  # "exact" (zero-order hold) or "euler" (eq. 26)
+    solver: str = "clarabel"  # "clarabel" or "osqp"
+    bound_tolerance: float = 1e-6  # accepted ZMP bound violation of a solution [m]
+    terminal_tolerance: float = 1e-6  # accepted terminal residual [m], [m/s]
+
+    def __post_init__(self):
+        lipm_omega(self.com_height, self.g)  # validates both
+        if not (self.dt > 0.0 and math.isfinite(self.dt)):
+            raise ValueError(f"MpcConfig.dt must be a positive sampling time [s], got {self.dt}")
+        if isinstance(self.horizon_steps, bool) or not isinstance(self.horizon_steps, int):
+            raise ValueError(f"MpcConfig.horizon_steps must be an int, got {self.horizon_steps!r}")
+        if self.horizon_steps < 2:
+            raise ValueError(f"MpcConfig.horizon_steps must be >= 2, got {self.horizon_steps}")
+        for name in ("w1", "w2", "w_dcm"):
+            value = getattr(self, name)
+            if not (value >= 0.0 and math.isfinite(value)):
+                raise ValueError(f"MpcConfig.{name} must be a finite weight >= 0, got {value}")
+        if self.w1 <= 0.0:
+            raise ValueError("MpcConfig.w1 must be > 0: it keeps the QP's Hessian positive definite")
+        if self.discretization not in DISCRETIZATIONS:
+            raise ValueError(
+                f"MpcConfig.discretization must be one of {DISCRETIZATIONS}, "
+                f"got {self.discretization!r}"
+            )
+        if self.solver not in QP_SOLVERS:
+            raise ValueError(f"MpcConfig.solver must be one of {QP_SOLVERS}, got {self.solver!r}")
+        for name in ("bound_tolerance", "terminal_tolerance"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"MpcConfig.{name} must be positive, got {getattr(self, name)}")
+
+    @property
+    def omega(self) -> float:
+        """sqrt(g / z0) [1/s]."""
+        return lipm_omega(self.com_height, self.g)
+
+    @property
+    def horizon(self) -> float:
+        """N dT [s]."""
+        return self.horizon_steps * self.dt
+
+
+class MpcStructure:
+    """The parts of the MPC problem that depend on the configuration only, computed once.
+
+    Attributes:
+        prediction: the condensed LIPM prediction (eq. 27).
+        H: the Hessian of the cost in the 1/2 U'HU convention (constant).
+        dcm_row, dcm_x0: r = dcm_row U + dcm_x0 x0 - discount xi_tail.
+        tail_offsets, tail_weights: xi_tail = tail_weights . x_z^goal(t_N + tail_offsets).
+        terminal_rows, terminal_x0: [x_c,N; xdot_c,N] = terminal_rows U + terminal_x0 x0.
+    """
+
+    def __init__(self, config: MpcConfig):
+        self.config = config
+        n, dt, omega = config.horizon_steps, config.dt, config.omega
+        self.prediction = p = lipm_prediction(omega, dt, n, config.discretization)
+        self.A_c, self.B_c = p.rows(0)
+        self.A_v, self.B_v = p.rows(1)
+        self.A_z, self.B_z = p.rows(2)
+        self.discount = math.exp(-omega * n * dt)
+        c_xi = np.array([1.0, 1.0 / omega, 0.0])
+        self.dcm_row = self.discount * (c_xi @ p.B_bar[-3:])
+        self.dcm_x0 = self.discount * (c_xi @ p.A_bar[-3:])
+        self.tail_offsets, self.tail_weights = _dcm_tail_weights(omega, dt)
+        self.terminal_rows = np.vstack([self.B_c[-1], self.B_v[-1]])
+        self.terminal_x0 = np.vstack([self.A_c[-1], self.A_v[-1]])
+        self.H = 2.0 * (
+            config.w1 * np.eye(n)
+            + config.w2 * self.B_z.T @ self.B_z
+            + config.w_dcm * np.outer(self.dcm_row, self.dcm_row)
+        )
+        self.step_offsets = dt * np.arange(1, n + 1)  # t_k - t0, k = 1..N
+        # Reference samples for the horizon and the tail in one vectorized schedule call.
+        self._ref_offsets = np.concatenate([self.step_offsets, n * dt + self.tail_offsets])
+        self.num_eq = 2 if config.terminal_constraints else 0
+
+
+def _dcm_tail_weights(omega: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Weights w_j with omega int_0^inf e^{-omega s} z(s) ds = sum_j w_j z(j dt).
+
+    Exact for z linear between the samples j dt, j = 0..M, and constant after the last one.
+    """
+    m = int(math.ceil(_TAIL_DECAY / (omega * dt)))
+    decay = math.exp(-omega * dt)
+    phi = (1.0 - decay * (1.0 + omega * dt)) / (omega * dt)  # share of the segment's end value
+    start = np.exp(-omega * dt * np.arange(m))  # e^{-omega s_j}, j = 0..M-1
+    weights = np.zeros(m + 1)
+    weights[:m] += start * (1.0 - decay - phi)
+    weights[1:] += start * phi
+    weights[m] += math.exp(-omega * dt * m)
+    return dt * np.arange(m + 1), weights
+
+
+@dataclasses.dataclass
+class MpcProblem:
+    """The condensed QP of one plan: min 1/2 U'HU + f'U, lb <= A_ineq U <= ub, A_eq U = b_eq.
+
+    Plain matrices, to be solved alone or embedded in the unified QP (eq. 37) as its U block.
+    The predicted COM position, velocity and ZMP at t_1 .. t_N are `com_rows @ U + com_offset`,
+    `vel_rows @ U + vel_offset` and `zmp_rows @ U + zmp_offset` (eq. 27).
+
+    Attributes:
+        t0: the start time [s]; times: t_0 .. t_N [s], (N+1,); x0: [x_c, xdot_c, x_z] at t0.
+        H (N, N), f (N,): the cost (eq. 36 plus the DCM term, 1/2 U'HU + f'U convention of eq. 37).
+        A_ineq (N, N), lb, ub (N,): the ZMP bounds on X_z as two-sided rows (eq. 28).
+        A_eq (n_eq, N), b_eq (n_eq,): the terminal equalities (n_eq = 0 when off).
+        zmp_lo, zmp_hi (N,): the ZMP bounds at t_1 .. t_N [m]; zmp_goal (N,): X_z^goal [m].
+        com_goal: x_c^goal, the desired ZMP at t_N [m]; xi_tail: the reference's DCM at t_N [m].
+    """
+
+    t0: float
+    times: np.ndarray
+    x0: np.ndarray
+    H: np.ndarray
+    f: np.ndarray
+    A_ineq: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    A_eq: np.ndarray
+    b_eq: np.ndarray
+    zmp_lo: np.ndarray
+    zmp_hi: np.ndarray
+    zmp_goal: np.ndarray
+    com_goal: float
+    xi_tail: float
+    com_rows: np.ndarray
+    com_offset: np.ndarray
+    vel_rows: np.ndarray
+    vel_offset: np.ndarray
+    zmp_rows: np.ndarray
+    zmp_offset: np.ndarray
+    dcm_row: np.ndarray
+    dcm_offset: float
+
+    @property
+    def num_vars(self) -> int:
+        return self.H.shape[0]
+
+    def one_sided(self) -> tuple[np.ndarray, np.ndarray]:
+        """(C, d) with the ZMP bounds as C U <= d, the stacked form of eq. 28."""
+        return np.vstack([self.A_ineq, -self.A_ineq]), np.concatenate([self.ub, -self.lb])
+
+    def predict(self, U: np.ndarray) -> np.ndarray:
+        """The predicted states x_0 .. x_N, (N+1, 3)."""
+        X = np.empty((len(U) + 1, 3))
+        X[0] = self.x0
+        X[1:, 0] = self.com_rows @ U + self.com_offset
+        X[1:, 1] = self.vel_rows @ U + self.vel_offset
+        X[1:, 2] = self.zmp_rows @ U + self.zmp_offset
+        return X
+
+    def dcm_residual(self, U: np.ndarray) -> float:
+        """r, the discounted terminal DCM residual [m] (see the module docstring)."""
+        return float(self.dcm_row @ U + self.dcm_offset)
+
+
+def build_mpc_problem(
+    structure: MpcStructure, schedule: GaitSchedule, t0: float, x0: np.ndarray
+) -> MpcProblem:
+    """The condensed MPC problem from state x0 = [x_c, xdot_c, x_z] at t0 [s].
+
+    Cost eq. 36 (plus the DCM term, module docstring), ZMP inequalities eq. 28 over the N1, N2, N3
+    domains of the schedule, the terminal equalities when configured, prediction rows eq. 27.
+    """
+    cfg, s = structure.config, structure
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (3,) or not np.all(np.isfinite(x0)):
+        raise ValueError(f"x0 must be a finite [x_c, xdot_c, x_z], got {x0!r}")
+    n = cfg.horizon_steps
+    t_k = t0 + s.step_offsets
+    zmp_lo, zmp_hi = schedule.zmp_bounds_over(t_k - cfg.dt + _WINDOW_EPS, t_k + cfg.dt - _WINDOW_EPS)
+    refs = schedule.desired_zmp(t0 + s._ref_offsets)
+    zmp_goal = refs[:n]
+    com_goal = float(zmp_goal[-1])
+    xi_tail = float(s.tail_weights @ refs[n:])
+
+    zmp_offset = s.A_z @ x0
+    com_offset = s.A_c @ x0
+    vel_offset = s.A_v @ x0
+    dcm_offset = float(s.dcm_x0 @ x0 - s.discount * xi_tail)
+    f = 2.0 * (cfg.w2 * (s.B_z.T @ (zmp_offset - zmp_goal)) + cfg.w_dcm * dcm_offset * s.dcm_row)
+    if cfg.terminal_constraints:
+        A_eq = s.terminal_rows
+        b_eq = np.array([com_goal, 0.0]) - s.terminal_x0 @ x0
+    else:
+        A_eq, b_eq = np.zeros((0, n)), np.zeros(0)
+    return MpcProblem(
+        t0=float(t0),
+        times=np.concatenate([[t0], t_k]),
+        x0=x0,
+        H=s.H,
+        f=f,
+        A_ineq=s.B_z,
+        lb=zmp_lo - zmp_offset,
+        ub=zmp_hi - zmp_offset,
+        A_eq=A_eq,
+        b_eq=b_eq,
+        zmp_lo=zmp_lo,
+        zmp_hi=zmp_hi,
+        zmp_goal=zmp_goal,
+        com_goal=com_goal,
+        xi_tail=xi_tail,
+        com_rows=s.B_c,
+        com_offset=com_offset,
+        vel_rows=s.B_v,
+        vel_offset=vel_offset,
+        zmp_rows=s.B_z,
+        zmp_offset=zmp_offset,
+        dcm_row=s.dcm_row,
+        dcm_offset=dcm_offset,
+    )
+
+
+# ---- the QP -------------------------------------------------------------------------------------
+@dataclasses.dataclass
+class MpcPlan:
+    """A solved plan.
+
+    Attributes:
+        t0: start time [s]; times: t_0 .. t_N [s].
+        X: the states x_0 .. x_N, (N+1, 3), [x_c [m], xdot_c [m/s], x_z [m]], x_0 included.
+        U: the ZMP rates u_0 .. u_{N-1} [m/s].
+        zmp_lo, zmp_hi, zmp_goal: the ZMP bounds and reference at t_1 .. t_N [m].
+        com_goal: x_c^goal [m]; terminal_residual: max |x_c,N - goal|, |xdot_c,N| [m, m/s] when
+            the terminal equalities are on, else None; dcm_residual: r [m].
+        bound_violation: the largest ZMP bound violation of the samples [m] (<= tolerance).
+        status, solve_time [s] (the solver's), wall_time [s] (the whole plan()), iterations.
+    """
+
+    t0: float
+    times: np.ndarray
+    X: np.ndarray
+    U: np.ndarray
+    zmp_lo: np.ndarray
+    zmp_hi: np.ndarray
+    zmp_goal: np.ndarray
+    com_goal: float
+    terminal_residual: float | None
+    dcm_residual: float
+    bound_violation: float
+    status: str
+    solve_time: float
+    wall_time: float
+    iterations: int
+    omega: float
+
+    def state_at(self, t: float) -> np.ndarray:
+        """The plan's state at time t [s], interpolated with the exact continuous LIPM.
+
+        Before t0 it returns x_0, after t_N the terminal state x_N.
+        """
+        dt = self.times[1] - self.times[0]
+        n = len(self.U)
+        if t <= self.t0:
+            return self.X[0].copy()
+        k = min(int((t - self.t0) / dt), n - 1)
+        tau = min(t - self.times[k], dt)
+        if k == n - 1 and tau >= dt:
+            return self.X[n].copy()
+        return lipm_state_at(self.X[k], self.U[k], tau, self.omega)
+
+
+class LipmMpc:
+    """The LIPM-MPC: one pre-built `ParametricQp` per horizon structure, updated in place.
+
+    Args:
+        config: the MPC parameters.
+        schedule: the walk whose ZMP bounds and reference the plans follow.
+    """
+
+    def __init__(self, config: MpcConfig, schedule: GaitSchedule):
+        self.config = config
+        self.schedule = schedule
+        self.structure = MpcStructure(config)
+        self._qps: dict[tuple[int, int], ParametricQp] = {}
+        self._qp()  # build it now, not in the first control tick
+
+    @property
+    def prediction(self) -> LipmPrediction:
+        return self.structure.prediction
+
+    def _qp(self) -> ParametricQp:
+        n, n_eq = self.config.horizon_steps, self.structure.num_eq
+        qp = self._qps.get((n, n_eq))
+        if qp is None:
+            qp = ParametricQp(n, n, n_eq, solver=self.config.solver, name="u")
+            self._qps[(n, n_eq)] = qp
+        return qp
+
+    def problem(self, t0: float, x0: np.ndarray) -> MpcProblem:
+        """The condensed problem at (t0, x0), without solving it."""
+        return build_mpc_problem(self.structure, self.schedule, t0, x0)
+
+    def plan(self, t0: float, x0: np.ndarray) -> MpcPlan:
+        """Plans from x0 = [x_c, xdot_c, x_z] at t0 [s]; raises InfeasiblePlanError.
+
+        The solution is checked against the bounds and the terminal equalities after the solve;
+        no plan that violates them by more than the configured tolerances is ever returned.
+        """
+        import time
+
+        start = time.perf_counter()
+        cfg = self.config
+        prob = self.problem(t0, x0)
+        qp = self._qp()
+        qp.update(
+            prob.H,
+            prob.f,
+            prob.A_ineq,
+            prob.lb,
+            prob.ub,
+            prob.A_eq if qp.num_eq else None,
+            prob.b_eq if qp.num_eq else None,
+        )
+        result = qp.solve()
+        what = "the ZMP bounds" + (
+            " with the terminal COM position and zero velocity" if cfg.terminal_constraints else ""
+        )
+        if not result.ok:
+            raise InfeasiblePlanError(
+                t0,
+                f"the solver ({cfg.solver}) returned {result.status} for {what} over "
+                f"[{t0:.3f}, {prob.times[-1]:.3f}] s from x0 = {np.array2string(prob.x0, precision=4)}",
+            )
+        U = result.x
+        X = prob.predict(U)
+        if not np.all(np.isfinite(X)):
+            raise InfeasiblePlanError(t0, "the solution is not finite")
+        excess = np.maximum(prob.zmp_lo - X[1:, 2], X[1:, 2] - prob.zmp_hi)
+        k = int(np.argmax(excess))
+        violation = max(float(excess[k]), 0.0)
+        if violation > cfg.bound_tolerance:
+            raise InfeasiblePlanError(
+                t0,
+                f"the solution's ZMP {X[k + 1, 2]:.4f} m leaves [{prob.zmp_lo[k]:.4f}, "
+                f"{prob.zmp_hi[k]:.4f}] m by {violation:.2e} m at t = {prob.times[k + 1]:.3f} s",
+            )
+        terminal = None
+        if cfg.terminal_constraints:
+            terminal = max(abs(X[-1, 0] - prob.com_goal), abs(X[-1, 1]))
+            if terminal > cfg.terminal_tolerance:
+                raise InfeasiblePlanError(
+                    t0,
+                    f"the terminal COM misses x_c^goal = {prob.com_goal:.4f} m, velocity 0 by "
+                    f"{terminal:.2e} at t = {prob.times[-1]:.3f} s",
+                )
+        return MpcPlan(
+            t0=float(t0),
+            times=prob.times,
+            X=X,
+            U=U,
+            zmp_lo=prob.zmp_lo,
+            zmp_hi=prob.zmp_hi,
+            zmp_goal=prob.zmp_goal,
+            com_goal=prob.com_goal,
+            terminal_residual=terminal,
+            dcm_residual=prob.dcm_residual(U),
+            bound_violation=violation,
+            status=result.status,
+            solve_time=result.solve_time,
+            wall_time=time.perf_counter() - start,
+            iterations=result.iterations,
+            omega=self.structure.prediction.omega,
+        )
+
+
+# ---- closed loop on the LIPM --------------------------------------------------------------------
+@dataclasses.dataclass
+class ClosedLoopResult:
+    """The receding-horizon walk of the LIPM.
+
+    Attributes:
+        times: t_0 .. t_M [s], every dT; states: (M+1, 3); inputs: the applied u_i [m/s], (M,).
+        plans: the plan made at each t_i, (M,).
+        omega: [1/s].
+    """
+
+    times: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
+    plans: list[MpcPlan]
+    omega: float
+
+    def dense(self, step: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
+        """(t, X): the exact continuous closed-loop trajectory every `step` [s] and at the samples."""
+        dt = self.times[1] - self.times[0]
+        per = max(1, int(round(dt / step)))
+        taus = np.linspace(0.0, dt, per, endpoint=False)
+        ts, xs = [], []
+        for i, u in enumerate(self.inputs):
+            ts.append(self.times[i] + taus)
+            xs.append(lipm_state_at(self.states[i], u, taus, self.omega))
+        ts.append(self.times[-1:])
+        xs.append(self.states[-1:])
+        return np.concatenate(ts), np.vstack(xs)
+
+    def zmp_bound_violation(self, schedule: GaitSchedule, step: float = 0.005) -> tuple[float, float]:
+        """(largest violation [m], its time [s]) of the ZMP against the schedule's support.
+
+        Exact between samples: the ZMP is linear there and the bounds piecewise constant, so
+        checking a fine grid and both sides of every phase change would do; the grid is fine.
+        """
+        t, X = self.dense(step)
+        lo, hi = schedule.zmp_bounds(t)
+        excess = np.maximum(lo - X[:, 2], X[:, 2] - hi)
+        k = int(np.argmax(excess))
+        return max(float(excess[k]), 0.0), float(t[k])
+
+
+def simulate_closed_loop(
+    mpc: LipmMpc,
+    x0: np.ndarray,
+    t_final: float | None = None,
+    t0: float = 0.0,
+) -> ClosedLoopResult:
+    """Runs the MPC in receding horizon on the LIPM: plan every dT, apply u_0 with the exact model.
+
+    Args:
+        mpc: the planner.
+        x0: the LIPM state [x_c, xdot_c, x_z] at t0.
+        t_final: the end time [s]; default the schedule's end time.
+        t0: the start time [s].
+
+    Raises InfeasiblePlanError from the first plan that fails (its message has the time).
+    """
+    dt = mpc.config.dt
+    if t_final is None:
+        t_final = mpc.schedule.end_time
+    num = int(math.floor((t_final - t0) / dt + 1e-9))
+    if num < 1:
+        raise ValueError(f"t_final = {t_final} s leaves no MPC sample after t0 = {t0} s")
+    omega = mpc.structure.prediction.omega
+    times = t0 + dt * np.arange(num + 1)
+    states = np.empty((num + 1, 3))
+    states[0] = x0
+    inputs = np.empty(num)
+    plans = []
+    for i in range(num):
+        plan = mpc.plan(times[i], states[i])
+        plans.append(plan)
+        inputs[i] = plan.U[0]
+        states[i + 1] = lipm_state_at(states[i], inputs[i], dt, omega)
+    return ClosedLoopResult(times, states, inputs, plans, omega)

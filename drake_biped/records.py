@@ -1,0 +1,123 @@
+"""Run records: the logs of a simulation as arrays, its summary, and where they are written.
+
+A run directory holds
+  log.npz        t, q, v, u, names, model_file, foot_wrench (T, 2, 3), diagnostics, ...
+  summary.json   scenario, model, controller, solver, times, tick statistics, fall, metrics
+  *.png          figures (figures.py), diagram.dot (and .svg when Graphviz is installed)
+  meshcat.html   the static Meshcat recording, when visualizing with Meshcat
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+
+from drake_biped.model_params import LEGS
+from drake_biped.systems.clf_qp_controller import DIAGNOSTICS
+from drake_biped.systems.foot_wrench_sensor import WRENCH_FIELDS
+
+
+@dataclasses.dataclass
+class RunLog:
+    """Every logged signal on one time base (the control ticks)."""
+
+    t: np.ndarray  # (T,) [s]
+    q: np.ndarray  # (T, nq)
+    v: np.ndarray  # (T, nv)
+    u: np.ndarray  # (T, nu) [N m]
+    foot_wrench: np.ndarray  # (T, 2, 3): [left, right] x (Fx, Fz, My about the sole point)
+    diagnostics: np.ndarray  # (T, len(DIAGNOSTICS))
+    other_contacts: np.ndarray  # (T,)
+    q_names: list[str]
+    v_names: list[str]
+    u_names: list[str]
+    model_file: str
+    extra: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+
+    def diagnostic(self, name: str) -> np.ndarray:
+        return self.diagnostics[:, DIAGNOSTICS.index(name)]
+
+    def save(self, path: Path) -> None:
+        np.savez_compressed(
+            path,
+            t=self.t,
+            q=self.q,
+            v=self.v,
+            u=self.u,
+            foot_wrench=self.foot_wrench,
+            foot_wrench_legs=np.array(LEGS),
+            foot_wrench_fields=np.array(WRENCH_FIELDS),
+            diagnostics=self.diagnostics,
+            diagnostics_names=np.array(DIAGNOSTICS),
+            other_contacts=self.other_contacts,
+            q_names=np.array(self.q_names),
+            v_names=np.array(self.v_names),
+            u_names=np.array(self.u_names),
+            model_file=np.array(self.model_file),
+            **self.extra,
+        )
+
+
+def collect_log(loggers: dict, context, plant: MultibodyPlant, model_file: str) -> RunLog:
+    """Reads the diagram's VectorLogSinks (all sampled at the control period)."""
+    logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
+    length = min(log.num_samples() for log in logs.values())
+    data = {name: log.data()[:, :length].T for name, log in logs.items()}
+    nq = plant.num_positions()
+    state = data["state"]
+    return RunLog(
+        t=logs["state"].sample_times()[:length].copy(),
+        q=state[:, :nq].copy(),
+        v=state[:, nq:].copy(),
+        u=data["actuation"].copy(),
+        foot_wrench=data["foot_wrench"].reshape(length, len(LEGS), len(WRENCH_FIELDS)),
+        diagnostics=data["diagnostics"].copy(),
+        other_contacts=data["other_contacts"][:, 0].copy(),
+        q_names=list(plant.GetPositionNames(add_model_instance_prefix=False)),
+        v_names=list(plant.GetVelocityNames(add_model_instance_prefix=False)),
+        u_names=list(plant.GetActuatorNames(add_model_instance_prefix=False)),
+        model_file=model_file,
+        extra={name: data[name] for name in data if name not in _STANDARD},
+    )
+
+
+_STANDARD = ("state", "actuation", "foot_wrench", "diagnostics", "other_contacts")
+
+
+def com_trajectory(plant: MultibodyPlant, q: np.ndarray) -> np.ndarray:
+    """(T, 2) COM x, z of the logged positions."""
+    context = plant.CreateDefaultContext()
+    com = np.empty((len(q), 2))
+    for k, qk in enumerate(q):
+        plant.SetPositions(context, qk)
+        com[k] = plant.CalcCenterOfMassPositionInWorld(context)[[0, 2]]
+    return com
+
+
+def tick_statistics(log: RunLog) -> dict[str, float]:
+    ticks = log.diagnostic("tick_time")[1:] * 1e6  # the first tick includes initialization
+    solves = log.diagnostic("qp_solve_time")[1:] * 1e6
+    return {
+        "tick_median_us": float(np.median(ticks)),
+        "tick_p99_us": float(np.percentile(ticks, 99)),
+        "qp_solve_median_us": float(np.median(solves)),
+        "qp_solve_p99_us": float(np.percentile(solves, 99)),
+    }
+
+
+def write_summary(path: Path, summary: dict) -> None:
+    path.write_text(json.dumps(summary, indent=2, default=_jsonable) + "\n")
+
+
+def _jsonable(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if dataclasses.is_dataclass(value):
+        return dataclasses.asdict(value)
+    return str(value)

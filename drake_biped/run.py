@@ -1,0 +1,142 @@
+"""Runs a scenario: build, simulate with progress and fall detection, save the record."""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import EventStatus
+from pydrake.geometry import MeshcatVisualizer
+
+from drake_biped import figures, metrics
+from drake_biped.diagram import BuiltDiagram, Visualize, build_diagram
+from drake_biped.records import RunLog, collect_log, tick_statistics, write_summary
+from drake_biped.scenario import Scenario
+
+PROGRESS_EVERY = 1.0  # [s] of simulated time between progress lines
+
+
+@dataclasses.dataclass
+class RunResult:
+    output_dir: Path
+    log: RunLog
+    summary: dict
+    built: BuiltDiagram
+
+
+class _Monitor:
+    """Stops the simulation on a fall and prints progress on long runs."""
+
+    def __init__(self, built: BuiltDiagram, duration: float, progress: bool):
+        self.built, self.duration, self.progress = built, duration, progress
+        self.fall: dict | None = None
+        self._next_report = PROGRESS_EVERY
+        self._start = time.perf_counter()
+        plant = built.plant
+        self._base_z = plant.GetJointByName("base").position_start() + 1
+        self._sensor = built.diagram.GetSubsystemByName("foot_wrench_sensor")
+        self._threshold = built.scenario.metrics.fall_hip_height
+
+    def __call__(self, root_context) -> EventStatus:
+        t = root_context.get_time()
+        plant_context = self.built.plant.GetMyContextFromRoot(root_context)
+        hip_z = self.built.plant.GetPositions(plant_context)[self._base_z]
+        reason = None
+        if hip_z < self._threshold:
+            reason = f"hip height {hip_z:.3f} m below {self._threshold} m"
+        else:
+            sensor_context = self._sensor.GetMyContextFromRoot(root_context)
+            others = self._sensor.GetOutputPort("other_contacts").Eval(sensor_context)[0]
+            if others > 0:
+                reason = f"{int(others)} contact(s) on bodies other than the soles"
+        if reason is not None:
+            self.fall = {"time": t, "reason": reason}
+            return EventStatus.ReachedTermination(None, f"fall at t = {t:.3f} s: {reason}")
+        if self.progress and t >= self._next_report:
+            wall = time.perf_counter() - self._start
+            print(f"  t = {t:5.1f} / {self.duration:.1f} s  (wall {wall:5.1f} s)", file=sys.stderr)
+            self._next_report += PROGRESS_EVERY
+        return EventStatus.Succeeded()
+
+
+def _meshcat_visualizers(built: BuiltDiagram) -> list[MeshcatVisualizer]:
+    return [s for s in built.diagram.GetSystems() if isinstance(s, MeshcatVisualizer)]
+
+
+def save_diagram_picture(built: BuiltDiagram, output_dir: Path) -> None:
+    dot = built.diagram.GetGraphvizString(max_depth=1)
+    (output_dir / "diagram.dot").write_text(dot)
+    if shutil.which("dot"):
+        subprocess.run(
+            ["dot", "-Tsvg", "-o", str(output_dir / "diagram.svg")], input=dot.encode(), check=False
+        )
+
+
+def simulate(
+    scenario: Scenario,
+    output_dir: Path,
+    visualize: Visualize = "none",
+    meshcat: Meshcat | None = None,
+    progress: bool = True,
+) -> RunResult:
+    """Builds the scenario's diagram, simulates `scenario.duration` s and writes the record."""
+    output_dir = Path(output_dir)
+    output_dir.mkdir(parents=True, exist_ok=True)
+    built = build_diagram(scenario, visualize=visualize, meshcat=meshcat)
+    save_diagram_picture(built, output_dir)
+
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    built.set_initial_state(context)
+    monitor = _Monitor(built, scenario.duration, progress)
+    simulator.set_monitor(monitor)
+    recorders = _meshcat_visualizers(built)
+    for visualizer in recorders:
+        visualizer.StartRecording(set_transforms_while_recording=True)
+
+    wall_start = time.perf_counter()
+    simulator.Initialize()
+    end_time = scenario.simulator_config.start_time + scenario.duration
+    simulator.AdvanceTo(end_time)
+    wall_time = time.perf_counter() - wall_start
+    sim_time = context.get_time()
+
+    for visualizer in recorders:
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
+    if recorders and meshcat is not None:
+        (output_dir / "meshcat.html").write_text(meshcat.StaticHtml())
+
+    log = collect_log(built.loggers, context, built.plant, scenario.model)
+    log.save(output_dir / "log.npz")
+    failures = int(log.diagnostic("num_failures")[-1]) if len(log.t) else 0
+    summary = {
+        "scenario": scenario.name,
+        "model": scenario.model,
+        "controller": scenario.controller.kind,
+        "solver": scenario.controller.qp.solver,
+        "sim_time_s": sim_time,
+        "wall_time_s": wall_time,
+        "real_time_factor": sim_time / wall_time if wall_time > 0 else float("nan"),
+        **tick_statistics(log),
+        "qp_failures": failures,
+        "fell": monitor.fall is not None,
+        "fall": monitor.fall,
+        "stopped_early": sim_time < end_time - 1e-9,
+        "metrics": metrics.evaluate(scenario, built.plant, log),
+    }
+    write_summary(output_dir / "summary.json", summary)
+    figures.save_all(scenario, built.plant, log, output_dir)
+    return RunResult(output_dir=output_dir, log=log, summary=summary, built=built)
+
+
+def nan_free(log: RunLog) -> bool:
+    return bool(np.all(np.isfinite(log.u)))

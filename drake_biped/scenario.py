@@ -1,0 +1,166 @@
+"""Typed scenarios: YAML files in diagrams/ loaded into dataclasses with yaml_load_typed.
+
+Like Drake's hardware_sim scenarios, a scenario nests Drake's own configs (MultibodyPlantConfig,
+SimulatorConfig, VisualizationConfig) beside the project's. A key the schema does not know, a
+value of the wrong type or a missing model file fails with `ScenarioError` naming the key path or
+the file.
+"""
+
+
+import dataclasses
+import typing
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_load, yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+from pydrake.visualization import VisualizationConfig
+
+from drake_biped.clf_qp import ClfQpConfig
+from drake_biped.plant import DEFAULT_MODEL, ModelFileError, resolve_model
+
+CONTROLLER_KINDS = ("stand",)
+
+
+class ScenarioError(ValueError):
+    """A scenario file is malformed: the message names the file and the key or value at fault."""
+
+
+@dataclasses.dataclass
+class InitialPose:
+    """A double-support stance: soles flat, torso upright, knees bent."""
+
+    hip_height: float = 0.80  # hip joint above the ground [m] (legs are 0.81 m + ankle)
+    com_ahead_of_ankle: float = 0.03  # COM x ahead of the ankles [m]
+    ankle_x: float = 0.0  # both ankles' x [m]
+
+
+@dataclasses.dataclass
+class ControllerConfig:
+    kind: str = "stand"  # one of CONTROLLER_KINDS
+    period: float = 0.001  # control tick [s]
+    qp: ClfQpConfig = dataclasses.field(default_factory=ClfQpConfig)
+
+
+@dataclasses.dataclass
+class PushConfig:
+    """A horizontal push on the torso; none when force is 0."""
+
+    force: float = 0.0  # [N], along +x
+    start: float = 0.0  # [s]
+    duration: float = 0.0  # [s]
+    height: float = 0.25  # point of application above the hip [m]
+
+
+@dataclasses.dataclass
+class Metrics:
+    """Thresholds the run record is judged by."""
+
+    fall_hip_height: float = 0.45  # a fall: the hip below this height [m]
+
+
+def _default_plant_config() -> MultibodyPlantConfig:
+    return MultibodyPlantConfig(
+        time_step=0.001,
+        discrete_contact_approximation="lagged",  # the SAP family (DRAKE_NOTES)
+        contact_model="point",
+    )
+
+
+@dataclasses.dataclass
+class Scenario:
+    name: str = "unnamed"  # names the run's output folder
+    model: str = DEFAULT_MODEL  # model file: package://drake_biped/... or a path
+    plant_config: MultibodyPlantConfig = dataclasses.field(default_factory=_default_plant_config)
+    simulator_config: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
+    initial_pose: InitialPose = dataclasses.field(default_factory=InitialPose)
+    controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    push: PushConfig = dataclasses.field(default_factory=PushConfig)
+    visualization: VisualizationConfig = dataclasses.field(default_factory=VisualizationConfig)
+    metrics: Metrics = dataclasses.field(default_factory=Metrics)
+    duration: float = 10.0  # simulated time [s]
+    seed: int = 0  # for anything random (none yet in the ZMP half)
+
+
+def _fields_of(schema) -> dict[str, typing.Any] | None:
+    """{name: type} of a dataclass or of a Drake config class (which lists `__fields__`)."""
+    if dataclasses.is_dataclass(schema):
+        hints = typing.get_type_hints(schema)
+        return {f.name: hints[f.name] for f in dataclasses.fields(schema)}
+    fields = getattr(schema, "__fields__", None)
+    if fields is not None:
+        return {f.name: f.type for f in fields}
+    return None
+
+
+def _check_keys(data, schema, path: str) -> None:
+    """Raises ScenarioError for the first key that `schema` does not have, with its path."""
+    fields = _fields_of(schema)
+    if fields is None or not isinstance(data, dict):
+        return
+    for key, value in data.items():
+        if key not in fields:
+            raise ScenarioError(
+                f"unknown key {path + key!r}; {path.rstrip('.') or 'the scenario'} takes: "
+                f"{', '.join(fields)}"
+            )
+        field_type = fields[key]
+        args = [a for a in typing.get_args(field_type) if a is not type(None)]
+        field_type = args[0] if len(args) == 1 else field_type
+        _check_scalar(value, field_type, path + key)
+        _check_keys(value, field_type, f"{path}{key}.")
+
+
+def _check_scalar(value, field_type, key: str) -> None:
+    if field_type is float:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    elif field_type in (int, str, bool):
+        ok = isinstance(value, field_type) and not (field_type is int and isinstance(value, bool))
+    else:
+        return
+    if not ok:
+        raise ScenarioError(
+            f"{key!r} must be a {field_type.__name__}, got {value!r} ({type(value).__name__})"
+        )
+
+
+def validate(scenario: Scenario, source: str) -> Scenario:
+    if scenario.controller.kind not in CONTROLLER_KINDS:
+        raise ScenarioError(
+            f"{source}: controller.kind {scenario.controller.kind!r} is not one of "
+            f"{', '.join(CONTROLLER_KINDS)}"
+        )
+    if not scenario.duration > 0:
+        raise ScenarioError(f"{source}: duration must be positive, got {scenario.duration}")
+    try:
+        resolve_model(scenario.model)
+    except ModelFileError as e:
+        raise ScenarioError(f"{source}: model: {e}") from e
+    return scenario
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Loads and validates a scenario file (yaml_load_typed on the Scenario schema)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"scenario file {str(path)!r} not found")
+    text = path.read_text()
+    return load_scenario_string(text, source=str(path), default_name=path.stem)
+
+
+def load_scenario_string(text: str, source: str = "<string>", default_name: str = "") -> Scenario:
+    try:
+        raw = yaml_load(data=text) or {}
+    except RuntimeError as e:
+        raise ScenarioError(f"{source}: not valid YAML: {e}") from e
+    try:
+        _check_keys(raw, Scenario, "")
+    except ScenarioError as e:
+        raise ScenarioError(f"{source}: {e}") from e
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=text)
+    except (RuntimeError, ValueError, TypeError) as e:
+        raise ScenarioError(f"{source}: {e}") from e
+    if "name" not in raw and default_name:
+        scenario = dataclasses.replace(scenario, name=default_name)
+    return validate(scenario, source)
