@@ -59,9 +59,7 @@ class GaitConfig:
         if not math.isfinite(self.step_length):
             raise ValueError(f"GaitConfig.step_length must be finite [m], got {self.step_length}")
         if not (math.isfinite(self.stride_height) and self.stride_height >= 0.0):
-            raise ValueError(
-                f"GaitConfig.stride_height must be >= 0 [m], got {self.stride_height}"
-            )
+            raise ValueError(f"GaitConfig.stride_height must be >= 0 [m], got {self.stride_height}")
         if isinstance(self.num_steps, bool) or not isinstance(self.num_steps, int):
             raise ValueError(f"GaitConfig.num_steps must be an int, got {self.num_steps!r}")
         if self.num_steps < 0:
@@ -171,7 +169,9 @@ class GaitSchedule:
         t = 0.0
         swing = cfg.first_swing
         previous_goal = self.initial_midpoint
-        pending_ds_start = 0.0  # the double support before each step is added once its goal is known
+        pending_ds_start = (
+            0.0  # the double support before each step is added once its goal is known
+        )
         pending_ds_duration = cfg.initial_ds
         for i in range(cfg.num_steps + 1):
             stance = _other(swing)

@@ -5,9 +5,10 @@ State x = [x_c, xdot_c, x_z] (COM x [m], COM x velocity [m/s], ZMP x [m]), input
 
 Two discretizations are offered. "euler" is eq. 26 literally (forward Euler). "exact" (the
 default) is the zero-order-hold solution of the continuous model, the matrix exponential, in
-closed form: with omega^2 = g / z0 ~ 12 1/s^2 and dT = 0.1 s, omega dT ~ 0.35 and Euler's one-step
-growth of the unstable mode is already ~5 % short (1 + 0.35 = 1.35 against e^0.35 = 1.42), compounding over a 30-step
-horizon; the full robot follows physics, not Euler, so its plan should too.
+closed form: with omega^2 = g / z0 ~ 12 1/s^2 and dT = 0.1 s, omega dT ~ 0.35, and Euler's one-step
+growth of the unstable mode is already ~5 % short (1 + 0.35 = 1.35 against e^0.35 = 1.42),
+compounding over a 30-step horizon (Euler's xi_N grows e^9.0 instead of e^10.5); the full robot
+follows physics, not Euler, so its plan should too.
 """
 
 from __future__ import annotations
@@ -42,9 +43,9 @@ def continuous_lipm(omega: float) -> tuple[np.ndarray, np.ndarray]:
 def lipm_state_at(x: np.ndarray, u: float, tau, omega: float) -> np.ndarray:
     """The exact LIPM state a time tau [s] after state x with the input u held constant.
 
-    The continuous solution of eq. 25 for interpolating between MPC samples: with x_z = x_z0 + u tau,
-    the offset e = x_c - x_z obeys eddot = omega^2 e. Returns shape (3,) for a scalar tau, else
-    (len(tau), 3).
+    The continuous solution of eq. 25 for interpolating between MPC samples: with
+    x_z = x_z0 + u tau, the offset e = x_c - x_z obeys eddot = omega^2 e. Returns shape (3,) for
+    a scalar tau, else (len(tau), 3).
     """
     xc, vc, xz = x[0], x[1], x[2]
     tau = np.asarray(tau, dtype=float)
@@ -71,9 +72,7 @@ def discrete_lipm(
         B = np.array([0.0, 0.0, dt])
     elif discretization == "exact":
         ch, sh = math.cosh(omega * dt), math.sinh(omega * dt)
-        A = np.array(
-            [[ch, sh / omega, 1.0 - ch], [omega * sh, ch, -omega * sh], [0.0, 0.0, 1.0]]
-        )
+        A = np.array([[ch, sh / omega, 1.0 - ch], [omega * sh, ch, -omega * sh], [0.0, 0.0, 1.0]])
         B = np.array([dt - sh / omega, 1.0 - ch, dt])
     else:
         raise ValueError(
@@ -103,7 +102,7 @@ class LipmPrediction:
         return self.B_bar.shape[1]
 
     def rows(self, component: int) -> tuple[np.ndarray, np.ndarray]:
-        """(A, B) with A (N, 3), B (N, N) mapping x0, U to component 0 (x_c), 1 (xdot_c), 2 (x_z)."""
+        """(A, B), (N, 3) and (N, N), mapping x0, U to component 0 (x_c), 1 (xdot_c) or 2 (x_z)."""
         return self.A_bar[component::3], self.B_bar[component::3]
 
     def predict(self, x0: np.ndarray, U: np.ndarray) -> np.ndarray:

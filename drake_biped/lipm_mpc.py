@@ -7,19 +7,26 @@ in place on every `plan`; `simulate_closed_loop` runs it in receding horizon on 
 
 Decision variables: U = [u_0 .. u_{N-1}], the ZMP rates [m/s] over the N samples of the horizon.
 
-Cost. Eq. 36 is w1 U'U + w2 |X_z - X_z^goal|^2. Its terms do not depend on the COM at all (the ZMP
-rows of eq. 27 are a pure integrator), so without the terminal equalities nothing would stop the
-COM from diverging at the rate omega. We add one term that mends this, the anticipative
-divergent-component (DCM, capture point) residual at the end of the horizon, discounted to t0:
+Cost. Eq. 36 is w1 U'U + w2 |X_z - X_z^goal|^2. Neither term depends on the COM (the ZMP rows of
+eq. 27 are a pure integrator), so without the terminal equalities nothing would stop the COM from
+diverging at the rate omega; and the chapter's text asks the cost to also drive the COM to x_c^goal
+at t0 + N, a term its formula lacks. We add two terms, in the modes of the LIPM (divergent
+xi = x_c + xdot_c / omega, the capture point, and convergent zeta = x_c - xdot_c / omega):
 
-    r = e^{-omega T} (xi_N - xi_tail),   xi_N = x_c,N + xdot_c,N / omega,
-    xi_tail = omega int_0^inf e^{-omega s} x_z^goal(t_N + s) ds,
+    w_dcm r^2,                  r = lam^-N (xi_N - xi_tail),
+    w_goal (zeta_N - x_c^goal)^2,  xi_tail = omega int_0^inf e^{-omega s} x_z^goal(t_N + s) ds.
 
-weighted by w_dcm. r = 0 is the condition for the COM to stay bounded if the ZMP follows the
-reference after the horizon (the "stability constraint" of intrinsically stable MPC, Scianca et
-al. 2020); the discount makes its row O(1) instead of O(e^{omega T}) ~ 3e4 at T = 3 s, so the QP
-stays well conditioned for every N. On the set where the terminal equalities hold, r is a
-constant, so with them on the term does not change the solution.
+r = 0 is the condition for the COM to stay bounded if the ZMP follows its reference after the
+horizon (the "stability constraint" of intrinsically stable MPC, Scianca et al. 2020); the discount
+lam^-N (lam = e^{omega dT}, or 1 + omega dT for Euler, the model's unstable eigenvalue) makes its
+row O(1) instead of O(lam^N) ~ 3e4 at N dT = 3 s, so the QP stays well conditioned for every N.
+w_dcm = 1e3 keeps |r| below ~0.5 mm in the closed-loop walk; 1e2 is too weak against w1 (the ZMP
+rate is expensive: eq. 36's weights give ZMP tracking a time constant of sqrt(w1 / w2) ~ 3 s)
+and the closed loop diverges. The zeta term is the soft form of the chapter's terminal COM goal:
+with xi_N pinned by r, it sets x_c,N = (xi_N + zeta_N) / 2 without the x_c,N row, which is
+dominated by the unstable mode. w_goal = 10 brings the closed-loop walk to rest within 5 mm of the
+final midpoint at the end of the schedule, against 19 mm without it. With the terminal equalities
+on, both terms are constant on the feasible set and change nothing.
 
 Terminal constraints (optional, `terminal_constraints`): x_c,N = x_c^goal and xdot_c,N = 0 with
 x_c^goal the desired ZMP at t_N, the end of the horizon. The source's COM_plan.m plans one step from
@@ -39,6 +46,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 
 import numpy as np
 
@@ -81,7 +89,10 @@ class MpcConfig:
     horizon_steps: int = 30  # N: a 3 s horizon at dT = 0.1 s (Table 1)
     w1: float = 1.0  # weight on U'U [1/(m/s)^2] (source: COM_replan.m w1)
     w2: float = 0.1  # weight on |X_z - X_z^goal|^2 [1/m^2] (source: COM_replan.m w2)
-    w_dcm: float = 100.0  # weight on the discounted terminal DCM residual r^2 [1/m^2] (see module)
+    w_dcm: float = (
+        1000.0  # weight on r^2, the discounted terminal DCM residual [1/m^2] (module doc)
+    )
+    w_goal: float = 10.0  # weight on (zeta_N - x_c^goal)^2, the soft COM goal [1/m^2] (module doc)
     terminal_constraints: bool = False  # x_c,N = x_c^goal and xdot_c,N = 0 (COM_plan.m)
     g: float = 9.81  # gravity [m/s^2]
     discretization: str = "exact"  # "exact" (zero-order hold) or "euler" (eq. 26)
@@ -97,12 +108,14 @@ class MpcConfig:
             raise ValueError(f"MpcConfig.horizon_steps must be an int, got {self.horizon_steps!r}")
         if self.horizon_steps < 2:
             raise ValueError(f"MpcConfig.horizon_steps must be >= 2, got {self.horizon_steps}")
-        for name in ("w1", "w2", "w_dcm"):
+        for name in ("w1", "w2", "w_dcm", "w_goal"):
             value = getattr(self, name)
             if not (value >= 0.0 and math.isfinite(value)):
                 raise ValueError(f"MpcConfig.{name} must be a finite weight >= 0, got {value}")
         if self.w1 <= 0.0:
-            raise ValueError("MpcConfig.w1 must be > 0: it keeps the QP's Hessian positive definite")
+            raise ValueError(
+                "MpcConfig.w1 must be > 0: it keeps the QP's Hessian positive definite"
+            )
         if self.discretization not in DISCRETIZATIONS:
             raise ValueError(
                 f"MpcConfig.discretization must be one of {DISCRETIZATIONS}, "
@@ -133,7 +146,8 @@ class MpcStructure:
         H: the Hessian of the cost in the 1/2 U'HU convention (constant).
         dcm_row, dcm_x0: r = dcm_row U + dcm_x0 x0 - discount xi_tail.
         tail_offsets, tail_weights: xi_tail = tail_weights . x_z^goal(t_N + tail_offsets).
-        terminal_rows, terminal_x0: [x_c,N; xdot_c,N] = terminal_rows U + terminal_x0 x0.
+        terminal_rows, terminal_x0, terminal_goal_gain: the terminal equalities
+            terminal_rows U = terminal_goal_gain x_c^goal - terminal_x0 x0.
     """
 
     def __init__(self, config: MpcConfig):
@@ -143,17 +157,26 @@ class MpcStructure:
         self.A_c, self.B_c = p.rows(0)
         self.A_v, self.B_v = p.rows(1)
         self.A_z, self.B_z = p.rows(2)
-        self.discount = math.exp(-omega * n * dt)
+        # The model's own unstable eigenvalue (e^{omega dT} exact, 1 + omega dT Euler), eigenvector
+        # [1, omega]: xi_N grows as lam^N, so lam^-N makes the row O(1).
+        lam = p.A_d[0, 0] + p.A_d[0, 1] * omega
+        self.discount = lam ** (-n)
         c_xi = np.array([1.0, 1.0 / omega, 0.0])
         self.dcm_row = self.discount * (c_xi @ p.B_bar[-3:])
         self.dcm_x0 = self.discount * (c_xi @ p.A_bar[-3:])
         self.tail_offsets, self.tail_weights = _dcm_tail_weights(omega, dt)
-        self.terminal_rows = np.vstack([self.B_c[-1], self.B_v[-1]])
-        self.terminal_x0 = np.vstack([self.A_c[-1], self.A_v[-1]])
+        # x_c,N = goal and xdot_c,N = 0 as their modes: xi_N = goal (discounted) and zeta_N = goal,
+        # zeta = x_c - xdot_c / omega. The raw rows are nearly parallel (both dominated by the
+        # unstable mode, norms ~2e3 and ~8e3), which stalls OSQP; these have norms ~0.1 and ~0.5.
+        c_zeta = np.array([1.0, -1.0 / omega, 0.0])
+        self.terminal_rows = np.vstack([self.dcm_row, c_zeta @ p.B_bar[-3:]])
+        self.terminal_x0 = np.vstack([self.dcm_x0, c_zeta @ p.A_bar[-3:]])
+        self.terminal_goal_gain = np.array([self.discount, 1.0])  # b_eq = gain goal - x0 part
         self.H = 2.0 * (
             config.w1 * np.eye(n)
             + config.w2 * self.B_z.T @ self.B_z
             + config.w_dcm * np.outer(self.dcm_row, self.dcm_row)
+            + config.w_goal * np.outer(self.terminal_rows[1], self.terminal_rows[1])
         )
         self.step_offsets = dt * np.arange(1, n + 1)  # t_k - t0, k = 1..N
         # Reference samples for the horizon and the tail in one vectorized schedule call.
@@ -254,7 +277,9 @@ def build_mpc_problem(
         raise ValueError(f"x0 must be a finite [x_c, xdot_c, x_z], got {x0!r}")
     n = cfg.horizon_steps
     t_k = t0 + s.step_offsets
-    zmp_lo, zmp_hi = schedule.zmp_bounds_over(t_k - cfg.dt + _WINDOW_EPS, t_k + cfg.dt - _WINDOW_EPS)
+    zmp_lo, zmp_hi = schedule.zmp_bounds_over(
+        t_k - cfg.dt + _WINDOW_EPS, t_k + cfg.dt - _WINDOW_EPS
+    )
     refs = schedule.desired_zmp(t0 + s._ref_offsets)
     zmp_goal = refs[:n]
     com_goal = float(zmp_goal[-1])
@@ -265,9 +290,10 @@ def build_mpc_problem(
     vel_offset = s.A_v @ x0
     dcm_offset = float(s.dcm_x0 @ x0 - s.discount * xi_tail)
     f = 2.0 * (cfg.w2 * (s.B_z.T @ (zmp_offset - zmp_goal)) + cfg.w_dcm * dcm_offset * s.dcm_row)
+    f += 2.0 * cfg.w_goal * (s.terminal_x0[1] @ x0 - com_goal) * s.terminal_rows[1]
     if cfg.terminal_constraints:
         A_eq = s.terminal_rows
-        b_eq = np.array([com_goal, 0.0]) - s.terminal_x0 @ x0
+        b_eq = s.terminal_goal_gain * com_goal - s.terminal_x0 @ x0
     else:
         A_eq, b_eq = np.zeros((0, n)), np.zeros(0)
     return MpcProblem(
@@ -383,8 +409,6 @@ class LipmMpc:
         The solution is checked against the bounds and the terminal equalities after the solve;
         no plan that violates them by more than the configured tolerances is ever returned.
         """
-        import time
-
         start = time.perf_counter()
         cfg = self.config
         prob = self.problem(t0, x0)
@@ -406,7 +430,8 @@ class LipmMpc:
             raise InfeasiblePlanError(
                 t0,
                 f"the solver ({cfg.solver}) returned {result.status} for {what} over "
-                f"[{t0:.3f}, {prob.times[-1]:.3f}] s from x0 = {np.array2string(prob.x0, precision=4)}",
+                f"[{t0:.3f}, {prob.times[-1]:.3f}] s from x0 = "
+                f"{np.array2string(prob.x0, precision=4)}",
             )
         U = result.x
         X = prob.predict(U)
@@ -468,7 +493,7 @@ class ClosedLoopResult:
     omega: float
 
     def dense(self, step: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
-        """(t, X): the exact continuous closed-loop trajectory every `step` [s] and at the samples."""
+        """(t, X): the exact continuous closed-loop trajectory every `step` [s], samples too."""
         dt = self.times[1] - self.times[0]
         per = max(1, int(round(dt / step)))
         taus = np.linspace(0.0, dt, per, endpoint=False)
@@ -480,7 +505,9 @@ class ClosedLoopResult:
         xs.append(self.states[-1:])
         return np.concatenate(ts), np.vstack(xs)
 
-    def zmp_bound_violation(self, schedule: GaitSchedule, step: float = 0.005) -> tuple[float, float]:
+    def zmp_bound_violation(
+        self, schedule: GaitSchedule, step: float = 0.005
+    ) -> tuple[float, float]:
         """(largest violation [m], its time [s]) of the ZMP against the schedule's support.
 
         Exact between samples: the ZMP is linear there and the bounds piecewise constant, so
