@@ -53,6 +53,7 @@ class ResClf:
         self.F, self.G = F, G
         self.P = P * np.outer(scale, scale)  # I_eps P I_eps
         self.rate = c3 * epsilon  # V_dot <= -rate V
+        self.normalization = 1.0 / float(np.max(np.linalg.eigvalsh(self.P)))  # 1 / lambda_max
         self._PF = F.T @ self.P + self.P @ F
         self._PG2 = 2.0 * self.P @ G
 

@@ -12,8 +12,8 @@ wrenches as variables with the equality "supporting soles do not accelerate" (J 
 normal-force and ZMP rows. The outputs then read y_ddot = L_f + A u_bar (eq. 4, errors against the
 desired trajectory) and the QP is
 
-    min  |A u_bar + L_f|^2 + p delta^2 + r_u |u|^2 + r_F |F|^2     (eq. 35, plus regularization)
-    s.t. L_f V + L_g V (L_f + A u_bar) <= -rate V + delta          (eq. 33, the RES-CLF of clf.py)
+    min  |A u_bar + L_f|^2 + p delta^2 + p_1 delta + r_u |u|^2 + r_F |F|^2   (eq. 35, see below)
+    s.t. L_f V + L_g V (L_f + A u_bar) <= -rate V + delta,  delta >= 0  (eq. 33, clf.py)
          |u| <= u_max
          F_z >= F_min,  |F_x| <= mu F_z                           (normal force, friction)
          x_z^- <= -M_y / F_z <= x_z^+ for each sole                  (eq. 21, linear in F)
@@ -41,15 +41,21 @@ class ClfQpConfig:
     """Gains and limits of the RES-CLF QP."""
 
     epsilon: float = 50.0  # RES-CLF rate (the chapter's epsilon; the source's 50), see clf.py
-    relaxation_weight: float = 1000.0  # p of eq. (35) on delta^2 (the source's 10, see README)
+    relaxation_weight: float = 10.0  # p of eq. (35) on delta^2 (the source's 10)
+    # p_1 on delta >= 0 (an exact penalty, beyond eq. 35): with delta^2 alone the relaxation is
+    # nearly free near eta = 0 (delta ~ |eta|^2 costs |eta|^4, tracking costs |eta|^2) and the
+    # outputs settle on an error floor. Above the constraint's multiplier (~2 sqrt(3) epsilon^2 /
+    # sqrt(3) ~ 2 epsilon^2 here) the CLF holds exactly whenever it can.
+    relaxation_linear_weight: float = 1e5
     torque_limit: float = 30.0  # |u| bound inside the QP [N m] (the source's QP used 30)
     min_normal_force: float = 5.0  # F_z lower bound per supporting sole [N] (source)
     friction: float = 0.7  # mu of the friction rows, below the model's 1.0 for margin
     zmp_back: float = -0.05  # ZMP bound behind the sole point, along x [m] (source: -0.05)
     zmp_front: float = 0.15  # ZMP bound in front of the sole point [m] (source: +0.15)
     contact_damping: float = 20.0  # k_d of the contact rows [1/s]: pulls sole velocity to 0
-    torque_regularization: float = 1e-4  # r_u, relative to the |A u_bar|^2 scale
-    force_regularization: float = 1e-6  # r_F
+    torque_regularization: float = 1e-7  # r_u [(m/s^2)^2 / (N m)^2]: 1 N m costs ~ 1e-7 m/s^2
+    force_regularization: float = 1e-7  # r_F [(m/s^2)^2 / N^2]
+    internal_force_regularization: float = 1e-3  # on the internal forces only [(m/s^2)^2 / N^2]
     solver: str = "clarabel"  # "osqp" or "clarabel"
 
     def __post_init__(self):
@@ -67,7 +73,7 @@ class ClfQpConfig:
 class ClfQpSolution:
     u: np.ndarray  # (nu,) joint torques [N m]
     wrenches: dict[str, np.ndarray]  # sole -> (Fx, Fz, My) planned by the QP
-    delta: float  # the CLF relaxation
+    delta: float  # the CLF relaxation, in units of V / lambda_max(P_eps) per second
     V: float  # the CLF value
     v_dot: np.ndarray  # the planned generalized accelerations
     result: QpResult
@@ -95,6 +101,13 @@ def wrench_rows(
     return A, lb, ub
 
 
+def _null_space(M: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """An orthonormal basis of the null space of M (columns)."""
+    _, sigma, Vt = np.linalg.svd(M)
+    rank = int(np.sum(sigma > tol * max(1.0, sigma[0])))
+    return Vt[rank:].T
+
+
 class ClfQp:
     """The CLF-QP of one robot, one ParametricQp per contact mode, built once.
 
@@ -120,14 +133,19 @@ class ClfQp:
             config.friction, config.min_normal_force, config.zmp_back, config.zmp_front
         )
         self._templates: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._regularization: dict[tuple[str, ...], np.ndarray] = {}
         for stance, k in modes.items():
             n = self.nu + WRENCH_SIZE * len(stance) + 1
-            num_ineq = 1 + self.nu + len(self._wrench[1]) * len(stance)
+            num_ineq = 2 + self.nu + len(self._wrench[1]) * len(stance)
             self._qps[stance] = ParametricQp(
                 n, num_ineq, WRENCH_SIZE * len(stance), config.solver, name="z"
             )
             self._clfs[stance] = ResClf(k, config.epsilon)
             self._templates[stance] = self._constant_rows(stance, n, num_ineq)
+            self._regularization[stance] = 2.0 * np.diag(
+                [config.torque_regularization] * self.nu
+                + [config.force_regularization] * (n - 1 - self.nu)
+            )
 
     def _constant_rows(self, stance, n, num_ineq):
         """The inequality rows that never change: torque limits and the wrench rows."""
@@ -135,10 +153,11 @@ class ClfQp:
         A_in = np.zeros((num_ineq, n))
         lb = np.full(num_ineq, -np.inf)
         ub = np.full(num_ineq, np.inf)
-        A_in[1 : 1 + nu, :nu] = np.eye(nu)
-        lb[1 : 1 + nu], ub[1 : 1 + nu] = -cfg.torque_limit, cfg.torque_limit
+        A_in[1, -1], lb[1] = 1.0, 0.0  # delta >= 0
+        A_in[2 : 2 + nu, :nu] = np.eye(nu)
+        lb[2 : 2 + nu], ub[2 : 2 + nu] = -cfg.torque_limit, cfg.torque_limit
         Aw, lbw, ubw = self._wrench
-        row = 1 + nu
+        row = 2 + nu
         for i in range(len(stance)):
             col = nu + WRENCH_SIZE * i
             A_in[row : row + len(lbw), col : col + WRENCH_SIZE] = Aw
@@ -179,17 +198,25 @@ class ClfQp:
         f = np.zeros(n)
         H[:-1, :-1] = 2.0 * (A.T @ A)
         f[:-1] = 2.0 * (A.T @ L_f)
-        # Regularization relative to the scale of A'A so it stays small whatever the units.
-        scale = max(1.0, float(np.trace(H[:-1, :-1])) / (n - 1))
-        H[:nu, :nu] += 2.0 * cfg.torque_regularization * scale * np.eye(nu)
-        H[nu:-1, nu:-1] += 2.0 * cfg.force_regularization * scale * np.eye(nc)
+        H[:-1, :-1] += self._regularization[stance]
+        if cfg.internal_force_regularization > 0 and len(stance) > 1:
+            # The directions that move neither the outputs nor the soles (internal forces
+            # between two feet): eq. (35) leaves them free; a weight on them alone fixes them
+            # without biasing the tracking, and keeps first-order solvers (OSQP) conditioned.
+            N = _null_space(np.vstack([A, J_c @ vdot_lin]))
+            H[:-1, :-1] += 2.0 * cfg.internal_force_regularization * (N @ N.T)
         H[-1, -1] = 2.0 * cfg.relaxation_weight
+        f[-1] = cfg.relaxation_linear_weight
 
         A_in, lb, ub = self._templates[stance]
         # RES-CLF (eq. 33): LgV A u_bar - delta <= -rate V - LfV - LgV L_f.
-        A_in[0, :-1] = LgV @ A
+        # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
+        # the raw row grows like epsilon^2, and an interior-point solver then misreads a
+        # feasible QP as infeasible. delta is a rate of that normalized V.
+        c = clf.normalization
+        A_in[0, :-1] = c * (LgV @ A)
         A_in[0, -1] = -1.0
-        ub[0] = -clf.rate * V - LfV - LgV @ L_f
+        ub[0] = -c * (clf.rate * V + LfV + LgV @ L_f)
 
         # Contact (eq. 34): J_c v_dot = -Jdot_v - k_d J_c v.
         A_eq = np.zeros((nc, n))

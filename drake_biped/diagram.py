@@ -10,6 +10,7 @@ Every subsystem is added by name and wired by port name; the diagram exports `ro
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from typing import Literal
 
@@ -114,7 +115,8 @@ def build_diagram(
             scenario.visualization, builder, meshcat=meshcat, lcm=DrakeLcm("memq://")
         )
     elif visualize == "meldis":
-        config = dataclasses.replace(scenario.visualization, enable_meshcat_creation=False)
+        config = copy.deepcopy(scenario.visualization)  # never mutate the scenario
+        config.enable_meshcat_creation = False
         ApplyVisualizationConfig(config, builder, lcm=lcm or DrakeLcm())
 
     builder.ExportOutput(state_port, "robot_state")

@@ -18,6 +18,7 @@ from pydrake.visualization import VisualizationConfig
 
 from drake_biped.clf_qp import ClfQpConfig
 from drake_biped.plant import DEFAULT_MODEL, ModelFileError, resolve_model
+from drake_biped.qp import QP_SOLVERS
 
 CONTROLLER_KINDS = ("stand",)
 
@@ -129,6 +130,11 @@ def validate(scenario: Scenario, source: str) -> Scenario:
         raise ScenarioError(
             f"{source}: controller.kind {scenario.controller.kind!r} is not one of "
             f"{', '.join(CONTROLLER_KINDS)}"
+        )
+    if scenario.controller.qp.solver not in QP_SOLVERS:
+        raise ScenarioError(
+            f"{source}: controller.qp.solver {scenario.controller.qp.solver!r} is not one of "
+            f"{', '.join(QP_SOLVERS)}"
         )
     if not scenario.duration > 0:
         raise ScenarioError(f"{source}: duration must be positive, got {scenario.duration}")

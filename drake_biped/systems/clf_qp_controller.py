@@ -71,11 +71,12 @@ class ClfQpController(LeafSystem):
         self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
         # Warm start: the last solution in the full layout [u, F_left, F_right, delta].
         self._warm = self.DeclareDiscreteState(nu + 3 * len(DOUBLE_SUPPORT) + 1)
-        # The initial COM (x, z), captured at initialization: the standing target.
-        self._com0 = self.DeclareDiscreteState(2)
+        # The initial COM (x, z), captured at the first tick (NaN until then): the standing
+        # target when `com_reference` is not connected.
+        self._com0 = self.DeclareDiscreteState(np.full(2, np.nan))
         self.DeclareStateOutputPort("actuation", self._u)
         self.DeclareStateOutputPort("diagnostics", self._diag)
-        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        self.DeclareInitializationDiscreteUpdateEvent(self._tick)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._tick)
 
     def get_robot_state_input_port(self):
@@ -84,15 +85,20 @@ class ClfQpController(LeafSystem):
     def get_com_reference_input_port(self):
         return self._com_port
 
-    def _initialize(self, context, discrete_state) -> EventStatus:
-        snap = self.robot.evaluate(self._state_port.Eval(context))
-        discrete_state.get_mutable_vector(self._com0).SetFromVector(snap.com)
-        return self._tick(context, discrete_state, com0=snap.com)
-
     def _com_target(self, context, com0: np.ndarray) -> np.ndarray:
         if self._com_port.HasValue(context):
             return self._com_port.Eval(context)
         return np.array([com0[0], com0[1], 0.0, 0.0, 0.0, 0.0])
+
+    def solve_for(self, context) -> ClfQpSolution:
+        """The QP solution for `context`'s inputs and state (what the next tick computes)."""
+        snap = self.robot.evaluate(self._state_port.Eval(context))
+        com0 = self._captured_com(context, snap)
+        return self._solve(context, snap, com0, context.get_discrete_state(self._warm).value())
+
+    def _captured_com(self, context, snap: RobotSnapshot) -> np.ndarray:
+        com0 = context.get_discrete_state(self._com0).value()
+        return snap.com if np.isnan(com0[0]) else com0
 
     def _solve(self, context, snap: RobotSnapshot, com0, warm) -> ClfQpSolution:
         com = self._com_target(context, com0)
@@ -105,13 +111,13 @@ class ClfQpController(LeafSystem):
         )
         return self.qp.solve(snap, DOUBLE_SUPPORT, outputs, initial_guess=warm)
 
-    def _tick(self, context, discrete_state, com0=None) -> EventStatus:
+    def _tick(self, context, discrete_state) -> EventStatus:
         start = time.perf_counter()
-        if com0 is None:
-            com0 = context.get_discrete_state(self._com0).value()
         warm = context.get_discrete_state(self._warm).value()
         diag = context.get_discrete_state(self._diag).value().copy()
         snap = self.robot.evaluate(self._state_port.Eval(context))
+        com0 = self._captured_com(context, snap)
+        discrete_state.get_mutable_vector(self._com0).SetFromVector(com0)
         sol = self._solve(context, snap, com0, warm)
         ok = sol.result.ok and bool(np.all(np.isfinite(sol.u)))
         if ok:

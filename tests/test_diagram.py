@@ -1,0 +1,44 @@
+"""Each scenario's diagram builds with its named subsystems and exported ports."""
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+from pydrake.lcm import DrakeLcm
+
+from drake_biped.diagram import build_diagram
+from drake_biped.scenario import load_scenario
+
+DIAGRAMS = sorted((Path(__file__).parent.parent / "diagrams").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", DIAGRAMS, ids=lambda p: p.stem)
+def test_diagram_builds_with_named_ports(path):
+    built = build_diagram(load_scenario(path))
+    diagram = built.diagram
+    for name in ("plant", "controller", "foot_wrench_sensor"):
+        assert diagram.HasSubsystemNamed(name), name
+    assert diagram.GetOutputPort("robot_state").size() == 18
+    assert diagram.GetOutputPort("actuation").size() == 6
+    assert diagram.GetOutputPort("foot_wrench").size() == 6
+    assert "controller" in diagram.GetGraphvizString()
+
+
+def test_push_injector_is_wired_when_a_push_is_set():
+    scenario = load_scenario(DIAGRAMS[0])
+    pushed = dataclasses.replace(
+        scenario, push=dataclasses.replace(scenario.push, force=100.0, start=0.1, duration=0.05)
+    )
+    assert build_diagram(pushed).diagram.HasSubsystemNamed("push_injector")
+    assert not build_diagram(scenario).diagram.HasSubsystemNamed("push_injector")
+
+
+def test_meldis_visualization_builds_on_memq():
+    built = build_diagram(load_scenario(DIAGRAMS[0]), visualize="meldis", lcm=DrakeLcm("memq://"))
+    names = [s.get_name() for s in built.diagram.GetSystems()]
+    assert any("drake_visualizer" in n or "lcm" in n.lower() for n in names), names
+
+
+def test_bad_visualize_choice():
+    with pytest.raises(ValueError, match="visualize must be one of"):
+        build_diagram(load_scenario(DIAGRAMS[0]), visualize="vr")

@@ -1,0 +1,48 @@
+"""Scenario files: every file in diagrams/ loads; bad input fails with a message that says where."""
+
+from pathlib import Path
+
+import pytest
+
+from drake_biped.scenario import ScenarioError, load_scenario, load_scenario_string
+
+DIAGRAMS = sorted((Path(__file__).parent.parent / "diagrams").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", DIAGRAMS, ids=lambda p: p.stem)
+def test_every_scenario_loads(path):
+    scenario = load_scenario(path)
+    assert scenario.name == path.stem
+    assert scenario.duration > 0
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("controller: {qp: {epsilon: 5, foo: 1}}", "unknown key 'controller.qp.foo'"),
+        ("plant_config: {time_stp: 0.001}", "unknown key 'plant_config.time_stp'"),
+        ("durration: 3", "unknown key 'durration'"),
+        ("duration: abc", "'duration' must be a float"),
+        ("controller: {qp: {epsilon: [1, 2]}}", "'controller.qp.epsilon' must be a float"),
+        ("seed: 1.5", "'seed' must be a int"),
+        ("model: models/nope.urdf", "model file 'models/nope.urdf' not found"),
+        ("model: package://other/x.urdf", "unknown package 'other'"),
+        ("controller: {kind: fly}", "controller.kind 'fly' is not one of"),
+        ("controller: {qp: {solver: gurobi}}", "solver 'gurobi' is not one of"),
+        ("duration: -1", "duration must be positive"),
+    ],
+)
+def test_bad_input_names_the_key(text, message):
+    with pytest.raises(ScenarioError, match=message.replace("(", r"\(").replace("[", r"\[")):
+        load_scenario_string(text, source="test.yaml")
+
+
+def test_missing_scenario_file():
+    with pytest.raises(ScenarioError, match="scenario file 'nowhere.yaml' not found"):
+        load_scenario("nowhere.yaml")
+
+
+def test_loading_does_not_share_mutable_defaults():
+    a = load_scenario_string("duration: 1")
+    b = load_scenario_string("duration: 2")
+    assert a.controller.qp is not b.controller.qp

@@ -1,0 +1,68 @@
+"""A 2 s standing simulation in the contact simulation, through the run records."""
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drake_biped.run import simulate
+from drake_biped.scenario import load_scenario
+
+STAND = Path(__file__).parent.parent / "diagrams" / "stand.yaml"
+
+
+@pytest.fixture(scope="module")
+def stand_run(tmp_path_factory):
+    scenario = dataclasses.replace(load_scenario(STAND), duration=2.0)
+    return simulate(scenario, tmp_path_factory.mktemp("stand"), progress=False)
+
+
+@pytest.mark.slow
+def test_standing_keeps_the_com_within_5_mm(stand_run):
+    summary = stand_run.summary
+    assert not summary["fell"]
+    assert summary["qp_failures"] == 0
+    assert summary["sim_time_s"] == pytest.approx(2.0)
+    assert summary["metrics"]["com_drift_max_m"] < 0.005
+    assert np.all(np.isfinite(stand_run.log.u))
+
+
+@pytest.mark.slow
+def test_measured_ground_reaction_carries_the_weight(stand_run):
+    plant = stand_run.built.plant
+    weight = plant.CalcTotalMass(plant.CreateDefaultContext()) * 9.81
+    late = stand_run.log.t > 1.0
+    fz = stand_run.log.foot_wrench[late, :, 1].sum(axis=1)
+    np.testing.assert_allclose(fz, weight, rtol=0.01)
+    # Each foot's center of pressure stays on its sole.
+    zmp = -stand_run.log.foot_wrench[late, :, 2] / stand_run.log.foot_wrench[late, :, 1]
+    assert np.all((zmp > -0.0508) & (zmp < 0.1524))
+
+
+@pytest.mark.slow
+def test_run_record_files(stand_run):
+    out = stand_run.output_dir
+    for name in ("log.npz", "summary.json", "diagram.dot", "torques.png", "ground_reaction.png"):
+        assert (out / name).is_file(), name
+    log = np.load(out / "log.npz")
+    for key in ("t", "q", "v", "u", "q_names", "v_names", "u_names", "model_file", "foot_wrench"):
+        assert key in log.files, key
+    assert log["foot_wrench"].shape == (len(log["t"]), 2, 3)
+    assert log["q"].shape == (len(log["t"]), 9)
+    summary = json.loads((out / "summary.json").read_text())
+    for key in ("real_time_factor", "tick_median_us", "tick_p99_us", "qp_failures", "fell"):
+        assert key in summary, key
+
+
+@pytest.mark.slow
+def test_a_shove_makes_a_fall_and_the_record_says_so(tmp_path):
+    scenario = load_scenario(STAND)
+    shove = dataclasses.replace(scenario.push, force=2000.0, start=0.2, duration=0.2)
+    scenario = dataclasses.replace(scenario, duration=3.0, push=shove)
+    result = simulate(scenario, tmp_path, progress=False)
+    assert result.summary["fell"]
+    assert result.summary["stopped_early"]
+    assert result.summary["fall"]["time"] < 3.0
+    assert (tmp_path / "log.npz").is_file()  # nothing lost on a fall
