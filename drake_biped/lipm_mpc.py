@@ -8,33 +8,38 @@ in place on every `plan`; `simulate_closed_loop` runs it in receding horizon on 
 Decision variables: U = [u_0 .. u_{N-1}], the ZMP rates [m/s] over the N samples of the horizon.
 
 Cost. Eq. 36 is w1 U'U + w2 |X_z - X_z^goal|^2. Neither term depends on the COM (the ZMP rows of
-eq. 27 are a pure integrator), so without the terminal equalities nothing would stop the COM from
-diverging at the rate omega; and the chapter's text asks the cost to also drive the COM to x_c^goal
-at t0 + N, a term its formula lacks. We add two terms, in the modes of the LIPM (divergent
-xi = x_c + xdot_c / omega, the capture point, and convergent zeta = x_c - xdot_c / omega):
+eq. 27 are a pure integrator), so with eq. 36 alone nothing stops the COM from diverging at the
+rate omega; and the chapter's text asks the cost to also drive the COM to x_c^goal at t0 + N, a
+term its formula lacks. In the modes of the LIPM, divergent xi = x_c + xdot_c / omega (the capture
+point) and convergent zeta = x_c - xdot_c / omega, we add:
 
-    w_dcm r^2,                  r = lam^-N (xi_N - xi_tail),
-    w_goal (zeta_N - x_c^goal)^2,  xi_tail = omega int_0^inf e^{-omega s} x_z^goal(t_N + s) ds.
+- one equality, the stability (capture-point) condition of intrinsically stable MPC (Scianca et
+  al. 2020), on when the terminal equalities are off:
 
-r = 0 is the condition for the COM to stay bounded if the ZMP follows its reference after the
-horizon (the "stability constraint" of intrinsically stable MPC, Scianca et al. 2020); the discount
-lam^-N (lam = e^{omega dT}, or 1 + omega dT for Euler, the model's unstable eigenvalue) makes its
-row O(1) instead of O(lam^N) ~ 3e4 at N dT = 3 s, so the QP stays well conditioned for every N.
-w_dcm = 1e3 keeps |r| below ~0.5 mm in the closed-loop walk; 1e2 is too weak against w1 (the ZMP
-rate is expensive: eq. 36's weights give ZMP tracking a time constant of sqrt(w1 / w2) ~ 3 s)
-and the closed loop diverges. The zeta term is the soft form of the chapter's terminal COM goal:
-with xi_N pinned by r, it sets x_c,N = (xi_N + zeta_N) / 2 without the x_c,N row, which is
-dominated by the unstable mode. w_goal = 10 brings the closed-loop walk to rest within 5 mm of the
-final midpoint at the end of the schedule, against 19 mm without it. With the terminal equalities
-on, both terms are constant on the feasible set and change nothing.
+      r = lam^-N (xi_N - xi_tail) = 0,  xi_tail = omega int_0^inf e^{-omega s} x_z^goal(t_N + s) ds,
 
-Terminal constraints (optional, `terminal_constraints`): x_c,N = x_c^goal and xdot_c,N = 0 with
-x_c^goal the desired ZMP at t_N, the end of the horizon. The source's COM_plan.m plans one step from
-double support to a goal one step ahead with the terminal velocity at 0 (its `desireV` is set and
-then overwritten with 0); COM_replan.m uses a goal and velocity that drift with the phase time in
-the stance-foot frame. Taking the goal from the schedule's desired ZMP is COM_plan.m's choice for
-any t0: the COM comes to rest above the planned ZMP at the end of every horizon (a capturable
-plan), and at the end of the walk that is the final midpoint.
+  the capture point that keeps the COM bounded if the ZMP follows its reference after the horizon.
+  lam is the model's unstable eigenvalue (e^{omega dT}, or 1 + omega dT for Euler); the discount
+  lam^-N makes the row O(1) instead of O(lam^N) ~ 3e4 at N dT = 3 s, well conditioned for every N.
+  A weight cannot replace it: w_dcm r^2 needs w_dcm >~ 1e3 to hold the closed loop (eq. 36 makes
+  the ZMP rate expensive: its tracking time constant is sqrt(w1 / w2) ~ 3 s), and even then the
+  leftover |r| ~ 5e-4 m grows by lam^N to a predicted COM 15 m off at the end of every horizon.
+- w_goal (zeta_N - x_c^goal)^2, the chapter's COM goal in soft form. With xi_N fixed by r, it
+  places x_c,N = (xi_N + zeta_N) / 2 without the x_c,N row, which the unstable mode dominates.
+  w_goal = 10 brings the closed-loop walk to rest within 5 mm of the final midpoint at the end of
+  the schedule, against 18 mm without it.
+
+Terminal constraints (optional, `terminal_constraints`, then they replace r = 0): x_c,N = x_c^goal
+and xdot_c,N = 0 with x_c^goal the desired ZMP at t_N, the end of the horizon. The source's
+COM_plan.m plans one step from double support to a goal one step ahead with terminal velocity 0
+(its `desireV` is set and then overwritten with 0); COM_replan.m uses a goal and velocity that drift
+with the phase time in the stance-foot frame. Taking the goal from the schedule's desired ZMP is
+COM_plan.m's choice for any t0: the COM comes to rest above the planned ZMP at the end of every
+horizon (a capturable plan), and at the end of the walk that is the final midpoint. They are
+imposed as their modes, lam^-N (xi_N - x_c^goal) = 0 and zeta_N = x_c^goal: the raw x_c,N and
+xdot_c,N rows are nearly parallel (both follow the unstable mode; norms ~2e3 and ~8e3), which
+stalls OSQP at its iteration limit; these have norms ~0.1 and ~0.5. On their feasible set the
+w_goal term is constant, so with them on the cost is eq. 36 exactly.
 
 ZMP bounds (eq. 28): the ZMP is linear between samples (zero-order-hold input), so sample k is
 kept inside the intersection of the supports over (t_k - dT, t_k + dT); then the ZMP lies inside
@@ -89,16 +94,14 @@ class MpcConfig:
     horizon_steps: int = 30  # N: a 3 s horizon at dT = 0.1 s (Table 1)
     w1: float = 1.0  # weight on U'U [1/(m/s)^2] (source: COM_replan.m w1)
     w2: float = 0.1  # weight on |X_z - X_z^goal|^2 [1/m^2] (source: COM_replan.m w2)
-    w_dcm: float = (
-        1000.0  # weight on r^2, the discounted terminal DCM residual [1/m^2] (module doc)
-    )
     w_goal: float = 10.0  # weight on (zeta_N - x_c^goal)^2, the soft COM goal [1/m^2] (module doc)
-    terminal_constraints: bool = False  # x_c,N = x_c^goal and xdot_c,N = 0 (COM_plan.m)
+    terminal_constraints: bool = False  # x_c,N = x_c^goal, xdot_c,N = 0 (COM_plan.m) for r = 0
     g: float = 9.81  # gravity [m/s^2]
     discretization: str = "exact"  # "exact" (zero-order hold) or "euler" (eq. 26)
     solver: str = "clarabel"  # "clarabel" or "osqp"
     bound_tolerance: float = 1e-6  # accepted ZMP bound violation of a solution [m]
     terminal_tolerance: float = 1e-6  # accepted terminal residual [m], [m/s]
+    capture_tolerance: float = 1e-3  # accepted terminal capture point outside the region [m]
 
     def __post_init__(self):
         lipm_omega(self.com_height, self.g)  # validates both
@@ -108,7 +111,7 @@ class MpcConfig:
             raise ValueError(f"MpcConfig.horizon_steps must be an int, got {self.horizon_steps!r}")
         if self.horizon_steps < 2:
             raise ValueError(f"MpcConfig.horizon_steps must be >= 2, got {self.horizon_steps}")
-        for name in ("w1", "w2", "w_dcm", "w_goal"):
+        for name in ("w1", "w2", "w_goal"):
             value = getattr(self, name)
             if not (value >= 0.0 and math.isfinite(value)):
                 raise ValueError(f"MpcConfig.{name} must be a finite weight >= 0, got {value}")
@@ -123,7 +126,7 @@ class MpcConfig:
             )
         if self.solver not in QP_SOLVERS:
             raise ValueError(f"MpcConfig.solver must be one of {QP_SOLVERS}, got {self.solver!r}")
-        for name in ("bound_tolerance", "terminal_tolerance"):
+        for name in ("bound_tolerance", "terminal_tolerance", "capture_tolerance"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"MpcConfig.{name} must be positive, got {getattr(self, name)}")
 
@@ -144,10 +147,10 @@ class MpcStructure:
     Attributes:
         prediction: the condensed LIPM prediction (eq. 27).
         H: the Hessian of the cost in the 1/2 U'HU convention (constant).
-        dcm_row, dcm_x0: r = dcm_row U + dcm_x0 x0 - discount xi_tail.
+        dcm_row, dcm_x0: lam^-N xi_N = dcm_row U + dcm_x0 x0 (discount = lam^-N).
+        zeta_row, zeta_x0: zeta_N = zeta_row U + zeta_x0 x0.
         tail_offsets, tail_weights: xi_tail = tail_weights . x_z^goal(t_N + tail_offsets).
-        terminal_rows, terminal_x0, terminal_goal_gain: the terminal equalities
-            terminal_rows U = terminal_goal_gain x_c^goal - terminal_x0 x0.
+        A_eq: the equality rows, [dcm_row] or, with the terminal constraints, [dcm_row; zeta_row].
     """
 
     def __init__(self, config: MpcConfig):
@@ -158,30 +161,29 @@ class MpcStructure:
         self.A_v, self.B_v = p.rows(1)
         self.A_z, self.B_z = p.rows(2)
         # The model's own unstable eigenvalue (e^{omega dT} exact, 1 + omega dT Euler), eigenvector
-        # [1, omega]: xi_N grows as lam^N, so lam^-N makes the row O(1).
+        # [1, omega]: xi_N grows as lam^N, so lam^-N makes its row O(1).
         lam = p.A_d[0, 0] + p.A_d[0, 1] * omega
         self.discount = lam ** (-n)
         c_xi = np.array([1.0, 1.0 / omega, 0.0])
+        c_zeta = np.array([1.0, -1.0 / omega, 0.0])
         self.dcm_row = self.discount * (c_xi @ p.B_bar[-3:])
         self.dcm_x0 = self.discount * (c_xi @ p.A_bar[-3:])
+        self.zeta_row = c_zeta @ p.B_bar[-3:]
+        self.zeta_x0 = c_zeta @ p.A_bar[-3:]
         self.tail_offsets, self.tail_weights = _dcm_tail_weights(omega, dt)
-        # x_c,N = goal and xdot_c,N = 0 as their modes: xi_N = goal (discounted) and zeta_N = goal,
-        # zeta = x_c - xdot_c / omega. The raw rows are nearly parallel (both dominated by the
-        # unstable mode, norms ~2e3 and ~8e3), which stalls OSQP; these have norms ~0.1 and ~0.5.
-        c_zeta = np.array([1.0, -1.0 / omega, 0.0])
-        self.terminal_rows = np.vstack([self.dcm_row, c_zeta @ p.B_bar[-3:]])
-        self.terminal_x0 = np.vstack([self.dcm_x0, c_zeta @ p.A_bar[-3:]])
-        self.terminal_goal_gain = np.array([self.discount, 1.0])  # b_eq = gain goal - x0 part
         self.H = 2.0 * (
             config.w1 * np.eye(n)
             + config.w2 * self.B_z.T @ self.B_z
-            + config.w_dcm * np.outer(self.dcm_row, self.dcm_row)
-            + config.w_goal * np.outer(self.terminal_rows[1], self.terminal_rows[1])
+            + config.w_goal * np.outer(self.zeta_row, self.zeta_row)
         )
+        if config.terminal_constraints:
+            self.A_eq = np.vstack([self.dcm_row, self.zeta_row])
+        else:
+            self.A_eq = self.dcm_row[None, :]
+        self.num_eq = self.A_eq.shape[0]
         self.step_offsets = dt * np.arange(1, n + 1)  # t_k - t0, k = 1..N
         # Reference samples for the horizon and the tail in one vectorized schedule call.
         self._ref_offsets = np.concatenate([self.step_offsets, n * dt + self.tail_offsets])
-        self.num_eq = 2 if config.terminal_constraints else 0
 
 
 def _dcm_tail_weights(omega: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -200,6 +202,44 @@ def _dcm_tail_weights(omega: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
     return dt * np.arange(m + 1), weights
 
 
+class CaptureRegion:
+    """The capture points from which the rest of the walk can bring the LIPM to rest.
+
+    With the ZMP anywhere inside the support at every instant (its rate is free), the capture
+    point xi = x_c + xdot_c / omega obeys xidot = omega (xi - x_z). Standing at the end, the set is
+    the final support; backwards through each phase of support [lo, hi], an interval [a, b] at
+    the phase's end becomes [lo + (a - lo) e, hi + (b - hi) e], e = e^{-omega (t_end - t)}, at t.
+    A plan whose terminal capture point leaves this set lets the COM fall whatever the ZMP does.
+
+    Args:
+        schedule: the walk.
+        omega: sqrt(g / z0) [1/s].
+    """
+
+    def __init__(self, schedule: GaitSchedule, omega: float):
+        self.schedule, self.omega = schedule, omega
+        phases = schedule.phases
+        ends = np.empty((len(phases), 2))  # the interval at each phase's end
+        a, b = schedule.zmp_bounds(phases[-1].t_start)
+        ends[-1] = a, b
+        for i in range(len(phases) - 1, 0, -1):
+            lo, hi = schedule.zmp_bounds(phases[i].t_start)
+            e = math.exp(-omega * phases[i].duration)
+            a, b = lo + (a - lo) * e, hi + (b - hi) * e
+            ends[i - 1] = a, b
+        self._ends = ends
+
+    def __call__(self, t: float) -> tuple[float, float]:
+        """(lo, hi) of the capture region at time t [s]."""
+        phase = self.schedule.phase(t)
+        lo, hi = self.schedule.zmp_bounds(t)
+        if phase.index == len(self.schedule.phases) - 1:
+            return lo, hi
+        a, b = self._ends[phase.index]
+        e = math.exp(-self.omega * max(phase.t_end - t, 0.0))
+        return lo + (a - lo) * e, hi + (b - hi) * e
+
+
 @dataclasses.dataclass
 class MpcProblem:
     """The condensed QP of one plan: min 1/2 U'HU + f'U, lb <= A_ineq U <= ub, A_eq U = b_eq.
@@ -210,9 +250,10 @@ class MpcProblem:
 
     Attributes:
         t0: the start time [s]; times: t_0 .. t_N [s], (N+1,); x0: [x_c, xdot_c, x_z] at t0.
-        H (N, N), f (N,): the cost (eq. 36 plus the DCM term, 1/2 U'HU + f'U convention of eq. 37).
+        H (N, N), f (N,): the cost, eq. 36 plus the COM-goal term, in the 1/2 U'HU + f'U
+            convention of eq. 37.
         A_ineq (N, N), lb, ub (N,): the ZMP bounds on X_z as two-sided rows (eq. 28).
-        A_eq (n_eq, N), b_eq (n_eq,): the terminal equalities (n_eq = 0 when off).
+        A_eq (n_eq, N), b_eq (n_eq,): r = 0 (n_eq = 1), or the terminal equalities (n_eq = 2).
         zmp_lo, zmp_hi (N,): the ZMP bounds at t_1 .. t_N [m]; zmp_goal (N,): X_z^goal [m].
         com_goal: x_c^goal, the desired ZMP at t_N [m]; xi_tail: the reference's DCM at t_N [m].
     """
@@ -268,8 +309,8 @@ def build_mpc_problem(
 ) -> MpcProblem:
     """The condensed MPC problem from state x0 = [x_c, xdot_c, x_z] at t0 [s].
 
-    Cost eq. 36 (plus the DCM term, module docstring), ZMP inequalities eq. 28 over the N1, N2, N3
-    domains of the schedule, the terminal equalities when configured, prediction rows eq. 27.
+    Cost eq. 36 (plus the COM-goal term, module docstring), ZMP inequalities eq. 28 over the N1,
+    N2, N3 domains of the schedule, r = 0 or the terminal equalities, prediction rows eq. 27.
     """
     cfg, s = structure.config, structure
     x0 = np.asarray(x0, dtype=float)
@@ -289,13 +330,15 @@ def build_mpc_problem(
     com_offset = s.A_c @ x0
     vel_offset = s.A_v @ x0
     dcm_offset = float(s.dcm_x0 @ x0 - s.discount * xi_tail)
-    f = 2.0 * (cfg.w2 * (s.B_z.T @ (zmp_offset - zmp_goal)) + cfg.w_dcm * dcm_offset * s.dcm_row)
-    f += 2.0 * cfg.w_goal * (s.terminal_x0[1] @ x0 - com_goal) * s.terminal_rows[1]
+    zeta_offset = float(s.zeta_x0 @ x0)
+    f = 2.0 * (
+        cfg.w2 * (s.B_z.T @ (zmp_offset - zmp_goal))
+        + cfg.w_goal * (zeta_offset - com_goal) * s.zeta_row
+    )
     if cfg.terminal_constraints:
-        A_eq = s.terminal_rows
-        b_eq = s.terminal_goal_gain * com_goal - s.terminal_x0 @ x0
+        b_eq = np.array([s.discount * com_goal - s.dcm_x0 @ x0, com_goal - zeta_offset])
     else:
-        A_eq, b_eq = np.zeros((0, n)), np.zeros(0)
+        b_eq = np.array([-dcm_offset])
     return MpcProblem(
         t0=float(t0),
         times=np.concatenate([[t0], t_k]),
@@ -305,7 +348,7 @@ def build_mpc_problem(
         A_ineq=s.B_z,
         lb=zmp_lo - zmp_offset,
         ub=zmp_hi - zmp_offset,
-        A_eq=A_eq,
+        A_eq=s.A_eq,
         b_eq=b_eq,
         zmp_lo=zmp_lo,
         zmp_hi=zmp_hi,
@@ -384,6 +427,7 @@ class LipmMpc:
         self.config = config
         self.schedule = schedule
         self.structure = MpcStructure(config)
+        self.capture_region = CaptureRegion(schedule, config.omega)
         self._qps: dict[tuple[int, int], ParametricQp] = {}
         self._qp()  # build it now, not in the first control tick
 
@@ -403,11 +447,19 @@ class LipmMpc:
         """The condensed problem at (t0, x0), without solving it."""
         return build_mpc_problem(self.structure, self.schedule, t0, x0)
 
-    def plan(self, t0: float, x0: np.ndarray) -> MpcPlan:
+    def plan(self, t0: float, x0: np.ndarray, initial_guess: np.ndarray | None = None) -> MpcPlan:
         """Plans from x0 = [x_c, xdot_c, x_z] at t0 [s]; raises InfeasiblePlanError.
 
-        The solution is checked against the bounds and the terminal equalities after the solve;
-        no plan that violates them by more than the configured tolerances is ever returned.
+        The solution is checked after the solve against the ZMP bounds, the terminal equalities
+        (when on) and the capture region at t_N (a safety net: r = 0 and the terminal equalities
+        both put the capture point inside it); no plan that misses them by more than the
+        configured tolerances is ever returned.
+
+        Args:
+            t0: the start time [s].
+            x0: the initial state.
+            initial_guess: a warm start for U (e.g. the last plan shifted by one sample); default
+                the last solution of this QP.
         """
         start = time.perf_counter()
         cfg = self.config
@@ -422,9 +474,11 @@ class LipmMpc:
             prob.A_eq if qp.num_eq else None,
             prob.b_eq if qp.num_eq else None,
         )
-        result = qp.solve()
-        what = "the ZMP bounds" + (
-            " with the terminal COM position and zero velocity" if cfg.terminal_constraints else ""
+        result = qp.solve(initial_guess)
+        what = "the ZMP bounds with " + (
+            "the terminal COM position and zero velocity"
+            if cfg.terminal_constraints
+            else "the capture-point condition r = 0"
         )
         if not result.ok:
             raise InfeasiblePlanError(
@@ -455,6 +509,17 @@ class LipmMpc:
                     f"the terminal COM misses x_c^goal = {prob.com_goal:.4f} m, velocity 0 by "
                     f"{terminal:.2e} at t = {prob.times[-1]:.3f} s",
                 )
+        omega = self.structure.prediction.omega
+        xi_n = X[-1, 0] + X[-1, 1] / omega
+        cap_lo, cap_hi = self.capture_region(prob.times[-1])
+        outside = max(cap_lo - xi_n, xi_n - cap_hi)
+        if outside > cfg.capture_tolerance:
+            raise InfeasiblePlanError(
+                t0,
+                f"the COM cannot be caught: the capture point at t = {prob.times[-1]:.3f} s, "
+                f"{xi_n:.4f} m, lies {outside:.3f} m outside [{cap_lo:.4f}, {cap_hi:.4f}] m, the "
+                "region from which the remaining steps can bring the COM to rest",
+            )
         return MpcPlan(
             t0=float(t0),
             times=prob.times,
@@ -471,7 +536,7 @@ class LipmMpc:
             solve_time=result.solve_time,
             wall_time=time.perf_counter() - start,
             iterations=result.iterations,
-            omega=self.structure.prediction.omega,
+            omega=omega,
         )
 
 
