@@ -1,50 +1,9 @@
-"""LIPM-MPC walking pattern generation (chapter eqs. 27, 28, 36): the problem, then the QP.
+"""The LIPM-MPC solved: a QP built once and updated in place, and its receding-horizon loop.
 
-The problem description (`MpcConfig`, `MpcStructure`, `build_mpc_problem` -> `MpcProblem`) is pure
-numpy and knows nothing of solvers; it exposes plain matrices so the unified QP of eq. 37 can
-embed it as a block. `LipmMpc` builds one `ParametricQp` per horizon structure once and updates it
-in place on every `plan`; `simulate_closed_loop` runs it in receding horizon on the LIPM itself.
-
-Decision variables: U = [u_0 .. u_{N-1}], the ZMP rates [m/s] over the N samples of the horizon.
-
-Cost. Eq. 36 is w1 U'U + w2 |X_z - X_z^goal|^2. Neither term depends on the COM (the ZMP rows of
-eq. 27 are a pure integrator), so with eq. 36 alone nothing stops the COM from diverging at the
-rate omega; and the chapter's text asks the cost to also drive the COM to x_c^goal at t0 + N, a
-term its formula lacks. In the modes of the LIPM, divergent xi = x_c + xdot_c / omega (the capture
-point) and convergent zeta = x_c - xdot_c / omega, we add:
-
-- one equality, the stability (capture-point) condition of intrinsically stable MPC (Scianca et
-  al. 2020), on when the terminal equalities are off:
-
-      r = lam^-N (xi_N - xi_tail) = 0,  xi_tail = omega int_0^inf e^{-omega s} x_z^goal(t_N + s) ds,
-
-  the capture point that keeps the COM bounded if the ZMP follows its reference after the horizon.
-  lam is the model's unstable eigenvalue (e^{omega dT}, or 1 + omega dT for Euler); the discount
-  lam^-N makes the row O(1) instead of O(lam^N) ~ 3e4 at N dT = 3 s, well conditioned for every N.
-  A weight cannot replace it: w_dcm r^2 needs w_dcm >~ 1e3 to hold the closed loop (eq. 36 makes
-  the ZMP rate expensive: its tracking time constant is sqrt(w1 / w2) ~ 3 s), and even then the
-  leftover |r| ~ 5e-4 m grows by lam^N to a predicted COM 15 m off at the end of every horizon.
-- w_goal (zeta_N - x_c^goal)^2, the chapter's COM goal in soft form. With xi_N fixed by r, it
-  places x_c,N = (xi_N + zeta_N) / 2 without the x_c,N row, which the unstable mode dominates.
-  w_goal = 10 brings the closed-loop walk to rest within 5 mm of the final midpoint at the end of
-  the schedule, against 18 mm without it.
-
-Terminal constraints (optional, `terminal_constraints`, then they replace r = 0): x_c,N = x_c^goal
-and xdot_c,N = 0 with x_c^goal the desired ZMP at t_N, the end of the horizon. The source's
-COM_plan.m plans one step from double support to a goal one step ahead with terminal velocity 0
-(its `desireV` is set and then overwritten with 0); COM_replan.m uses a goal and velocity that drift
-with the phase time in the stance-foot frame. Taking the goal from the schedule's desired ZMP is
-COM_plan.m's choice for any t0: the COM comes to rest above the planned ZMP at the end of every
-horizon (a capturable plan), and at the end of the walk that is the final midpoint. They are
-imposed as their modes, lam^-N (xi_N - x_c^goal) = 0 and zeta_N = x_c^goal: the raw x_c,N and
-xdot_c,N rows are nearly parallel (both follow the unstable mode; norms ~2e3 and ~8e3), which
-stalls OSQP at its iteration limit; these have norms ~0.1 and ~0.5. On their feasible set the
-w_goal term is constant, so with them on the cost is eq. 36 exactly.
-
-ZMP bounds (eq. 28): the ZMP is linear between samples (zero-order-hold input), so sample k is
-kept inside the intersection of the supports over (t_k - dT, t_k + dT); then the ZMP lies inside
-the support at every instant, even when phase changes fall between samples. The three domains
-N1, N2, N3 of the chapter fall out of sampling the gait schedule at t0 + k dT.
+`LipmMpc` turns each `MpcProblem` (lipm_mpc_problem.py, eqs. 27, 28, 36) into coefficients of one
+pre-built `ParametricQp` per horizon structure, solves it (Clarabel or OSQP, warm-started) and
+checks the solution before returning it as an `MpcPlan`; `simulate_closed_loop` runs it in receding
+horizon on the exact LIPM, the plain Python API that plans a walk without a diagram.
 """
 
 from __future__ import annotations
@@ -56,19 +15,29 @@ import time
 import numpy as np
 
 from drake_biped.gait import GaitSchedule
-from drake_biped.lipm import (
-    DISCRETIZATIONS,
-    LipmPrediction,
-    lipm_omega,
-    lipm_prediction,
-    lipm_state_at,
+from drake_biped.lipm import LipmPrediction, lipm_state_at
+from drake_biped.lipm_mpc_problem import (
+    CaptureRegion,
+    MpcConfig,
+    MpcProblem,
+    MpcStructure,
+    build_mpc_problem,
 )
-from drake_biped.qp import QP_SOLVERS, ParametricQp
+from drake_biped.qp import ParametricQp
 
-# Tail of the DCM integral: sampled until e^{-omega s} < 1e-6, then the last value is held.
-_TAIL_DECAY = 14.0
-# Phase changes closer than this to the edge of a sample's window do not count [s].
-_WINDOW_EPS = 1e-9
+__all__ = [
+    "CaptureRegion",
+    "ClosedLoopResult",
+    "InfeasiblePlanError",
+    "LipmMpc",
+    "MpcConfig",
+    "MpcPlan",
+    "MpcProblem",
+    "MpcStructure",
+    "build_mpc_problem",
+    "interpolate_plan",
+    "simulate_closed_loop",
+]
 
 
 class InfeasiblePlanError(RuntimeError):
@@ -85,288 +54,6 @@ class InfeasiblePlanError(RuntimeError):
         super().__init__(f"LIPM-MPC plan at t0 = {t0:.3f} s is infeasible: {reason}")
 
 
-@dataclasses.dataclass(frozen=True)
-class MpcConfig:
-    """The LIPM-MPC parameters (defaults: the chapter's Table 1 and the MATLAB source)."""
-
-    com_height: float  # z0, the LIPM's constant COM height [m] (from the caller's robot)
-    dt: float = 0.1  # MPC sampling time dT [s] (Table 1)
-    horizon_steps: int = 30  # N: a 3 s horizon at dT = 0.1 s (Table 1)
-    w1: float = 1.0  # weight on U'U [1/(m/s)^2] (source: COM_replan.m w1)
-    w2: float = 0.1  # weight on |X_z - X_z^goal|^2 [1/m^2] (source: COM_replan.m w2)
-    w_goal: float = 10.0  # weight on (zeta_N - x_c^goal)^2, the soft COM goal [1/m^2] (module doc)
-    terminal_constraints: bool = False  # x_c,N = x_c^goal, xdot_c,N = 0 (COM_plan.m) for r = 0
-    g: float = 9.81  # gravity [m/s^2]
-    discretization: str = "exact"  # "exact" (zero-order hold) or "euler" (eq. 26)
-    solver: str = "clarabel"  # "clarabel" or "osqp"
-    bound_tolerance: float = 1e-6  # accepted ZMP bound violation of a solution [m]
-    terminal_tolerance: float = 1e-6  # accepted terminal residual [m], [m/s]
-    capture_tolerance: float = 1e-3  # accepted terminal capture point outside the region [m]
-
-    def __post_init__(self):
-        lipm_omega(self.com_height, self.g)  # validates both
-        if not (self.dt > 0.0 and math.isfinite(self.dt)):
-            raise ValueError(f"MpcConfig.dt must be a positive sampling time [s], got {self.dt}")
-        if isinstance(self.horizon_steps, bool) or not isinstance(self.horizon_steps, int):
-            raise ValueError(f"MpcConfig.horizon_steps must be an int, got {self.horizon_steps!r}")
-        if self.horizon_steps < 2:
-            raise ValueError(f"MpcConfig.horizon_steps must be >= 2, got {self.horizon_steps}")
-        for name in ("w1", "w2", "w_goal"):
-            value = getattr(self, name)
-            if not (value >= 0.0 and math.isfinite(value)):
-                raise ValueError(f"MpcConfig.{name} must be a finite weight >= 0, got {value}")
-        if self.w1 <= 0.0:
-            raise ValueError(
-                "MpcConfig.w1 must be > 0: it keeps the QP's Hessian positive definite"
-            )
-        if self.discretization not in DISCRETIZATIONS:
-            raise ValueError(
-                f"MpcConfig.discretization must be one of {DISCRETIZATIONS}, "
-                f"got {self.discretization!r}"
-            )
-        if self.solver not in QP_SOLVERS:
-            raise ValueError(f"MpcConfig.solver must be one of {QP_SOLVERS}, got {self.solver!r}")
-        for name in ("bound_tolerance", "terminal_tolerance", "capture_tolerance"):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"MpcConfig.{name} must be positive, got {getattr(self, name)}")
-
-    @property
-    def omega(self) -> float:
-        """sqrt(g / z0) [1/s]."""
-        return lipm_omega(self.com_height, self.g)
-
-    @property
-    def horizon(self) -> float:
-        """N dT [s]."""
-        return self.horizon_steps * self.dt
-
-
-class MpcStructure:
-    """The parts of the MPC problem that depend on the configuration only, computed once.
-
-    Attributes:
-        prediction: the condensed LIPM prediction (eq. 27).
-        H: the Hessian of the cost in the 1/2 U'HU convention (constant).
-        dcm_row, dcm_x0: lam^-N xi_N = dcm_row U + dcm_x0 x0 (discount = lam^-N).
-        zeta_row, zeta_x0: zeta_N = zeta_row U + zeta_x0 x0.
-        tail_offsets, tail_weights: xi_tail = tail_weights . x_z^goal(t_N + tail_offsets).
-        A_eq: the equality rows, [dcm_row] or, with the terminal constraints, [dcm_row; zeta_row].
-    """
-
-    def __init__(self, config: MpcConfig):
-        self.config = config
-        n, dt, omega = config.horizon_steps, config.dt, config.omega
-        self.prediction = p = lipm_prediction(omega, dt, n, config.discretization)
-        self.A_c, self.B_c = p.rows(0)
-        self.A_v, self.B_v = p.rows(1)
-        self.A_z, self.B_z = p.rows(2)
-        # The model's own unstable eigenvalue (e^{omega dT} exact, 1 + omega dT Euler), eigenvector
-        # [1, omega]: xi_N grows as lam^N, so lam^-N makes its row O(1).
-        lam = p.A_d[0, 0] + p.A_d[0, 1] * omega
-        self.discount = lam ** (-n)
-        c_xi = np.array([1.0, 1.0 / omega, 0.0])
-        c_zeta = np.array([1.0, -1.0 / omega, 0.0])
-        self.dcm_row = self.discount * (c_xi @ p.B_bar[-3:])
-        self.dcm_x0 = self.discount * (c_xi @ p.A_bar[-3:])
-        self.zeta_row = c_zeta @ p.B_bar[-3:]
-        self.zeta_x0 = c_zeta @ p.A_bar[-3:]
-        self.tail_offsets, self.tail_weights = _dcm_tail_weights(omega, dt)
-        self.H = 2.0 * (
-            config.w1 * np.eye(n)
-            + config.w2 * self.B_z.T @ self.B_z
-            + config.w_goal * np.outer(self.zeta_row, self.zeta_row)
-        )
-        if config.terminal_constraints:
-            self.A_eq = np.vstack([self.dcm_row, self.zeta_row])
-        else:
-            self.A_eq = self.dcm_row[None, :]
-        self.num_eq = self.A_eq.shape[0]
-        self.step_offsets = dt * np.arange(1, n + 1)  # t_k - t0, k = 1..N
-        # Reference samples for the horizon and the tail in one vectorized schedule call.
-        self._ref_offsets = np.concatenate([self.step_offsets, n * dt + self.tail_offsets])
-
-
-def _dcm_tail_weights(omega: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Weights w_j with omega int_0^inf e^{-omega s} z(s) ds = sum_j w_j z(j dt).
-
-    Exact for z linear between the samples j dt, j = 0..M, and constant after the last one.
-    """
-    m = int(math.ceil(_TAIL_DECAY / (omega * dt)))
-    decay = math.exp(-omega * dt)
-    phi = (1.0 - decay * (1.0 + omega * dt)) / (omega * dt)  # share of the segment's end value
-    start = np.exp(-omega * dt * np.arange(m))  # e^{-omega s_j}, j = 0..M-1
-    weights = np.zeros(m + 1)
-    weights[:m] += start * (1.0 - decay - phi)
-    weights[1:] += start * phi
-    weights[m] += math.exp(-omega * dt * m)
-    return dt * np.arange(m + 1), weights
-
-
-class CaptureRegion:
-    """The capture points from which the rest of the walk can bring the LIPM to rest.
-
-    With the ZMP anywhere inside the support at every instant (its rate is free), the capture
-    point xi = x_c + xdot_c / omega obeys xidot = omega (xi - x_z). Standing at the end, the set is
-    the final support; backwards through each phase of support [lo, hi], an interval [a, b] at
-    the phase's end becomes [lo + (a - lo) e, hi + (b - hi) e], e = e^{-omega (t_end - t)}, at t.
-    A plan whose terminal capture point leaves this set lets the COM fall whatever the ZMP does.
-
-    Args:
-        schedule: the walk.
-        omega: sqrt(g / z0) [1/s].
-    """
-
-    def __init__(self, schedule: GaitSchedule, omega: float):
-        self.schedule, self.omega = schedule, omega
-        phases = schedule.phases
-        ends = np.empty((len(phases), 2))  # the interval at each phase's end
-        a, b = schedule.zmp_bounds(phases[-1].t_start)
-        ends[-1] = a, b
-        for i in range(len(phases) - 1, 0, -1):
-            lo, hi = schedule.zmp_bounds(phases[i].t_start)
-            e = math.exp(-omega * phases[i].duration)
-            a, b = lo + (a - lo) * e, hi + (b - hi) * e
-            ends[i - 1] = a, b
-        self._ends = ends
-
-    def __call__(self, t: float) -> tuple[float, float]:
-        """(lo, hi) of the capture region at time t [s]."""
-        phase = self.schedule.phase(t)
-        lo, hi = self.schedule.zmp_bounds(t)
-        if phase.index == len(self.schedule.phases) - 1:
-            return lo, hi
-        a, b = self._ends[phase.index]
-        e = math.exp(-self.omega * max(phase.t_end - t, 0.0))
-        return lo + (a - lo) * e, hi + (b - hi) * e
-
-
-@dataclasses.dataclass
-class MpcProblem:
-    """The condensed QP of one plan: min 1/2 U'HU + f'U, lb <= A_ineq U <= ub, A_eq U = b_eq.
-
-    Plain matrices, to be solved alone or embedded in the unified QP (eq. 37) as its U block.
-    The predicted COM position, velocity and ZMP at t_1 .. t_N are `com_rows @ U + com_offset`,
-    `vel_rows @ U + vel_offset` and `zmp_rows @ U + zmp_offset` (eq. 27).
-
-    Attributes:
-        t0: the start time [s]; times: t_0 .. t_N [s], (N+1,); x0: [x_c, xdot_c, x_z] at t0.
-        H (N, N), f (N,): the cost, eq. 36 plus the COM-goal term, in the 1/2 U'HU + f'U
-            convention of eq. 37.
-        A_ineq (N, N), lb, ub (N,): the ZMP bounds on X_z as two-sided rows (eq. 28).
-        A_eq (n_eq, N), b_eq (n_eq,): r = 0 (n_eq = 1), or the terminal equalities (n_eq = 2).
-        zmp_lo, zmp_hi (N,): the ZMP bounds at t_1 .. t_N [m]; zmp_goal (N,): X_z^goal [m].
-        com_goal: x_c^goal, the desired ZMP at t_N [m]; xi_tail: the reference's DCM at t_N [m].
-    """
-
-    t0: float
-    times: np.ndarray
-    x0: np.ndarray
-    H: np.ndarray
-    f: np.ndarray
-    A_ineq: np.ndarray
-    lb: np.ndarray
-    ub: np.ndarray
-    A_eq: np.ndarray
-    b_eq: np.ndarray
-    zmp_lo: np.ndarray
-    zmp_hi: np.ndarray
-    zmp_goal: np.ndarray
-    com_goal: float
-    xi_tail: float
-    com_rows: np.ndarray
-    com_offset: np.ndarray
-    vel_rows: np.ndarray
-    vel_offset: np.ndarray
-    zmp_rows: np.ndarray
-    zmp_offset: np.ndarray
-    dcm_row: np.ndarray
-    dcm_offset: float
-
-    @property
-    def num_vars(self) -> int:
-        return self.H.shape[0]
-
-    def one_sided(self) -> tuple[np.ndarray, np.ndarray]:
-        """(C, d) with the ZMP bounds as C U <= d, the stacked form of eq. 28."""
-        return np.vstack([self.A_ineq, -self.A_ineq]), np.concatenate([self.ub, -self.lb])
-
-    def predict(self, U: np.ndarray) -> np.ndarray:
-        """The predicted states x_0 .. x_N, (N+1, 3)."""
-        X = np.empty((len(U) + 1, 3))
-        X[0] = self.x0
-        X[1:, 0] = self.com_rows @ U + self.com_offset
-        X[1:, 1] = self.vel_rows @ U + self.vel_offset
-        X[1:, 2] = self.zmp_rows @ U + self.zmp_offset
-        return X
-
-    def dcm_residual(self, U: np.ndarray) -> float:
-        """r, the discounted terminal DCM residual [m] (see the module docstring)."""
-        return float(self.dcm_row @ U + self.dcm_offset)
-
-
-def build_mpc_problem(
-    structure: MpcStructure, schedule: GaitSchedule, t0: float, x0: np.ndarray
-) -> MpcProblem:
-    """The condensed MPC problem from state x0 = [x_c, xdot_c, x_z] at t0 [s].
-
-    Cost eq. 36 (plus the COM-goal term, module docstring), ZMP inequalities eq. 28 over the N1,
-    N2, N3 domains of the schedule, r = 0 or the terminal equalities, prediction rows eq. 27.
-    """
-    cfg, s = structure.config, structure
-    x0 = np.asarray(x0, dtype=float)
-    if x0.shape != (3,) or not np.all(np.isfinite(x0)):
-        raise ValueError(f"x0 must be a finite [x_c, xdot_c, x_z], got {x0!r}")
-    n = cfg.horizon_steps
-    t_k = t0 + s.step_offsets
-    zmp_lo, zmp_hi = schedule.zmp_bounds_over(
-        t_k - cfg.dt + _WINDOW_EPS, t_k + cfg.dt - _WINDOW_EPS
-    )
-    refs = schedule.desired_zmp(t0 + s._ref_offsets)
-    zmp_goal = refs[:n]
-    com_goal = float(zmp_goal[-1])
-    xi_tail = float(s.tail_weights @ refs[n:])
-
-    zmp_offset = s.A_z @ x0
-    com_offset = s.A_c @ x0
-    vel_offset = s.A_v @ x0
-    dcm_offset = float(s.dcm_x0 @ x0 - s.discount * xi_tail)
-    zeta_offset = float(s.zeta_x0 @ x0)
-    f = 2.0 * (
-        cfg.w2 * (s.B_z.T @ (zmp_offset - zmp_goal))
-        + cfg.w_goal * (zeta_offset - com_goal) * s.zeta_row
-    )
-    if cfg.terminal_constraints:
-        b_eq = np.array([s.discount * com_goal - s.dcm_x0 @ x0, com_goal - zeta_offset])
-    else:
-        b_eq = np.array([-dcm_offset])
-    return MpcProblem(
-        t0=float(t0),
-        times=np.concatenate([[t0], t_k]),
-        x0=x0,
-        H=s.H,
-        f=f,
-        A_ineq=s.B_z,
-        lb=zmp_lo - zmp_offset,
-        ub=zmp_hi - zmp_offset,
-        A_eq=s.A_eq,
-        b_eq=b_eq,
-        zmp_lo=zmp_lo,
-        zmp_hi=zmp_hi,
-        zmp_goal=zmp_goal,
-        com_goal=com_goal,
-        xi_tail=xi_tail,
-        com_rows=s.B_c,
-        com_offset=com_offset,
-        vel_rows=s.B_v,
-        vel_offset=vel_offset,
-        zmp_rows=s.B_z,
-        zmp_offset=zmp_offset,
-        dcm_row=s.dcm_row,
-        dcm_offset=dcm_offset,
-    )
-
-
-# ---- the QP -------------------------------------------------------------------------------------
 @dataclasses.dataclass
 class MpcPlan:
     """A solved plan.
@@ -400,19 +87,25 @@ class MpcPlan:
     omega: float
 
     def state_at(self, t: float) -> np.ndarray:
-        """The plan's state at time t [s], interpolated with the exact continuous LIPM.
+        """The plan's state at time t [s], interpolated with the exact continuous LIPM."""
+        return interpolate_plan(self.X, self.U, t - self.t0, self.times[1] - self.t0, self.omega)
 
-        Before t0 it returns x_0, after t_N the terminal state x_N.
-        """
-        dt = self.times[1] - self.times[0]
-        n = len(self.U)
-        if t <= self.t0:
-            return self.X[0].copy()
-        k = min(int((t - self.t0) / dt), n - 1)
-        tau = min(t - self.times[k], dt)
-        if k == n - 1 and tau >= dt:
-            return self.X[n].copy()
-        return lipm_state_at(self.X[k], self.U[k], tau, self.omega)
+
+def interpolate_plan(
+    X: np.ndarray, U: np.ndarray, t_rel: float, dt: float, omega: float
+) -> np.ndarray:
+    """A plan's state t_rel [s] after its start: the exact LIPM from sample k with u_k held.
+
+    Before the start it returns x_0; after the end of the horizon, the terminal state x_N.
+    Between samples this is the continuous solution of eq. 25, not a linear interpolation.
+    """
+    n = len(U)
+    if t_rel <= 0.0:
+        return X[0].copy()
+    k = int(t_rel / dt)
+    if k >= n:
+        return X[n].copy()
+    return lipm_state_at(X[k], U[k], t_rel - k * dt, omega)
 
 
 class LipmMpc:
@@ -570,19 +263,72 @@ class ClosedLoopResult:
         xs.append(self.states[-1:])
         return np.concatenate(ts), np.vstack(xs)
 
-    def zmp_bound_violation(
-        self, schedule: GaitSchedule, step: float = 0.005
-    ) -> tuple[float, float]:
+    def zmp_at(self, t: np.ndarray) -> np.ndarray:
+        """The closed loop's ZMP at times t [s]: linear between samples (u held)."""
+        dt = self.times[1] - self.times[0]
+        k = np.clip(((t - self.times[0]) / dt).astype(int), 0, len(self.inputs) - 1)
+        return self.states[k, 2] + self.inputs[k] * (t - self.times[k])
+
+    def zmp_bound_violation(self, schedule: GaitSchedule) -> tuple[float, float]:
         """(largest violation [m], its time [s]) of the ZMP against the schedule's support.
 
-        Exact between samples: the ZMP is linear there and the bounds piecewise constant, so
-        checking a fine grid and both sides of every phase change would do; the grid is fine.
+        Exact: the ZMP is linear between samples and the bounds are constant within a phase, so
+        the worst point of each piece is at a sample or at a phase change, where the ZMP is
+        checked against the bounds on both sides.
         """
-        t, X = self.dense(step)
-        lo, hi = schedule.zmp_bounds(t)
-        excess = np.maximum(lo - X[:, 2], X[:, 2] - hi)
+        t_end = self.times[-1]
+        changes = np.array([p.t_start for p in schedule.phases[1:]])
+        changes = changes[(changes > self.times[0]) & (changes < t_end)]
+        t = np.concatenate([self.times[:-1], changes])
+        zmp = self.zmp_at(t)
+        excess = np.full(len(t), -np.inf)
+        for side in (t, np.concatenate([self.times[:-1], changes - 1e-9])):
+            lo, hi = schedule.zmp_bounds(side)
+            excess = np.maximum(excess, np.maximum(lo - zmp, zmp - hi))
         k = int(np.argmax(excess))
         return max(float(excess[k]), 0.0), float(t[k])
+
+    def metrics(self, schedule: GaitSchedule) -> dict:
+        """The figures of merit of the walk (issue 3), JSON-ready.
+
+        zmp_bound_violation_m (largest, exact) and its time (of the closest approach when it is
+        0); min_zmp_margin_m at the samples;
+        com_at_touchdown_m (at every footstep's touchdown); com_advance_per_step_m (between
+        consecutive forward-step touchdowns) and mean_com_advance_m ((COM at the end - COM at
+        the start) / num_steps); final_com_error_m and final_com_velocity_mps at the end of the
+        loop, against the schedule's final midpoint; terminal_residual_max (None when the
+        terminal equalities are off), capture_residual_max |r| [m]; solver and plan() wall time
+        median and p99 [ms].
+        """
+        violation, t_violation = self.zmp_bound_violation(schedule)
+        lo, hi = schedule.zmp_bounds(self.times[1:])
+        margin = float(np.min(np.minimum(self.states[1:, 2] - lo, hi - self.states[1:, 2])))
+        touchdowns = np.array([f.t_touchdown for f in schedule.footsteps])
+        touchdowns = touchdowns[touchdowns <= self.times[-1]]
+        com_td = np.interp(touchdowns, self.times, self.states[:, 0])
+        forward = com_td[: schedule.config.num_steps]
+        solve = np.array([p.solve_time for p in self.plans])
+        wall = np.array([p.wall_time for p in self.plans])
+        residuals = [p.terminal_residual for p in self.plans if p.terminal_residual is not None]
+        steps = max(schedule.config.num_steps, 1)
+        return {
+            "zmp_bound_violation_m": violation,
+            "zmp_bound_violation_time_s": t_violation,
+            "min_zmp_margin_m": margin,
+            "com_at_touchdown_m": com_td.tolist(),
+            "com_advance_per_step_m": np.diff(forward).tolist(),
+            "mean_com_advance_m": float(self.states[-1, 0] - self.states[0, 0]) / steps,
+            "final_time_s": float(self.times[-1]),
+            "final_com_error_m": float(self.states[-1, 0] - schedule.final_midpoint),
+            "final_com_velocity_mps": float(self.states[-1, 1]),
+            "terminal_residual_max": max(residuals) if residuals else None,
+            "capture_residual_max_m": float(max(abs(p.dcm_residual) for p in self.plans)),
+            "solve_time_median_ms": 1e3 * float(np.median(solve)),
+            "solve_time_p99_ms": 1e3 * float(np.percentile(solve, 99)),
+            "wall_time_median_ms": 1e3 * float(np.median(wall)),
+            "wall_time_p99_ms": 1e3 * float(np.percentile(wall, 99)),
+            "num_plans": len(self.plans),
+        }
 
 
 def simulate_closed_loop(
