@@ -1,7 +1,7 @@
 """Runs any scenario and writes its record.
 
-    python apps/simulate.py --scenario diagrams/stand.yaml [--output DIR]
-        [--visualize meshcat|meldis|none] [--duration S]
+python apps/simulate.py --scenario diagrams/stand.yaml [--output DIR]
+    [--visualize meshcat|meldis|none] [--duration S]
 """
 
 import argparse
@@ -42,8 +42,9 @@ def main(argv=None) -> int:
     result = simulate(scenario, output, visualize=args.visualize, meshcat=meshcat)
     s = result.summary
     print(
-        f"{scenario.name}: fell={s['fell']} sim {s['sim_time_s']:.2f} s in {s['wall_time_s']:.2f} s "
-        f"(real-time factor {s['real_time_factor']:.2f}), tick median {s['tick_median_us']:.0f} us, "
+        f"{scenario.name}: fell={s['fell']} sim {s['sim_time_s']:.2f} s "
+        f"in {s['wall_time_s']:.2f} s (real-time factor {s['real_time_factor']:.2f}), "
+        f"tick median {s['tick_median_us']:.0f} us, "
         f"QP failures {s['qp_failures']}"
     )
     print(f"Results in {result.output_dir.resolve()}")

@@ -1,28 +1,27 @@
 """The RES-CLF QP with ZMP, torque, contact and normal-force constraints (eqs. 21-24, 31-35).
 
-Decision variables, per contact mode (the soles in contact):
+Contact is eliminated as in eq. (34): with the extended dynamics D v_dot + H = B u + J' F (the
+line after eq. 24) and the supporting soles held still (J v_dot + Jdot_v = -k_d J v, the damping
+keeps the equality consistent when a sole slips), both the accelerations and the contact wrenches
+are affine in the torques (`contact_constrained_dynamics`):
 
-    z = [u_bar; delta],   u_bar = [u; F_1; ...],   F_i = [Fx, Fz, My] of sole i (world, at the
-                                                    sole point below the ankle)
+    v_dot = V_u u + V_0,     F = F_u u + F_0,     F_i = [Fx, Fz, My] of sole i (world, about the
+                                                   sole point below the ankle)
 
-With the extended dynamics D v_dot + H = B u + sum J_i' F_i (the line after eq. 24), the
-accelerations are affine in u_bar: v_dot = M^-1 [B J'] u_bar - M^-1 H. Keeping the contact
-wrenches as variables with the equality "supporting soles do not accelerate" (J v_dot + Jdot_v =
--k_d J v) is the same as eliminating them with eq. (34), and leaves F in reach of the friction,
-normal-force and ZMP rows. The outputs then read y_ddot = L_f + A u_bar (eq. 4, errors against the
-desired trajectory) and the QP is
+The outputs then read y_ddot - y_d_ddot = L_f + A u (eq. 4 for the errors), and the QP over
+z = [u; delta] is
 
-    min  |A u_bar + L_f|^2 + p delta^2 + p_1 delta + r_u |u|^2 + r_F |F|^2   (eq. 35, see below)
-    s.t. L_f V + L_g V (L_f + A u_bar) <= -rate V + delta,  delta >= 0  (eq. 33, clf.py)
+    min  |A u + L_f|^2 + p delta^2 + p_1 delta + r_u |u|^2             (eq. 35, see below)
+    s.t. L_f V + L_g V (L_f + A u) <= -rate V + delta,  delta >= 0      (eq. 33, clf.py)
          |u| <= u_max
-         F_z >= F_min,  |F_x| <= mu F_z                           (normal force, friction)
-         x_z^- <= -M_y / F_z <= x_z^+ for each sole                  (eq. 21, linear in F)
-         J_i v_dot + Jdot_v_i = -k_d J_i v                           (contact, eq. 34)
+         F_z >= F_min,  |F_x| <= mu F_z                                  (normal force, friction)
+         x_z^- <= -M_y / F_z <= x_z^+ for each sole                        (eq. 21, linear in F)
 
-The small regularization picks the internal forces between two feet in double support (they
-do not move the robot, so eq. 35 alone leaves them free) and keeps the QP strictly convex.
+Two additions to eq. (35), both small: p_1 delta (an exact penalty, see ClfQpConfig) and r_u |u|^2,
+which picks the torques among those that give the same motion (in double support three
+directions of u only squeeze the ground between the feet) and keeps the QP strictly convex.
+Seven variables and no equality rows: small, well scaled, fast.
 """
-
 
 import dataclasses
 
@@ -53,9 +52,7 @@ class ClfQpConfig:
     zmp_back: float = -0.05  # ZMP bound behind the sole point, along x [m] (source: -0.05)
     zmp_front: float = 0.15  # ZMP bound in front of the sole point [m] (source: +0.15)
     contact_damping: float = 20.0  # k_d of the contact rows [1/s]: pulls sole velocity to 0
-    torque_regularization: float = 1e-7  # r_u [(m/s^2)^2 / (N m)^2]: 1 N m costs ~ 1e-7 m/s^2
-    force_regularization: float = 1e-7  # r_F [(m/s^2)^2 / N^2]
-    internal_force_regularization: float = 1e-3  # on the internal forces only [(m/s^2)^2 / N^2]
+    torque_regularization: float = 1e-6  # r_u [(m/s^2)^2 / (N m)^2]
     solver: str = "clarabel"  # "osqp" or "clarabel"
 
     def __post_init__(self):
@@ -67,6 +64,48 @@ class ClfQpConfig:
                 f"ClfQpConfig: zmp_back ({self.zmp_back}) must be below zmp_front "
                 f"({self.zmp_front})"
             )
+
+
+@dataclasses.dataclass
+class ContactDynamics:
+    """v_dot = V_u u + V_0 and F = F_u u + F_0 with the supporting soles held (eq. 34)."""
+
+    V_u: np.ndarray  # (nv, nu)
+    V_0: np.ndarray  # (nv,)
+    F_u: np.ndarray  # (3 k, nu), k soles in contact
+    F_0: np.ndarray  # (3 k,)
+
+
+def contact_constrained_dynamics(
+    snap: RobotSnapshot, B: np.ndarray, stance: tuple[str, ...], contact_damping: float
+) -> ContactDynamics:
+    """Eq. (34): the accelerations and contact wrenches as affine functions of the torques.
+
+    With Xi = J M^-1 J', the contact condition J v_dot + Jdot_v = -k_d J v gives
+    F = -Xi^-1 (J M^-1 (B u - H) + Jdot_v + k_d J v), and v_dot = M^-1 (B u + J' F - H).
+    """
+    M_inv = np.linalg.inv(snap.M)
+    if not stance:
+        return ContactDynamics(
+            M_inv @ B, -(M_inv @ snap.bias), np.zeros((0, B.shape[1])), np.zeros(0)
+        )
+    J = np.vstack([snap.soles[leg].J for leg in stance])
+    Jdv = np.concatenate([snap.soles[leg].Jdot_v for leg in stance])
+    JM = J @ M_inv
+    try:
+        Xi_inv = np.linalg.inv(JM @ J.T)
+    except np.linalg.LinAlgError:
+        # A stretched knee makes the contact Jacobian lose rank: take the least-squares wrench.
+        Xi_inv = np.linalg.pinv(JM @ J.T)
+    F_u = -Xi_inv @ (JM @ B)
+    F_0 = -Xi_inv @ (Jdv + contact_damping * (J @ snap.v) - JM @ snap.bias)
+    MJt = M_inv @ J.T
+    return ContactDynamics(
+        V_u=M_inv @ B + MJt @ F_u,
+        V_0=MJt @ F_0 - M_inv @ snap.bias,
+        F_u=F_u,
+        F_0=F_0,
+    )
 
 
 @dataclasses.dataclass
@@ -101,13 +140,6 @@ def wrench_rows(
     return A, lb, ub
 
 
-def _null_space(M: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """An orthonormal basis of the null space of M (columns)."""
-    _, sigma, Vt = np.linalg.svd(M)
-    rank = int(np.sum(sigma > tol * max(1.0, sigma[0])))
-    return Vt[rank:].T
-
-
 class ClfQp:
     """The CLF-QP of one robot, one ParametricQp per contact mode, built once.
 
@@ -133,22 +165,15 @@ class ClfQp:
             config.friction, config.min_normal_force, config.zmp_back, config.zmp_front
         )
         self._templates: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        self._regularization: dict[tuple[str, ...], np.ndarray] = {}
         for stance, k in modes.items():
-            n = self.nu + WRENCH_SIZE * len(stance) + 1
+            n = self.nu + 1
             num_ineq = 2 + self.nu + len(self._wrench[1]) * len(stance)
-            self._qps[stance] = ParametricQp(
-                n, num_ineq, WRENCH_SIZE * len(stance), config.solver, name="z"
-            )
+            self._qps[stance] = ParametricQp(n, num_ineq, 0, config.solver, name="z")
             self._clfs[stance] = ResClf(k, config.epsilon)
             self._templates[stance] = self._constant_rows(stance, n, num_ineq)
-            self._regularization[stance] = 2.0 * np.diag(
-                [config.torque_regularization] * self.nu
-                + [config.force_regularization] * (n - 1 - self.nu)
-            )
 
     def _constant_rows(self, stance, n, num_ineq):
-        """The inequality rows that never change: torque limits and the wrench rows."""
+        """Rows that never change (delta >= 0, torque limits), room for the others."""
         cfg, nu = self.config, self.nu
         A_in = np.zeros((num_ineq, n))
         lb = np.full(num_ineq, -np.inf)
@@ -156,13 +181,6 @@ class ClfQp:
         A_in[1, -1], lb[1] = 1.0, 0.0  # delta >= 0
         A_in[2 : 2 + nu, :nu] = np.eye(nu)
         lb[2 : 2 + nu], ub[2 : 2 + nu] = -cfg.torque_limit, cfg.torque_limit
-        Aw, lbw, ubw = self._wrench
-        row = 2 + nu
-        for i in range(len(stance)):
-            col = nu + WRENCH_SIZE * i
-            A_in[row : row + len(lbw), col : col + WRENCH_SIZE] = Aw
-            lb[row : row + len(lbw)], ub[row : row + len(lbw)] = lbw, ubw
-            row += len(lbw)
         return A_in, lb, ub
 
     def num_variables(self, stance: tuple[str, ...]) -> int:
@@ -182,59 +200,52 @@ class ClfQp:
             raise ValueError(
                 f"mode {stance} tracks {clf.num_outputs} outputs, got {outputs.num_outputs}"
             )
-        nc = WRENCH_SIZE * len(stance)
-        n = nu + nc + 1
-        J_c = np.vstack([snap.soles[leg].J for leg in stance])
-        Jdv_c = np.concatenate([snap.soles[leg].Jdot_v for leg in stance])
-        vdot_lin, vdot_0 = snap.accelerations(self.B, np.column_stack([self.B, J_c.T]))
+        dyn = contact_constrained_dynamics(snap, self.B, stance, cfg.contact_damping)
 
-        # Outputs: y_ddot - y_d_ddot = L_f + A u_bar.
-        A = outputs.J @ vdot_lin
-        L_f = outputs.J @ vdot_0 + outputs.Jdot_v - outputs.y_d_ddot
+        # Outputs: y_ddot - y_d_ddot = L_f + A u.
+        A = outputs.J @ dyn.V_u
+        L_f = outputs.J @ dyn.V_0 + outputs.Jdot_v - outputs.y_d_ddot
         eta = outputs.eta(snap.v)
         V, LfV, LgV = clf.evaluate(eta)
 
+        n = nu + 1
         H = np.zeros((n, n))
         f = np.zeros(n)
-        H[:-1, :-1] = 2.0 * (A.T @ A)
-        f[:-1] = 2.0 * (A.T @ L_f)
-        H[:-1, :-1] += self._regularization[stance]
-        if cfg.internal_force_regularization > 0 and len(stance) > 1:
-            # The directions that move neither the outputs nor the soles (internal forces
-            # between two feet): eq. (35) leaves them free; a weight on them alone fixes them
-            # without biasing the tracking, and keeps first-order solvers (OSQP) conditioned.
-            N = _null_space(np.vstack([A, J_c @ vdot_lin]))
-            H[:-1, :-1] += 2.0 * cfg.internal_force_regularization * (N @ N.T)
+        H[:nu, :nu] = 2.0 * (A.T @ A + cfg.torque_regularization * np.eye(nu))
+        f[:nu] = 2.0 * (A.T @ L_f)
         H[-1, -1] = 2.0 * cfg.relaxation_weight
         f[-1] = cfg.relaxation_linear_weight
 
         A_in, lb, ub = self._templates[stance]
-        # RES-CLF (eq. 33): LgV A u_bar - delta <= -rate V - LfV - LgV L_f.
+        # RES-CLF (eq. 33): LgV A u - delta <= -rate V - LfV - LgV L_f.
         # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
         # the raw row grows like epsilon^2, and an interior-point solver then misreads a
         # feasible QP as infeasible. delta is a rate of that normalized V.
         c = clf.normalization
-        A_in[0, :-1] = c * (LgV @ A)
+        A_in[0, :nu] = c * (LgV @ A)
         A_in[0, -1] = -1.0
         ub[0] = -c * (clf.rate * V + LfV + LgV @ L_f)
+        # Wrench rows of each sole, F_i = F_u,i u + F_0,i (eq. 21, friction, normal force).
+        Aw, lbw, ubw = self._wrench
+        m = len(lbw)
+        for i in range(len(stance)):
+            rows = slice(2 + nu + m * i, 2 + nu + m * (i + 1))
+            block = slice(WRENCH_SIZE * i, WRENCH_SIZE * (i + 1))
+            offset = Aw @ dyn.F_0[block]
+            A_in[rows, :nu] = Aw @ dyn.F_u[block]
+            lb[rows], ub[rows] = lbw - offset, ubw - offset
 
-        # Contact (eq. 34): J_c v_dot = -Jdot_v - k_d J_c v.
-        A_eq = np.zeros((nc, n))
-        A_eq[:, :-1] = J_c @ vdot_lin
-        b_eq = -Jdv_c - cfg.contact_damping * (J_c @ snap.v) - J_c @ vdot_0
-
-        qp.update(H, f, A_in, lb, ub, A_eq, b_eq)
+        qp.update(H, f, A_in, lb, ub)
         result = qp.solve(initial_guess)
-        z = result.x
-        u_bar = z[:-1]
+        u = result.x[:nu].copy()
+        F = dyn.F_u @ u + dyn.F_0
         return ClfQpSolution(
-            u=u_bar[:nu].copy(),
+            u=u,
             wrenches={
-                leg: u_bar[nu + WRENCH_SIZE * i : nu + WRENCH_SIZE * (i + 1)].copy()
-                for i, leg in enumerate(stance)
+                leg: F[WRENCH_SIZE * i : WRENCH_SIZE * (i + 1)] for i, leg in enumerate(stance)
             },
-            delta=float(z[-1]),
+            delta=float(result.x[-1]),
             V=V,
-            v_dot=vdot_lin @ u_bar + vdot_0,
+            v_dot=dyn.V_u @ u + dyn.V_0,
             result=result,
         )

@@ -66,7 +66,8 @@ def plot_ticks(log: RunLog, path: Path) -> None:
     solves = 1e6 * log.diagnostic("qp_solve_time")[1:]
     fig, ax = plt.subplots(figsize=(7, 4))
     bins = np.linspace(0, max(np.percentile(ticks, 99.5), 1.0), 60)
-    ax.hist(ticks, bins=bins, alpha=0.7, label=f"controller tick (median {np.median(ticks):.0f} us)")
+    tick_label = f"controller tick (median {np.median(ticks):.0f} us)"
+    ax.hist(ticks, bins=bins, alpha=0.7, label=tick_label)
     ax.hist(solves, bins=bins, alpha=0.7, label=f"QP solver (median {np.median(solves):.0f} us)")
     ax.set_xlabel("wall time [us]")
     ax.set_ylabel("ticks")

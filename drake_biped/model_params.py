@@ -163,7 +163,9 @@ def _inertial(link: Link, indent: str) -> str:
 
 def _box_link(name: str, link: Link, length: float, width: float, color: str) -> str:
     """A link hanging down from its proximal joint by `length` (thigh, shin)."""
-    box = f'<origin xyz="0 0 {-length / 2:g}"/><geometry><box size="{width:g} {width:g} {length:g}"/>'
+    box = (
+        f'<origin xyz="0 0 {-length / 2:g}"/><geometry><box size="{width:g} {width:g} {length:g}"/>'
+    )
     # Collision boxes are slimmer than the visuals and stop short of the joints: they exist to
     # report a fall (a contact on anything but the soles), not to touch in normal walking.
     cbox = (
@@ -188,7 +190,8 @@ def _foot_link(name: str, p: AmberParams) -> str:
     for label, x in (("heel", -p.heel), ("toe", p.toe)):
         spheres += (
             f'    <collision name="{label}">\n'
-            f'      <origin xyz="{x:g} 0 {-h + r:g}"/><geometry><sphere radius="{r:g}"/></geometry>\n'
+            f'      <origin xyz="{x:g} 0 {-h + r:g}"/>'
+            f'<geometry><sphere radius="{r:g}"/></geometry>\n'
             "      <drake:proximity_properties>\n"
             f'        <drake:mu_static value="{FRICTION:g}"/>\n'
             f'        <drake:mu_dynamic value="{FRICTION:g}"/>\n'
@@ -202,9 +205,7 @@ def _foot_link(name: str, p: AmberParams) -> str:
         f'<geometry><box size="{length:g} 0.08 {h:g}"/></geometry>'
         '<material name="foot"/></visual>\n'
         + f"    <!-- sole: toe {p.toe:g} m ahead of, heel {p.heel:g} m behind, "
-        f"ankle {h:g} m above -->\n"
-        + spheres
-        + "  </link>\n"
+        f"ankle {h:g} m above -->\n" + spheres + "  </link>\n"
     )
 
 
@@ -233,7 +234,8 @@ def make_urdf(p: AmberParams) -> str:
     """The URDF text of parameter set `p` (planar base, 6 actuated joints, heel/toe spheres)."""
     parts = [
         '<?xml version="1.0"?>\n',
-        "<!-- Written by `python -m drake_biped.model_params`; edit the tables there, not here. -->\n",
+        "<!-- Written by `python -m drake_biped.model_params`; "
+        "edit the tables there, not here. -->\n",
         f"<!-- {p.source}. Total mass {p.total_mass:.3f} kg. -->\n",
         f'<robot name="{p.name}" xmlns:drake="http://drake.mit.edu">\n',
         '  <material name="torso"><color rgba="0.25 0.4 0.7 1"/></material>\n',
@@ -262,22 +264,35 @@ def make_urdf(p: AmberParams) -> str:
             _box_link(f"{side}_shin", p.shin, p.shin_length, 0.05, side),
             _foot_link(f"{side}_foot", p),
             _revolute(
-                f"{side}_hip", "torso", f"{side}_thigh", f"0 {y:g} 0", JOINT_LIMITS["hip"],
+                f"{side}_hip",
+                "torso",
+                f"{side}_thigh",
+                f"0 {y:g} 0",
+                JOINT_LIMITS["hip"],
                 p.torque_limit,
             ),
             _revolute(
-                f"{side}_knee", f"{side}_thigh", f"{side}_shin", f"0 0 {-p.thigh_length:g}",
-                JOINT_LIMITS["knee"], p.torque_limit,
+                f"{side}_knee",
+                f"{side}_thigh",
+                f"{side}_shin",
+                f"0 0 {-p.thigh_length:g}",
+                JOINT_LIMITS["knee"],
+                p.torque_limit,
             ),
             _revolute(
-                f"{side}_ankle", f"{side}_shin", f"{side}_foot", f"0 0 {-p.shin_length:g}",
-                JOINT_LIMITS["ankle"], p.torque_limit,
+                f"{side}_ankle",
+                f"{side}_shin",
+                f"{side}_foot",
+                f"0 0 {-p.shin_length:g}",
+                JOINT_LIMITS["ankle"],
+                p.torque_limit,
             ),
         ]
     parts += [_transmission(f"{side}_{j}") for side in LEGS for j in JOINTS]
     # The sole frame of each foot: on the sole, below the ankle; the controller's contact point.
     parts += [
-        f'  <frame name="{side}_sole" link="{side}_foot" xyz="0 0 {-p.ankle_height:g}" rpy="0 0 0"/>\n'
+        f'  <frame name="{side}_sole" link="{side}_foot" '
+        f'xyz="0 0 {-p.ankle_height:g}" rpy="0 0 0"/>\n'
         for side in LEGS
     ]
     # The robot never collides with itself: only with the ground.

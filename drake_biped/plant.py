@@ -13,8 +13,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.geometry import Box, HalfSpace, ProximityProperties
 from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import PackageMap
-from pydrake.multibody.parsing import Parser
+from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlant,
     CoulombFriction,
@@ -67,11 +66,9 @@ def _parse_robot(plant: MultibodyPlant, model: str) -> ModelInstanceIndex:
     parser = Parser(plant)
     parser.package_map().AddMap(make_package_map())
     (instance,) = parser.AddModels(str(path))
-    missing = [
-        name
-        for name in JOINT_NAMES
-        if not plant.HasJointNamed(name, instance)
-    ] + [name for name in SOLE_FRAMES.values() if not plant.HasFrameNamed(name, instance)]
+    missing = [name for name in JOINT_NAMES if not plant.HasJointNamed(name, instance)] + [
+        name for name in SOLE_FRAMES.values() if not plant.HasFrameNamed(name, instance)
+    ]
     if missing:
         raise ModelFileError(f"model file {str(path)!r} lacks the AMBER 3 elements {missing}")
     return instance
@@ -110,9 +107,7 @@ def robot_indices(plant: MultibodyPlant) -> RobotIndices:
     base = plant.GetJointByName("base")
     joints = [plant.GetJointByName(name) for name in JOINT_NAMES]
     # Actuators must come in JOINT_NAMES order: the controllers' u follows it.
-    actuated = [
-        plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices()
-    ]
+    actuated = [plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices()]
     if tuple(actuated) != JOINT_NAMES:
         raise ModelFileError(f"actuators {actuated} are not in the order {list(JOINT_NAMES)}")
     start = base.position_start()

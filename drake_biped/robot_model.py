@@ -50,8 +50,8 @@ class RobotSnapshot:
 
     def accelerations(self, B: np.ndarray, columns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(M^-1 [B J^T], -M^-1 H): v_dot = first @ u_bar + second for u_bar = [u; F]."""
-        sol = np.linalg.solve(self.M, np.column_stack([columns, self.bias]))
-        return sol[:, :-1], -sol[:, -1]
+        M_inv = np.linalg.inv(self.M)  # 9 x 9 SPD: inv + products beat solve's overhead
+        return M_inv @ columns, -(M_inv @ self.bias)
 
 
 class RobotModel:
@@ -106,9 +106,7 @@ class RobotModel:
                 pose=np.array([p[0], p[2], pitch]),
                 velocity=J @ v,
                 J=J,
-                Jdot_v=np.array(
-                    [Ab.translational()[0], Ab.translational()[2], Ab.rotational()[1]]
-                ),
+                Jdot_v=np.array([Ab.translational()[0], Ab.translational()[2], Ab.rotational()[1]]),
             )
         J_com_xz = J_com[[0, 2]]
         return RobotSnapshot(

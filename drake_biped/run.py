@@ -10,10 +10,9 @@ import time
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Meshcat
+from pydrake.geometry import Meshcat, MeshcatVisualizer
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
-from pydrake.geometry import MeshcatVisualizer
 
 from drake_biped import figures, metrics
 from drake_biped.diagram import BuiltDiagram, Visualize, build_diagram
@@ -85,6 +84,7 @@ def simulate(
     visualize: Visualize = "none",
     meshcat: Meshcat | None = None,
     progress: bool = True,
+    save_figures: bool = True,
 ) -> RunResult:
     """Builds the scenario's diagram, simulates `scenario.duration` s and writes the record."""
     output_dir = Path(output_dir)
@@ -134,7 +134,8 @@ def simulate(
         "metrics": metrics.evaluate(scenario, built.plant, log),
     }
     write_summary(output_dir / "summary.json", summary)
-    figures.save_all(scenario, built.plant, log, output_dir)
+    if save_figures:
+        figures.save_all(scenario, built.plant, log, output_dir)
     return RunResult(output_dir=output_dir, log=log, summary=summary, built=built)
 
 

@@ -6,7 +6,6 @@ value of the wrong type or a missing model file fails with `ScenarioError` namin
 the file.
 """
 
-
 import dataclasses
 import typing
 from pathlib import Path

@@ -28,13 +28,6 @@ def controller(request):
     return ClfQpController(DEFAULT_MODEL, ClfQpConfig(solver=request.param))
 
 
-OSQP_AT_REST = pytest.mark.xfail(
-    strict=True,
-    reason="known limitation: at rest the CLF holds with zero slack and the exact penalty's "
-    "large multiplier stalls OSQP (iteration limit); Clarabel is the default (README)",
-)
-
-
 def test_ports(controller):
     assert controller.get_input_port(0).get_name() == "robot_state"
     assert controller.get_input_port(0).size() == 18
@@ -43,9 +36,7 @@ def test_ports(controller):
     assert controller.GetOutputPort("diagnostics").size() == len(DIAGNOSTICS)
 
 
-def test_holds_the_robot_at_rest(controller, robot, stance_state, request):
-    if controller.config.solver == "osqp":
-        request.applymarker(OSQP_AT_REST)
+def test_holds_the_robot_at_rest(controller, robot, stance_state):
     snap = robot.evaluate(stance_state)
     ref = np.array([snap.com[0], snap.com[1], 0, 0, 0, 0])
     u, diag, sol = _tick(controller, stance_state, ref)

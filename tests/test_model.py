@@ -8,7 +8,11 @@ from drake_biped.plant import JOINT_NAMES, effort_limits, make_control_plant
 
 
 @pytest.mark.parametrize(
-    "url, mass", [("package://drake_biped/amber3.urdf", 28.181), ("package://drake_biped/amber3_human.urdf", 79.776)]
+    "url, mass",
+    [
+        ("package://drake_biped/amber3.urdf", 28.181),
+        ("package://drake_biped/amber3_human.urdf", 79.776),
+    ],
 )
 def test_total_mass_and_sizes(url, mass):
     plant = make_control_plant(url)

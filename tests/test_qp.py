@@ -8,13 +8,27 @@ from drake_biped.qp import ParametricQp, QpDimensionError
 def test_solves_and_updates_in_place(solver):
     qp = ParametricQp(2, 1, 1, solver)
     # min 1/2 |x|^2 - x1  s.t.  x0 + x1 <= 0.5,  x0 = x1  ->  x = (0.25, 0.25)
-    qp.update(np.eye(2), np.array([0.0, -1.0]), np.array([[1.0, 1.0]]), np.array([-np.inf]),
-              np.array([0.5]), np.array([[1.0, -1.0]]), np.array([0.0]))
+    qp.update(
+        np.eye(2),
+        np.array([0.0, -1.0]),
+        np.array([[1.0, 1.0]]),
+        np.array([-np.inf]),
+        np.array([0.5]),
+        np.array([[1.0, -1.0]]),
+        np.array([0.0]),
+    )
     result = qp.solve()
     assert result.ok
     np.testing.assert_allclose(result.x, [0.25, 0.25], atol=1e-5)
-    qp.update(np.eye(2), np.array([0.0, -1.0]), np.array([[1.0, 1.0]]), np.array([-np.inf]),
-              np.array([4.0]), np.array([[1.0, -1.0]]), np.array([0.0]))
+    qp.update(
+        np.eye(2),
+        np.array([0.0, -1.0]),
+        np.array([[1.0, 1.0]]),
+        np.array([-np.inf]),
+        np.array([4.0]),
+        np.array([[1.0, -1.0]]),
+        np.array([0.0]),
+    )
     np.testing.assert_allclose(qp.solve().x, [0.5, 0.5], atol=1e-5)
     assert len(qp.prog.GetAllConstraints()) == 2  # updated, not added
 
@@ -22,8 +36,13 @@ def test_solves_and_updates_in_place(solver):
 @pytest.mark.parametrize("solver", ["osqp", "clarabel"])
 def test_infeasible_is_reported(solver):
     qp = ParametricQp(1, 2, 0, solver)
-    qp.update(np.eye(1), np.zeros(1), np.array([[1.0], [1.0]]), np.array([1.0, -np.inf]),
-              np.array([np.inf, 0.0]))
+    qp.update(
+        np.eye(1),
+        np.zeros(1),
+        np.array([[1.0], [1.0]]),
+        np.array([1.0, -np.inf]),
+        np.array([np.inf, 0.0]),
+    )
     result = qp.solve()
     assert not result.ok
     assert "Infeasible" in result.status

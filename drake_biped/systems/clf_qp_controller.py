@@ -69,8 +69,8 @@ class ClfQpController(LeafSystem):
         self._com_port = self.DeclareVectorInputPort("com_reference", 6)
         self._u = self.DeclareDiscreteState(nu)
         self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
-        # Warm start: the last solution in the full layout [u, F_left, F_right, delta].
-        self._warm = self.DeclareDiscreteState(nu + 3 * len(DOUBLE_SUPPORT) + 1)
+        # Warm start: the last solution [u, delta].
+        self._warm = self.DeclareDiscreteState(nu + 1)
         # The initial COM (x, z), captured at the first tick (NaN until then): the standing
         # target when `com_reference` is not connected.
         self._com0 = self.DeclareDiscreteState(np.full(2, np.nan))

@@ -77,7 +77,8 @@ class FootWrenchSensor(LeafSystem):
 
     def _calc_wrench(self, context, output):
         self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-        sole_x_z = [frame.CalcPoseInWorld(self._plant_context).translation() for frame in self._soles]
+        ctx = self._plant_context
+        sole_x_z = [frame.CalcPoseInWorld(ctx).translation() for frame in self._soles]
         wrench = np.zeros(3 * len(LEGS))
         for item in self._forces(context):
             body, p, f = item[:3]
