@@ -322,3 +322,26 @@ def write_models(directory: Path = MODELS_DIR) -> list[Path]:
 if __name__ == "__main__":
     for path in write_models():
         print(f"wrote {path}")
+
+
+def parameter_table_markdown() -> str:
+    """The README's parameter table (a test checks that the README holds this exact text)."""
+    lines = [
+        "| set | link | mass [kg] | COM (x, z) in link frame [m] "
+        "| I_xx, I_yy, I_zz [kg m^2] | source |",
+        "|---|---|---|---|---|---|",
+    ]
+    for p in PARAMETER_SETS.values():
+        for label in ("torso", "thigh", "shin", "foot"):
+            link: Link = getattr(p, label)
+            inertia = ", ".join(f"{i:.6g}" for i in link.inertia)
+            lines.append(
+                f"| {p.name} | {label} | {link.mass:g} | ({link.com[0]:g}, {link.com[1]:g}) | "
+                f"{inertia} | {link.source} |"
+            )
+        lines.append(
+            f"| {p.name} | geometry | total {p.total_mass:.3f} | thigh {p.thigh_length:g}, "
+            f"shin {p.shin_length:g}, toe {p.toe:g}, heel {p.heel:g}, ankle height "
+            f"{p.ankle_height:g} | torque limit {p.torque_limit:g} N m | {p.source} |"
+        )
+    return "\n".join(lines)

@@ -52,3 +52,10 @@ def test_planar_base_coordinates_are_x_z_pitch():
 def test_committed_urdf_matches_parameter_table(params):
     path = MODELS_DIR / f"{params.name}.urdf"
     assert path.read_text() == make_urdf(params), "run `make models` and commit models/"
+
+
+def test_readme_parameter_table_matches_the_model():
+    from drake_biped.model_params import parameter_table_markdown
+
+    readme = (MODELS_DIR.parent / "README.md").read_text()
+    assert parameter_table_markdown() in readme, "regenerate the README's parameter table"
