@@ -1,0 +1,232 @@
+"""The LIPM-MPC: problem matrices, bounds, infeasibility, the closed-loop walk, ZmpPlanner check."""
+
+import numpy as np
+import pytest
+
+from drake_biped.bench_lipm import bench_lipm_mpc
+from drake_biped.gait import GaitConfig, GaitSchedule
+from drake_biped.lipm import lipm_state_at
+from drake_biped.lipm_mpc import (
+    InfeasiblePlanError,
+    LipmMpc,
+    MpcConfig,
+    interpolate_plan,
+    simulate_closed_loop,
+)
+from drake_biped.zmp_planner_check import compare_with_zmp_planner
+
+Z0 = 0.8  # COM height [m]
+L = 0.10  # step length [m]
+
+
+@pytest.fixture(scope="module")
+def schedule() -> GaitSchedule:
+    return GaitSchedule(GaitConfig())
+
+
+@pytest.fixture(scope="module")
+def walks(schedule) -> dict:
+    """The 10-step closed-loop walks, by (terminal constraints, solver)."""
+    out = {}
+    for terminal, solver in [(False, "clarabel"), (True, "clarabel"), (False, "osqp")]:
+        cfg = MpcConfig(com_height=Z0, terminal_constraints=terminal, solver=solver)
+        out[terminal, solver] = simulate_closed_loop(LipmMpc(cfg, schedule), np.zeros(3))
+    return out
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [("com_height", 0.0), ("dt", 0.0), ("horizon_steps", 1), ("w1", 0.0), ("w2", -1.0)]
+    + [("discretization", "rk4"), ("solver", "gurobi"), ("bound_tolerance", 0.0)],
+)
+def test_config_rejects_bad_values(field, value):
+    kwargs = {"com_height": Z0, field: value}
+    with pytest.raises(ValueError, match=field.replace("com_height", "COM height")):
+        MpcConfig(**kwargs)
+
+
+def test_problem_matrices(schedule):
+    mpc = LipmMpc(MpcConfig(com_height=Z0), schedule)
+    x0 = np.array([0.01, 0.02, 0.0])
+    prob = mpc.problem(1.5, x0)
+    n = 30
+    assert prob.H.shape == (n, n) and prob.A_ineq.shape == (n, n) and prob.A_eq.shape == (1, n)
+    np.testing.assert_allclose(prob.H, prob.H.T)
+    assert np.all(np.linalg.eigvalsh(prob.H) > 0)
+    np.testing.assert_allclose(prob.times, 1.5 + 0.1 * np.arange(n + 1))
+    # The prediction rows against the LIPM itself.
+    U = np.linspace(-0.1, 0.1, n)
+    X = prob.predict(U)
+    x = x0.copy()
+    for k in range(n):
+        x = lipm_state_at(x, U[k], 0.1, mpc.config.omega)
+        np.testing.assert_allclose(X[k + 1], x, rtol=1e-9, atol=1e-12)
+    # Eq. 28 in its one-sided form is the same set as the two-sided rows.
+    C, d = prob.one_sided()
+    assert C.shape == (2 * n, n)
+    np.testing.assert_allclose(
+        C @ U - d, np.concatenate([X[1:, 2] - prob.zmp_hi, -X[1:, 2] + prob.zmp_lo])
+    )
+    # The cost is eq. 36 plus the COM-goal term, in the 1/2 U'HU + f'U convention.
+    cfg = mpc.config
+    zeta_n = X[-1, 0] - X[-1, 1] / cfg.omega
+    j = cfg.w1 * U @ U + cfg.w2 * np.sum((X[1:, 2] - prob.zmp_goal) ** 2)
+    j += cfg.w_goal * (zeta_n - prob.com_goal) ** 2
+    j0 = cfg.w2 * np.sum((prob.zmp_offset - prob.zmp_goal) ** 2)
+    j0 += cfg.w_goal * (mpc.structure.zeta_x0 @ x0 - prob.com_goal) ** 2
+    assert 0.5 * U @ prob.H @ U + prob.f @ U + j0 == pytest.approx(j, rel=1e-10)
+
+
+def test_three_domains_follow_the_phase(schedule):
+    """In single support at phase time 0.5 s: N1 = 15, N2 = 10, N3 = 5 (AMBER3.md, Sec. III-D).
+
+    A sample on a phase change is constrained by both phases (the ZMP is linear between samples),
+    so the touchdown sample at k = 15 takes the single-support bounds and the lift-off sample at
+    k = 25 the next stance's: the counts come out 15, 9, 6. In double support at phase time 0.3 s
+    (N1 = 7, N2 = 20, N3 = 3), likewise 6, 21, 3.
+    """
+    mpc = LipmMpc(MpcConfig(com_height=Z0), schedule)
+    prob = mpc.problem(1.5, np.zeros(3))
+    lo, hi = prob.zmp_lo, prob.zmp_hi
+    ss1 = np.isclose(lo, -0.05) & np.isclose(hi, 0.15)
+    ds = np.isclose(lo, -0.05) & np.isclose(hi, L + 0.15)
+    ss2 = np.isclose(lo, L - 0.05) & np.isclose(hi, L + 0.15)
+    assert [int(np.sum(m)) for m in (ss1, ds, ss2)] == [15, 9, 6]
+    assert np.all(ss1[:15]) and np.all(ds[15:24]) and np.all(ss2[24:])
+    # In double support at phase time 0.3 s: the rest of this DS, a whole SS, the next DS.
+    prob = mpc.problem(3.3, np.array([0.05, 0.03, 0.05]))
+    n_ds = np.isclose(prob.zmp_lo, -0.05) & np.isclose(prob.zmp_hi, L + 0.15)
+    n_ss = np.isclose(prob.zmp_lo, L - 0.05) & np.isclose(prob.zmp_hi, L + 0.15)
+    n_ds2 = np.isclose(prob.zmp_lo, -0.05 + L) & np.isclose(prob.zmp_hi, 2 * L + 0.15)
+    assert [int(np.sum(m)) for m in (n_ds, n_ss, n_ds2)] == [6, 21, 3]
+
+
+@pytest.mark.parametrize("solver", ["clarabel", "osqp"])
+@pytest.mark.parametrize("terminal", [False, True])
+def test_plans_respect_the_bounds(schedule, solver, terminal):
+    cfg = MpcConfig(com_height=Z0, solver=solver, terminal_constraints=terminal)
+    mpc = LipmMpc(cfg, schedule)
+    for t0, x0 in [(0.0, [0.0, 0.0, 0.0]), (2.0, [0.06, 0.03, 0.06]), (3.5, [0.1, 0.04, 0.1])]:
+        plan = mpc.plan(t0, np.array(x0))
+        assert np.all(np.isfinite(plan.X)) and np.all(np.isfinite(plan.U))
+        assert np.all(plan.X[1:, 2] >= plan.zmp_lo - 1e-6)
+        assert np.all(plan.X[1:, 2] <= plan.zmp_hi + 1e-6)
+        assert plan.bound_violation <= cfg.bound_tolerance
+        assert abs(plan.dcm_residual) < 1e-6 or terminal
+        if terminal:
+            assert abs(plan.X[-1, 0] - plan.com_goal) < 1e-6 and abs(plan.X[-1, 1]) < 1e-6
+
+
+def test_solvers_agree(schedule):
+    x0 = np.array([0.06, 0.03, 0.06])
+    plans = [
+        LipmMpc(MpcConfig(com_height=Z0, solver=s), schedule).plan(2.0, x0)
+        for s in ("clarabel", "osqp")
+    ]
+    np.testing.assert_allclose(plans[0].X, plans[1].X, atol=1e-5)
+
+
+def test_interpolation_is_the_continuous_lipm(schedule):
+    mpc = LipmMpc(MpcConfig(com_height=Z0), schedule)
+    plan = mpc.plan(2.0, np.array([0.06, 0.03, 0.06]))
+    for k in (0, 7, 29):
+        np.testing.assert_allclose(plan.state_at(plan.times[k]), plan.X[k], atol=1e-12)
+    t = plan.times[7] + 0.037
+    expected = lipm_state_at(plan.X[7], plan.U[7], 0.037, mpc.config.omega)
+    np.testing.assert_allclose(plan.state_at(t), expected, atol=1e-14)
+    np.testing.assert_allclose(plan.state_at(plan.times[-1] + 5.0), plan.X[-1])
+    np.testing.assert_allclose(interpolate_plan(plan.X, plan.U, -1.0, 0.1, 3.5), plan.X[0])
+
+
+def test_a_step_too_long_for_the_time_given_is_infeasible():
+    """A 1 m step after 0.1 s of double support and 0.3 s of single support on a 20 cm foot."""
+    schedule = GaitSchedule(GaitConfig(step_length=1.0, t_ss=0.3, t_ds=0.1, initial_ds=0.1))
+    for terminal in (False, True):
+        mpc = LipmMpc(MpcConfig(com_height=Z0, terminal_constraints=terminal), schedule)
+        with pytest.raises(InfeasiblePlanError, match=r"t0 = 0\.000 s") as info:
+            simulate_closed_loop(mpc, np.zeros(3))
+        assert isinstance(info.value, RuntimeError) and info.value.t0 == 0.0
+        assert "Infeasible" in info.value.reason
+
+
+def test_an_uncapturable_state_is_infeasible_with_its_time(schedule):
+    mpc = LipmMpc(MpcConfig(com_height=Z0, solver="osqp"), schedule)
+    # In single support on the right foot (at 0.1 m), the COM above it but at 1 m/s: its
+    # capture point is 29 cm ahead, beyond the toe, and the next step comes in 1.5 s.
+    with pytest.raises(InfeasiblePlanError, match=r"t0 = 4\.500 s"):
+        mpc.plan(4.5, np.array([L, 1.0, L]))
+    lo, hi = mpc.capture_region(4.5)
+    assert hi < L + 1.0 / mpc.config.omega
+    assert lo <= L <= hi  # at rest above the foot it is capturable
+    mpc.plan(4.5, np.array([L, 0.0, L]))
+
+
+def _walk_checks(result, schedule):
+    m = result.metrics(schedule)
+    assert m["zmp_bound_violation_m"] <= 1e-3  # never leaves its bounds by more than 1 mm
+    assert m["min_zmp_margin_m"] > -1e-6
+    # One step length per step: each to 5 mm (the first ones accelerate), on average to 1 mm.
+    np.testing.assert_allclose(m["com_advance_per_step_m"], L, atol=5e-3)
+    assert m["mean_com_advance_m"] == pytest.approx(L, abs=1e-3)
+    assert abs(m["final_com_error_m"]) < 0.01  # ends within 1 cm of the final midpoint
+    assert abs(m["final_com_velocity_mps"]) < 0.01
+    assert np.all(np.isfinite(result.states))
+    return m
+
+
+def test_closed_loop_walk(walks, schedule):
+    m = _walk_checks(walks[False, "clarabel"], schedule)
+    assert m["terminal_residual_max"] is None
+    assert m["capture_residual_max_m"] < 1e-9
+
+
+def test_closed_loop_walk_with_terminal_constraints(walks, schedule):
+    m = _walk_checks(walks[True, "clarabel"], schedule)
+    assert m["terminal_residual_max"] < 1e-6  # the terminal constraint holds to 1e-6
+
+
+def test_closed_loop_walk_osqp_matches_clarabel(walks, schedule):
+    _walk_checks(walks[False, "osqp"], schedule)
+    np.testing.assert_allclose(
+        walks[False, "osqp"].states, walks[False, "clarabel"].states, atol=1e-5
+    )
+
+
+def test_closed_loop_walk_euler(schedule):
+    cfg = MpcConfig(com_height=Z0, discretization="euler", solver="osqp")
+    _walk_checks(simulate_closed_loop(LipmMpc(cfg, schedule), np.zeros(3)), schedule)
+
+
+def test_cross_check_with_drakes_zmp_planner(walks, schedule):
+    """Drake's ZmpPlanner (R = 1e-4, infinite horizon, no ZMP constraints) on the same walk.
+
+    With tracking weights (w1 = 1e-4, w2 = 1) both planners follow the same reference, so their
+    COMs must agree. Tolerances: 3 mm overall, set by the first ~0.5 s where each leaves rest in
+    its own way (Drake's ZMP is an output and jumps 2.3 cm at t = 0, ours is a state and moves
+    continuously; measured 1.7 mm); 1 mm after 2 s, where the difference is bounded by the ZMP
+    difference, itself bounded by the error of our piecewise-linear ZMP against the smooth
+    reference, dT^2 / 8 max |z''| = 0.75 mm (measured 0.12 mm in COM).
+
+    With the chapter's weights our ZMP lags the reference by cm (time constant sqrt(w1 / w2)
+    ~ 3 s) while staying in its bounds, so the COMs differ by cm; the LIPM's bounded COM is the ZMP
+    smoothed by a kernel of unit area, so the COM difference stays below the ZMP difference.
+    """
+    tracking = MpcConfig(com_height=Z0, w1=1e-4, w2=1.0)
+    result = simulate_closed_loop(LipmMpc(tracking, schedule), np.zeros(3))
+    check = compare_with_zmp_planner(result, schedule, Z0)
+    assert check.max_com_difference < 3e-3
+    late = check.times > 2.0
+    assert np.max(np.abs(check.com_mpc - check.com_drake)[late]) < 1e-3
+    assert check.drake_zmp_bound_violation == 0.0
+
+    check = compare_with_zmp_planner(walks[False, "clarabel"], schedule, Z0)
+    assert check.max_com_difference <= check.max_zmp_difference + 1e-3
+    assert 0.01 < check.max_com_difference < 0.1  # they must differ: cm, not mm, not m
+
+
+def test_bench_returns_rows_without_timing_assertions():
+    rows = bench_lipm_mpc(horizons=(10,), repeats=1, num_steps=1)
+    assert {(r["solver"], r["horizon_steps"]) for r in rows} == {("osqp", 10), ("clarabel", 10)}
+    for row in rows:
+        assert row["num_solves"] > 0
+        assert np.isfinite([row["solve_median_ms"], row["solve_p99_ms"], row["wall_p99_ms"]]).all()
