@@ -1,0 +1,118 @@
+"""The LipmMpcPlanner LeafSystem: ports, FixValue + Eval, re-plan cadence, failures, no NaN."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_biped.gait import GaitConfig, GaitSchedule, SupportPhase
+from drake_biped.lipm import lipm_state_at
+from drake_biped.lipm_mpc import LipmMpc, MpcConfig
+from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
+
+Z0 = 0.8
+N = 30
+
+
+@pytest.fixture(scope="module")
+def mpc() -> LipmMpc:
+    return LipmMpc(MpcConfig(com_height=Z0, solver="osqp"), GaitSchedule(GaitConfig()))
+
+
+def _initialized(planner, com, t=0.0):
+    context = planner.CreateDefaultContext()
+    context.SetTime(t)
+    planner.GetInputPort("com_state").FixValue(context, com)
+    planner.ExecuteInitializationEvents(context)
+    return context
+
+
+def test_ports(mpc):
+    planner = LipmMpcPlanner(mpc)
+    assert planner.num_input_ports() == 1
+    assert planner.GetInputPort("com_state").size() == 2
+    sizes = {"com_reference": 3, "zmp_reference": 3, "horizon": 4 * (N + 1), "num_failures": 1}
+    for name, size in sizes.items():
+        assert planner.GetOutputPort(name).size() == size
+    assert planner.HasOutputPort("support_phase")
+    # Outputs follow state and time only: no algebraic loop through the robot.
+    assert not planner.HasAnyDirectFeedthrough()
+
+
+def test_fix_value_and_eval(mpc):
+    planner = LipmMpcPlanner(mpc)
+    com = np.array([0.01, 0.0])
+    context = _initialized(planner, com)
+    # At t = 0 the plan starts from the input and a ZMP under the COM (the LIPM at rest):
+    # x_c = 0.01, xdot_c = 0, xddot_c = omega^2 (x_c - x_z) = 0.
+    np.testing.assert_allclose(planner.GetOutputPort("com_reference").Eval(context), [0.01, 0, 0])
+    # ZMP 0.01, inside the side-by-side support [-0.05, 0.15].
+    np.testing.assert_allclose(
+        planner.GetOutputPort("zmp_reference").Eval(context), [0.01, -0.05, 0.15]
+    )
+    horizon = planner.GetOutputPort("horizon").Eval(context).reshape(N + 1, 4)
+    np.testing.assert_allclose(horizon[:, 0], 0.1 * np.arange(N + 1))
+    np.testing.assert_allclose(horizon[0, 1:], [0.01, 0.0, 0.01])
+    assert planner.GetOutputPort("num_failures").Eval(context)[0] == 0
+    phase = planner.GetOutputPort("support_phase").Eval(context)
+    assert isinstance(phase, SupportPhase) and phase.kind == "double"
+
+    # The same plan from the plain API; between samples the outputs follow the exact LIPM.
+    plan = mpc.plan(0.0, np.array([0.01, 0.0, 0.01]))
+    np.testing.assert_allclose(horizon[:, 1:], plan.X, atol=1e-6)
+    context.SetTime(0.137)  # no event: the stored plan, read later
+    xc, vc, xz = lipm_state_at(plan.X[1], plan.U[1], 0.037, mpc.config.omega)
+    np.testing.assert_allclose(
+        planner.GetOutputPort("com_reference").Eval(context),
+        [xc, vc, mpc.config.omega**2 * (xc - xz)],
+        atol=1e-6,
+    )
+    assert planner.GetOutputPort("support_phase").Eval(context).index == 0
+
+
+@pytest.mark.parametrize(
+    "period, t_final, plans, t_last", [(None, 1.05, 11, 1.0), (0.01, 0.205, 21, 0.2)]
+)
+def test_simulated_replan_cadence_and_no_nan(mpc, period, t_final, plans, t_last):
+    planner = LipmMpcPlanner(mpc, replan_period=period)
+    simulator = Simulator(planner)
+    context = simulator.get_mutable_context()
+    planner.GetInputPort("com_state").FixValue(context, [0.0, 0.02])
+    simulator.Initialize()
+    assert planner.num_plans(context) == 1
+    seen = []
+    for t in np.linspace(0.0, t_final, 12)[1:]:
+        simulator.AdvanceTo(t)
+        for name in ("com_reference", "zmp_reference", "horizon"):
+            value = planner.GetOutputPort(name).Eval(context)
+            assert np.all(np.isfinite(value)), name
+        seen.append(planner.plan_start_time(context))
+    assert planner.num_plans(context) == plans  # the initialization + one per period
+    assert planner.plan_start_time(context) == pytest.approx(t_last)
+    assert np.all(np.diff(seen) >= 0)
+    assert planner.GetOutputPort("num_failures").Eval(context)[0] == 0
+
+
+def test_infeasible_plans_are_counted_and_the_outputs_stay_finite(mpc):
+    planner = LipmMpcPlanner(mpc)
+    simulator = Simulator(planner)
+    context = simulator.get_mutable_context()
+    # At x = 0 with 2 m/s: the capture point is 57 cm ahead, beyond the 15 cm toe.
+    planner.GetInputPort("com_state").FixValue(context, [0.0, 2.0])
+    simulator.AdvanceTo(0.35)
+    assert planner.GetOutputPort("num_failures").Eval(context)[0] == 4  # t = 0, 0.1, 0.2, 0.3
+    assert planner.num_plans(context) == 0
+    for name in ("com_reference", "zmp_reference", "horizon"):
+        assert np.all(np.isfinite(planner.GetOutputPort(name).Eval(context)))
+    # It plans again as soon as the COM can be caught; the failures stay counted.
+    planner.GetInputPort("com_state").FixValue(context, [0.0, 0.0])
+    simulator.AdvanceTo(0.45)
+    assert planner.num_plans(context) == 1
+    assert planner.plan_start_time(context) == pytest.approx(0.4)
+    assert planner.GetOutputPort("num_failures").Eval(context)[0] == 4
+
+
+def test_constructor_validation(mpc):
+    with pytest.raises(ValueError, match="replan_period"):
+        LipmMpcPlanner(mpc, replan_period=0.0)
+    with pytest.raises(ValueError, match="initial_zmp"):
+        LipmMpcPlanner(mpc, initial_zmp=float("nan"))
