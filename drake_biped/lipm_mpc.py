@@ -97,7 +97,8 @@ def interpolate_plan(
     """A plan's state t_rel [s] after its start: the exact LIPM from sample k with u_k held.
 
     Before the start it returns x_0; after the end of the horizon, the terminal state x_N.
-    Between samples this is the continuous solution of eq. 25, not a linear interpolation.
+    Between samples this is the continuous solution of eq. 25, not a linear interpolation (for a
+    plan made with the Euler model it reaches the next sample off by Euler's one-step error).
     """
     n = len(U)
     if t_rel <= 0.0:

@@ -74,7 +74,7 @@ class MpcConfig:
     w1: float = 1.0  # weight on U'U [1/(m/s)^2] (source: COM_replan.m w1)
     w2: float = 0.1  # weight on |X_z - X_z^goal|^2 [1/m^2] (source: COM_replan.m w2)
     w_goal: float = 10.0  # weight on (zeta_N - x_c^goal)^2, the soft COM goal [1/m^2] (module doc)
-    terminal_constraints: bool = False  # x_c,N = x_c^goal, xdot_c,N = 0 (COM_plan.m) for r = 0
+    terminal_constraints: bool = False  # x_c,N = x_c^goal, xdot_c,N = 0 (COM_plan.m), not r = 0
     g: float = 9.81  # gravity [m/s^2]
     discretization: str = "exact"  # "exact" (zero-order hold) or "euler" (eq. 26)
     solver: str = "clarabel"  # "clarabel" or "osqp"
@@ -83,7 +83,10 @@ class MpcConfig:
     capture_tolerance: float = 1e-3  # accepted terminal capture point outside the region [m]
 
     def __post_init__(self):
-        lipm_omega(self.com_height, self.g)  # validates both
+        if not (self.com_height > 0.0 and math.isfinite(self.com_height)):
+            raise ValueError(f"MpcConfig.com_height must be positive [m], got {self.com_height}")
+        if not (self.g > 0.0 and math.isfinite(self.g)):
+            raise ValueError(f"MpcConfig.g must be positive [m/s^2], got {self.g}")
         if not (self.dt > 0.0 and math.isfinite(self.dt)):
             raise ValueError(f"MpcConfig.dt must be a positive sampling time [s], got {self.dt}")
         if isinstance(self.horizon_steps, bool) or not isinstance(self.horizon_steps, int):

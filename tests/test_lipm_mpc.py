@@ -41,7 +41,7 @@ def walks(schedule) -> dict:
 )
 def test_config_rejects_bad_values(field, value):
     kwargs = {"com_height": Z0, field: value}
-    with pytest.raises(ValueError, match=field.replace("com_height", "COM height")):
+    with pytest.raises(ValueError, match=f"MpcConfig.{field}"):
         MpcConfig(**kwargs)
 
 

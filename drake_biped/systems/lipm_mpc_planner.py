@@ -19,8 +19,7 @@ from drake_biped.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
 
 
 class LipmMpcPlanner(LeafSystem):
-    """Plans the COM of a walk with the LIPM-MPC (chapter eqs. 25-28, 36) in closed loop.
-
+    """
     .. pydrake_system::
 
         name: LipmMpcPlanner
@@ -32,6 +31,8 @@ class LipmMpcPlanner(LeafSystem):
         - horizon
         - num_failures
         - support_phase
+
+    Plans the COM of a walk with the LIPM-MPC (chapter eqs. 25-28, 36) in closed loop.
 
     - com_state: the full robot's COM [x [m], xdot [m/s]] (partial state feedback: the ZMP state
       of the LIPM is the planner's own, the value its last plan predicts for now).
@@ -139,7 +140,8 @@ class LipmMpcPlanner(LeafSystem):
         state.get_mutable_vector(self._t_plan).SetAtIndex(0, context.get_time())
         state.get_mutable_vector(self._samples).SetFromVector(np.tile(x0, self._n + 1))
         state.get_mutable_vector(self._inputs).SetFromVector(np.zeros(self._n))
-        self._solve(context.get_time(), x0, None, state)
+        # A zero warm start, not the solver cache's last solution: the result is the Context's own.
+        self._solve(context.get_time(), x0, np.zeros(self._n), state)
         return EventStatus.Succeeded()
 
     def _replan(self, context: Context, state: DiscreteValues) -> EventStatus:
