@@ -15,8 +15,6 @@ phase start times plus a few flops, cheap enough for a 1 ms control tick; `zmp_b
 in one call).
 """
 
-from __future__ import annotations
-
 import bisect
 import dataclasses
 import math
@@ -32,7 +30,7 @@ def _other(foot: str) -> str:
     return "right" if foot == "left" else "left"
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass  # not frozen: yaml_load_typed assigns its fields
 class GaitConfig:
     """The walking parameters (defaults: the chapter's Table 1 and the MATLAB source)."""
 
@@ -52,6 +50,10 @@ class GaitConfig:
     zmp_goal_offset: float = 0.05
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self) -> None:
+        """Raises ValueError naming the first bad field (also for values set after __init__)."""
         for name in ("t_ss", "t_ds", "initial_ds"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -144,7 +146,9 @@ class GaitSchedule:
         left_ankle_x0: float = 0.0,
         right_ankle_x0: float = 0.0,
     ):
-        self.config = cfg = config if config is not None else GaitConfig()
+        # A copy: the config is mutable (for yaml_load_typed) and the schedule must not change.
+        self.config = cfg = dataclasses.replace(config) if config is not None else GaitConfig()
+        cfg.validate()  # a config loaded from YAML had its fields assigned after __post_init__
         if not (math.isfinite(left_ankle_x0) and math.isfinite(right_ankle_x0)):
             raise ValueError(
                 f"initial ankle x must be finite, got left={left_ankle_x0}, right={right_ankle_x0}"

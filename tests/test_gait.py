@@ -32,6 +32,24 @@ def test_config_rejects_bad_values_naming_the_field(field, value):
         GaitConfig(**{field: value})
 
 
+def test_schedule_validates_and_copies_its_config():
+    config = GaitConfig()
+    config.t_ss = -1.0  # as yaml_load_typed would assign it, after __post_init__
+    with pytest.raises(ValueError, match="t_ss"):
+        GaitSchedule(config)
+    config.t_ss = 2.0
+    schedule = GaitSchedule(config)
+    config.step_length = 1.0
+    assert schedule.config.step_length == L
+
+
+def test_config_loads_from_yaml():
+    from pydrake.common.yaml import yaml_load_typed
+
+    config = yaml_load_typed(schema=GaitConfig, data="num_steps: 4\nfirst_swing: left\n")
+    assert (config.num_steps, config.first_swing, config.t_ss) == (4, "left", 2.0)
+
+
 def test_phases_at_given_times(schedule):
     assert schedule.end_time == pytest.approx(1.0 + 11 * 3.0)
     p = schedule.phase(0.5)
