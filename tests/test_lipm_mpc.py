@@ -117,6 +117,23 @@ def test_plans_respect_the_bounds(schedule, solver, terminal):
             assert abs(plan.X[-1, 0] - plan.com_goal) < 1e-6 and abs(plan.X[-1, 1]) < 1e-6
 
 
+def test_off_grid_plans_keep_the_continuous_zmp_in_the_support(schedule):
+    """Re-planning every control tick puts phase changes between samples: still inside.
+
+    63 ms before the touchdown at t = 3 s, the COM above the landing foot's ankle (0.1 m) at
+    0.3 m/s: its capture point is beyond the stance toe (0.15 m), so the ZMP presses the toe
+    until the touchdown and then moves onto the new foot. A sample constrained only by the support
+    at its own time (double support at 3.037 s) would let the ZMP leave the toe before 3 s.
+    """
+    mpc = LipmMpc(MpcConfig(com_height=Z0), schedule)
+    for t0, x0 in [(2.937, [L, 0.3, 0.15]), (3.951, [0.15, 0.05, 0.15]), (5.0005, [L, 0.0, L])]:
+        plan = mpc.plan(t0, np.array(x0))
+        t = np.linspace(t0, plan.times[-1], 6001)
+        zmp = np.array([plan.state_at(ti)[2] for ti in t])
+        lo, hi = schedule.zmp_bounds(t)
+        assert np.all(zmp >= lo - 1e-6) and np.all(zmp <= hi + 1e-6)
+
+
 def test_solvers_agree(schedule):
     x0 = np.array([0.06, 0.03, 0.06])
     plans = [
