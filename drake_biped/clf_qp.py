@@ -128,6 +128,7 @@ def wrench_rows(
     """
     A = np.array(
         [
+            [0.0, 1.0, 0.0],  # Fz <= F_max (a cap set each tick; +inf unless switching contact)
             [0.0, 1.0, 0.0],  # Fz >= F_min
             [1.0, -friction, 0.0],  # Fx - mu Fz <= 0
             [-1.0, -friction, 0.0],  # -Fx - mu Fz <= 0
@@ -135,8 +136,8 @@ def wrench_rows(
             [0.0, -zmp_front, -1.0],  # -My - x^+ Fz <= 0
         ]
     )
-    lb = np.array([min_normal_force, -np.inf, -np.inf, -np.inf, -np.inf])
-    ub = np.array([np.inf, 0.0, 0.0, 0.0, 0.0])
+    lb = np.array([-np.inf, min_normal_force, -np.inf, -np.inf, -np.inf, -np.inf])
+    ub = np.array([np.inf, np.inf, 0.0, 0.0, 0.0, 0.0])
     return A, lb, ub
 
 
@@ -192,8 +193,17 @@ class ClfQp:
         stance: tuple[str, ...],
         outputs: OutputStack,
         initial_guess: np.ndarray | None = None,
+        fz_max: dict[str, float] | None = None,
     ) -> ClfQpSolution:
-        """One tick: builds the coefficients for `snap` and solves (eqs. 31-35)."""
+        """One tick: builds the coefficients for `snap` and solves (eqs. 31-35).
+
+        Args:
+            snap: the robot's state, evaluated.
+            stance: the supporting soles (a mode given to the constructor).
+            outputs: the tracked outputs and their targets.
+            initial_guess: the warm start [u; delta].
+            fz_max: per supporting sole, a cap on its normal force [N] (contact switching).
+        """
         cfg, nu = self.config, self.nu
         qp, clf = self._qps[stance], self._clfs[stance]
         if outputs.num_outputs != clf.num_outputs:
@@ -234,6 +244,9 @@ class ClfQp:
             offset = Aw @ dyn.F_0[block]
             A_in[rows, :nu] = Aw @ dyn.F_u[block]
             lb[rows], ub[rows] = lbw - offset, ubw - offset
+            if fz_max is not None:
+                cap = max(fz_max.get(stance[i], np.inf), cfg.min_normal_force)
+                ub[rows.start] = cap - offset[0]
 
         qp.update(H, f, A_in, lb, ub)
         result = qp.solve(initial_guess)

@@ -22,11 +22,16 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 from pydrake.visualization import ApplyVisualizationConfig
 
-from drake_biped.plant import add_simulation_plant
+from drake_biped.gait import GaitSchedule
+from drake_biped.lipm_mpc import LipmMpc
+from drake_biped.lipm_mpc_problem import MpcConfig
+from drake_biped.plant import SOLE_FRAMES, add_simulation_plant
 from drake_biped.pose import standing_pose
 from drake_biped.scenario import Scenario
 from drake_biped.systems.clf_qp_controller import ClfQpController
+from drake_biped.systems.com_sensor import CenterOfMassSensor
 from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
+from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 from drake_biped.systems.push_injector import PushInjector
 
 Visualize = Literal["meshcat", "meldis", "none"]
@@ -42,6 +47,8 @@ class BuiltDiagram:
     loggers: dict[str, VectorLogSink]
     scenario: Scenario
     initial_positions: np.ndarray
+    schedule: GaitSchedule | None = None
+    planner: LipmMpcPlanner | None = None
     meshcat: Meshcat | None = None
 
     def set_initial_state(self, context: Context) -> None:
@@ -50,8 +57,40 @@ class BuiltDiagram:
         self.plant.SetVelocities(plant_context, np.zeros(self.plant.num_velocities()))
 
 
-def make_controller(scenario: Scenario) -> ClfQpController:
-    return ClfQpController(scenario.model, scenario.controller.qp, scenario.controller.period)
+def initial_pose(plant: MultibodyPlant, scenario: Scenario) -> np.ndarray:
+    pose = scenario.initial_pose
+    return standing_pose(plant, pose.hip_height, pose.com_ahead_of_ankle, pose.ankle_x)
+
+
+def make_schedule(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario) -> GaitSchedule:
+    """The walk of `scenario.gait` from the soles' positions in the initial pose."""
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q0)
+    x = {
+        leg: plant.GetFrameByName(frame).CalcPoseInWorld(context).translation()[0]
+        for leg, frame in SOLE_FRAMES.items()
+    }
+    return GaitSchedule(scenario.gait, x["left"], x["right"])
+
+
+def make_planner(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario, schedule):
+    """The LIPM-MPC planner, its COM height z0 the robot's initial COM height."""
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q0)
+    z0 = float(plant.CalcCenterOfMassPositionInWorld(context)[2])
+    cfg = scenario.planner
+    mpc_config = MpcConfig(
+        com_height=z0,
+        dt=cfg.dt,
+        horizon_steps=cfg.horizon_steps,
+        w1=cfg.w1,
+        w2=cfg.w2,
+        w_goal=cfg.w_goal,
+        terminal_constraints=cfg.terminal_constraints,
+        discretization=cfg.discretization,
+        solver=cfg.solver,
+    )
+    return LipmMpcPlanner(LipmMpc(mpc_config, schedule), replan_period=cfg.replan_period)
 
 
 def build_diagram(
@@ -76,10 +115,31 @@ def build_diagram(
     builder = DiagramBuilder()
     plant, scene_graph, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
 
-    controller = builder.AddNamedSystem("controller", make_controller(scenario))
+    q0 = initial_pose(plant, scenario)
+    walking = scenario.controller.kind == "zmp_walking"
+    schedule = make_schedule(plant, q0, scenario) if walking else None
+    controller = builder.AddNamedSystem(
+        "controller",
+        ClfQpController(
+            scenario.model,
+            scenario.controller.qp,
+            scenario.controller.period,
+            schedule=schedule,
+            switching=scenario.controller.switching,
+        ),
+    )
     state_port = plant.get_state_output_port()
     builder.Connect(state_port, controller.GetInputPort("robot_state"))
     builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    com_sensor = builder.AddNamedSystem("com_sensor", CenterOfMassSensor(plant))
+    builder.Connect(state_port, com_sensor.GetInputPort("robot_state"))
+    planner = None
+    if walking:
+        planner = builder.AddNamedSystem("planner", make_planner(plant, q0, scenario, schedule))
+        builder.Connect(com_sensor.GetOutputPort("com_x_state"), planner.GetInputPort("com_state"))
+        builder.Connect(
+            planner.GetOutputPort("com_reference"), controller.GetInputPort("com_reference")
+        )
 
     push = scenario.push
     if push.force != 0.0:
@@ -95,6 +155,8 @@ def build_diagram(
     sensor = builder.AddNamedSystem("foot_wrench_sensor", FootWrenchSensor(plant))
     builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
     builder.Connect(state_port, sensor.GetInputPort("robot_state"))
+    if walking:
+        builder.Connect(sensor.GetOutputPort("foot_wrench"), controller.GetInputPort("foot_wrench"))
 
     period = scenario.controller.period
     sources = {
@@ -103,7 +165,12 @@ def build_diagram(
         "diagnostics": controller.GetOutputPort("diagnostics"),
         "foot_wrench": sensor.GetOutputPort("foot_wrench"),
         "other_contacts": sensor.GetOutputPort("other_contacts"),
+        "output_tracking": controller.GetOutputPort("output_tracking"),
+        "com": com_sensor.GetOutputPort("com"),
     }
+    if planner is not None:
+        sources["zmp_reference"] = planner.GetOutputPort("zmp_reference")
+        sources["com_reference"] = planner.GetOutputPort("com_reference")
     loggers = {}
     for name, port in sources.items():
         logger = LogVectorOutput(port, builder, period)
@@ -125,8 +192,6 @@ def build_diagram(
     diagram = builder.Build()
     diagram.set_name(f"drake_biped_{scenario.name}")
 
-    pose = scenario.initial_pose
-    q0 = standing_pose(plant, pose.hip_height, pose.com_ahead_of_ankle, pose.ankle_x)
     return BuiltDiagram(
         diagram=diagram,
         plant=plant,
@@ -134,5 +199,7 @@ def build_diagram(
         loggers=loggers,
         scenario=scenario,
         initial_positions=q0,
+        schedule=schedule,
+        planner=planner,
         meshcat=meshcat if visualize == "meshcat" else None,
     )

@@ -16,10 +16,12 @@ from pydrake.systems.analysis import SimulatorConfig
 from pydrake.visualization import VisualizationConfig
 
 from drake_biped.clf_qp import ClfQpConfig
+from drake_biped.contact_mode import ContactSwitchConfig
+from drake_biped.gait import GaitConfig
 from drake_biped.plant import DEFAULT_MODEL, ModelFileError, resolve_model
 from drake_biped.qp import QP_SOLVERS
 
-CONTROLLER_KINDS = ("stand",)
+CONTROLLER_KINDS = ("stand", "zmp_walking")
 
 
 class ScenarioError(ValueError):
@@ -40,6 +42,22 @@ class ControllerConfig:
     kind: str = "stand"  # one of CONTROLLER_KINDS
     period: float = 0.001  # control tick [s]
     qp: ClfQpConfig = dataclasses.field(default_factory=ClfQpConfig)
+    switching: ContactSwitchConfig = dataclasses.field(default_factory=ContactSwitchConfig)
+
+
+@dataclasses.dataclass
+class PlannerConfig:
+    """The LIPM-MPC's settings (MpcConfig less the COM height, which comes from the robot)."""
+
+    dt: float = 0.1  # MPC sampling time [s] (Table 1)
+    horizon_steps: int = 30  # N: a 3 s horizon (Table 1)
+    w1: float = 1.0  # weight on the ZMP rate (source)
+    w2: float = 0.1  # weight on ZMP tracking (source)
+    w_goal: float = 10.0  # weight on the soft COM goal
+    terminal_constraints: bool = False  # COM position and velocity equalities at the horizon end
+    discretization: str = "exact"  # "exact" or "euler" (eq. 26)
+    solver: str = "clarabel"  # "clarabel" or "osqp"
+    replan_period: float = 0.1  # [s]; the control period re-plans every tick
 
 
 @dataclasses.dataclass
@@ -75,6 +93,8 @@ class Scenario:
     simulator_config: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
     initial_pose: InitialPose = dataclasses.field(default_factory=InitialPose)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    gait: GaitConfig = dataclasses.field(default_factory=GaitConfig)  # walking only
+    planner: PlannerConfig = dataclasses.field(default_factory=PlannerConfig)  # walking only
     push: PushConfig = dataclasses.field(default_factory=PushConfig)
     visualization: VisualizationConfig = dataclasses.field(default_factory=VisualizationConfig)
     metrics: Metrics = dataclasses.field(default_factory=Metrics)
@@ -125,6 +145,16 @@ def _check_scalar(value, field_type, key: str) -> None:
 
 
 def validate(scenario: Scenario, source: str) -> Scenario:
+    # yaml_load_typed assigns fields after construction: rebuild the configs that check
+    # themselves in __post_init__ so that their checks see the loaded values.
+    for key, value in (
+        ("gait", scenario.gait),
+        ("controller.qp", scenario.controller.qp),
+    ):
+        try:
+            dataclasses.replace(value)
+        except ValueError as e:
+            raise ScenarioError(f"{source}: {key}: {e}") from e
     if scenario.controller.kind not in CONTROLLER_KINDS:
         raise ScenarioError(
             f"{source}: controller.kind {scenario.controller.kind!r} is not one of "

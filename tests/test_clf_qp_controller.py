@@ -31,14 +31,16 @@ def controller(request):
 def test_ports(controller):
     assert controller.get_input_port(0).get_name() == "robot_state"
     assert controller.get_input_port(0).size() == 18
-    assert controller.GetInputPort("com_reference").size() == 6
+    assert controller.GetInputPort("com_reference").size() == 3
+    assert controller.GetInputPort("foot_wrench").size() == 6
+    assert controller.GetOutputPort("output_tracking").size() == 18
     assert controller.GetOutputPort("actuation").size() == 6
     assert controller.GetOutputPort("diagnostics").size() == len(DIAGNOSTICS)
 
 
 def test_holds_the_robot_at_rest(controller, robot, stance_state):
     snap = robot.evaluate(stance_state)
-    ref = np.array([snap.com[0], snap.com[1], 0, 0, 0, 0])
+    ref = np.array([snap.com[0], 0.0, 0.0])
     u, diag, sol = _tick(controller, stance_state, ref)
     assert diag["qp_ok"] == 1.0 and diag["num_failures"] == 0
     assert diag["clf_value"] == pytest.approx(0.0, abs=1e-12)
@@ -54,7 +56,7 @@ def test_far_target_saturates_within_limits(controller, stance_state):
     robot = controller.robot
     snap = robot.evaluate(stance_state)
     # Ask for the COM 20 cm ahead: the QP must respect torque, friction and ZMP rows.
-    ref = np.array([snap.com[0] + 0.2, snap.com[1], 0, 0, 0, 0])
+    ref = np.array([snap.com[0] + 0.2, 0.0, 0.0])
     u, diag, sol = _tick(controller, stance_state, ref)
     cfg = controller.config
     assert diag["qp_ok"] == 1.0

@@ -1,16 +1,25 @@
-"""The RES-CLF-QP controller as a sample-and-hold LeafSystem."""
+"""The RES-CLF-QP controller as a sample-and-hold LeafSystem: standing and ZMP walking."""
 
 import time
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_biped.clf_qp import ClfQp, ClfQpConfig, ClfQpSolution
-from drake_biped.outputs import OutputBuilder
+from drake_biped.contact_mode import (
+    BOTH,
+    NO_CONFIRMED_STEP,
+    ContactDecision,
+    ContactSwitchConfig,
+    decide,
+    swing_target,
+)
+from drake_biped.gait import GaitSchedule
+from drake_biped.model_params import LEGS
+from drake_biped.outputs import OutputBuilder, OutputStack
 from drake_biped.robot_model import RobotModel, RobotSnapshot
 
-DOUBLE_SUPPORT = ("left", "right")
-MODES = {DOUBLE_SUPPORT: 0, ("left",): 1, ("right",): 2}
+MODES = {BOTH: 0, ("left",): 1, ("right",): 2}
 # The `diagnostics` output, one entry per name.
 DIAGNOSTICS = (
     "qp_ok",  # 1 if this tick's QP solved, else 0 (the last good torques were held)
@@ -21,17 +30,24 @@ DIAGNOSTICS = (
     "num_failures",  # QP failures so far
     "mode",  # 0 double support, 1 left stance, 2 right stance
     "qp_iterations",
+    "late_touchdown",  # 1 while the controller waits for a late touchdown
 )
 _DIAG = {name: i for i, name in enumerate(DIAGNOSTICS)}
+# The `output_tracking` output: actual, desired and active flag of each of these outputs.
+TRACKED = ("com_x", "com_z", "torso_pitch", "swing_x", "swing_z", "swing_pitch")
 
 
 class ClfQpController(LeafSystem):
-    """Double-support RES-CLF-QP that holds the COM and the torso (standing).
+    """RES-CLF-QP over the torques with ZMP, torque, friction and normal-force rows (clf_qp.py).
 
-    Every `period` it reads the robot's state, solves the QP of clf_qp.py and holds the torques
-    in its state until the next tick (sample and hold: no algebraic loop, one tick of delay as on
-    hardware). Outputs: COM x, COM z (held at their initial values unless `com_reference` is
-    connected) and the torso's pitch (0, upright).
+    Every `period` it reads the robot's state, decides which soles support it, solves the QP and
+    holds the torques in its state until the next tick (sample and hold: no algebraic loop, one
+    tick of delay as on hardware).
+
+    Outputs tracked (chapter, "Setup for Nonlinear CLF-QP"): COM x (from `com_reference`, else
+    held where it started), COM z (held at its initial height), the torso's pitch (0, upright)
+    and, in single support, the swing sole's x, z and pitch (the gait schedule's polynomials).
+    Without a schedule the robot stands in double support.
 
     .. pydrake_system::
 
@@ -39,43 +55,66 @@ class ClfQpController(LeafSystem):
         input_ports:
         - robot_state
         - com_reference (optional)
+        - foot_wrench (optional)
         output_ports:
         - actuation
         - diagnostics
+        - output_tracking
 
     - robot_state: the plant's state (q, v).
-    - com_reference: desired COM [x, z, xdot, zdot, xddot, zddot] in world [m, m/s, m/s^2].
+    - com_reference: the planned COM x [x [m], xdot [m/s], xddot [m/s^2]] (the LIPM-MPC's).
+    - foot_wrench: measured [Fx, Fz, My] of the left and right soles (FootWrenchSensor), which
+      confirms touchdowns (contact_mode.py); without it the schedule alone decides.
     - actuation: joint torques [N m] in the model's actuator order.
     - diagnostics: the entries of DIAGNOSTICS.
+    - output_tracking: for the outputs TRACKED, their actual values, then desired values, then
+      1/0 whether each is tracked now.
 
     Args:
         model: the model file, parsed into the controller's own plant.
         config: the QP's gains and limits.
         period: the control tick [s].
+        schedule: the walk (footsteps, phases, swing references); None to stand.
+        switching: the contact-switching thresholds (with a schedule).
     """
 
-    def __init__(self, model: str, config: ClfQpConfig, period: float = 0.001):
+    def __init__(
+        self,
+        model: str,
+        config: ClfQpConfig,
+        period: float = 0.001,
+        schedule: GaitSchedule | None = None,
+        switching: ContactSwitchConfig | None = None,
+    ):
         super().__init__()
         if not period > 0:
             raise ValueError(f"the control period must be positive, got {period}")
         self.robot = RobotModel(model)
         self.config = config
         self.period = period
-        self.qp = ClfQp(config, self.robot.B, {DOUBLE_SUPPORT: 3})
+        self.schedule = schedule
+        self.switching = switching or ContactSwitchConfig()
+        modes = {BOTH: 3}
+        if schedule is not None:
+            modes.update({(leg,): 6 for leg in LEGS})
+        self.qp = ClfQp(config, self.robot.B, modes)
+        plant = self.robot.plant
+        self._weight = plant.CalcTotalMass(self.robot.context) * 9.81
         nx = self.robot.indices.nq + self.robot.indices.nv
         nu = self.robot.indices.nu
-        self._nu = nu
         self._state_port = self.DeclareVectorInputPort("robot_state", nx)
-        self._com_port = self.DeclareVectorInputPort("com_reference", 6)
+        self._com_port = self.DeclareVectorInputPort("com_reference", 3)
+        self._wrench_port = self.DeclareVectorInputPort("foot_wrench", 3 * len(LEGS))
         self._u = self.DeclareDiscreteState(nu)
         self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
-        # Warm start: the last solution [u, delta].
-        self._warm = self.DeclareDiscreteState(nu + 1)
-        # The initial COM (x, z), captured at the first tick (NaN until then): the standing
-        # target when `com_reference` is not connected.
+        self._warm = self.DeclareDiscreteState(nu + 1)  # the last solution [u, delta]
+        # The initial COM (x, z), captured at the first tick (NaN until then).
         self._com0 = self.DeclareDiscreteState(np.full(2, np.nan))
+        self._tracking = self.DeclareDiscreteState(3 * len(TRACKED))
+        self._confirmed = self.DeclareDiscreteState(np.array([float(NO_CONFIRMED_STEP)]))
         self.DeclareStateOutputPort("actuation", self._u)
         self.DeclareStateOutputPort("diagnostics", self._diag)
+        self.DeclareStateOutputPort("output_tracking", self._tracking)
         self.DeclareInitializationDiscreteUpdateEvent(self._tick)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._tick)
 
@@ -85,40 +124,66 @@ class ClfQpController(LeafSystem):
     def get_com_reference_input_port(self):
         return self._com_port
 
-    def _com_target(self, context, com0: np.ndarray) -> np.ndarray:
+    def get_foot_wrench_input_port(self):
+        return self._wrench_port
+
+    # ---- one tick ---------------------------------------------------------------------------
+    def _captured_com(self, context, snap: RobotSnapshot) -> np.ndarray:
+        com0 = context.get_discrete_state(self._com0).value()
+        return snap.com.copy() if np.isnan(com0[0]) else com0
+
+    def _decision(self, context) -> ContactDecision:
+        if self.schedule is None:
+            return ContactDecision(BOTH, None, False, NO_CONFIRMED_STEP, {})
+        on_ground = None
+        if self._wrench_port.HasValue(context):
+            fz = self._wrench_port.Eval(context)[1::3]
+            on_ground = {leg: fz[k] > self.switching.contact_force for k, leg in enumerate(LEGS)}
+        confirmed = int(context.get_discrete_state(self._confirmed).value()[0])
+        return decide(
+            self.schedule,
+            context.get_time(),
+            on_ground,
+            confirmed,
+            self.switching,
+            self._weight,
+            self.config.min_normal_force,
+        )
+
+    def _outputs(self, context, snap, com0, decision: ContactDecision) -> OutputStack:
         if self._com_port.HasValue(context):
-            return self._com_port.Eval(context)
-        return np.array([com0[0], com0[1], 0.0, 0.0, 0.0, 0.0])
+            com_x = tuple(self._com_port.Eval(context))
+        else:
+            com_x = (com0[0], 0.0, 0.0)
+        builder = (
+            OutputBuilder(self.robot, snap)
+            .com_x(com_x)
+            .com_z((com0[1], 0.0, 0.0))
+            .torso_pitch((0.0, 0.0, 0.0))
+        )
+        if decision.swing is not None:
+            p, v, a = swing_target(self.schedule, context.get_time(), decision, self.switching)
+            builder.sole(decision.swing, list(zip(p, v, a, strict=True)))
+        return builder.build()
 
     def solve_for(self, context) -> ClfQpSolution:
         """The QP solution for `context`'s inputs and state (what the next tick computes)."""
         snap = self.robot.evaluate(self._state_port.Eval(context))
         com0 = self._captured_com(context, snap)
-        return self._solve(context, snap, com0, context.get_discrete_state(self._warm).value())
-
-    def _captured_com(self, context, snap: RobotSnapshot) -> np.ndarray:
-        com0 = context.get_discrete_state(self._com0).value()
-        return snap.com if np.isnan(com0[0]) else com0
-
-    def _solve(self, context, snap: RobotSnapshot, com0, warm) -> ClfQpSolution:
-        com = self._com_target(context, com0)
-        outputs = (
-            OutputBuilder(self.robot, snap)
-            .com_x((com[0], com[2], com[4]))
-            .com_z((com[1], com[3], com[5]))
-            .torso_pitch((0.0, 0.0, 0.0))
-            .build()
-        )
-        return self.qp.solve(snap, DOUBLE_SUPPORT, outputs, initial_guess=warm)
+        decision = self._decision(context)
+        outputs = self._outputs(context, snap, com0, decision)
+        warm = context.get_discrete_state(self._warm).value()
+        return self.qp.solve(snap, decision.stance, outputs, warm, decision.fz_max)
 
     def _tick(self, context, discrete_state) -> EventStatus:
         start = time.perf_counter()
-        warm = context.get_discrete_state(self._warm).value()
         diag = context.get_discrete_state(self._diag).value().copy()
         snap = self.robot.evaluate(self._state_port.Eval(context))
         com0 = self._captured_com(context, snap)
-        discrete_state.get_mutable_vector(self._com0).SetFromVector(com0)
-        sol = self._solve(context, snap, com0, warm)
+        decision = self._decision(context)
+        outputs = self._outputs(context, snap, com0, decision)
+        warm = context.get_discrete_state(self._warm).value()
+        sol = self.qp.solve(snap, decision.stance, outputs, warm, decision.fz_max)
         ok = sol.result.ok and bool(np.all(np.isfinite(sol.u)))
         if ok:
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
@@ -126,15 +191,34 @@ class ClfQpController(LeafSystem):
         else:
             # Hold the last good torques (already in the state) and count the failure.
             diag[_DIAG["num_failures"]] += 1
+        discrete_state.get_mutable_vector(self._com0).SetFromVector(com0)
+        discrete_state.get_mutable_vector(self._confirmed).SetFromVector(
+            [float(decision.confirmed_step)]
+        )
+        discrete_state.get_mutable_vector(self._tracking).SetFromVector(
+            _tracking_vector(outputs, snap.v)
+        )
         diag[_DIAG["qp_ok"]] = float(ok)
         diag[_DIAG["qp_solve_time"]] = sol.result.solve_time
         diag[_DIAG["clf_value"]] = sol.V
-        diag[_DIAG["clf_relaxation"]] = sol.delta if ok else np.nan
-        diag[_DIAG["mode"]] = MODES[DOUBLE_SUPPORT]
+        diag[_DIAG["clf_relaxation"]] = sol.delta if ok else 0.0
+        diag[_DIAG["mode"]] = MODES[decision.stance]
         diag[_DIAG["qp_iterations"]] = sol.result.iterations
+        diag[_DIAG["late_touchdown"]] = float(decision.late)
         diag[_DIAG["tick_time"]] = time.perf_counter() - start
         discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
         return EventStatus.Succeeded()
 
 
-__all__ = ["ClfQpController", "DIAGNOSTICS", "BasicVector"]
+def _tracking_vector(outputs: OutputStack, v: np.ndarray) -> np.ndarray:
+    """[actual, desired, active] of TRACKED; the swing sole's entries take its outputs' names."""
+    k = len(TRACKED)
+    values = np.zeros(3 * k)
+    for i, name in enumerate(outputs.names):
+        key = name
+        for axis in ("x", "z", "pitch"):
+            if name.endswith(f"_sole_{axis}"):
+                key = f"swing_{axis}"
+        j = TRACKED.index(key)
+        values[j], values[k + j], values[2 * k + j] = outputs.y[i], outputs.y_d[i], 1.0
+    return values

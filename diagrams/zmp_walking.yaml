@@ -1,0 +1,43 @@
+# ZMP-based walking of AMBER 3 (set A): the LIPM-MPC plans the COM, the RES-CLF-QP tracks it
+# (chapter "Nonlinear Robot Control with ZMP Constraints", eqs. 21-36), 10 steps.
+name: zmp_walking
+model: package://drake_biped/amber3.urdf
+duration: 38.0  # 1 s initial DS + 11 steps x (2 s SS + 1 s DS) + 4 s standing
+plant_config:
+  time_step: 0.001
+  discrete_contact_approximation: lagged
+  contact_model: point
+initial_pose:
+  hip_height: 0.83
+  com_ahead_of_ankle: 0.0
+gait:
+  t_ss: 2.0
+  t_ds: 1.0
+  initial_ds: 1.0
+  step_length: 0.10
+  stride_height: 0.05
+  num_steps: 10
+  first_swing: right
+  zmp_back: -0.035
+  zmp_front: 0.135
+  zmp_goal_offset: 0.05
+planner:
+  dt: 0.1
+  horizon_steps: 30
+  terminal_constraints: false
+  replan_period: 0.1
+controller:
+  kind: zmp_walking
+  period: 0.001
+  qp:
+    solver: clarabel
+    epsilon: 50.0
+    torque_limit: 30.0
+    min_normal_force: 5.0
+    friction: 0.7
+    zmp_back: -0.035
+    zmp_front: 0.135
+visualization:
+  publish_period: 0.02
+metrics:
+  fall_hip_height: 0.45

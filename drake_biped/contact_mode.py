@@ -1,0 +1,113 @@
+"""Which soles the controller treats as supporting: the gait schedule, confirmed by the plant.
+
+The schedule says when each foot should lift off and land; the plant's contact results say when
+it did. The controller's contact model (eq. 34) holds every supporting sole still, so treating a
+foot in the air as supporting (a late touchdown), or a foot on the ground as swinging (an early
+one), makes the QP push on nothing or fight the ground. The rules:
+
+- Scheduled single support, swing foot f: single support, unless f is measured on the ground
+  (normal force above `contact_force`) in the last part of the swing (phase time past
+  `early_fraction` of it): then double support, remembered for the rest of the phase (a bounce
+  does not lift the foot again).
+- Scheduled double support right after the swing of f: double support once f is measured on the
+  ground; until then (a late touchdown) single support, the swing foot aiming slightly below the
+  ground at its landing point, for at most `late_timeout`, after which the schedule wins.
+- Lift-off and landing are made gentle by a cap on the normal force of the foot about to lift
+  (falling to the minimum normal force over the last `unload_time` of double support) and of
+  the foot that has just landed (rising from it over `load_time`).
+"""
+
+import dataclasses
+
+import numpy as np
+
+from drake_biped.gait import GaitSchedule, SupportPhase
+
+BOTH = ("left", "right")
+NO_CONFIRMED_STEP = -1
+
+
+@dataclasses.dataclass
+class ContactSwitchConfig:
+    contact_force: float = 20.0  # measured Fz above which a sole is on the ground [N]
+    early_fraction: float = 0.7  # early touchdown counts after this fraction of the swing
+    late_timeout: float = 0.3  # the longest the controller waits for a late touchdown [s]
+    late_press_depth: float = 0.003  # a late swing foot aims this far below the ground [m]
+    unload_time: float = 0.3  # the lifting foot's Fz cap falls over this end of DS [s]
+    load_time: float = 0.1  # the landing foot's Fz cap rises over this start of DS [s]
+
+
+@dataclasses.dataclass(frozen=True)
+class ContactDecision:
+    stance: tuple[str, ...]  # the soles the QP holds still
+    swing: str | None  # the foot whose sole is tracked, if any
+    late: bool  # True while waiting for a late touchdown
+    confirmed_step: int  # the index of the last single-support phase whose landing is confirmed
+    fz_max: dict[str, float]  # per supporting sole, the normal force cap [N] (inf: none)
+
+
+def _ramp(fraction: float, low: float, high: float) -> float:
+    return low + (high - low) * min(max(fraction, 0.0), 1.0)
+
+
+def decide(
+    schedule: GaitSchedule,
+    t: float,
+    on_ground: dict[str, bool] | None,
+    confirmed_step: int,
+    config: ContactSwitchConfig,
+    weight: float,
+    min_normal_force: float,
+) -> ContactDecision:
+    """The contact decision at time t (see the module docstring).
+
+    Args:
+        schedule: the walk.
+        t: the time [s].
+        on_ground: per foot, whether the plant measures it on the ground; None trusts the
+            schedule alone.
+        confirmed_step: the previous decision's `confirmed_step` (state kept by the caller).
+        config: the switching thresholds.
+        weight: the robot's weight [N] (the cap's upper end).
+        min_normal_force: the QP's minimum normal force [N] (the cap's lower end).
+    """
+    phase = schedule.phase(t)
+    fz_max = {foot: np.inf for foot in BOTH}
+    if phase.kind == "single":
+        f = phase.swing
+        progress = (t - phase.t_start) / phase.duration
+        landed = confirmed_step == phase.index or (
+            on_ground is not None and on_ground[f] and progress > config.early_fraction
+        )
+        if landed:
+            return ContactDecision(BOTH, None, False, phase.index, fz_max)
+        return ContactDecision(phase.stance, f, False, confirmed_step, {phase.stance[0]: np.inf})
+
+    previous = schedule.phases[phase.index - 1] if phase.index > 0 else None
+    elapsed = t - phase.t_start
+    if previous is not None and previous.kind == "single":
+        f = previous.swing
+        waiting = confirmed_step != previous.index and on_ground is not None
+        if waiting and not on_ground[f] and elapsed < config.late_timeout:
+            return ContactDecision(previous.stance, f, True, confirmed_step, {})
+        confirmed_step = previous.index
+        # The foot that has just landed takes load gradually.
+        fz_max[f] = _ramp(elapsed / config.load_time, min_normal_force, weight)
+    following = schedule.phases[phase.index + 1] if phase.index + 1 < len(schedule.phases) else None
+    if following is not None and following.kind == "single":
+        remaining = phase.t_end - t
+        cap = _ramp(remaining / config.unload_time, min_normal_force, weight)
+        fz_max[following.swing] = min(fz_max[following.swing], cap)
+    return ContactDecision(BOTH, None, False, confirmed_step, fz_max)
+
+
+def swing_target(
+    schedule: GaitSchedule, t: float, decision: ContactDecision, config: ContactSwitchConfig
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(p, v, a) of the swing sole [x, z, pitch]: the schedule's, or, while late, its landing
+    pose pressed `late_press_depth` into the ground at rest."""
+    if not decision.late:
+        return schedule.swing_reference(t)
+    phase: SupportPhase = schedule.phases[schedule.phase(t).index - 1]
+    p = np.array([phase.landing_x, -config.late_press_depth, 0.0])
+    return p, np.zeros(3), np.zeros(3)
