@@ -25,7 +25,8 @@ from pydrake.visualization import ApplyVisualizationConfig
 from drake_biped.gait import GaitSchedule
 from drake_biped.lipm_mpc import LipmMpc
 from drake_biped.lipm_mpc_problem import MpcConfig
-from drake_biped.plant import SOLE_FRAMES, add_simulation_plant
+from drake_biped.metrics import SupportGeometry
+from drake_biped.plant import SOLE_FRAMES, add_simulation_plant, sole_extent
 from drake_biped.pose import standing_pose
 from drake_biped.scenario import Scenario
 from drake_biped.systems.clf_qp_controller import ClfQpController
@@ -47,6 +48,7 @@ class BuiltDiagram:
     loggers: dict[str, VectorLogSink]
     scenario: Scenario
     initial_positions: np.ndarray
+    support: SupportGeometry
     schedule: GaitSchedule | None = None
     planner: LipmMpcPlanner | None = None
     meshcat: Meshcat | None = None
@@ -199,6 +201,7 @@ def build_diagram(
         loggers=loggers,
         scenario=scenario,
         initial_positions=q0,
+        support=SupportGeometry(*sole_extent(plant, scene_graph)),
         schedule=schedule,
         planner=planner,
         meshcat=meshcat if visualize == "meshcat" else None,

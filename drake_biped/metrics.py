@@ -1,12 +1,25 @@
-"""Figures of merit of a run, computed from its log (never from the controller's own belief)."""
+"""Figures of merit of a run, computed from its log: what the plant did, not what the controller
+believed (contact wrenches from the plant's ContactResults, kinematics from the logged state)."""
 
 from __future__ import annotations
 
-import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
+import dataclasses
 
-from drake_biped.records import RunLog, com_trajectory
-from drake_biped.scenario import Scenario
+import numpy as np
+
+from drake_biped.gait import GaitSchedule
+from drake_biped.model_params import LEGS
+from drake_biped.records import RunLog, com_trajectory, sole_trajectories
+from drake_biped.systems.clf_qp_controller import TRACKED
+
+CONTACT_FORCE = 20.0  # a sole carries weight above this normal force [N]
+LANDING_TOLERANCE = 0.02  # a step counts when its sole lands within this of its target x [m]
+
+
+@dataclasses.dataclass(frozen=True)
+class SupportGeometry:
+    heel: float  # the sole's contact reach behind the sole point [m]
+    toe: float  # ... and in front of it [m]
 
 
 def standing_metrics(com: np.ndarray) -> dict:
@@ -19,12 +32,107 @@ def standing_metrics(com: np.ndarray) -> dict:
     }
 
 
-def evaluate(scenario: Scenario, plant: MultibodyPlant, log: RunLog) -> dict:
+def measured_zmp(log: RunLog, soles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(zmp, in_contact): the ZMP of the total ground reaction, eq. (21) summed over the feet,
+    x_z = sum(x_i Fz_i - My_i) / sum(Fz_i), NaN when the robot carries less than CONTACT_FORCE;
+    and per foot whether it carries weight, (T, 2)."""
+    fz = log.foot_wrench[:, :, 1]
+    my = log.foot_wrench[:, :, 2]
+    in_contact = fz > CONTACT_FORCE
+    total = fz.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zmp = (soles[:, :, 0] * fz - my).sum(axis=1) / total
+    zmp[total < CONTACT_FORCE] = np.nan
+    return zmp, in_contact
+
+
+def support_polygon(
+    soles: np.ndarray, in_contact: np.ndarray, geometry: SupportGeometry
+) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) of the feet that carry weight: from the rearmost heel to the foremost toe."""
+    x = soles[:, :, 0]
+    lo = np.where(in_contact, x - geometry.heel, np.inf).min(axis=1)
+    hi = np.where(in_contact, x + geometry.toe, -np.inf).max(axis=1)
+    return lo, hi
+
+
+def _contact_segments(flags: np.ndarray) -> list[tuple[int, int]]:
+    edges = np.diff(np.concatenate([[0], flags.astype(int), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
+
+
+def stance_slip(soles: np.ndarray, in_contact: np.ndarray) -> tuple[float, float]:
+    """(largest slip [m], largest |pitch| [rad]) of any sole over any stretch it carried weight."""
+    slip, pitch = 0.0, 0.0
+    for i in range(len(LEGS)):
+        for a, b in _contact_segments(in_contact[:, i]):
+            x = soles[a:b, i, 0]
+            slip = max(slip, float(x.max() - x.min()))
+            pitch = max(pitch, float(np.abs(soles[a:b, i, 2]).max()))
+    return slip, pitch
+
+
+def steps_completed(log: RunLog, soles: np.ndarray, in_contact, schedule: GaitSchedule) -> int:
+    """Footsteps whose sole landed (carries weight) within LANDING_TOLERANCE of its target."""
+    count = 0
+    for step in schedule.footsteps:
+        i = LEGS.index(step.foot)
+        after = log.t >= step.t_touchdown
+        landed = after & in_contact[:, i] & (np.abs(soles[:, i, 0] - step.x) < LANDING_TOLERANCE)
+        window = after & (log.t <= step.t_touchdown + schedule.config.t_ds)
+        if np.any(landed & window):
+            count += 1
+        else:
+            break
+    return count
+
+
+def tracking_rms(log: RunLog) -> dict[str, float]:
+    tracking = log.extra.get("output_tracking")
+    if tracking is None:
+        return {}
+    k = len(TRACKED)
+    rms = {}
+    for j, name in enumerate(TRACKED):
+        active = tracking[:, 2 * k + j] > 0.5
+        if np.any(active):
+            error = tracking[active, j] - tracking[active, k + j]
+            rms[name] = float(np.sqrt(np.mean(error**2)))
+    return rms
+
+
+def walking_metrics(
+    log: RunLog, com: np.ndarray, soles: np.ndarray, schedule: GaitSchedule, geometry
+) -> dict:
+    zmp, in_contact = measured_zmp(log, soles)
+    lo, hi = support_polygon(soles, in_contact, geometry)
+    valid = np.isfinite(zmp) & np.isfinite(lo)
+    excursion = np.zeros_like(zmp)
+    excursion[valid] = np.maximum(0.0, np.maximum(lo[valid] - zmp[valid], zmp[valid] - hi[valid]))
+    slip, pitch = stance_slip(soles, in_contact)
+    return {
+        "steps_scheduled": len(schedule.footsteps),
+        "steps_completed": steps_completed(log, soles, in_contact, schedule),
+        "distance_walked_m": float(com[-1, 0] - com[0, 0]),
+        "com_final_minus_final_midpoint_m": float(com[-1, 0] - schedule.final_midpoint),
+        "zmp_excursion_max_m": float(excursion.max()) if excursion.size else 0.0,
+        "stance_slip_max_m": slip,
+        "stance_sole_pitch_max_rad": pitch,
+        "output_rms": tracking_rms(log),
+    }
+
+
+def evaluate(log: RunLog, plant, schedule: GaitSchedule | None, geometry) -> dict:
     if len(log.t) == 0:
         return {}
     com = com_trajectory(plant, log.q)
     result = {
         "peak_torque_Nm": dict(zip(log.u_names, np.abs(log.u).max(axis=0).tolist(), strict=True)),
+        "com_initial_m": com[0].tolist(),
+        "com_final_m": com[-1].tolist(),
     }
-    result.update(standing_metrics(com))
+    if schedule is None:
+        result.update(standing_metrics(com))
+    else:
+        result.update(walking_metrics(log, com, sole_trajectories(plant, log.q), schedule, geometry))
     return result

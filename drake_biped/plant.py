@@ -147,3 +147,18 @@ def make_control_plant(model: str) -> MultibodyPlant:
 def effort_limits(plant: MultibodyPlant) -> np.ndarray:
     """The model's torque limit of each actuator in JOINT_NAMES order [N m]."""
     return np.asarray(plant.GetEffortUpperLimits(), dtype=float)
+
+
+def sole_extent(plant: MultibodyPlant, scene_graph) -> tuple[float, float]:
+    """(heel, toe): how far the left sole's contact geometry reaches behind and in front of the
+    sole point [m] (both feet are alike); the support polygon of that foot in the plane."""
+    inspector = scene_graph.model_inspector()
+    foot = plant.GetBodyByName(FOOT_BODIES["left"])
+    X_FS = plant.GetFrameByName(SOLE_FRAMES["left"]).GetFixedPoseInBodyFrame()
+    xs = []
+    for geometry in plant.GetCollisionGeometriesForBody(foot):
+        X_FG = inspector.GetPoseInFrame(geometry)
+        xs.append((X_FS.inverse() @ X_FG).translation()[0])
+    if not xs:
+        raise ModelFileError("the foot has no collision geometry")
+    return -min(xs), max(xs)

@@ -17,6 +17,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
 from drake_biped.model_params import LEGS
+from drake_biped.plant import SOLE_FRAMES
 from drake_biped.systems.clf_qp_controller import DIAGNOSTICS
 from drake_biped.systems.foot_wrench_sensor import WRENCH_FIELDS
 
@@ -96,6 +97,20 @@ def com_trajectory(plant: MultibodyPlant, q: np.ndarray) -> np.ndarray:
         plant.SetPositions(context, qk)
         com[k] = plant.CalcCenterOfMassPositionInWorld(context)[[0, 2]]
     return com
+
+
+def sole_trajectories(plant: MultibodyPlant, q: np.ndarray) -> np.ndarray:
+    """(T, 2, 3): for [left, right], the sole point's x, z [m] and pitch (about -y) [rad]."""
+    context = plant.CreateDefaultContext()
+    frames = [plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in LEGS]
+    soles = np.empty((len(q), len(LEGS), 3))
+    for k, qk in enumerate(q):
+        plant.SetPositions(context, qk)
+        for i, frame in enumerate(frames):
+            X = frame.CalcPoseInWorld(context)
+            R = X.rotation().matrix()
+            soles[k, i] = (X.translation()[0], X.translation()[2], np.arctan2(R[2, 0], R[0, 0]))
+    return soles
 
 
 def tick_statistics(log: RunLog) -> dict[str, float]:

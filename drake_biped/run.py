@@ -131,7 +131,7 @@ def simulate(
         "fell": monitor.fall is not None,
         "fall": monitor.fall,
         "stopped_early": sim_time < end_time - 1e-9,
-        "metrics": metrics.evaluate(scenario, built.plant, log),
+        "metrics": metrics.evaluate(log, built.plant, built.schedule, built.support),
     }
     write_summary(output_dir / "summary.json", summary)
     if save_figures:
