@@ -118,6 +118,38 @@ class ClfQpSolution:
     result: QpResult
 
 
+@dataclasses.dataclass
+class ClfQpBlocks:
+    """The CLF-QP of one tick over z = [u; delta]: min 1/2 z'Hz + f'z, lb <= A z <= ub."""
+
+    H: np.ndarray
+    f: np.ndarray
+    A: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    dynamics: ContactDynamics
+    stance: tuple[str, ...]
+    V: float
+    nu: int
+
+    def solution(self, result: QpResult, u: np.ndarray | None = None, delta=None):
+        """The ClfQpSolution of `result` (or of given u and delta from a larger QP)."""
+        u = result.x[: self.nu].copy() if u is None else u
+        delta = float(result.x[-1]) if delta is None else float(delta)
+        dyn = self.dynamics
+        F = dyn.F_u @ u + dyn.F_0
+        return ClfQpSolution(
+            u=u,
+            wrenches={
+                leg: F[WRENCH_SIZE * i : WRENCH_SIZE * (i + 1)] for i, leg in enumerate(self.stance)
+            },
+            delta=delta,
+            V=self.V,
+            v_dot=dyn.V_u @ u + dyn.V_0,
+            result=result,
+        )
+
+
 def wrench_rows(
     friction: float, min_normal_force: float, zmp_back: float, zmp_front: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -204,8 +236,23 @@ class ClfQp:
             initial_guess: the warm start [u; delta].
             fz_max: per supporting sole, a cap on its normal force [N] (contact switching).
         """
+        blocks = self.assemble(snap, stance, outputs, fz_max)
+        qp = self._qps[stance]
+        qp.update(blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub)
+        result = qp.solve(initial_guess)
+        return blocks.solution(result)
+
+    def assemble(
+        self,
+        snap: RobotSnapshot,
+        stance: tuple[str, ...],
+        outputs: OutputStack,
+        fz_max: dict[str, float] | None = None,
+    ) -> "ClfQpBlocks":
+        """The QP's coefficients over z = [u; delta] (eqs. 31-35), for embedding in a larger QP
+        (the unified QP of eq. 37) or solving here. The arrays are reused by the next call."""
         cfg, nu = self.config, self.nu
-        qp, clf = self._qps[stance], self._clfs[stance]
+        clf = self._clfs[stance]
         if outputs.num_outputs != clf.num_outputs:
             raise ValueError(
                 f"mode {stance} tracks {clf.num_outputs} outputs, got {outputs.num_outputs}"
@@ -248,17 +295,4 @@ class ClfQp:
                 cap = max(fz_max.get(stance[i], np.inf), cfg.min_normal_force)
                 ub[rows.start] = cap - offset[0]
 
-        qp.update(H, f, A_in, lb, ub)
-        result = qp.solve(initial_guess)
-        u = result.x[:nu].copy()
-        F = dyn.F_u @ u + dyn.F_0
-        return ClfQpSolution(
-            u=u,
-            wrenches={
-                leg: F[WRENCH_SIZE * i : WRENCH_SIZE * (i + 1)] for i, leg in enumerate(stance)
-            },
-            delta=float(result.x[-1]),
-            V=V,
-            v_dot=dyn.V_u @ u + dyn.V_0,
-            result=result,
-        )
+        return ClfQpBlocks(H, f, A_in, lb, ub, dyn, stance, V, nu)
