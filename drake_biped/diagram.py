@@ -154,7 +154,9 @@ def build_diagram(
             plant.get_applied_spatial_force_input_port(),
         )
 
-    sensor = builder.AddNamedSystem("foot_wrench_sensor", FootWrenchSensor(plant))
+    sensor = builder.AddNamedSystem(
+        "foot_wrench_sensor", FootWrenchSensor(plant, scenario.controller.period)
+    )
     builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
     builder.Connect(state_port, sensor.GetInputPort("robot_state"))
     if walking:

@@ -33,11 +33,14 @@ class FootWrenchSensor(LeafSystem):
     - foot_wrench: [Fx, Fz, My] of the left then the right foot [N, N, N m].
     - other_contacts: the number of contacts on bodies other than the feet.
 
+    Both are sampled every `period` and held (one tick old when the controller reads them).
+
     Args:
         plant: the simulation plant (finalized); the sensor keeps its own context of it.
+        period: the sampling period [s] (the control period).
     """
 
-    def __init__(self, plant: MultibodyPlant):
+    def __init__(self, plant: MultibodyPlant, period: float = 0.001):
         super().__init__()
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()
@@ -52,8 +55,14 @@ class FootWrenchSensor(LeafSystem):
         self._state = self.DeclareVectorInputPort(
             "robot_state", plant.num_positions() + plant.num_velocities()
         )
-        self.DeclareVectorOutputPort("foot_wrench", 3 * len(LEGS), self._calc_wrench)
-        self.DeclareVectorOutputPort("other_contacts", 1, self._calc_other)
+        # Sample and hold at the control period: measured once per tick, read by the controller
+        # and the loggers from the state (computing it per reader cost a second pass a step).
+        self._wrench = self.DeclareDiscreteState(3 * len(LEGS))
+        self._other = self.DeclareDiscreteState(1)
+        self.DeclareStateOutputPort("foot_wrench", self._wrench)
+        self.DeclareStateOutputPort("other_contacts", self._other)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     def _forces(self, context):
         """Yields (body index, application point, force on that body) of every contact."""
@@ -75,24 +84,22 @@ class FootWrenchSensor(LeafSystem):
             yield int(body_a.index()), c, F_A.translational(), F_A.rotational()
             yield int(body_b.index()), c, -F_A.translational(), -F_A.rotational()
 
-    def _calc_wrench(self, context, output):
+    def _update(self, context, discrete_state):
         self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
         ctx = self._plant_context
-        sole_x_z = [frame.CalcPoseInWorld(ctx).translation() for frame in self._soles]
+        sole_x = [frame.CalcPoseInWorld(ctx).translation() for frame in self._soles]
         wrench = np.zeros(3 * len(LEGS))
+        others = 0
         for item in self._forces(context):
             body, p, f = item[:3]
             k = self._foot_index.get(body)
             if k is None:
+                others += body != self._world_index
                 continue
-            r = p - sole_x_z[k]
+            r = p - sole_x[k]
             moment_y = r[2] * f[0] - r[0] * f[2]
             if len(item) == 4:
                 moment_y += item[3][1]
             wrench[3 * k : 3 * k + 3] += (f[0], f[2], moment_y)
-        output.SetFromVector(wrench)
-
-    def _calc_other(self, context, output):
-        feet_and_world = set(self._foot_index) | {self._world_index}
-        count = sum(1 for item in self._forces(context) if item[0] not in feet_and_world)
-        output.SetFromVector([float(count)])
+        discrete_state.get_mutable_vector(self._wrench).SetFromVector(wrench)
+        discrete_state.get_mutable_vector(self._other).SetFromVector([float(others)])
