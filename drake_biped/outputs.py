@@ -36,18 +36,25 @@ class OutputStack:
         return np.concatenate([self.y - self.y_d, self.J @ v - self.y_d_dot])
 
 
+MAX_OUTPUTS = 6
+
+
 class OutputBuilder:
     """Collects outputs of one snapshot, in order, with their targets."""
 
     def __init__(self, model: RobotModel, snapshot: RobotSnapshot):
         self._model, self._snap = model, snapshot
         self.names: list[str] = []
-        self._rows: list[tuple[float, np.ndarray, float, float, float, float]] = []
+        self._y = np.empty(MAX_OUTPUTS)
+        self._J = np.empty((MAX_OUTPUTS, model.nv))
+        self._Jdv = np.empty(MAX_OUTPUTS)
+        self._targets = np.empty((3, MAX_OUTPUTS))  # rows: position, velocity, acceleration
 
     def _add(self, name, y, J, Jdv, target) -> OutputBuilder:
-        pos, vel, acc = target
+        k = len(self.names)
         self.names.append(name)
-        self._rows.append((y, J, Jdv, pos, vel, acc))
+        self._y[k], self._J[k], self._Jdv[k] = y, J, Jdv
+        self._targets[:, k] = target
         return self
 
     def com_x(self, target) -> OutputBuilder:
@@ -63,28 +70,29 @@ class OutputBuilder:
         # The base's planar angle is a coordinate: its Jacobian is constant, Jdot_v = 0.
         return self._add("torso_pitch", self._snap.torso_pitch, J, 0.0, target)
 
-    def sole(self, leg: str, targets) -> OutputBuilder:
-        """The sole frame's x, z and pitch of `leg` (pitch about -y: its rate is -wy)."""
+    def sole(self, leg: str, p, v, a) -> OutputBuilder:
+        """The sole frame's x, z and pitch of `leg` with targets p, v, a (each [x, z, pitch]);
+        the pitch turns about -y, so its rate is -wy."""
         sole = self._snap.soles[leg]
         signs = (1.0, 1.0, -1.0)
-        for i, (axis, target) in enumerate(zip(("x", "z", "pitch"), targets, strict=True)):
+        for i, axis in enumerate(("x", "z", "pitch")):
             self._add(
                 f"{leg}_sole_{axis}",
                 sole.pose[i],
                 signs[i] * sole.J[i],
                 signs[i] * sole.Jdot_v[i],
-                target,
+                (p[i], v[i], a[i]),
             )
         return self
 
     def build(self) -> OutputStack:
-        y, J, Jdv, pos, vel, acc = zip(*self._rows, strict=True)
+        k = len(self.names)
         return OutputStack(
-            names=list(self.names),
-            y=np.array(y),
-            J=np.vstack(J),
-            Jdot_v=np.array(Jdv),
-            y_d=np.array(pos),
-            y_d_dot=np.array(vel),
-            y_d_ddot=np.array(acc),
+            names=self.names,
+            y=self._y[:k],
+            J=self._J[:k],
+            Jdot_v=self._Jdv[:k],
+            y_d=self._targets[0, :k],
+            y_d_dot=self._targets[1, :k],
+            y_d_ddot=self._targets[2, :k],
         )

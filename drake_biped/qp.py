@@ -15,6 +15,7 @@ passed as the initial guess, which warm-starts OSQP's primal iterate.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from typing import Literal
 
@@ -164,7 +165,8 @@ class ParametricQp:
         wall = time.perf_counter() - start
         status = result.get_solution_result()
         x = result.GetSolution(self.x)
-        ok = status == SolutionResult.kSolutionFound and bool(np.all(np.isfinite(x)))
+        # A NaN or inf anywhere makes the sum non-finite (cheaper than np.all(np.isfinite)).
+        ok = status == SolutionResult.kSolutionFound and math.isfinite(float(x.sum()))
         details = result.get_solver_details()
         iterations = int(getattr(details, "iter", getattr(details, "iterations", -1)))
         if ok:

@@ -24,10 +24,9 @@ PLANAR_ROWS = np.array([3, 5, 1])
 
 @dataclasses.dataclass
 class SoleKinematics:
-    """A sole frame's pose, velocity, Jacobian and bias acceleration in the plane."""
+    """A sole frame's pose, Jacobian and bias acceleration in the plane."""
 
     pose: np.ndarray  # (x [m], z [m], pitch [rad] about -y)
-    velocity: np.ndarray  # (vx, vz [m/s], wy [rad/s] about +y)
     J: np.ndarray  # (3, nv): rows vx, vz, wy of the sole frame origin
     Jdot_v: np.ndarray  # (3,): bias acceleration (vx, vz, wy)
 
@@ -41,7 +40,6 @@ class RobotSnapshot:
     M: np.ndarray  # (nv, nv) mass matrix D(q) of eq. (1)
     bias: np.ndarray  # (nv,) H(q, v) of eq. (1): Coriolis minus gravity generalized forces
     com: np.ndarray  # (x, z) [m]
-    com_velocity: np.ndarray  # (vx, vz) [m/s]
     J_com: np.ndarray  # (2, nv)
     com_Jdot_v: np.ndarray  # (2,)
     torso_pitch: float  # [rad] about -y
@@ -71,59 +69,51 @@ class RobotModel:
         self._torso_pitch_q = self.indices.base_pitch
         self._torso_pitch_v = self.plant.GetJointByName("base").velocity_start() + 2
         self._origin = np.zeros(3)
+        self._torso_pitch_row = np.zeros(self.indices.nv)
+        self._torso_pitch_row[self._torso_pitch_v] = 1.0
+        self._leg_q = {
+            leg: np.array(self.indices.joint_q[3 * k : 3 * k + 3]) for k, leg in enumerate(LEGS)
+        }
 
     @property
     def nv(self) -> int:
         return self.indices.nv
 
     def evaluate(self, state: np.ndarray) -> RobotSnapshot:
-        plant, ctx, world = self.plant, self.context, self._world
+        plant, ctx, world, kV = self.plant, self.context, self._world, JacobianWrtVariable.kV
         nq = self.indices.nq
         q, v = state[:nq], state[nq:]
         plant.SetPositionsAndVelocities(ctx, state)
         M = plant.CalcMassMatrix(ctx)
         bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
         com = plant.CalcCenterOfMassPositionInWorld(ctx)
-        J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(
-            ctx, JacobianWrtVariable.kV, world, world
-        )
-        com_bias = plant.CalcBiasCenterOfMassTranslationalAcceleration(
-            ctx, JacobianWrtVariable.kV, world, world
-        )
+        J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)
+        com_bias = plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)
         soles = {}
         for leg, frame in self._soles.items():
-            J = plant.CalcJacobianSpatialVelocity(
-                ctx, JacobianWrtVariable.kV, frame, self._origin, world, world
-            )[PLANAR_ROWS]
-            Ab = plant.CalcBiasSpatialAcceleration(
-                ctx, JacobianWrtVariable.kV, frame, self._origin, world, world
-            )
-            X = frame.CalcPoseInWorld(ctx)
-            R = X.rotation().matrix()
-            pitch = float(np.arctan2(R[2, 0], R[0, 0]))  # about -y: x axis turned toward +z
-            p = X.translation()
+            J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._origin, world, world)
+            Ab = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._origin, world, world)
+            p = plant.CalcPointsPositions(ctx, frame, self._origin, world)
+            # Every joint turns about -y: a sole's pitch is the sum of the angles above it.
+            pitch = q[self._torso_pitch_q] + q[self._leg_q[leg]].sum()
             soles[leg] = SoleKinematics(
-                pose=np.array([p[0], p[2], pitch]),
-                velocity=J @ v,
-                J=J,
-                Jdot_v=np.array([Ab.translational()[0], Ab.translational()[2], Ab.rotational()[1]]),
+                pose=np.array([p[0, 0], p[2, 0], pitch]),
+                J=J[PLANAR_ROWS],
+                Jdot_v=Ab.get_coeffs()[PLANAR_ROWS],
             )
-        J_com_xz = J_com[[0, 2]]
         return RobotSnapshot(
-            q=q.copy(),
-            v=v.copy(),
+            q=q,
+            v=v,
             M=M,
             bias=bias,
-            com=com[[0, 2]],
-            com_velocity=J_com_xz @ v,
-            J_com=J_com_xz,
-            com_Jdot_v=com_bias[[0, 2]],
+            com=com[::2],
+            J_com=J_com[::2],
+            com_Jdot_v=com_bias[::2],
             torso_pitch=float(q[self._torso_pitch_q]),
             torso_pitch_rate=float(v[self._torso_pitch_v]),
             soles=soles,
         )
 
     def torso_pitch_jacobian(self) -> np.ndarray:
-        row = np.zeros(self.nv)
-        row[self._torso_pitch_v] = 1.0
-        return row
+        """The (constant) Jacobian row of the torso's pitch; do not modify."""
+        return self._torso_pitch_row

@@ -152,7 +152,7 @@ class ClfQpController(LeafSystem):
 
     def _outputs(self, context, snap, com0, decision: ContactDecision) -> OutputStack:
         if self._com_port.HasValue(context):
-            com_x = tuple(self._com_port.Eval(context))
+            com_x = self._com_port.Eval(context)
         else:
             com_x = (com0[0], 0.0, 0.0)
         builder = (
@@ -163,7 +163,7 @@ class ClfQpController(LeafSystem):
         )
         if decision.swing is not None:
             p, v, a = swing_target(self.schedule, context.get_time(), decision, self.switching)
-            builder.sole(decision.swing, list(zip(p, v, a, strict=True)))
+            builder.sole(decision.swing, p, v, a)
         return builder.build()
 
     def solve_for(self, context) -> ClfQpSolution:
