@@ -9,11 +9,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from pydrake.multibody.plant import MultibodyPlant  # noqa: E402
 
+from drake_biped import metrics  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
-from drake_biped.records import RunLog, com_trajectory  # noqa: E402
-from drake_biped.scenario import Scenario  # noqa: E402
+from drake_biped.records import RunLog, com_trajectory, sole_trajectories  # noqa: E402
+from drake_biped.systems.clf_qp_controller import TRACKED  # noqa: E402
 
 
 def _save(fig, path: Path) -> None:
@@ -90,12 +90,69 @@ def plot_joint_angles(log: RunLog, path: Path, desired: np.ndarray | None = None
     _save(fig, path)
 
 
-def save_all(scenario: Scenario, plant: MultibodyPlant, log: RunLog, output_dir: Path) -> None:
+def plot_zmp(log: RunLog, soles: np.ndarray, com: np.ndarray, support, path: Path) -> None:
+    """Chapter Fig. 1 (left): the ZMP of the plant's contact wrenches against the plan."""
+    zmp, in_contact = metrics.measured_zmp(log, soles)
+    lo, hi = metrics.support_polygon(soles, in_contact, support)
+    lo = np.where(np.isfinite(lo), lo, np.nan)
+    hi = np.where(np.isfinite(hi), hi, np.nan)
+    fig, ax = plt.subplots(figsize=(10, 5))
+    ax.fill_between(log.t, lo, hi, color="0.85", label="support polygon (soles in contact)")
+    reference = log.extra.get("zmp_reference")
+    if reference is not None:
+        ax.plot(log.t, reference[:, 1], "k--", lw=0.8, label="MPC ZMP bounds")
+        ax.plot(log.t, reference[:, 2], "k--", lw=0.8)
+        ax.plot(log.t, reference[:, 0], color="tab:orange", lw=1.2, label="planned ZMP (LIPM)")
+    ax.plot(log.t, zmp, color="tab:blue", lw=1, label="measured ZMP (contact wrenches)")
+    ax.plot(log.t, com[:, 0], color="tab:green", lw=1, label="COM x")
+    planned = log.extra.get("com_reference")
+    if planned is not None:
+        ax.plot(log.t, planned[:, 0], ":", color="tab:green", lw=1.2, label="planned COM x")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("x [m]")
+    ax.set_title("ZMP and COM (chapter Fig. 1, left)")
+    ax.legend(fontsize=8, loc="upper left")
+    ax.grid(True, alpha=0.3)
+    _save(fig, path)
+
+
+def plot_output_tracking(log: RunLog, path: Path) -> None:
+    tracking = log.extra.get("output_tracking")
+    if tracking is None:
+        return
+    k = len(TRACKED)
+    fig, axes = plt.subplots(k, 2, figsize=(11, 10), sharex=True)
+    for j, name in enumerate(TRACKED):
+        active = tracking[:, 2 * k + j] > 0.5
+        actual = np.where(active, tracking[:, j], np.nan)
+        desired = np.where(active, tracking[:, k + j], np.nan)
+        axes[j, 0].plot(log.t, desired, "--", lw=1, label="desired")
+        axes[j, 0].plot(log.t, actual, lw=1, label="actual")
+        axes[j, 0].set_ylabel(name, fontsize=8)
+        axes[j, 1].plot(log.t, actual - desired, lw=1, color="tab:red")
+        axes[j, 1].set_ylabel(f"{name} error", fontsize=8)
+        for ax in axes[j]:
+            ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
+    axes[-1, 1].set_xlabel("t [s]")
+    fig.suptitle("Outputs: desired and actual (m, rad); swing entries in single support only")
+    _save(fig, path)
+
+
+def save_all(built, log: RunLog, output_dir: Path) -> None:
+    """Every figure of a run: COM, torques, ground reaction, joints, timing; walking adds the
+    ZMP (Fig. 1 left) and the output tracking."""
     if len(log.t) < 2:
         return
+    scenario, plant = built.scenario, built.plant
     com = com_trajectory(plant, log.q)
     plot_com(log.t, com, output_dir / "com.png", f"COM of {scenario.name}")
     plot_torques(log, output_dir / "torques.png", scenario.controller.qp.torque_limit)
     plot_ground_reaction(log, output_dir / "ground_reaction.png")
     plot_joint_angles(log, output_dir / "joint_angles.png")
     plot_ticks(log, output_dir / "tick_times.png")
+    plot_output_tracking(log, output_dir / "output_tracking.png")
+    if built.schedule is not None:
+        soles = sole_trajectories(plant, log.q)
+        plot_zmp(log, soles, com, built.support, output_dir / "zmp.png")

@@ -134,5 +134,7 @@ def evaluate(log: RunLog, plant, schedule: GaitSchedule | None, geometry) -> dic
     if schedule is None:
         result.update(standing_metrics(com))
     else:
-        result.update(walking_metrics(log, com, sole_trajectories(plant, log.q), schedule, geometry))
+        result.update(
+            walking_metrics(log, com, sole_trajectories(plant, log.q), schedule, geometry)
+        )
     return result

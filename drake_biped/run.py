@@ -135,7 +135,7 @@ def simulate(
     }
     write_summary(output_dir / "summary.json", summary)
     if save_figures:
-        figures.save_all(scenario, built.plant, log, output_dir)
+        figures.save_all(built, log, output_dir)
     return RunResult(output_dir=output_dir, log=log, summary=summary, built=built)
 
 

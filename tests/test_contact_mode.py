@@ -1,0 +1,70 @@
+"""Contact switching: the schedule, confirmed by the plant's measured foot forces."""
+
+import numpy as np
+import pytest
+
+from drake_biped.contact_mode import (
+    BOTH,
+    NO_CONFIRMED_STEP,
+    ContactSwitchConfig,
+    decide,
+    swing_target,
+)
+from drake_biped.gait import GaitConfig, GaitSchedule
+
+WEIGHT, F_MIN = 276.0, 5.0
+CFG = ContactSwitchConfig()
+
+
+@pytest.fixture(scope="module")
+def schedule():
+    # DS [0, 1), SS right swing [1, 3), DS [3, 4), SS left swing [4, 6), ...
+    return GaitSchedule(GaitConfig(num_steps=2, first_swing="right"), 0.0, 0.0)
+
+
+def _decide(schedule, t, on_ground, confirmed=NO_CONFIRMED_STEP):
+    return decide(schedule, t, on_ground, confirmed, CFG, WEIGHT, F_MIN)
+
+
+def test_schedule_alone(schedule):
+    assert _decide(schedule, 0.5, None).stance == BOTH
+    single = _decide(schedule, 2.0, None)
+    assert single.stance == ("left",) and single.swing == "right"
+    assert _decide(schedule, 3.5, None).stance == BOTH
+
+
+def test_early_touchdown_switches_to_double_support_and_is_remembered(schedule):
+    both = {"left": True, "right": True}
+    # Early in the swing a measured force on the swing foot is lift-off, not touchdown.
+    assert _decide(schedule, 1.2, both).stance == ("left",)
+    early = _decide(schedule, 2.8, both)
+    assert early.stance == BOTH and early.confirmed_step == 1
+    # Remembered: a bounce that lifts the foot does not bring single support back.
+    bounce = _decide(schedule, 2.9, {"left": True, "right": False}, early.confirmed_step)
+    assert bounce.stance == BOTH
+
+
+def test_late_touchdown_keeps_swinging_then_gives_up(schedule):
+    airborne = {"left": True, "right": False}
+    late = _decide(schedule, 3.05, airborne)
+    assert late.stance == ("left",) and late.swing == "right" and late.late
+    p, v, a = swing_target(schedule, 3.05, late, CFG)
+    np.testing.assert_allclose(p, [0.1, -CFG.late_press_depth, 0.0])
+    np.testing.assert_allclose(v, 0.0)
+    landed = _decide(schedule, 3.1, {"left": True, "right": True})
+    assert landed.stance == BOTH and landed.confirmed_step == 1
+    timed_out = _decide(schedule, 3.0 + CFG.late_timeout + 0.01, airborne)
+    assert timed_out.stance == BOTH and not timed_out.late
+
+
+def test_normal_force_caps_unload_before_liftoff_and_load_after_touchdown(schedule):
+    on = {"left": True, "right": True}
+    mid = _decide(schedule, 0.5, on)
+    assert np.isinf(mid.fz_max["right"]) or mid.fz_max["right"] >= WEIGHT
+    end = _decide(schedule, 1.0 - 1e-6, on)
+    assert end.fz_max["right"] == pytest.approx(F_MIN, abs=0.1)  # about to lift
+    assert np.isinf(end.fz_max["left"])
+    landing = _decide(schedule, 3.0 + 1e-6, on, confirmed=1)
+    assert landing.fz_max["right"] == pytest.approx(F_MIN, abs=0.1)  # just landed
+    later = _decide(schedule, 3.0 + CFG.load_time, on, confirmed=1)
+    assert later.fz_max["right"] == pytest.approx(WEIGHT)

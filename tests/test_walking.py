@@ -1,0 +1,74 @@
+"""ZMP walking: the controller in single support on fixed inputs, and a 2-step walk in the
+contact simulation (one forward step and the closing step)."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drake_biped.diagram import build_diagram
+from drake_biped.run import simulate
+from drake_biped.scenario import load_scenario
+from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, MODES
+
+WALK = Path(__file__).parent.parent / "diagrams" / "zmp_walking.yaml"
+
+
+def _two_steps():
+    scenario = load_scenario(WALK)
+    gait = dataclasses.replace(scenario.gait, num_steps=1)
+    return dataclasses.replace(scenario, gait=gait, duration=7.5)
+
+
+def test_single_support_tick_binds_the_zmp_when_the_com_is_pushed(robot):
+    built = build_diagram(_two_steps())
+    controller, q0 = built.controller, built.initial_positions
+    state = np.concatenate([q0, np.zeros(robot.nv)])
+    context = controller.CreateDefaultContext()
+    context.SetTime(2.0)  # mid-swing of the right foot: left stance
+    controller.get_robot_state_input_port().FixValue(context, state)
+    controller.get_foot_wrench_input_port().FixValue(context, [0, 270, 0, 0, 0, 0])
+    snap = controller.robot.evaluate(state)
+    cfg = controller.config
+    for push, must_bind in ((0.0, False), (0.3, True)):
+        controller.get_com_reference_input_port().FixValue(context, [snap.com[0] + push, 0, 0])
+        values = controller.EvalUniquePeriodicDiscreteUpdate(context)
+        diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
+        assert diag["mode"] == MODES[("left",)]
+        assert diag["qp_ok"] == 1.0
+        sol = controller.solve_for(context)
+        assert set(sol.wrenches) == {"left"}
+        fx, fz, my = sol.wrenches["left"]
+        zmp = -my / fz
+        assert cfg.zmp_back - 1e-6 <= zmp <= cfg.zmp_front + 1e-6
+        assert np.all(np.abs(sol.u) <= cfg.torque_limit + 1e-6)
+        binds = min(abs(zmp - cfg.zmp_back), abs(zmp - cfg.zmp_front)) < 1e-5
+        assert binds == must_bind, (push, zmp)
+
+
+@pytest.fixture(scope="module")
+def walk(tmp_path_factory):
+    return simulate(_two_steps(), tmp_path_factory.mktemp("walk"), progress=False)
+
+
+@pytest.mark.slow
+def test_two_step_walk_moves_forward_without_falling(walk):
+    s = walk.summary
+    m = s["metrics"]
+    assert not s["fell"]
+    assert s["qp_failures"] == 0
+    assert m["steps_completed"] == m["steps_scheduled"] == 2
+    assert m["distance_walked_m"] > 0.09  # one step length of 0.10 m, then feet together
+    assert abs(m["com_final_minus_final_midpoint_m"]) < 0.01
+
+
+@pytest.mark.slow
+def test_two_step_walk_keeps_zmp_feet_and_torques_in_bounds(walk):
+    m = walk.summary["metrics"]
+    assert m["zmp_excursion_max_m"] < 0.005
+    assert m["stance_slip_max_m"] < 0.005
+    assert m["stance_sole_pitch_max_rad"] < 0.01
+    limit = walk.built.scenario.controller.qp.torque_limit
+    assert np.all(np.abs(walk.log.u) <= limit + 1e-6)
+    assert (walk.output_dir / "zmp.png").is_file()
