@@ -52,6 +52,7 @@ class BuiltDiagram:
     schedule: GaitSchedule | None = None
     planner: LipmMpcPlanner | None = None
     meshcat: Meshcat | None = None
+    lcm: DrakeLcm | None = None  # owned here: the diagram's LCM systems point to it
 
     def set_initial_state(self, context: Context) -> None:
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
@@ -181,14 +182,15 @@ def build_diagram(
         logger.set_name(f"{name}_logger")
         loggers[name] = logger
 
+    # The diagram keeps a raw pointer to the LCM bus: BuiltDiagram holds it for as long.
     if visualize == "meshcat":
-        ApplyVisualizationConfig(
-            scenario.visualization, builder, meshcat=meshcat, lcm=DrakeLcm("memq://")
-        )
+        lcm = DrakeLcm("memq://")  # the LCM publishers go nowhere: Meshcat only
+        ApplyVisualizationConfig(scenario.visualization, builder, meshcat=meshcat, lcm=lcm)
     elif visualize == "meldis":
         config = copy.deepcopy(scenario.visualization)  # never mutate the scenario
         config.enable_meshcat_creation = False
-        ApplyVisualizationConfig(config, builder, lcm=lcm or DrakeLcm())
+        lcm = lcm or DrakeLcm()
+        ApplyVisualizationConfig(config, builder, lcm=lcm)
 
     builder.ExportOutput(state_port, "robot_state")
     builder.ExportOutput(controller.GetOutputPort("actuation"), "actuation")
@@ -207,4 +209,5 @@ def build_diagram(
         schedule=schedule,
         planner=planner,
         meshcat=meshcat if visualize == "meshcat" else None,
+        lcm=lcm,
     )

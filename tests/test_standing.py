@@ -66,3 +66,15 @@ def test_a_shove_makes_a_fall_and_the_record_says_so(tmp_path):
     assert result.summary["stopped_early"]
     assert result.summary["fall"]["time"] < 3.0
     assert (tmp_path / "log.npz").is_file()  # nothing lost on a fall
+
+
+@pytest.mark.slow
+def test_meshcat_run_writes_the_static_recording(tmp_path):
+    from pydrake.geometry import StartMeshcat
+
+    scenario = dataclasses.replace(load_scenario(STAND), duration=0.2)
+    meshcat = StartMeshcat()
+    result = simulate(scenario, tmp_path, visualize="meshcat", meshcat=meshcat, progress=False)
+    html = (tmp_path / "meshcat.html").read_text()
+    assert "<html" in html.lower() and len(html) > 10_000
+    assert not result.summary["fell"]
