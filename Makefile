@@ -2,7 +2,7 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-DEMO_SCENARIO ?= diagrams/stand.yaml
+DEMO_SCENARIO ?= diagrams/zmp_walking.yaml
 
 .PHONY: demo test install lint bench models clean
 

@@ -38,6 +38,6 @@ controller:
     zmp_back: -0.035
     zmp_front: 0.135
 visualization:
-  publish_period: 0.02
+  publish_period: 0.04  # 25 frames a second keeps meshcat.html near 25 MB for the 38 s walk
 metrics:
   fall_hip_height: 0.45
