@@ -14,7 +14,7 @@ from pathlib import Path
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
 
-SCENARIOS = ("diagrams/stand.yaml",)
+SCENARIOS = ("diagrams/stand.yaml", "diagrams/zmp_walking.yaml")
 
 
 def bench_scenarios(paths, duration: float, output: Path) -> list[dict]:
