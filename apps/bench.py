@@ -57,7 +57,7 @@ def print_table(title: str, rows: list[dict]) -> None:
     print(" | ".join(keys))
     print(" | ".join("---" for _ in keys))
     for row in rows:
-        print(" | ".join(f"{v:.1f}" if isinstance(v, float) else str(v) for v in row.values()))
+        print(" | ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in row.values()))
 
 
 def main(argv=None) -> int:
