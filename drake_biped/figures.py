@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_biped import metrics  # noqa: E402
+from drake_biped.desired_joints import desired_configurations  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
 from drake_biped.records import RunLog, com_trajectory, sole_trajectories  # noqa: E402
 from drake_biped.systems.clf_qp_controller import TRACKED  # noqa: E402
@@ -76,13 +77,16 @@ def plot_ticks(log: RunLog, path: Path) -> None:
     _save(fig, path)
 
 
-def plot_joint_angles(log: RunLog, path: Path, desired: np.ndarray | None = None) -> None:
+def plot_joint_angles(log: RunLog, path: Path, desired=None) -> None:
+    """Chapter Fig. 1 (right); `desired`: (sample indices, configurations) the controller asked
+    for (desired_joints.py)."""
     joints = [k for k, name in enumerate(log.q_names) if not name.startswith("base")]
     fig, axes = plt.subplots(len(joints) // 2, 2, figsize=(9, 7), sharex=True)
     for ax, k in zip(axes.T.flat, joints, strict=True):
         ax.plot(log.t, log.q[:, k], label="actual", lw=1)
         if desired is not None:
-            ax.plot(log.t, desired[:, k], "--", label="desired", lw=1)
+            indices, q_desired = desired
+            ax.plot(log.t[indices], q_desired[:, k], "--", label="desired", lw=1)
         ax.set_ylabel(f"{log.q_names[k].removesuffix('_q')} [rad]", fontsize=8)
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=8)
@@ -150,7 +154,13 @@ def save_all(built, log: RunLog, output_dir: Path) -> None:
     plot_com(log.t, com, output_dir / "com.png", f"COM of {scenario.name}")
     plot_torques(log, output_dir / "torques.png", scenario.controller.qp.torque_limit)
     plot_ground_reaction(log, output_dir / "ground_reaction.png")
-    plot_joint_angles(log, output_dir / "joint_angles.png")
+    desired = None
+    if "output_tracking" in log.extra:
+        modes = log.diagnostic("mode")
+        desired = desired_configurations(
+            built.controller.robot, log.q, log.extra["output_tracking"], modes
+        )
+    plot_joint_angles(log, output_dir / "joint_angles.png", desired)
     plot_ticks(log, output_dir / "tick_times.png")
     plot_output_tracking(log, output_dir / "output_tracking.png")
     if built.schedule is not None:
