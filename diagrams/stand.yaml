@@ -21,6 +21,6 @@ controller:
     friction: 0.7
 visualization:
   publish_period: 0.02
-  publish_contacts: true
+  publish_contacts: false  # the default arrow scale dwarfs the robot
 metrics:
   fall_hip_height: 0.45

@@ -38,6 +38,7 @@ controller:
     zmp_back: -0.035
     zmp_front: 0.135
 visualization:
+  publish_contacts: false  # the default arrow scale dwarfs the robot
   publish_period: 0.04  # 25 frames a second keeps meshcat.html near 25 MB for the 38 s walk
 metrics:
   fall_hip_height: 0.45

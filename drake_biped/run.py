@@ -99,6 +99,11 @@ def simulate(
     monitor = _Monitor(built, scenario.duration, progress)
     simulator.set_monitor(monitor)
     recorders = _meshcat_visualizers(built)
+    if meshcat is not None:
+        # A side view of the sagittal plane, framing the walk (or the stance).
+        x_end = built.schedule.final_midpoint if built.schedule is not None else 0.0
+        x_mid = 0.5 * (built.initial_positions[0] + x_end)
+        meshcat.SetCameraPose([x_mid, -2.2 - 0.8 * abs(x_end), 0.8], [x_mid, 0.0, 0.45])
     for visualizer in recorders:
         visualizer.StartRecording(set_transforms_while_recording=True)
 
