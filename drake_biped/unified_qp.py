@@ -1,0 +1,322 @@
+"""The unified QP of eq. 37: LIPM-MPC pattern generation and the RES-CLF-QP in one QP.
+
+Decision variables [u; U; delta]: the joint torques u [N m] (nu), the MPC's ZMP rates U [m/s]
+over its N samples and the CLF relaxation delta (the solver works in other coordinates of U:
+see Conditioning). The blocks are the two problems the project already builds, embedded as they
+are:
+
+    min  1/2 z' diag(H_CLF, H_p, p) z + [f_CLF; f_p; p_1]' z                 (eq. 37, cost)
+    s.t. CLF-QP rows over [u; delta]   (ClfQp.assemble: eq. 33, torque, wrench rows, eq. 21)
+         MPC rows over U               (build_mpc_problem: ZMP bounds eq. 28, r = 0 or the
+                                        terminal equalities)
+         (z0/g)(L_f^2 x_c + L_f L_g x_c u) - x_c = -x_z                       (synthesis, eq. 25)
+
+H_CLF, f_CLF and p come from `ClfQp.assemble` with COM x dropped from the CLF outputs (the
+chapter's first change: COM x is planned, not tracked); H_p, f_p from `build_mpc_problem`. The
+MPC's initial state is [x_c, xdot_c] of the full model (measured) and the LIPM's own ZMP x_z0 (the
+chapter's third change: no ZMP feedback), which the caller keeps and advances by one control tick
+with U_0 after each solve (`UnifiedQpSolution.next_zmp_state`).
+
+Which x_z enters the synthesis equality (`SYNTHESIS_ZMP`). The LIPM's acceleration at t0,
+omega^2 (x_c - x_z0), does not depend on U under zero-order hold, so eq. 37 read with the current
+ZMP state decouples into two QPs; the chapter says the equality lets "the pattern generation plan
+the COM with the acceleration feedback from full dynamics", which needs U in it. We take the
+LIPM's ZMP one control tick h ahead,
+
+    x_z = x_z0 + h U_0     ("next_tick", default),
+
+the value the LIPM's ZMP state takes at the next tick, when the held torques act: the full model
+is asked for the acceleration the LIPM has over that tick, time-consistently, and U_0 is coupled
+to u (weakly, with weight h). The alternatives are options for comparison: "current" (x_z0, no
+coupling) and "first_sample" (x_z1 = x_z0 + dT U_0, the first predicted sample of eq. 27, the
+literal reading of X_z). The last asks the full model now for the acceleration of a ZMP dT = 0.1 s
+ahead of the LIPM's own state: on the LIPM alone, re-planned every 1 ms, that loop leaves the
+MPC's feasible set within 7-10 s of walking (docs/unified_qp.md), while "next_tick" and "current"
+walk it to the end.
+
+Conditioning. The solver sees the MPC block in ZMP coordinates y = B_z U (the predicted ZMP
+samples less their free response, X_z = zmp_offset + y), an invertible change of variables
+(B_z = dT x lower-triangular ones, so U = B_z^-1 y is a difference of neighbours) that leaves the
+optimum unchanged: the ZMP bounds of eq. 28 become bounds on y, the equalities A_eq B_z^-1, and
+H_p becomes B_z^-T H_p B_z^-1 = tridiagonal + the rank-one soft COM-goal term
+2 w_goal (zeta_row B_z^-1)' (zeta_row B_z^-1) of lipm_mpc_problem.py, which is lifted into one
+more variable g = zeta_row U with cost w_goal g^2 (checked at construction; the dense block is
+kept if the MPC's cost ever stops having this form). The dense lower-triangular ZMP rows and the
+dense Hessian are what made the interior-point factorization fill in: Clarabel takes ~1.1 ms a
+solve in U, ~0.4 ms in these coordinates; a warm-started OSQP converges in tens of iterations
+instead of thousands. The synthesis row is kept in the chapter's form (units of m, like the ZMP
+rows); the cost blocks keep the chapter's relative weight 1. Warm starts are kept in the
+solver's coordinates [u; y; delta; g].
+"""
+
+import dataclasses
+
+import numpy as np
+
+from drake_biped.clf_qp import ClfQp, ClfQpBlocks, ClfQpConfig, ClfQpSolution, wrench_rows
+from drake_biped.contact_mode import BOTH
+from drake_biped.gait import GaitSchedule
+from drake_biped.lipm_mpc_problem import MpcConfig, MpcProblem, MpcStructure, build_mpc_problem
+from drake_biped.model_params import LEGS
+from drake_biped.outputs import OutputStack
+from drake_biped.qp import ParametricQp, QpResult
+from drake_biped.robot_model import RobotSnapshot
+
+SYNTHESIS_ZMP = ("next_tick", "current", "first_sample")
+# CLF outputs per contact mode with COM x removed: COM z and torso pitch, plus the swing sole's
+# x, z and pitch in single support.
+UNIFIED_MODES: dict[tuple[str, ...], int] = {BOTH: 2, **{(leg,): 5 for leg in LEGS}}
+
+
+@dataclasses.dataclass
+class UnifiedQpBlocks:
+    """The unified QP of one tick: min 1/2 z'Hz + f'z, lb <= A z <= ub, A_eq z = b_eq."""
+
+    H: np.ndarray
+    f: np.ndarray
+    A: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    A_eq: np.ndarray
+    b_eq: np.ndarray
+    clf: ClfQpBlocks  # the CLF-QP's blocks (arrays reused by the next tick)
+    mpc: MpcProblem
+    zmp_lead: float  # tau of x_z = x_z0 + tau U_0 [s]
+
+
+@dataclasses.dataclass
+class UnifiedQpSolution:
+    """A solved tick.
+
+    Attributes:
+        u: torques [N m]; U: the MPC's ZMP rates [m/s]; delta: the CLF relaxation.
+        clf: the CLF part as a ClfQpSolution (wrenches, V, v_dot).
+        zmp: the synthesis x_z [m], the ZMP the full model is asked to realize.
+        com_accel: the full model's planned COM x acceleration [m/s^2].
+        lipm_accel: omega^2 (x_c - x_z) [m/s^2] (equal to com_accel at a solution).
+        next_zmp_state: the LIPM's ZMP at the next tick, x_z0 + h U_0 [m].
+        mpc: the MPC problem of this tick (its predict(U) gives the plan).
+        result: the solver's result; ok: solved, finite and inside the ZMP bounds.
+    """
+
+    u: np.ndarray
+    U: np.ndarray
+    delta: float
+    clf: ClfQpSolution
+    zmp: float
+    com_accel: float
+    lipm_accel: float
+    next_zmp_state: float
+    mpc: MpcProblem
+    result: QpResult
+    ok: bool
+
+
+class UnifiedQp:
+    """Eq. 37 for one robot: one ParametricQp per contact mode, built once, updated every tick.
+
+    Args:
+        clf_config: the CLF-QP's gains and limits (its solver solves the unified QP).
+        B: the actuation matrix (nv, nu).
+        mpc_config: the LIPM-MPC's parameters (z0, dT, N, weights, terminal constraints).
+        schedule: the walk (ZMP bounds and references of the MPC).
+        control_period: h, the control tick [s] (the LIPM's ZMP advances by h U_0 per tick).
+        synthesis_zmp: which x_z enters the synthesis equality, one of SYNTHESIS_ZMP.
+    """
+
+    def __init__(
+        self,
+        clf_config: ClfQpConfig,
+        B: np.ndarray,
+        mpc_config: MpcConfig,
+        schedule: GaitSchedule,
+        control_period: float,
+        synthesis_zmp: str = "next_tick",
+    ):
+        if not control_period > 0:
+            raise ValueError(f"control_period must be positive [s], got {control_period}")
+        if synthesis_zmp not in SYNTHESIS_ZMP:
+            raise ValueError(
+                f"synthesis_zmp must be one of {', '.join(SYNTHESIS_ZMP)}, got {synthesis_zmp!r}"
+            )
+        self.clf_config, self.mpc_config, self.schedule = clf_config, mpc_config, schedule
+        self.control_period = control_period
+        self.synthesis_zmp = synthesis_zmp
+        leads = {"next_tick": control_period, "current": 0.0, "first_sample": mpc_config.dt}
+        self.zmp_lead = leads[synthesis_zmp]  # tau of x_z = x_z0 + tau U_0 [s]
+        self.clf = ClfQp(clf_config, B, UNIFIED_MODES)
+        self.structure = s = MpcStructure(mpc_config)
+        self.nu, self.N = B.shape[1], mpc_config.horizon_steps
+        self.omega2 = mpc_config.omega**2
+        self._T_inv, H_y, lift_row = _zmp_coordinates(s, mpc_config.w_goal)
+        self.lifted = lift_row is not None
+        # Solver variables [u; y; delta; g], g only when lifted.
+        self.u_cols = slice(0, self.nu)
+        self.y_cols = slice(self.nu, self.nu + self.N)
+        self.delta_col = self.nu + self.N
+        self.num_vars = self.nu + self.N + 1 + int(self.lifted)
+
+        c = clf_config
+        per_sole = len(wrench_rows(c.friction, c.min_normal_force, c.zmp_back, c.zmp_front)[1])
+        self._num_clf_rows: dict[tuple[str, ...], int] = {}
+        self._qps: dict[tuple[str, ...], ParametricQp] = {}
+        self._arrays: dict[tuple[str, ...], UnifiedQpBlocks] = {}
+        n, y = self.num_vars, self.y_cols
+        for stance in UNIFIED_MODES:
+            # ClfQp's rows: the CLF row, delta >= 0, torque limits, the wrench rows of each sole.
+            num_clf = self._num_clf_rows[stance] = 2 + self.nu + per_sole * len(stance)
+            num_ineq = num_clf + self.N
+            num_eq = s.num_eq + int(self.lifted) + 1
+            self._qps[stance] = ParametricQp(n, num_ineq, num_eq, clf_config.solver, name="z")
+            H = np.zeros((n, n))
+            H[y, y] = H_y  # constant
+            A = np.zeros((num_ineq, n))
+            A[num_clf:, y] = np.eye(self.N)  # the ZMP rows (eq. 28): bounds on y
+            A_eq = np.zeros((num_eq, n))
+            A_eq[: s.num_eq, y] = s.A_eq @ self._T_inv  # r = 0 or the terminal rows, constant
+            if self.lifted:
+                H[-1, -1] = 2.0 * mpc_config.w_goal
+                A_eq[s.num_eq, y], A_eq[s.num_eq, -1] = lift_row, -1.0  # g = zeta_row U
+            # The synthesis row's y columns: tau U_0 = tau (B_z^-1 y)_0 (its u columns vary).
+            A_eq[-1, y] = self.zmp_lead * self._T_inv[0]
+            self._arrays[stance] = UnifiedQpBlocks(
+                H=H,
+                f=np.zeros(n),
+                A=A,
+                lb=np.zeros(num_ineq),
+                ub=np.zeros(num_ineq),
+                A_eq=A_eq,
+                b_eq=np.zeros(num_eq),
+                clf=None,
+                mpc=None,
+                zmp_lead=self.zmp_lead,
+            )
+
+    def assemble(
+        self,
+        snap: RobotSnapshot,
+        stance: tuple[str, ...],
+        outputs: OutputStack,
+        t: float,
+        zmp_state: float,
+        fz_max: dict[str, float] | None = None,
+    ) -> UnifiedQpBlocks:
+        """The coefficients of eq. 37 at time t [s], in the solver's coordinates (arrays reused
+        by the next call).
+
+        Args:
+            snap: the robot's state, evaluated.
+            stance: the supporting soles.
+            outputs: the CLF outputs (without COM x) and their targets.
+            t: the time [s], the MPC's t0.
+            zmp_state: the LIPM's ZMP x_z0 at t [m] (the MPC's own state).
+            fz_max: per supporting sole, a cap on its normal force [N].
+        """
+        if stance not in self._arrays:
+            raise ValueError(f"unknown contact mode {stance}: choose one of {list(UNIFIED_MODES)}")
+        blocks = self._arrays[stance]
+        nu, y, d = self.nu, self.y_cols, self.delta_col
+        clf = self.clf.assemble(snap, stance, outputs, fz_max)
+        m = len(clf.lb)
+        if m != self._num_clf_rows[stance]:
+            raise RuntimeError(
+                f"ClfQp.assemble returned {m} rows for {stance}, the unified QP was built for "
+                f"{self._num_clf_rows[stance]}: update the row count in UnifiedQp.__init__"
+            )
+        J_x = snap.J_com[0]
+        x0 = np.array([snap.com[0], J_x @ snap.v, zmp_state])
+        mpc = build_mpc_problem(self.structure, self.schedule, t, x0)
+        if mpc.A_ineq is not self.structure.B_z:
+            raise RuntimeError("build_mpc_problem's ZMP rows are no longer B_z: update UnifiedQp")
+
+        H, f = blocks.H, blocks.f
+        H[:nu, :nu] = clf.H[:nu, :nu]
+        H[d, d] = clf.H[-1, -1]
+        f[:nu], f[y], f[d] = clf.f[:nu], self._T_inv.T @ mpc.f, clf.f[-1]
+
+        A, lb, ub = blocks.A, blocks.lb, blocks.ub
+        A[:m, :nu] = clf.A[:, :nu]
+        A[:m, d] = clf.A[:, -1]
+        lb[:m], ub[:m] = clf.lb, clf.ub
+        lb[m:], ub[m:] = mpc.lb, mpc.ub  # lb <= B_z U = y <= ub
+
+        # Synthesis (eq. 37, last row; eq. 25): the full model's COM x acceleration,
+        # J_x v_dot + Jdot_v_x = J_x V_u u + J_x V_0 + Jdot_v_x, equals omega^2 (x_c - x_z),
+        # x_z = x_z0 + tau U_0; in the chapter's units (m), divided by omega^2:
+        #   (1/omega^2) J_x V_u u + tau U_0 = x_c - x_z0 - (1/omega^2)(J_x V_0 + Jdot_v_x).
+        dyn = clf.dynamics
+        blocks.A_eq[-1, :nu] = (J_x @ dyn.V_u) / self.omega2
+        n_mpc = self.structure.num_eq
+        blocks.b_eq[:n_mpc] = mpc.b_eq
+        blocks.b_eq[-1] = (
+            snap.com[0] - zmp_state - (J_x @ dyn.V_0 + snap.com_Jdot_v[0]) / self.omega2
+        )
+        blocks.clf, blocks.mpc = clf, mpc
+        return blocks
+
+    def solve(
+        self,
+        snap: RobotSnapshot,
+        stance: tuple[str, ...],
+        outputs: OutputStack,
+        t: float,
+        zmp_state: float,
+        initial_guess: np.ndarray | None = None,
+        fz_max: dict[str, float] | None = None,
+    ) -> UnifiedQpSolution:
+        """One tick of eq. 37 (arguments as in `assemble`; initial_guess: the last solution's
+        `result.x`, in the solver's coordinates)."""
+        blocks = self.assemble(snap, stance, outputs, t, zmp_state, fz_max)
+        qp = self._qps[stance]
+        qp.update(blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub, blocks.A_eq, blocks.b_eq)
+        result = qp.solve(initial_guess)
+        return self.solution(blocks, result, snap, zmp_state)
+
+    def solution(
+        self, blocks: UnifiedQpBlocks, result: QpResult, snap: RobotSnapshot, zmp_state: float
+    ) -> UnifiedQpSolution:
+        """Splits `result` into its parts and checks it (finite, MPC's ZMP inside its bounds)."""
+        x = result.x
+        u, delta = x[self.u_cols].copy(), float(x[self.delta_col])
+        U = self._T_inv @ x[self.y_cols]
+        clf = blocks.clf.solution(result, u, delta)
+        mpc = blocks.mpc
+        zmp = zmp_state + blocks.zmp_lead * U[0]
+        ok = result.ok and bool(np.all(np.isfinite(x)))
+        if ok:
+            X_z = mpc.zmp_rows @ U + mpc.zmp_offset
+            excess = np.maximum(mpc.zmp_lo - X_z, X_z - mpc.zmp_hi)
+            ok = float(np.max(excess)) <= self.mpc_config.bound_tolerance
+        return UnifiedQpSolution(
+            u=u,
+            U=U,
+            delta=delta,
+            clf=clf,
+            zmp=float(zmp),
+            com_accel=float(snap.J_com[0] @ clf.v_dot + snap.com_Jdot_v[0]),
+            lipm_accel=self.omega2 * (float(snap.com[0]) - float(zmp)),
+            next_zmp_state=float(zmp_state + self.control_period * U[0]),
+            mpc=mpc,
+            result=result,
+            ok=ok,
+        )
+
+
+def _zmp_coordinates(
+    structure: MpcStructure, w_goal: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """(B_z^-1, H_y, lift_row) of the MPC block in y = B_z U (see Conditioning).
+
+    H_y is B_z^-T (H_p - 2 w_goal zeta' zeta) B_z^-1 with the rank-one COM-goal term lifted out
+    (lift_row = zeta_row B_z^-1, g = lift_row y), when what is left is tridiagonal; otherwise the
+    dense B_z^-T H_p B_z^-1 and lift_row None.
+    """
+    T_inv = np.linalg.inv(structure.B_z)
+    dense = T_inv.T @ structure.H @ T_inv
+    goal = 2.0 * w_goal * np.outer(structure.zeta_row, structure.zeta_row)
+    rest = T_inv.T @ (structure.H - goal) @ T_inv
+    band = np.abs(np.subtract.outer(np.arange(len(rest)), np.arange(len(rest)))) <= 1
+    if w_goal > 0 and np.max(np.abs(rest[~band])) <= 1e-9 * np.max(np.abs(rest)):
+        rest = np.where(band, rest, 0.0)
+        return T_inv, 0.5 * (rest + rest.T), structure.zeta_row @ T_inv
+    return T_inv, 0.5 * (dense + dense.T), None

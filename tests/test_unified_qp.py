@@ -1,0 +1,174 @@
+"""The unified QP of eq. 37 alone: synthesis equality, ZMP bounds, blocks, coordinates."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from drake_biped.clf_qp import ClfQpConfig
+from drake_biped.contact_mode import BOTH
+from drake_biped.gait import GaitConfig, GaitSchedule
+from drake_biped.lipm_mpc import LipmMpc
+from drake_biped.lipm_mpc_problem import MpcConfig
+from drake_biped.outputs import OutputBuilder
+from drake_biped.pose import standing_pose
+from drake_biped.unified_qp import SYNTHESIS_ZMP, UnifiedQp
+
+H = 0.001  # control period [s]
+T_DS = 0.5  # mid initial double support [s]
+T_SS = 2.0  # mid-swing of the right foot (left stance) [s]
+# Accepted residual of the synthesis equality [m/s^2]: Clarabel is exact, OSQP stops at 1e-6 in
+# the chapter's units (m), i.e. ~1e-5 m/s^2 after multiplying by omega^2 ~ 15 1/s^2.
+SYNTHESIS_TOL = {"clarabel": 1e-8, "osqp": 1e-4}
+
+
+@pytest.fixture(scope="module")
+def setup(robot):
+    q = standing_pose(robot.plant, 0.83, 0.0)
+    state = np.concatenate([q, np.zeros(robot.nv)])
+    snap = robot.evaluate(state)
+    gait = GaitConfig(num_steps=2, zmp_back=-0.035, zmp_front=0.135)
+    schedule = GaitSchedule(gait, snap.soles["left"].pose[0], snap.soles["right"].pose[0])
+    mpc = MpcConfig(com_height=float(snap.com[1]))
+    clf = ClfQpConfig(zmp_back=-0.035, zmp_front=0.135)
+    return snap, schedule, mpc, clf
+
+
+def _outputs(robot, snap, stance):
+    builder = OutputBuilder(robot, snap).com_z((snap.com[1], 0.0, 0.0))
+    builder.torso_pitch((0.0, 0.0, 0.0))
+    if stance != BOTH:
+        swing = "right" if stance == ("left",) else "left"
+        p = snap.soles[swing].pose
+        builder.sole(swing, p, np.zeros(3), np.zeros(3))  # hold the swing sole where it is
+    return builder.build()
+
+
+def _case(robot, setup, stance, **kwargs):
+    snap, schedule, mpc, clf = setup
+    solver = kwargs.pop("solver", "clarabel")
+    mpc = dataclasses.replace(mpc, **kwargs.pop("mpc", {}))
+    qp = UnifiedQp(dataclasses.replace(clf, solver=solver), robot.B, mpc, schedule, H, **kwargs)
+    return qp, snap, _outputs(robot, snap, stance)
+
+
+# Every reading with Clarabel (the default solver); OSQP with the default reading. Cold-started
+# OSQP needs ~1000 iterations here and hits its 4000-iteration limit for "first_sample" in single
+# support (docs/unified_qp.md).
+SOLVER_CASES = [("clarabel", s) for s in SYNTHESIS_ZMP] + [("osqp", "next_tick")]
+
+
+@pytest.mark.parametrize("solver, synthesis", SOLVER_CASES)
+@pytest.mark.parametrize("stance, t", [(BOTH, T_DS), (("left",), T_SS)], ids=["ds", "ss"])
+def test_full_model_com_acceleration_equals_the_lipms(robot, setup, solver, synthesis, stance, t):
+    qp, snap, outputs = _case(robot, setup, stance, solver=solver, synthesis_zmp=synthesis)
+    # The LIPM's ZMP 2 cm behind the COM: the COM must accelerate forward, omega^2 * 0.02.
+    zmp_state = float(snap.com[0]) - 0.02
+    sol = qp.solve(snap, stance, outputs, t, zmp_state)
+    assert sol.ok, sol.result.status
+    assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=SYNTHESIS_TOL[solver])
+    # x_z = x_z0 + tau U_0 with the lead of the chosen reading; the state advances by h U_0.
+    lead = {"next_tick": H, "current": 0.0, "first_sample": qp.mpc_config.dt}[synthesis]
+    assert sol.zmp == pytest.approx(zmp_state + lead * sol.U[0], abs=1e-12)
+    assert sol.next_zmp_state == pytest.approx(zmp_state + H * sol.U[0], abs=1e-12)
+    omega2 = qp.mpc_config.omega**2
+    assert sol.lipm_accel == pytest.approx(omega2 * (snap.com[0] - sol.zmp), abs=1e-12)
+    assert sol.lipm_accel > 0.0  # forward
+    if synthesis == "current":  # x_z = x_z0 exactly: omega^2 * 0.02 m
+        assert sol.lipm_accel == pytest.approx(omega2 * 0.02, rel=1e-9)
+    # The CLF part keeps its own limits.
+    cfg = qp.clf_config
+    assert np.all(np.abs(sol.u) <= cfg.torque_limit + 1e-5)
+    for _fx, fz, my in sol.clf.wrenches.values():
+        assert fz >= cfg.min_normal_force - 1e-4
+        assert cfg.zmp_back - 1e-5 <= -my / fz <= cfg.zmp_front + 1e-5
+
+
+@pytest.mark.parametrize("solver", ["clarabel", "osqp"])
+@pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
+def test_mpc_part_keeps_the_zmp_bounds_and_binds_them_when_pushed(robot, setup, solver, terminal):
+    qp, snap, outputs = _case(
+        robot, setup, BOTH, solver=solver, mpc={"terminal_constraints": terminal}
+    )
+    # The COM moving forward at 0.4 m/s: the plan must put the ZMP at the front edge.
+    state = np.concatenate([snap.q, snap.v])
+    v = state[len(snap.q) :]
+    v[0] = 0.4  # base x velocity [m/s] of the planar joint
+    moving = robot.evaluate(state)
+    sol = qp.solve(moving, BOTH, _outputs(robot, moving, BOTH), T_DS, float(moving.com[0]))
+    assert sol.ok, sol.result.status
+    plan = sol.mpc.predict(sol.U)
+    tol = qp.mpc_config.bound_tolerance
+    assert np.all(plan[1:, 2] >= sol.mpc.zmp_lo - tol)
+    assert np.all(plan[1:, 2] <= sol.mpc.zmp_hi + tol)
+    assert np.max(plan[1:, 2] - sol.mpc.zmp_hi) > -1e-4, "the front bound must bind"
+    if terminal:
+        assert plan[-1, 0] == pytest.approx(sol.mpc.com_goal, abs=1e-5)
+        assert plan[-1, 1] == pytest.approx(0.0, abs=1e-5)
+    else:
+        assert sol.mpc.dcm_residual(sol.U) == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
+def test_without_coupling_the_mpc_part_is_the_separate_mpc(robot, setup, terminal):
+    """With x_z = x_z0 the blocks decouple: U is the LIPM-MPC's own plan from the same state."""
+    qp, snap, outputs = _case(
+        robot, setup, BOTH, synthesis_zmp="current", mpc={"terminal_constraints": terminal}
+    )
+    zmp_state = float(snap.com[0]) + 0.01
+    sol = qp.solve(snap, BOTH, outputs, T_DS, zmp_state)
+    plan = LipmMpc(qp.mpc_config, qp.schedule).plan(T_DS, sol.mpc.x0)
+    np.testing.assert_allclose(sol.U, plan.U, atol=1e-6)
+
+
+def test_solver_coordinates_leave_cost_and_rows_unchanged(robot, setup):
+    """[u; y; delta; g] (y = B_z U, g the lifted goal term) against eq. 37 in [u; U; delta]."""
+    qp, snap, outputs = _case(robot, setup, ("left",))
+    zmp_state = float(snap.com[0])
+    blocks = qp.assemble(snap, ("left",), outputs, T_SS, zmp_state)
+    clf, mpc = blocks.clf, blocks.mpc
+    assert qp.lifted and qp.num_vars == qp.nu + qp.N + 2
+    rng = np.random.default_rng(0)
+    nu = qp.nu
+    for _ in range(3):
+        u, U, delta = rng.normal(size=nu), 0.1 * rng.normal(size=qp.N), abs(rng.normal())
+        z = np.concatenate([u, mpc.zmp_rows @ U, [delta], [qp.structure.zeta_row @ U]])
+        z_clf = np.concatenate([u, [delta]])
+        cost = 0.5 * z @ blocks.H @ z + blocks.f @ z
+        expected = (0.5 * z_clf @ clf.H @ z_clf + clf.f @ z_clf) + (0.5 * U @ mpc.H @ U + mpc.f @ U)
+        assert cost == pytest.approx(expected, rel=1e-9)
+        m = len(clf.lb)
+        np.testing.assert_allclose(blocks.A[:m] @ z, clf.A @ z_clf, atol=1e-9)
+        np.testing.assert_allclose(blocks.A[m:] @ z, mpc.A_ineq @ U, atol=1e-12)
+        n_eq = len(mpc.b_eq)
+        np.testing.assert_allclose(blocks.A_eq[:n_eq] @ z, mpc.A_eq @ U, atol=1e-9)
+        assert blocks.A_eq[n_eq] @ z == pytest.approx(0.0, abs=1e-12)  # g = zeta_row U
+    np.testing.assert_array_equal(blocks.lb[m:], mpc.lb)
+    np.testing.assert_array_equal(blocks.ub[m:], mpc.ub)
+
+
+def test_zero_goal_weight_needs_no_lifting(robot, setup):
+    qp, snap, outputs = _case(robot, setup, BOTH, mpc={"w_goal": 0.0})
+    assert not qp.lifted and qp.num_vars == qp.nu + qp.N + 1
+    sol = qp.solve(snap, BOTH, outputs, T_DS, float(snap.com[0]))
+    assert sol.ok
+    assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-8)
+
+
+def test_infeasible_tick_is_reported_not_raised(robot, setup):
+    snap, schedule, mpc, clf = setup
+    heavy = dataclasses.replace(clf, min_normal_force=1000.0)  # 30 N m cannot push 2000 N
+    qp = UnifiedQp(heavy, robot.B, mpc, schedule, H)
+    sol = qp.solve(snap, BOTH, _outputs(robot, snap, BOTH), T_DS, float(snap.com[0]))
+    assert not sol.ok
+
+
+def test_bad_arguments(robot, setup):
+    snap, schedule, mpc, clf = setup
+    with pytest.raises(ValueError, match="synthesis_zmp must be one of"):
+        UnifiedQp(clf, robot.B, mpc, schedule, H, synthesis_zmp="lagged")
+    with pytest.raises(ValueError, match="control_period must be positive"):
+        UnifiedQp(clf, robot.B, mpc, schedule, 0.0)
+    qp = UnifiedQp(clf, robot.B, mpc, schedule, H)
+    with pytest.raises(ValueError, match="unknown contact mode"):
+        qp.assemble(snap, ("hands",), _outputs(robot, snap, BOTH), T_DS, 0.0)
