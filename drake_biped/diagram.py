@@ -1,6 +1,7 @@
 """One diagram builder: a scenario in, the whole diagram out.
 
-    plant + scene graph  <-  controller (and, later, planner)  <-  state
+    plant + scene graph  <-  controller (+ LIPM-MPC planner for zmp_walking; the unified QP
+                             plans itself)  <-  state
     push injector -> plant.applied_spatial_force
     foot wrench sensor, loggers, visualization
 
@@ -34,9 +35,11 @@ from drake_biped.systems.com_sensor import CenterOfMassSensor
 from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 from drake_biped.systems.push_injector import PushInjector
+from drake_biped.systems.unified_qp_controller import UnifiedQpController
 
 Visualize = Literal["meshcat", "meldis", "none"]
 VISUALIZE_CHOICES = ("meshcat", "meldis", "none")
+WALKING_KINDS = ("zmp_walking", "unified_qp")
 LOGGED = ("state", "actuation", "diagnostics", "foot_wrench", "other_contacts")
 
 
@@ -44,7 +47,7 @@ LOGGED = ("state", "actuation", "diagnostics", "foot_wrench", "other_contacts")
 class BuiltDiagram:
     diagram: Diagram
     plant: MultibodyPlant
-    controller: ClfQpController
+    controller: ClfQpController | UnifiedQpController
     loggers: dict[str, VectorLogSink]
     scenario: Scenario
     initial_positions: np.ndarray
@@ -76,13 +79,13 @@ def make_schedule(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario) -> 
     return GaitSchedule(scenario.gait, x["left"], x["right"])
 
 
-def make_planner(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario, schedule):
-    """The LIPM-MPC planner, its COM height z0 the robot's initial COM height."""
+def make_mpc_config(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario) -> MpcConfig:
+    """The LIPM-MPC's parameters, its COM height z0 the robot's initial COM height."""
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
     z0 = float(plant.CalcCenterOfMassPositionInWorld(context)[2])
     cfg = scenario.planner
-    mpc_config = MpcConfig(
+    return MpcConfig(
         com_height=z0,
         dt=cfg.dt,
         horizon_steps=cfg.horizon_steps,
@@ -93,7 +96,31 @@ def make_planner(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario, sche
         discretization=cfg.discretization,
         solver=cfg.solver,
     )
-    return LipmMpcPlanner(LipmMpc(mpc_config, schedule), replan_period=cfg.replan_period)
+
+
+def make_planner(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario, schedule):
+    """The LIPM-MPC planner of the separate MPC + CLF-QP."""
+    mpc = LipmMpc(make_mpc_config(plant, q0, scenario), schedule)
+    return LipmMpcPlanner(mpc, replan_period=scenario.planner.replan_period)
+
+
+def make_controller(plant, q0: np.ndarray, scenario: Scenario, schedule):
+    """The controller of `scenario.controller.kind`: the unified QP (eq. 37), which plans too,
+    or the CLF-QP (standing, or tracking the separate planner)."""
+    cfg = scenario.controller
+    if cfg.kind == "unified_qp":
+        return UnifiedQpController(
+            scenario.model,
+            cfg.qp,
+            make_mpc_config(plant, q0, scenario),
+            schedule,
+            cfg.period,
+            switching=cfg.switching,
+            synthesis_zmp=cfg.synthesis_zmp,
+        )
+    return ClfQpController(
+        scenario.model, cfg.qp, cfg.period, schedule=schedule, switching=cfg.switching
+    )
 
 
 def build_diagram(
@@ -119,17 +146,11 @@ def build_diagram(
     plant, scene_graph, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
 
     q0 = initial_pose(plant, scenario)
-    walking = scenario.controller.kind == "zmp_walking"
+    kind = scenario.controller.kind
+    walking = kind in WALKING_KINDS
     schedule = make_schedule(plant, q0, scenario) if walking else None
     controller = builder.AddNamedSystem(
-        "controller",
-        ClfQpController(
-            scenario.model,
-            scenario.controller.qp,
-            scenario.controller.period,
-            schedule=schedule,
-            switching=scenario.controller.switching,
-        ),
+        "controller", make_controller(plant, q0, scenario, schedule)
     )
     state_port = plant.get_state_output_port()
     builder.Connect(state_port, controller.GetInputPort("robot_state"))
@@ -137,7 +158,7 @@ def build_diagram(
     com_sensor = builder.AddNamedSystem("com_sensor", CenterOfMassSensor(plant))
     builder.Connect(state_port, com_sensor.GetInputPort("robot_state"))
     planner = None
-    if walking:
+    if kind == "zmp_walking":
         planner = builder.AddNamedSystem("planner", make_planner(plant, q0, scenario, schedule))
         builder.Connect(com_sensor.GetOutputPort("com_x_state"), planner.GetInputPort("com_state"))
         builder.Connect(
@@ -173,9 +194,11 @@ def build_diagram(
         "output_tracking": controller.GetOutputPort("output_tracking"),
         "com": com_sensor.GetOutputPort("com"),
     }
-    if planner is not None:
-        sources["zmp_reference"] = planner.GetOutputPort("zmp_reference")
-        sources["com_reference"] = planner.GetOutputPort("com_reference")
+    # The LIPM's references: the separate planner's, or the unified controller's own.
+    references = planner if planner is not None else controller if kind == "unified_qp" else None
+    if references is not None:
+        sources["zmp_reference"] = references.GetOutputPort("zmp_reference")
+        sources["com_reference"] = references.GetOutputPort("com_reference")
     loggers = {}
     for name, port in sources.items():
         logger = LogVectorOutput(port, builder, period)

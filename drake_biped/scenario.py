@@ -20,8 +20,9 @@ from drake_biped.contact_mode import ContactSwitchConfig
 from drake_biped.gait import GaitConfig
 from drake_biped.plant import DEFAULT_MODEL, ModelFileError, resolve_model
 from drake_biped.qp import QP_SOLVERS
+from drake_biped.unified_qp import SYNTHESIS_ZMP
 
-CONTROLLER_KINDS = ("stand", "zmp_walking")
+CONTROLLER_KINDS = ("stand", "zmp_walking", "unified_qp")
 
 
 class ScenarioError(ValueError):
@@ -43,6 +44,8 @@ class ControllerConfig:
     period: float = 0.001  # control tick [s]
     qp: ClfQpConfig = dataclasses.field(default_factory=ClfQpConfig)
     switching: ContactSwitchConfig = dataclasses.field(default_factory=ContactSwitchConfig)
+    # unified_qp only: which ZMP enters the synthesis equality (unified_qp.SYNTHESIS_ZMP).
+    synthesis_zmp: str = "next_tick"
 
 
 @dataclasses.dataclass
@@ -159,6 +162,11 @@ def validate(scenario: Scenario, source: str) -> Scenario:
         raise ScenarioError(
             f"{source}: controller.kind {scenario.controller.kind!r} is not one of "
             f"{', '.join(CONTROLLER_KINDS)}"
+        )
+    if scenario.controller.synthesis_zmp not in SYNTHESIS_ZMP:
+        raise ScenarioError(
+            f"{source}: controller.synthesis_zmp {scenario.controller.synthesis_zmp!r} is not one "
+            f"of {', '.join(SYNTHESIS_ZMP)}"
         )
     if scenario.controller.qp.solver not in QP_SOLVERS:
         raise ScenarioError(

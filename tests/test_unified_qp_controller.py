@@ -1,0 +1,159 @@
+"""UnifiedQpController: ports, one tick on fixed inputs, failure handling, a 2-step walk."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drake_biped.clf_qp import ClfQpConfig
+from drake_biped.diagram import build_diagram, make_mpc_config
+from drake_biped.run import simulate
+from drake_biped.scenario import load_scenario
+from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, MODES, TRACKED
+from drake_biped.systems.unified_qp_controller import UnifiedQpController
+
+DIAGRAMS = Path(__file__).parent.parent / "diagrams"
+K = len(TRACKED)
+COM_X = TRACKED.index("com_x")
+
+
+def _scenario(num_steps: int, duration: float, name: str = "unified_qp.yaml"):
+    scenario = load_scenario(DIAGRAMS / name)
+    gait = dataclasses.replace(scenario.gait, num_steps=num_steps)
+    return dataclasses.replace(scenario, gait=gait, duration=duration)
+
+
+@pytest.fixture(scope="module")
+def built():
+    return build_diagram(_scenario(1, 7.0))
+
+
+def _controller(built, **qp_changes) -> UnifiedQpController:
+    scenario = built.scenario
+    q0 = built.initial_positions
+    return UnifiedQpController(
+        scenario.model,
+        dataclasses.replace(scenario.controller.qp, **qp_changes),
+        make_mpc_config(built.plant, q0, scenario),
+        built.schedule,
+        scenario.controller.period,
+    )
+
+
+def _fixed_context(controller, built, t: float):
+    state = np.concatenate([built.initial_positions, np.zeros(controller.robot.nv)])
+    context = controller.CreateDefaultContext()
+    context.SetTime(t)
+    controller.get_robot_state_input_port().FixValue(context, state)
+    return context, controller.robot.evaluate(state)
+
+
+def test_ports(built):
+    controller = built.controller
+    assert isinstance(controller, UnifiedQpController)
+    names = [controller.get_input_port(i).get_name() for i in range(controller.num_input_ports())]
+    assert names == ["robot_state", "foot_wrench"]
+    assert controller.GetInputPort("robot_state").size() == 18
+    assert controller.GetInputPort("foot_wrench").size() == 6
+    sizes = {
+        controller.get_output_port(i).get_name(): controller.get_output_port(i).size()
+        for i in range(controller.num_output_ports())
+    }
+    assert sizes == {
+        "actuation": 6,
+        "diagnostics": len(DIAGNOSTICS),
+        "output_tracking": 3 * K,
+        "zmp_reference": 3,
+        "com_reference": 3,
+    }
+
+
+def test_diagram_wires_the_unified_controller_without_a_planner(built):
+    diagram = built.diagram
+    assert not diagram.HasSubsystemNamed("planner")
+    assert built.planner is None
+    assert {"zmp_reference", "com_reference", "output_tracking"} <= set(built.loggers)
+
+
+@pytest.mark.parametrize("t, stance", [(0.5, ("left", "right")), (2.0, ("left",))])
+def test_one_tick_on_fixed_inputs(built, t, stance):
+    controller = built.controller
+    context, snap = _fixed_context(controller, built, t)
+    if len(stance) == 1:  # mid-swing of the right foot, the left one carries the weight
+        controller.get_foot_wrench_input_port().FixValue(context, [0, 270, 0, 0, 0, 0])
+    values = controller.EvalUniquePeriodicDiscreteUpdate(context)
+    u = values.get_vector(0).value()
+    diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
+    assert diag["qp_ok"] == 1.0 and diag["num_failures"] == 0.0
+    assert diag["mode"] == MODES[stance]
+
+    sol = controller.solve_for(context)  # what the tick computed, from the same context
+    np.testing.assert_allclose(u, sol.u, atol=1e-9)
+    assert set(sol.clf.wrenches) == set(stance)
+    assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-8)
+
+    # Discrete state groups in declaration order: u, diagnostics, warm start, COM0, LIPM ZMP,
+    # tracking, confirmed step, zmp_reference, com_reference.
+    zmp_state = values.get_vector(4).value()[0]
+    assert zmp_state == pytest.approx(snap.com[0] + controller.period * sol.U[0], abs=1e-12)
+    zmp_ref = values.get_vector(7).value()
+    lo, hi = built.schedule.zmp_bounds(t)
+    np.testing.assert_allclose(zmp_ref, [sol.zmp, lo, hi], atol=1e-12)
+    assert lo <= zmp_ref[0] <= hi
+    com_ref = values.get_vector(8).value()
+    np.testing.assert_allclose(com_ref, [snap.com[0], 0.0, sol.lipm_accel], atol=1e-9)
+    tracking = values.get_vector(5).value()
+    assert tracking[2 * K + COM_X] == 0.0  # COM x is planned, not tracked
+    active = tracking[2 * K :] > 0.5
+    assert active.sum() == (2 if len(stance) == 2 else 5)
+
+
+def test_outputs_are_the_held_state(built):
+    controller = built.controller
+    context, _ = _fixed_context(controller, built, 0.5)
+    for port in ("actuation", "zmp_reference", "com_reference"):
+        value = controller.GetOutputPort(port).Eval(context)
+        assert np.all(np.isfinite(value)) and np.all(value == 0.0), port  # nothing solved yet
+
+
+def test_failed_tick_holds_torques_and_counts(built):
+    controller = _controller(built, min_normal_force=1000.0)  # 30 N m cannot push 2000 N
+    context, snap = _fixed_context(controller, built, 0.5)
+    values = controller.EvalUniquePeriodicDiscreteUpdate(context)
+    diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
+    assert diag["qp_ok"] == 0.0 and diag["num_failures"] == 1.0
+    np.testing.assert_array_equal(values.get_vector(0).value(), np.zeros(6))
+    assert values.get_vector(4).value()[0] == pytest.approx(snap.com[0])  # the LIPM at rest
+    for i in range(values.num_groups()):
+        assert np.all(np.isfinite(values.get_vector(i).value())), i
+
+
+def test_bad_period(built):
+    scenario = built.scenario
+    mpc = make_mpc_config(built.plant, built.initial_positions, scenario)
+    with pytest.raises(ValueError, match="period must be positive"):
+        UnifiedQpController(scenario.model, ClfQpConfig(), mpc, built.schedule, period=0.0)
+
+
+@pytest.fixture(scope="module")
+def walk(tmp_path_factory):
+    # Two forward steps and the closing one: 1 + 3 x 3 + 1 s.
+    return simulate(_scenario(2, 11.0), tmp_path_factory.mktemp("unified"), progress=False)
+
+
+@pytest.mark.slow
+def test_two_step_unified_walk(walk):
+    s, m = walk.summary, walk.summary["metrics"]
+    assert not s["fell"]
+    assert s["qp_failures"] == 0
+    assert m["steps_completed"] == m["steps_scheduled"] == 3
+    assert m["distance_walked_m"] > 0.19  # two steps of 0.10 m, then feet together
+    assert abs(m["com_final_minus_final_midpoint_m"]) < 0.01
+    assert m["zmp_excursion_max_m"] < 0.005  # the plant's ZMP inside the support polygon
+    assert m["stance_slip_max_m"] < 0.005
+    limit = walk.built.scenario.controller.qp.torque_limit
+    assert np.all(np.abs(walk.log.u) <= limit + 1e-6)
+    # The synthesis ZMP the full model was asked for stayed inside the schedule's support.
+    zmp, lo, hi = walk.log.extra["zmp_reference"][1:].T
+    assert np.all(zmp >= lo - 1e-6) and np.all(zmp <= hi + 1e-6)
