@@ -149,6 +149,7 @@ class UnifiedQp:
         self.nu, self.N = B.shape[1], mpc_config.horizon_steps
         self.omega2 = mpc_config.omega**2
         self._T_inv, H_y, lift_row = _zmp_coordinates(s, mpc_config.w_goal)
+        self._T_inv_t = np.ascontiguousarray(self._T_inv.T)  # f_y = B_z^-T f_p each tick
         self.lifted = lift_row is not None
         # Solver variables [u; y; delta; g], g only when lifted.
         self.u_cols = slice(0, self.nu)
@@ -232,7 +233,7 @@ class UnifiedQp:
         H, f = blocks.H, blocks.f
         H[:nu, :nu] = clf.H[:nu, :nu]
         H[d, d] = clf.H[-1, -1]
-        f[:nu], f[y], f[d] = clf.f[:nu], self._T_inv.T @ mpc.f, clf.f[-1]
+        f[:nu], f[y], f[d] = clf.f[:nu], self._T_inv_t @ mpc.f, clf.f[-1]
 
         A, lb, ub = blocks.A, blocks.lb, blocks.ub
         A[:m, :nu] = clf.A[:, :nu]
@@ -278,15 +279,16 @@ class UnifiedQp:
         """Splits `result` into its parts and checks it (finite, MPC's ZMP inside its bounds)."""
         x = result.x
         u, delta = x[self.u_cols].copy(), float(x[self.delta_col])
-        U = self._T_inv @ x[self.y_cols]
+        y = x[self.y_cols]
+        U = self._T_inv @ y
         clf = blocks.clf.solution(result, u, delta)
         mpc = blocks.mpc
         zmp = zmp_state + blocks.zmp_lead * U[0]
         ok = result.ok and bool(np.all(np.isfinite(x)))
-        if ok:
-            X_z = mpc.zmp_rows @ U + mpc.zmp_offset
-            excess = np.maximum(mpc.zmp_lo - X_z, X_z - mpc.zmp_hi)
-            ok = float(np.max(excess)) <= self.mpc_config.bound_tolerance
+        if ok:  # the predicted ZMP X_z = zmp_offset + y inside its bounds (eq. 28)
+            X_z = mpc.zmp_offset + y
+            tol = self.mpc_config.bound_tolerance
+            ok = bool(np.all(X_z >= mpc.zmp_lo - tol) and np.all(X_z <= mpc.zmp_hi + tol))
         return UnifiedQpSolution(
             u=u,
             U=U,

@@ -11,7 +11,7 @@ from drake_biped.diagram import build_diagram, make_mpc_config
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
 from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, MODES, TRACKED
-from drake_biped.systems.unified_qp_controller import UnifiedQpController
+from drake_biped.systems.unified_qp_controller import MEMORY, UnifiedQpController
 
 DIAGRAMS = Path(__file__).parent.parent / "diagrams"
 K = len(TRACKED)
@@ -93,17 +93,19 @@ def test_one_tick_on_fixed_inputs(built, t, stance):
     assert set(sol.clf.wrenches) == set(stance)
     assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-8)
 
-    # Discrete state groups in declaration order: u, diagnostics, warm start, COM0, LIPM ZMP,
-    # tracking, confirmed step, zmp_reference, com_reference.
-    zmp_state = values.get_vector(4).value()[0]
-    assert zmp_state == pytest.approx(snap.com[0] + controller.period * sol.U[0], abs=1e-12)
-    zmp_ref = values.get_vector(7).value()
+    # Discrete state groups in declaration order: u, diagnostics, warm start, memory,
+    # tracking, zmp_reference, com_reference.
+    memory = dict(zip(MEMORY, values.get_vector(3).value(), strict=True))
+    lipm_zmp = snap.com[0] + controller.period * sol.U[0]
+    assert memory["lipm_zmp"] == pytest.approx(lipm_zmp, abs=1e-12)
+    assert memory["com0_z"] == snap.com[1]
+    zmp_ref = values.get_vector(5).value()
     lo, hi = built.schedule.zmp_bounds(t)
     np.testing.assert_allclose(zmp_ref, [sol.zmp, lo, hi], atol=1e-12)
     assert lo <= zmp_ref[0] <= hi
-    com_ref = values.get_vector(8).value()
+    com_ref = values.get_vector(6).value()
     np.testing.assert_allclose(com_ref, [snap.com[0], 0.0, sol.lipm_accel], atol=1e-9)
-    tracking = values.get_vector(5).value()
+    tracking = values.get_vector(4).value()
     assert tracking[2 * K + COM_X] == 0.0  # COM x is planned, not tracked
     active = tracking[2 * K :] > 0.5
     assert active.sum() == (2 if len(stance) == 2 else 5)
@@ -124,7 +126,8 @@ def test_failed_tick_holds_torques_and_counts(built):
     diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
     assert diag["qp_ok"] == 0.0 and diag["num_failures"] == 1.0
     np.testing.assert_array_equal(values.get_vector(0).value(), np.zeros(6))
-    assert values.get_vector(4).value()[0] == pytest.approx(snap.com[0])  # the LIPM at rest
+    memory = dict(zip(MEMORY, values.get_vector(3).value(), strict=True))
+    assert memory["lipm_zmp"] == pytest.approx(snap.com[0])  # the LIPM at rest
     for i in range(values.num_groups()):
         assert np.all(np.isfinite(values.get_vector(i).value())), i
 

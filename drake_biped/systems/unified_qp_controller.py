@@ -23,6 +23,14 @@ from drake_biped.unified_qp import UnifiedQp, UnifiedQpSolution
 
 _DIAG = {name: i for i, name in enumerate(DIAGNOSTICS)}
 _COM_X = TRACKED.index("com_x")
+# The `memory` state group: what one tick hands the next, besides torques and warm start.
+MEMORY = (
+    "com0_x",  # the initial COM x [m] (NaN until the first tick)
+    "com0_z",  # the initial COM height [m], COM z's target (NaN until the first tick)
+    "lipm_zmp",  # the LIPM's ZMP x_z0 [m], the MPC's own state (NaN until the first tick)
+    "confirmed_step",  # contact_mode: the last single-support phase whose landing was seen
+)
+_MEM = {name: i for i, name in enumerate(MEMORY)}
 
 
 class UnifiedQpController(LeafSystem):
@@ -103,11 +111,10 @@ class UnifiedQpController(LeafSystem):
         self._u = self.DeclareDiscreteState(nu)
         self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
         self._warm = self.DeclareDiscreteState(self.qp.num_vars)  # last solution, solver coords
-        # The initial COM (x, z) and the LIPM's ZMP x_z0 [m]: NaN until the first tick.
-        self._com0 = self.DeclareDiscreteState(np.full(2, np.nan))
-        self._zmp_state = self.DeclareDiscreteState(np.full(1, np.nan))
+        self._memory = self.DeclareDiscreteState(
+            np.array([np.nan, np.nan, np.nan, float(NO_CONFIRMED_STEP)])
+        )
         self._tracking = self.DeclareDiscreteState(3 * len(TRACKED))
-        self._confirmed = self.DeclareDiscreteState(np.array([float(NO_CONFIRMED_STEP)]))
         self._zmp_ref = self.DeclareDiscreteState(3)
         self._com_ref = self.DeclareDiscreteState(3)
         self.DeclareStateOutputPort("actuation", self._u)
@@ -127,24 +134,23 @@ class UnifiedQpController(LeafSystem):
         return self._wrench_port
 
     # ---- one tick ---------------------------------------------------------------------------
-    def _decision(self, context: Context) -> ContactDecision:
+    def _decision(self, context: Context, memory: np.ndarray) -> ContactDecision:
         on_ground = None
         if self._wrench_port.HasValue(context):
             fz = self._wrench_port.Eval(context)[1::3]
             on_ground = {leg: fz[k] > self.switching.contact_force for k, leg in enumerate(LEGS)}
-        confirmed = int(context.get_discrete_state(self._confirmed).value()[0])
         return decide(
             self.schedule,
             context.get_time(),
             on_ground,
-            confirmed,
+            int(memory[_MEM["confirmed_step"]]),
             self.switching,
             self._weight,
             self.config.min_normal_force,
         )
 
-    def _outputs(self, context, snap, com0, decision: ContactDecision) -> OutputStack:
-        builder = OutputBuilder(self.robot, snap).com_z((com0[1], 0.0, 0.0))
+    def _outputs(self, context, snap, com0_z: float, decision: ContactDecision) -> OutputStack:
+        builder = OutputBuilder(self.robot, snap).com_z((com0_z, 0.0, 0.0))
         builder.torso_pitch((0.0, 0.0, 0.0))
         if decision.swing is not None:
             p, v, a = swing_target(self.schedule, context.get_time(), decision, self.switching)
@@ -152,20 +158,21 @@ class UnifiedQpController(LeafSystem):
         return builder.build()
 
     def _problem(self, context: Context):
+        """(snapshot, memory with the first tick's values filled in, decision, CLF outputs)."""
         snap: RobotSnapshot = self.robot.evaluate(self._state_port.Eval(context))
-        com0 = context.get_discrete_state(self._com0).value()
-        if np.isnan(com0[0]):
-            com0 = snap.com.copy()
-        zmp_state = context.get_discrete_state(self._zmp_state).value()[0]
-        if np.isnan(zmp_state):
-            zmp_state = float(snap.com[0])  # the LIPM starts at rest under the COM
-        decision = self._decision(context)
-        outputs = self._outputs(context, snap, com0, decision)
-        return snap, com0, zmp_state, decision, outputs
+        memory = context.get_discrete_state(self._memory).value().copy()
+        if np.isnan(memory[_MEM["com0_x"]]):
+            memory[_MEM["com0_x"]], memory[_MEM["com0_z"]] = snap.com
+        if np.isnan(memory[_MEM["lipm_zmp"]]):
+            memory[_MEM["lipm_zmp"]] = snap.com[0]  # the LIPM starts at rest under the COM
+        decision = self._decision(context, memory)
+        outputs = self._outputs(context, snap, memory[_MEM["com0_z"]], decision)
+        return snap, memory, decision, outputs
 
     def solve_for(self, context: Context) -> UnifiedQpSolution:
         """The unified QP's solution for `context` (what the next tick computes)."""
-        snap, _, zmp_state, decision, outputs = self._problem(context)
+        snap, memory, decision, outputs = self._problem(context)
+        zmp_state = memory[_MEM["lipm_zmp"]]
         warm = context.get_discrete_state(self._warm).value()
         return self.qp.solve(
             snap, decision.stance, outputs, context.get_time(), zmp_state, warm, decision.fz_max
@@ -175,32 +182,28 @@ class UnifiedQpController(LeafSystem):
         start = time.perf_counter()
         t = context.get_time()
         diag = context.get_discrete_state(self._diag).value().copy()
-        snap, com0, zmp_state, decision, outputs = self._problem(context)
+        snap, memory, decision, outputs = self._problem(context)
+        zmp_state = memory[_MEM["lipm_zmp"]]
         warm = context.get_discrete_state(self._warm).value()
         sol = self.qp.solve(snap, decision.stance, outputs, t, zmp_state, warm, decision.fz_max)
+        com_ref = discrete_state.get_mutable_vector(self._com_ref)
         if sol.ok:
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
             discrete_state.get_mutable_vector(self._warm).SetFromVector(sol.result.x)
-            discrete_state.get_mutable_vector(self._zmp_state).SetAtIndex(0, sol.next_zmp_state)
+            memory[_MEM["lipm_zmp"]] = sol.next_zmp_state
             lo, hi = self.schedule.zmp_bounds(t)
             discrete_state.get_mutable_vector(self._zmp_ref).SetFromVector([sol.zmp, lo, hi])
             x0 = sol.mpc.x0
-            discrete_state.get_mutable_vector(self._com_ref).SetFromVector(
-                [x0[0], x0[1], sol.lipm_accel]
-            )
+            com_ref.SetFromVector([x0[0], x0[1], sol.lipm_accel])
         else:
             # Hold the last good torques, LIPM ZMP and references (already in the state).
             diag[_DIAG["num_failures"]] += 1
-            if np.isnan(context.get_discrete_state(self._zmp_state).value()[0]):
-                discrete_state.get_mutable_vector(self._zmp_state).SetAtIndex(0, zmp_state)
-        discrete_state.get_mutable_vector(self._com0).SetFromVector(com0)
-        discrete_state.get_mutable_vector(self._confirmed).SetFromVector(
-            [float(decision.confirmed_step)]
-        )
+        memory[_MEM["confirmed_step"]] = decision.confirmed_step
+        discrete_state.get_mutable_vector(self._memory).SetFromVector(memory)
         tracking = _tracking_vector(outputs, snap.v)
         k = len(TRACKED)
-        com_ref = discrete_state.get_vector(self._com_ref).value()
-        tracking[_COM_X], tracking[k + _COM_X] = snap.com[0], com_ref[0]  # inactive: planned
+        # COM x is planned, not tracked: report the full model's and the LIPM's, inactive.
+        tracking[_COM_X], tracking[k + _COM_X] = snap.com[0], com_ref.GetAtIndex(0)
         discrete_state.get_mutable_vector(self._tracking).SetFromVector(tracking)
         diag[_DIAG["qp_ok"]] = float(sol.ok)
         diag[_DIAG["qp_solve_time"]] = sol.result.solve_time
