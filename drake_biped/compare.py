@@ -1,0 +1,198 @@
+"""Side-by-side comparison of walking runs: the table of apps/compare_zmp_controllers.py.
+
+A run is a folder written by `drake_biped.run.simulate` (log.npz, summary.json). Each row holds
+what the plant did (distance, steps, ZMP excursion, slip, from the run's metrics), how well the
+outputs were tracked (RMS per output), how smooth the torques were, and what the controller
+cost (QP failures, tick time).
+
+Two measures of torque chattering, both over every joint and tick of the run:
+- `torque_rate_rms`: the RMS of du/dt [N m/s] (finite differences between control ticks), which
+  also counts the smooth changes of a step;
+- `torque_chatter_rms`: the RMS of u minus its centred moving average over CHATTER_WINDOW [N m],
+  which keeps only what changes faster than ~CHATTER_WINDOW: the chattering of the chapter's
+  Fig. 2 (left), not the torque profile of a step.
+"""
+
+import csv
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+
+from drake_biped.records import RunLog
+from drake_biped.systems.clf_qp_controller import DIAGNOSTICS
+
+CHATTER_WINDOW = 0.02  # [s] centred moving average that torque_chatter_rms removes
+# Output RMS columns: (name in clf_qp_controller.TRACKED, column, scale to the column's unit).
+OUTPUT_COLUMNS = (
+    ("com_x", "rms_com_x_mm", 1e3),
+    ("com_z", "rms_com_z_mm", 1e3),
+    ("torso_pitch", "rms_torso_mrad", 1e3),
+    ("swing_x", "rms_swing_x_mm", 1e3),
+    ("swing_z", "rms_swing_z_mm", 1e3),
+    ("swing_pitch", "rms_swing_pitch_mrad", 1e3),
+)
+
+
+@dataclasses.dataclass
+class ComparedRun:
+    """One run of the comparison: its label, folder, summary.json and log."""
+
+    label: str
+    folder: Path
+    summary: dict
+    log: RunLog
+
+
+def load_log(path: Path) -> RunLog:
+    """The RunLog of a log.npz written by RunLog.save."""
+    with np.load(path) as data:
+        names = [str(n) for n in data["diagnostics_names"]]
+        if tuple(names) != DIAGNOSTICS:
+            raise ValueError(
+                f"{path}: diagnostics {names} differ from this version's {list(DIAGNOSTICS)}: "
+                "re-run the scenario"
+            )
+        standard = {
+            "t",
+            "q",
+            "v",
+            "u",
+            "foot_wrench",
+            "foot_wrench_legs",
+            "foot_wrench_fields",
+            "diagnostics",
+            "diagnostics_names",
+            "other_contacts",
+            "q_names",
+            "v_names",
+            "u_names",
+            "model_file",
+        }
+        return RunLog(
+            t=data["t"],
+            q=data["q"],
+            v=data["v"],
+            u=data["u"],
+            foot_wrench=data["foot_wrench"],
+            diagnostics=data["diagnostics"],
+            other_contacts=data["other_contacts"],
+            q_names=[str(n) for n in data["q_names"]],
+            v_names=[str(n) for n in data["v_names"]],
+            u_names=[str(n) for n in data["u_names"]],
+            model_file=str(data["model_file"]),
+            extra={k: data[k] for k in data.files if k not in standard},
+        )
+
+
+def load_run(folder: Path, label: str) -> ComparedRun:
+    """Reads a run folder; raises FileNotFoundError naming the missing file."""
+    folder = Path(folder)
+    for name in ("summary.json", "log.npz"):
+        if not (folder / name).is_file():
+            raise FileNotFoundError(f"{folder / name} not found: run the scenario first")
+    summary = json.loads((folder / "summary.json").read_text())
+    return ComparedRun(label, folder, summary, load_log(folder / "log.npz"))
+
+
+def torque_rate_rms(t: np.ndarray, u: np.ndarray) -> float:
+    """RMS of du/dt over all joints and ticks [N m/s]; 0 for fewer than two samples."""
+    if len(t) < 2:
+        return 0.0
+    rate = np.diff(u, axis=0) / np.diff(t)[:, None]
+    return float(np.sqrt(np.mean(rate**2)))
+
+
+def torque_chatter_rms(t: np.ndarray, u: np.ndarray, window: float = CHATTER_WINDOW) -> float:
+    """RMS of u minus its centred moving average over `window` [s], all joints [N m].
+
+    Only the samples with a full window are counted (the ends are dropped).
+    """
+    if len(t) < 2:
+        return 0.0
+    dt = float(np.median(np.diff(t)))
+    half = max(1, int(round(0.5 * window / dt)))
+    width = 2 * half + 1
+    if len(t) < width:
+        return 0.0
+    kernel = np.ones(width) / width
+    smooth = np.column_stack(
+        [np.convolve(u[:, j], kernel, mode="valid") for j in range(u.shape[1])]
+    )
+    residual = u[half : len(u) - half] - smooth
+    return float(np.sqrt(np.mean(residual**2)))
+
+
+def comparison_row(run: ComparedRun) -> dict:
+    """The table row of one run (units in the column names; None where not applicable)."""
+    s, log = run.summary, run.log
+    m = s.get("metrics", {})
+    rms = m.get("output_rms", {})
+    skip = 1  # the first tick includes initialization
+    t, u = log.t[skip:], log.u[skip:]
+    row = {
+        "controller": run.label,
+        "scenario": s.get("scenario"),
+        "fell": bool(s.get("fell")),
+        "sim_time_s": s.get("sim_time_s"),
+        "steps": f"{m.get('steps_completed', 0)}/{m.get('steps_scheduled', 0)}",
+        "distance_m": m.get("distance_walked_m"),
+        "zmp_excursion_max_mm": _scaled(m.get("zmp_excursion_max_m"), 1e3),
+        "stance_slip_max_um": _scaled(m.get("stance_slip_max_m"), 1e6),
+    }
+    for name, column, scale in OUTPUT_COLUMNS:
+        row[column] = _scaled(rms.get(name), scale)
+    row.update(
+        {
+            "peak_torque_Nm": float(np.abs(u).max()) if len(u) else None,
+            "torque_rate_rms_Nm_per_s": torque_rate_rms(t, u),
+            "torque_chatter_rms_Nm": torque_chatter_rms(t, u),
+            "qp_failures": s.get("qp_failures"),
+            "tick_median_us": s.get("tick_median_us"),
+            "tick_p99_us": s.get("tick_p99_us"),
+            "qp_solve_median_us": s.get("qp_solve_median_us"),
+            "real_time_factor": s.get("real_time_factor"),
+        }
+    )
+    return row
+
+
+def _scaled(value, scale: float):
+    return None if value is None else float(value) * scale
+
+
+def _cell(value) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def markdown_table(rows: list[dict]) -> str:
+    """The rows as a Markdown table, one run per column (the rows are long)."""
+    if not rows:
+        return ""
+    keys = list(rows[0])
+    lines = ["| | " + " | ".join(_cell(r["controller"]) for r in rows) + " |"]
+    lines.append("|---" * (len(rows) + 1) + "|")
+    for key in keys[1:]:
+        lines.append(f"| {key} | " + " | ".join(_cell(r.get(key)) for r in rows) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_tables(rows: list[dict], folder: Path) -> tuple[Path, Path]:
+    """Writes comparison.md and comparison.csv (one run per CSV row) into `folder`."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    md, csv_path = folder / "comparison.md", folder / "comparison.csv"
+    md.write_text(markdown_table(rows))
+    with csv_path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: "" if v is None else v for k, v in row.items()})
+    return md, csv_path
