@@ -10,7 +10,8 @@ Two measures of torque chattering, both over every joint and tick of the run:
   also counts the smooth changes of a step;
 - `torque_chatter_rms`: the RMS of u minus its centred moving average over CHATTER_WINDOW [N m],
   which keeps only what changes faster than ~CHATTER_WINDOW: the chattering of the chapter's
-  Fig. 2 (left), not the torque profile of a step.
+  Fig. 2 (left), not the torque profile of a step; also split by the controller's support mode
+  (single / double), whose causes differ.
 """
 
 import csv
@@ -104,23 +105,33 @@ def torque_rate_rms(t: np.ndarray, u: np.ndarray) -> float:
     return float(np.sqrt(np.mean(rate**2)))
 
 
-def torque_chatter_rms(t: np.ndarray, u: np.ndarray, window: float = CHATTER_WINDOW) -> float:
+def torque_chatter_rms(
+    t: np.ndarray,
+    u: np.ndarray,
+    window: float = CHATTER_WINDOW,
+    where: np.ndarray | None = None,
+) -> float | None:
     """RMS of u minus its centred moving average over `window` [s], all joints [N m].
 
-    Only the samples with a full window are counted (the ends are dropped).
+    Only the samples with a full window are counted (the ends are dropped), and of those only
+    the ones `where` is True (e.g. single support); None when none is left.
     """
     if len(t) < 2:
-        return 0.0
+        return None
     dt = float(np.median(np.diff(t)))
     half = max(1, int(round(0.5 * window / dt)))
     width = 2 * half + 1
     if len(t) < width:
-        return 0.0
+        return None
     kernel = np.ones(width) / width
     smooth = np.column_stack(
         [np.convolve(u[:, j], kernel, mode="valid") for j in range(u.shape[1])]
     )
     residual = u[half : len(u) - half] - smooth
+    if where is not None:
+        residual = residual[np.asarray(where)[half : len(u) - half]]
+    if len(residual) == 0:
+        return None
     return float(np.sqrt(np.mean(residual**2)))
 
 
@@ -131,6 +142,7 @@ def comparison_row(run: ComparedRun) -> dict:
     rms = m.get("output_rms", {})
     skip = 1  # the first tick includes initialization
     t, u = log.t[skip:], log.u[skip:]
+    single = log.diagnostics[skip:, DIAGNOSTICS.index("mode")] != 0  # the controller's mode
     row = {
         "controller": run.label,
         "scenario": s.get("scenario"),
@@ -148,6 +160,8 @@ def comparison_row(run: ComparedRun) -> dict:
             "peak_torque_Nm": float(np.abs(u).max()) if len(u) else None,
             "torque_rate_rms_Nm_per_s": torque_rate_rms(t, u),
             "torque_chatter_rms_Nm": torque_chatter_rms(t, u),
+            "torque_chatter_ss_Nm": torque_chatter_rms(t, u, where=single),
+            "torque_chatter_ds_Nm": torque_chatter_rms(t, u, where=~single),
             "qp_failures": s.get("qp_failures"),
             "tick_median_us": s.get("tick_median_us"),
             "tick_p99_us": s.get("tick_p99_us"),

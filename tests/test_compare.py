@@ -35,6 +35,7 @@ def test_torque_rate_rms_of_a_sine():
     # RMS of a w cos(w t) over whole periods is a w / sqrt(2); the zero joint halves the mean.
     assert torque_rate_rms(t, u) == pytest.approx(a * w / np.sqrt(2) / np.sqrt(2), rel=1e-3)
     assert torque_rate_rms(t[:1], u[:1]) == 0.0
+    assert torque_chatter_rms(t[:1], u[:1]) is None
 
 
 def test_chatter_separates_oscillation_from_a_smooth_profile():
@@ -51,6 +52,12 @@ def test_chatter_separates_oscillation_from_a_smooth_profile():
     assert noisy == pytest.approx(0.5 * (1 - 1 / 21), rel=2e-2)
     # du/dt counts both: the chatter's 1000 N m/s dominate the smooth 31 N m/s peak.
     assert torque_rate_rms(t, (smooth + chatter)[:, None]) > 900.0
+    # Split by phase: chatter only in the second half.
+    mixed = smooth + np.where(t >= 0.5, chatter, 0.0)
+    first = t < 0.5
+    assert torque_chatter_rms(t, mixed[:, None], where=first) < 0.05
+    assert torque_chatter_rms(t, mixed[:, None], where=~first) == pytest.approx(noisy, rel=0.05)
+    assert torque_chatter_rms(t, mixed[:, None], where=np.zeros(len(t), bool)) is None
 
 
 def _log(robot, n: int = 400, modes=None) -> RunLog:
@@ -118,6 +125,8 @@ def test_run_folder_round_trip_and_row(robot, tmp_path):
     assert row["stance_slip_max_um"] == pytest.approx(5.0)
     assert row["torque_rate_rms_Nm_per_s"] == pytest.approx(torque_rate_rms(log.t[1:], log.u[1:]))
     assert row["tick_median_us"] == 700.0
+    assert row["torque_chatter_ss_Nm"] is None  # the synthetic log never leaves mode 0
+    assert row["torque_chatter_ds_Nm"] == pytest.approx(row["torque_chatter_rms_Nm"])
 
 
 def test_missing_run_files_are_named(tmp_path):

@@ -96,8 +96,10 @@ def test_one_tick_on_fixed_inputs(built, t, stance):
     # Discrete state groups in declaration order: u, diagnostics, warm start, memory,
     # tracking, zmp_reference, com_reference.
     memory = dict(zip(MEMORY, values.get_vector(3).value(), strict=True))
-    lipm_zmp = snap.com[0] + controller.period * sol.U[0]
-    assert memory["lipm_zmp"] == pytest.approx(lipm_zmp, abs=1e-12)
+    # The LIPM's ZMP, time-stamped: at the COM now (at rest), moving at U_0.
+    assert memory["lipm_zmp"] == snap.com[0] and memory["lipm_time"] == t
+    assert memory["lipm_rate"] == sol.U[0]
+    assert sol.next_zmp_state == pytest.approx(snap.com[0] + controller.period * sol.U[0])
     assert memory["com0_z"] == snap.com[1]
     zmp_ref = values.get_vector(5).value()
     lo, hi = built.schedule.zmp_bounds(t)
@@ -160,3 +162,18 @@ def test_two_step_unified_walk(walk):
     # The synthesis ZMP the full model was asked for stayed inside the schedule's support.
     zmp, lo, hi = walk.log.extra["zmp_reference"][1:].T
     assert np.all(zmp >= lo - 1e-6) and np.all(zmp <= hi + 1e-6)
+
+
+def test_lipm_zmp_follows_time_not_tick_count(built):
+    """A repeated tick at the same time (initialization, then the periodic event at t = 0)
+    leaves the LIPM's ZMP where it is; a later tick sees it moved by (t' - t) U_0."""
+    controller = built.controller
+    context, snap = _fixed_context(controller, built, 0.5)
+    for _ in range(2):
+        values = controller.EvalUniquePeriodicDiscreteUpdate(context)
+        context.SetDiscreteState(values)
+    memory = dict(zip(MEMORY, values.get_vector(3).value(), strict=True))
+    assert memory["lipm_zmp"] == snap.com[0] and memory["lipm_time"] == 0.5
+    context.SetTime(0.501)
+    sol = controller.solve_for(context)
+    assert sol.mpc.x0[2] == pytest.approx(snap.com[0] + 0.001 * memory["lipm_rate"], abs=1e-15)

@@ -27,7 +27,12 @@ _COM_X = TRACKED.index("com_x")
 MEMORY = (
     "com0_x",  # the initial COM x [m] (NaN until the first tick)
     "com0_z",  # the initial COM height [m], COM z's target (NaN until the first tick)
-    "lipm_zmp",  # the LIPM's ZMP x_z0 [m], the MPC's own state (NaN until the first tick)
+    # The LIPM's ZMP, the MPC's own state: x_z [m] at time lipm_time [s], moving at U_0 [m/s]
+    # since (the last solution's), so x_z0 = lipm_zmp + (t - lipm_time) lipm_rate at any tick;
+    # NaN until the first tick.
+    "lipm_zmp",
+    "lipm_rate",
+    "lipm_time",
     "confirmed_step",  # contact_mode: the last single-support phase whose landing was seen
 )
 _MEM = {name: i for i, name in enumerate(MEMORY)}
@@ -56,8 +61,9 @@ class UnifiedQpController(LeafSystem):
     CLF outputs: COM z (held at its initial height), torso pitch (0) and, in single support,
     the swing sole's x, z and pitch; COM x is not tracked (the chapter's first change), the MPC
     plans it. The MPC starts from the full model's COM position and velocity and the LIPM's own
-    ZMP x_z0, which lives in the Context and advances by h U_0 each tick (the chapter's third
-    change: no ZMP feedback). Contact modes as ClfQpController (contact_mode.py).
+    ZMP x_z0, which lives in the Context (time-stamped, moving at the last solution's U_0: h U_0
+    per tick) (the chapter's third change: no ZMP feedback). Contact modes as ClfQpController
+    (contact_mode.py).
 
     - robot_state: the plant's state (q, v).
     - foot_wrench: measured [Fx, Fz, My] of the left and right soles (FootWrenchSensor), which
@@ -72,7 +78,8 @@ class UnifiedQpController(LeafSystem):
       the full model's (the MPC's initial state), xddot_c = omega^2 (x_c - x_z).
 
     On a failed solve (solver status, NaN, or the MPC's ZMP outside its bounds) it holds the last
-    torques, the LIPM's ZMP and the warm start, and counts the failure; no output is ever NaN.
+    torques, references and warm start, lets the LIPM's ZMP move on at its last rate, and counts
+    the failure; no output is ever NaN.
 
     Args:
         model: the model file, parsed into the controller's own plant.
@@ -112,7 +119,7 @@ class UnifiedQpController(LeafSystem):
         self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
         self._warm = self.DeclareDiscreteState(self.qp.num_vars)  # last solution, solver coords
         self._memory = self.DeclareDiscreteState(
-            np.array([np.nan, np.nan, np.nan, float(NO_CONFIRMED_STEP)])
+            np.array([np.nan, np.nan, np.nan, 0.0, np.nan, float(NO_CONFIRMED_STEP)])
         )
         self._tracking = self.DeclareDiscreteState(3 * len(TRACKED))
         self._zmp_ref = self.DeclareDiscreteState(3)
@@ -122,10 +129,12 @@ class UnifiedQpController(LeafSystem):
         self.DeclareStateOutputPort("output_tracking", self._tracking)
         self.DeclareStateOutputPort("zmp_reference", self._zmp_ref)
         self.DeclareStateOutputPort("com_reference", self._com_ref)
-        # One tick at initialization, then every period from t = period: the LIPM's ZMP
-        # advances by h U_0 once per tick.
+        # A tick at initialization (no zero torques in the first step), then every period on
+        # the plant's grid (offset 0, as the plant and ClfQpController: an offset of one period
+        # lands a rounding error off it, and ticks then see the same plant state twice). The
+        # time-stamped LIPM ZMP makes the repeated tick at t = 0 harmless.
         self.DeclareInitializationDiscreteUpdateEvent(self._tick)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, period, self._tick)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._tick)
 
     def get_robot_state_input_port(self):
         return self._state_port
@@ -163,16 +172,25 @@ class UnifiedQpController(LeafSystem):
         memory = context.get_discrete_state(self._memory).value().copy()
         if np.isnan(memory[_MEM["com0_x"]]):
             memory[_MEM["com0_x"]], memory[_MEM["com0_z"]] = snap.com
+        t = context.get_time()
         if np.isnan(memory[_MEM["lipm_zmp"]]):
-            memory[_MEM["lipm_zmp"]] = snap.com[0]  # the LIPM starts at rest under the COM
+            # The LIPM starts at rest under the COM.
+            memory[_MEM["lipm_zmp"]], memory[_MEM["lipm_time"]] = snap.com[0], t
         decision = self._decision(context, memory)
         outputs = self._outputs(context, snap, memory[_MEM["com0_z"]], decision)
         return snap, memory, decision, outputs
 
+    @staticmethod
+    def _lipm_zmp_at(memory: np.ndarray, t: float) -> float:
+        """x_z0 at time t [s]: the LIPM's ZMP moves at its last U_0 between solutions."""
+        return float(
+            memory[_MEM["lipm_zmp"]] + (t - memory[_MEM["lipm_time"]]) * memory[_MEM["lipm_rate"]]
+        )
+
     def solve_for(self, context: Context) -> UnifiedQpSolution:
         """The unified QP's solution for `context` (what the next tick computes)."""
         snap, memory, decision, outputs = self._problem(context)
-        zmp_state = memory[_MEM["lipm_zmp"]]
+        zmp_state = self._lipm_zmp_at(memory, context.get_time())
         warm = context.get_discrete_state(self._warm).value()
         return self.qp.solve(
             snap, decision.stance, outputs, context.get_time(), zmp_state, warm, decision.fz_max
@@ -183,20 +201,23 @@ class UnifiedQpController(LeafSystem):
         t = context.get_time()
         diag = context.get_discrete_state(self._diag).value().copy()
         snap, memory, decision, outputs = self._problem(context)
-        zmp_state = memory[_MEM["lipm_zmp"]]
+        zmp_state = self._lipm_zmp_at(memory, t)
         warm = context.get_discrete_state(self._warm).value()
         sol = self.qp.solve(snap, decision.stance, outputs, t, zmp_state, warm, decision.fz_max)
         com_ref = discrete_state.get_mutable_vector(self._com_ref)
         if sol.ok:
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
             discrete_state.get_mutable_vector(self._warm).SetFromVector(sol.result.x)
-            memory[_MEM["lipm_zmp"]] = sol.next_zmp_state
+            # x_z0 + h U_0 = sol.next_zmp_state at the next tick, the synthesis ZMP's time.
+            memory[_MEM["lipm_zmp"]], memory[_MEM["lipm_time"]] = zmp_state, t
+            memory[_MEM["lipm_rate"]] = sol.U[0]
             lo, hi = self.schedule.zmp_bounds(t)
             discrete_state.get_mutable_vector(self._zmp_ref).SetFromVector([sol.zmp, lo, hi])
             x0 = sol.mpc.x0
             com_ref.SetFromVector([x0[0], x0[1], sol.lipm_accel])
         else:
-            # Hold the last good torques, LIPM ZMP and references (already in the state).
+            # Hold the last good torques and references (already in the state); the LIPM's ZMP
+            # keeps its last rate.
             diag[_DIAG["num_failures"]] += 1
         memory[_MEM["confirmed_step"]] = decision.confirmed_step
         discrete_state.get_mutable_vector(self._memory).SetFromVector(memory)
