@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 from drake_biped import metrics  # noqa: E402
 from drake_biped.desired_joints import desired_configurations  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
-from drake_biped.records import RunLog, com_trajectory, sole_trajectories  # noqa: E402
+from drake_biped.records import LogKinematics, RunLog  # noqa: E402
 from drake_biped.systems.clf_qp_controller import TRACKED  # noqa: E402
 
 
@@ -144,13 +144,13 @@ def plot_output_tracking(log: RunLog, path: Path) -> None:
     _save(fig, path)
 
 
-def save_all(built, log: RunLog, output_dir: Path) -> None:
+def save_all(built, log: RunLog, kinematics: LogKinematics, output_dir: Path) -> None:
     """Every figure of a run: COM, torques, ground reaction, joints, timing; walking adds the
     ZMP (Fig. 1 left) and the output tracking."""
     if len(log.t) < 2:
         return
-    scenario, plant = built.scenario, built.plant
-    com = com_trajectory(plant, log.q)
+    scenario = built.scenario
+    com = kinematics.com
     plot_com(log.t, com, output_dir / "com.png", f"COM of {scenario.name}")
     plot_torques(log, output_dir / "torques.png", scenario.controller.qp.torque_limit)
     plot_ground_reaction(log, output_dir / "ground_reaction.png")
@@ -164,5 +164,4 @@ def save_all(built, log: RunLog, output_dir: Path) -> None:
     plot_ticks(log, output_dir / "tick_times.png")
     plot_output_tracking(log, output_dir / "output_tracking.png")
     if built.schedule is not None:
-        soles = sole_trajectories(plant, log.q)
-        plot_zmp(log, soles, com, built.support, output_dir / "zmp.png")
+        plot_zmp(log, kinematics.soles, com, built.support, output_dir / "zmp.png")

@@ -9,7 +9,7 @@ import numpy as np
 
 from drake_biped.gait import GaitSchedule
 from drake_biped.model_params import LEGS
-from drake_biped.records import RunLog, com_trajectory, sole_trajectories
+from drake_biped.records import LogKinematics, RunLog
 from drake_biped.systems.clf_qp_controller import TRACKED
 
 CONTACT_FORCE = 20.0  # a sole carries weight above this normal force [N]
@@ -122,10 +122,11 @@ def walking_metrics(
     }
 
 
-def evaluate(log: RunLog, plant, schedule: GaitSchedule | None, geometry) -> dict:
+def evaluate(log: RunLog, kinematics: LogKinematics, schedule: GaitSchedule | None, geometry):
+    """The run's metrics: standing drift without a schedule, the walking ones with it."""
     if len(log.t) == 0:
         return {}
-    com = com_trajectory(plant, log.q)
+    com = kinematics.com
     result = {
         "peak_torque_Nm": dict(zip(log.u_names, np.abs(log.u).max(axis=0).tolist(), strict=True)),
         "com_initial_m": com[0].tolist(),
@@ -134,7 +135,5 @@ def evaluate(log: RunLog, plant, schedule: GaitSchedule | None, geometry) -> dic
     if schedule is None:
         result.update(standing_metrics(com))
     else:
-        result.update(
-            walking_metrics(log, com, sole_trajectories(plant, log.q), schedule, geometry)
-        )
+        result.update(walking_metrics(log, com, kinematics.soles, schedule, geometry))
     return result

@@ -113,6 +113,18 @@ def sole_trajectories(plant: MultibodyPlant, q: np.ndarray) -> np.ndarray:
     return soles
 
 
+@dataclasses.dataclass
+class LogKinematics:
+    """What the logged positions imply, computed once per run for the metrics and figures."""
+
+    com: np.ndarray  # (T, 2) COM x, z [m]
+    soles: np.ndarray  # (T, 2, 3) [left, right] sole x, z [m], pitch [rad]
+
+
+def log_kinematics(plant: MultibodyPlant, q: np.ndarray) -> LogKinematics:
+    return LogKinematics(com=com_trajectory(plant, q), soles=sole_trajectories(plant, q))
+
+
 def tick_statistics(log: RunLog) -> dict[str, float]:
     ticks = log.diagnostic("tick_time")[1:] * 1e6  # the first tick includes initialization
     solves = log.diagnostic("qp_solve_time")[1:] * 1e6

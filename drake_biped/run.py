@@ -16,7 +16,13 @@ from pydrake.systems.framework import EventStatus
 
 from drake_biped import figures, metrics
 from drake_biped.diagram import BuiltDiagram, Visualize, build_diagram
-from drake_biped.records import RunLog, collect_log, tick_statistics, write_summary
+from drake_biped.records import (
+    RunLog,
+    collect_log,
+    log_kinematics,
+    tick_statistics,
+    write_summary,
+)
 from drake_biped.scenario import Scenario
 
 PROGRESS_EVERY = 1.0  # [s] of simulated time between progress lines
@@ -123,6 +129,7 @@ def simulate(
     log = collect_log(built.loggers, context, built.plant, scenario.model)
     log.save(output_dir / "log.npz")
     failures = int(log.diagnostic("num_failures")[-1]) if len(log.t) else 0
+    kinematics = log_kinematics(built.plant, log.q)
     summary = {
         "scenario": scenario.name,
         "model": scenario.model,
@@ -136,11 +143,11 @@ def simulate(
         "fell": monitor.fall is not None,
         "fall": monitor.fall,
         "stopped_early": sim_time < end_time - 1e-9,
-        "metrics": metrics.evaluate(log, built.plant, built.schedule, built.support),
+        "metrics": metrics.evaluate(log, kinematics, built.schedule, built.support),
     }
     write_summary(output_dir / "summary.json", summary)
     if save_figures:
-        figures.save_all(built, log, output_dir)
+        figures.save_all(built, log, kinematics, output_dir)
     return RunResult(output_dir=output_dir, log=log, summary=summary, built=built)
 
 
