@@ -10,8 +10,9 @@ Two measures of torque chattering, both over every joint and tick of the run:
   also counts the smooth changes of a step;
 - `torque_chatter_rms`: the RMS of u minus its centred moving average over CHATTER_WINDOW [N m],
   which keeps only what changes faster than ~CHATTER_WINDOW: the chattering of the chapter's
-  Fig. 2 (left), not the torque profile of a step; also split by the controller's support mode
-  (single / double), whose causes differ.
+  Fig. 2 (left), not the torque profile of a step; also within single and within double support
+  (the controller's mode), leaving out the windows across a contact switch, where the torques
+  step on purpose.
 """
 
 import csv
@@ -135,6 +136,18 @@ def torque_chatter_rms(
     return float(np.sqrt(np.mean(residual**2)))
 
 
+def steady_samples(t: np.ndarray, mode: np.ndarray, window: float = CHATTER_WINDOW) -> np.ndarray:
+    """True where the support mode is the same over the centred `window` [s] around a sample:
+    the torque steps at lift-off and touchdown are left out of the per-phase chatter."""
+    if len(t) < 2:
+        return np.ones(len(t), bool)
+    half = max(1, int(round(0.5 * window / float(np.median(np.diff(t))))))
+    change = np.concatenate([[0.0], (np.diff(mode) != 0).astype(float)])  # at the new mode
+    # A change at sample c lies in the windows of samples c - half .. c + half - 1.
+    near = np.convolve(change, np.ones(2 * half), mode="full")[half : half + len(t)]
+    return near == 0
+
+
 def comparison_row(run: ComparedRun) -> dict:
     """The table row of one run (units in the column names; None where not applicable)."""
     s, log = run.summary, run.log
@@ -142,7 +155,9 @@ def comparison_row(run: ComparedRun) -> dict:
     rms = m.get("output_rms", {})
     skip = 1  # the first tick includes initialization
     t, u = log.t[skip:], log.u[skip:]
-    single = log.diagnostics[skip:, DIAGNOSTICS.index("mode")] != 0  # the controller's mode
+    mode = log.diagnostics[skip:, DIAGNOSTICS.index("mode")]  # the controller's
+    steady = steady_samples(t, mode)
+    single = mode != 0
     row = {
         "controller": run.label,
         "scenario": s.get("scenario"),
@@ -160,8 +175,8 @@ def comparison_row(run: ComparedRun) -> dict:
             "peak_torque_Nm": float(np.abs(u).max()) if len(u) else None,
             "torque_rate_rms_Nm_per_s": torque_rate_rms(t, u),
             "torque_chatter_rms_Nm": torque_chatter_rms(t, u),
-            "torque_chatter_ss_Nm": torque_chatter_rms(t, u, where=single),
-            "torque_chatter_ds_Nm": torque_chatter_rms(t, u, where=~single),
+            "torque_chatter_ss_Nm": torque_chatter_rms(t, u, where=single & steady),
+            "torque_chatter_ds_Nm": torque_chatter_rms(t, u, where=~single & steady),
             "qp_failures": s.get("qp_failures"),
             "tick_median_us": s.get("tick_median_us"),
             "tick_p99_us": s.get("tick_p99_us"),

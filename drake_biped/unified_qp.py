@@ -31,8 +31,8 @@ to u (weakly, with weight h). The alternatives are options for comparison: "curr
 coupling) and "first_sample" (x_z1 = x_z0 + dT U_0, the first predicted sample of eq. 27, the
 literal reading of X_z). The last asks the full model now for the acceleration of a ZMP dT = 0.1 s
 ahead of the LIPM's own state: on the LIPM alone, re-planned every 1 ms, that loop leaves the
-MPC's feasible set within 7-10 s of walking (docs/unified_qp.md), while "next_tick" and "current"
-walk it to the end.
+MPC's feasible set within 7-10 s of walking, and AMBER 3 falls at 7.9 s; "next_tick" and
+"current" walk to the end, alike (docs/unified_qp.md).
 
 Conditioning. The solver sees the MPC block in ZMP coordinates y = B_z U (the predicted ZMP
 samples less their free response, X_z = zmp_offset + y), an invertible change of variables

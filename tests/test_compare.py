@@ -12,6 +12,7 @@ from drake_biped.compare import (
     comparison_row,
     load_run,
     markdown_table,
+    steady_samples,
     torque_chatter_rms,
     torque_rate_rms,
     write_tables,
@@ -160,3 +161,13 @@ def test_figures_and_zoom(robot, tmp_path):
     assert (t0, t1) == pytest.approx((0.25 - 0.04, 0.25 + 0.06))
     paths = save_comparison_figures(runs, robot.plant, tmp_path, torque_limit=30.0)
     assert len(paths) == 5 and all(p.is_file() for p in paths)
+
+
+def test_steady_samples_leave_out_windows_across_a_switch():
+    t = DT * np.arange(100)
+    mode = np.where(t < 0.05, 0.0, 1.0)  # a lift-off at sample 50
+    steady = steady_samples(t, mode, window=0.01)  # half = 5 samples
+    # Sample k's window is k - 5 .. k + 5: the change (between 49 and 50) is in it for 45 .. 54.
+    assert not steady[45:55].any()
+    assert steady[:45].all() and steady[55:].all()
+    assert steady_samples(t, np.zeros(100)).all()
