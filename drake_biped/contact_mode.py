@@ -22,6 +22,7 @@ import dataclasses
 import numpy as np
 
 from drake_biped.gait import GaitSchedule, SupportPhase
+from drake_biped.model_params import LEGS
 
 BOTH = ("left", "right")
 NO_CONFIRMED_STEP = -1
@@ -44,6 +45,14 @@ class ContactDecision:
     late: bool  # True while waiting for a late touchdown
     confirmed_step: int  # the index of the last single-support phase whose landing is confirmed
     fz_max: dict[str, float]  # per supporting sole, the normal force cap [N] (inf: none)
+
+
+def on_ground(foot_wrench: np.ndarray | None, config: ContactSwitchConfig):
+    """Per foot, whether its measured normal force says it is on the ground; None without a
+    measurement (`foot_wrench`: [Fx, Fz, My] of each leg in LEGS order, FootWrenchSensor's)."""
+    if foot_wrench is None:
+        return None
+    return {leg: foot_wrench[3 * k + 1] > config.contact_force for k, leg in enumerate(LEGS)}
 
 
 def _ramp(fraction: float, low: float, high: float) -> float:

@@ -12,6 +12,7 @@ from drake_biped.contact_mode import (
     ContactDecision,
     ContactSwitchConfig,
     decide,
+    on_ground,
     swing_target,
 )
 from drake_biped.gait import GaitSchedule
@@ -135,15 +136,12 @@ class ClfQpController(LeafSystem):
     def _decision(self, context) -> ContactDecision:
         if self.schedule is None:
             return ContactDecision(BOTH, None, False, NO_CONFIRMED_STEP, {})
-        on_ground = None
-        if self._wrench_port.HasValue(context):
-            fz = self._wrench_port.Eval(context)[1::3]
-            on_ground = {leg: fz[k] > self.switching.contact_force for k, leg in enumerate(LEGS)}
+        wrench = self._wrench_port.Eval(context) if self._wrench_port.HasValue(context) else None
         confirmed = int(context.get_discrete_state(self._confirmed).value()[0])
         return decide(
             self.schedule,
             context.get_time(),
-            on_ground,
+            on_ground(wrench, self.switching),
             confirmed,
             self.switching,
             self._weight,
@@ -196,7 +194,7 @@ class ClfQpController(LeafSystem):
             [float(decision.confirmed_step)]
         )
         discrete_state.get_mutable_vector(self._tracking).SetFromVector(
-            _tracking_vector(outputs, snap.v)
+            tracking_vector(outputs, snap.v)
         )
         diag[_DIAG["qp_ok"]] = float(ok)
         diag[_DIAG["qp_solve_time"]] = sol.result.solve_time
@@ -210,7 +208,7 @@ class ClfQpController(LeafSystem):
         return EventStatus.Succeeded()
 
 
-def _tracking_vector(outputs: OutputStack, v: np.ndarray) -> np.ndarray:
+def tracking_vector(outputs: OutputStack, v: np.ndarray) -> np.ndarray:
     """[actual, desired, active] of TRACKED; the swing sole's entries take its outputs' names."""
     k = len(TRACKED)
     values = np.zeros(3 * k)

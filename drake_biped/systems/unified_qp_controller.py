@@ -11,6 +11,7 @@ from drake_biped.contact_mode import (
     ContactDecision,
     ContactSwitchConfig,
     decide,
+    on_ground,
     swing_target,
 )
 from drake_biped.gait import GaitSchedule
@@ -18,7 +19,7 @@ from drake_biped.lipm_mpc_problem import MpcConfig
 from drake_biped.model_params import LEGS
 from drake_biped.outputs import OutputBuilder, OutputStack
 from drake_biped.robot_model import RobotModel, RobotSnapshot
-from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, MODES, TRACKED, _tracking_vector
+from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, MODES, TRACKED, tracking_vector
 from drake_biped.unified_qp import UnifiedQp, UnifiedQpSolution
 
 _DIAG = {name: i for i, name in enumerate(DIAGNOSTICS)}
@@ -144,14 +145,11 @@ class UnifiedQpController(LeafSystem):
 
     # ---- one tick ---------------------------------------------------------------------------
     def _decision(self, context: Context, memory: np.ndarray) -> ContactDecision:
-        on_ground = None
-        if self._wrench_port.HasValue(context):
-            fz = self._wrench_port.Eval(context)[1::3]
-            on_ground = {leg: fz[k] > self.switching.contact_force for k, leg in enumerate(LEGS)}
+        wrench = self._wrench_port.Eval(context) if self._wrench_port.HasValue(context) else None
         return decide(
             self.schedule,
             context.get_time(),
-            on_ground,
+            on_ground(wrench, self.switching),
             int(memory[_MEM["confirmed_step"]]),
             self.switching,
             self._weight,
@@ -221,7 +219,7 @@ class UnifiedQpController(LeafSystem):
             diag[_DIAG["num_failures"]] += 1
         memory[_MEM["confirmed_step"]] = decision.confirmed_step
         discrete_state.get_mutable_vector(self._memory).SetFromVector(memory)
-        tracking = _tracking_vector(outputs, snap.v)
+        tracking = tracking_vector(outputs, snap.v)
         k = len(TRACKED)
         # COM x is planned, not tracked: report the full model's and the LIPM's, inactive.
         tracking[_COM_X], tracking[k + _COM_X] = snap.com[0], com_ref.GetAtIndex(0)
