@@ -1,52 +1,16 @@
 """Benchmarks: controller tick and QP solve times, real-time factors, MPC solve times.
 
-    python apps/bench.py [--duration S] [--output DIR] [--skip-mpc]
+    python apps/bench.py [--duration S] [--output DIR] [--skip-mpc] [--skip-unified]
 
-Prints a table and writes bench.json. Timing lives here, never in tests.
+Prints tables and writes bench.json. Timing lives here, never in tests.
 """
 
 import argparse
-import dataclasses
 import json
 import sys
 from pathlib import Path
 
-from drake_biped.run import simulate
-from drake_biped.scenario import load_scenario
-
-SCENARIOS = ("diagrams/stand.yaml", "diagrams/zmp_walking.yaml")
-
-
-def bench_scenarios(paths, duration: float, output: Path) -> list[dict]:
-    rows = []
-    for path in paths:
-        scenario = load_scenario(path)
-        for solver in ("clarabel", "osqp"):
-            qp = dataclasses.replace(scenario.controller.qp, solver=solver)
-            run = dataclasses.replace(
-                scenario,
-                duration=min(duration, scenario.duration),
-                controller=dataclasses.replace(scenario.controller, qp=qp),
-            )
-            result = simulate(
-                run, output / f"{scenario.name}_{solver}", progress=False, save_figures=False
-            )
-            s = result.summary
-            rows.append(
-                {
-                    "scenario": scenario.name,
-                    "solver": solver,
-                    "sim_time_s": s["sim_time_s"],
-                    "tick_median_us": s["tick_median_us"],
-                    "tick_p99_us": s["tick_p99_us"],
-                    "qp_solve_median_us": s["qp_solve_median_us"],
-                    "qp_solve_p99_us": s["qp_solve_p99_us"],
-                    "real_time_factor": s["real_time_factor"],
-                    "qp_failures": s["qp_failures"],
-                    "fell": s["fell"],
-                }
-            )
-    return rows
+from drake_biped.bench_controllers import bench_solvers, bench_unified_qp
 
 
 def print_table(title: str, rows: list[dict]) -> None:
@@ -65,17 +29,20 @@ def main(argv=None) -> int:
     parser.add_argument("--duration", type=float, default=5.0, help="simulated seconds per run")
     parser.add_argument("--output", type=Path, default=Path("results/bench"))
     parser.add_argument("--skip-mpc", action="store_true", help="skip the LIPM-MPC solve times")
+    parser.add_argument("--skip-unified", action="store_true", help="skip the unified QP")
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
-    report = {"controllers": bench_scenarios(SCENARIOS, args.duration, args.output)}
-    print_table("Controllers in the contact simulation", report["controllers"])
+    report = {"solvers": bench_solvers(duration=args.duration, output=args.output)}
+    print_table("Controllers in the contact simulation, per QP solver", report["solvers"])
+    if not args.skip_unified:
+        report["unified"] = bench_unified_qp(args.duration, args.output)
+        print_table("Unified QP against the separate MPC + CLF-QP (Clarabel)", report["unified"])
     if not args.skip_mpc:
         from drake_biped.bench_lipm import bench_lipm_mpc
 
         report["lipm_mpc"] = bench_lipm_mpc()
         print_table("LIPM-MPC solve times", report["lipm_mpc"])
     (args.output / "bench.json").write_text(json.dumps(report, indent=2) + "\n")
-    print(json.dumps(report, indent=2))
     print(f"\nwrote {args.output / 'bench.json'}", file=sys.stderr)
     return 0
 

@@ -68,3 +68,11 @@ def test_normal_force_caps_unload_before_liftoff_and_load_after_touchdown(schedu
     assert landing.fz_max["right"] == pytest.approx(F_MIN, abs=0.1)  # just landed
     later = _decide(schedule, 3.0 + CFG.load_time, on, confirmed=1)
     assert later.fz_max["right"] == pytest.approx(WEIGHT)
+
+
+def test_on_ground_reads_the_normal_forces():
+    from drake_biped.contact_mode import on_ground
+
+    assert on_ground(None, CFG) is None
+    wrench = np.array([0.0, CFG.contact_force + 1, 0.0, 5.0, CFG.contact_force - 1, 3.0])
+    assert on_ground(wrench, CFG) == {"left": True, "right": False}
