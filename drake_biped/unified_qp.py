@@ -32,7 +32,7 @@ coupling) and "first_sample" (x_z1 = x_z0 + dT U_0, the first predicted sample o
 literal reading of X_z). The last asks the full model now for the acceleration of a ZMP dT = 0.1 s
 ahead of the LIPM's own state: on the LIPM alone, re-planned every 1 ms, that loop leaves the
 MPC's feasible set within 7-10 s of walking, and AMBER 3 falls at 7.9 s; "next_tick" and
-"current" walk to the end, alike (docs/unified_qp.md).
+"current" walk to the end, alike (README, "Unified QP vs separate MPC + CLF-QP").
 
 Conditioning. The solver sees the MPC block in ZMP coordinates y = B_z U (the predicted ZMP
 samples less their free response, X_z = zmp_offset + y), an invertible change of variables
