@@ -40,7 +40,6 @@ from drake_biped.systems.unified_qp_controller import UnifiedQpController
 Visualize = Literal["meshcat", "meldis", "none"]
 VISUALIZE_CHOICES = ("meshcat", "meldis", "none")
 WALKING_KINDS = ("zmp_walking", "unified_qp")
-LOGGED = ("state", "actuation", "diagnostics", "foot_wrench", "other_contacts")
 
 
 @dataclasses.dataclass
