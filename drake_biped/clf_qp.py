@@ -89,8 +89,7 @@ def contact_constrained_dynamics(
         return ContactDynamics(
             M_inv @ B, -(M_inv @ snap.bias), np.zeros((0, B.shape[1])), np.zeros(0)
         )
-    J = np.vstack([snap.soles[leg].J for leg in stance])
-    Jdv = np.concatenate([snap.soles[leg].Jdot_v for leg in stance])
+    J, Jdv = snap.contact_rows(stance)
     JM = J @ M_inv
     try:
         Xi_inv = np.linalg.inv(JM @ J.T)
@@ -111,11 +110,24 @@ def contact_constrained_dynamics(
 @dataclasses.dataclass
 class ClfQpSolution:
     u: np.ndarray  # (nu,) joint torques [N m]
-    wrenches: dict[str, np.ndarray]  # sole -> (Fx, Fz, My) planned by the QP
     delta: float  # the CLF relaxation, in units of V / lambda_max(P_eps) per second
     V: float  # the CLF value
-    v_dot: np.ndarray  # the planned generalized accelerations
     result: QpResult
+    dynamics: ContactDynamics
+    stance: tuple[str, ...]
+
+    @property
+    def wrenches(self) -> dict[str, np.ndarray]:
+        """sole -> (Fx, Fz, My) the QP plans (computed on demand: the tick needs only u)."""
+        F = self.dynamics.F_u @ self.u + self.dynamics.F_0
+        return {
+            leg: F[WRENCH_SIZE * i : WRENCH_SIZE * (i + 1)] for i, leg in enumerate(self.stance)
+        }
+
+    @property
+    def v_dot(self) -> np.ndarray:
+        """The planned generalized accelerations."""
+        return self.dynamics.V_u @ self.u + self.dynamics.V_0
 
 
 @dataclasses.dataclass
@@ -136,18 +148,7 @@ class ClfQpBlocks:
         """The ClfQpSolution of `result` (or of given u and delta from a larger QP)."""
         u = result.x[: self.nu].copy() if u is None else u
         delta = float(result.x[-1]) if delta is None else float(delta)
-        dyn = self.dynamics
-        F = dyn.F_u @ u + dyn.F_0
-        return ClfQpSolution(
-            u=u,
-            wrenches={
-                leg: F[WRENCH_SIZE * i : WRENCH_SIZE * (i + 1)] for i, leg in enumerate(self.stance)
-            },
-            delta=delta,
-            V=self.V,
-            v_dot=dyn.V_u @ u + dyn.V_0,
-            result=result,
-        )
+        return ClfQpSolution(u, delta, self.V, result, self.dynamics, self.stance)
 
 
 def wrench_rows(
@@ -198,6 +199,7 @@ class ClfQp:
             config.friction, config.min_normal_force, config.zmp_back, config.zmp_front
         )
         self._templates: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._torque_regularization = 2.0 * config.torque_regularization * np.eye(self.nu)
         for stance, k in modes.items():
             n = self.nu + 1
             num_ineq = 2 + self.nu + len(self._wrench[1]) * len(stance)
@@ -268,7 +270,7 @@ class ClfQp:
         n = nu + 1
         H = np.zeros((n, n))
         f = np.zeros(n)
-        H[:nu, :nu] = 2.0 * (A.T @ A + cfg.torque_regularization * np.eye(nu))
+        H[:nu, :nu] = 2.0 * (A.T @ A) + self._torque_regularization
         f[:nu] = 2.0 * (A.T @ L_f)
         H[-1, -1] = 2.0 * cfg.relaxation_weight
         f[-1] = cfg.relaxation_linear_weight

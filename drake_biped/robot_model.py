@@ -45,6 +45,15 @@ class RobotSnapshot:
     torso_pitch: float  # [rad] about -y
     torso_pitch_rate: float  # [rad/s]
     soles: dict[str, SoleKinematics]
+    J_soles: np.ndarray  # (6, nv): the soles' J rows, left then right (soles[...].J are views)
+    Jdot_v_soles: np.ndarray  # (6,)
+
+    def contact_rows(self, stance: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """(J, Jdot_v) of the supporting soles, stacked in `stance` order."""
+        if stance == LEGS:
+            return self.J_soles, self.Jdot_v_soles
+        J = np.vstack([self.soles[leg].J for leg in stance])
+        return J, np.concatenate([self.soles[leg].Jdot_v for leg in stance])
 
     def accelerations(self, B: np.ndarray, columns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(M^-1 [B J^T], -M^-1 H): v_dot = first @ u_bar + second for u_bar = [u; F]."""
@@ -90,16 +99,20 @@ class RobotModel:
         J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)
         com_bias = plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)
         soles = {}
-        for leg, frame in self._soles.items():
+        # Both soles' rows in one array ([left; right]), so double support needs no stacking.
+        J_soles = np.empty((3 * len(LEGS), self.indices.nv))
+        Jdv_soles = np.empty(3 * len(LEGS))
+        for k, (leg, frame) in enumerate(self._soles.items()):
+            rows = slice(3 * k, 3 * k + 3)
             J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._origin, world, world)
             Ab = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._origin, world, world)
             p = plant.CalcPointsPositions(ctx, frame, self._origin, world)
+            J_soles[rows] = J[PLANAR_ROWS]
+            Jdv_soles[rows] = Ab.get_coeffs()[PLANAR_ROWS]
             # Every joint turns about -y: a sole's pitch is the sum of the angles above it.
             pitch = q[self._torso_pitch_q] + q[self._leg_q[leg]].sum()
             soles[leg] = SoleKinematics(
-                pose=np.array([p[0, 0], p[2, 0], pitch]),
-                J=J[PLANAR_ROWS],
-                Jdot_v=Ab.get_coeffs()[PLANAR_ROWS],
+                pose=np.array([p[0, 0], p[2, 0], pitch]), J=J_soles[rows], Jdot_v=Jdv_soles[rows]
             )
         return RobotSnapshot(
             q=q,
@@ -112,6 +125,8 @@ class RobotModel:
             torso_pitch=float(q[self._torso_pitch_q]),
             torso_pitch_rate=float(v[self._torso_pitch_v]),
             soles=soles,
+            J_soles=J_soles,
+            Jdot_v_soles=Jdv_soles,
         )
 
     def torso_pitch_jacobian(self) -> np.ndarray:
