@@ -59,6 +59,14 @@ class ClfQpConfig:
         for name in ("epsilon", "relaxation_weight", "torque_limit", "friction"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"ClfQpConfig.{name} must be positive, got {getattr(self, name)}")
+        for name in (
+            "relaxation_linear_weight",
+            "min_normal_force",
+            "contact_damping",
+            "torque_regularization",
+        ):
+            if not getattr(self, name) >= 0:  # a negative regularization makes the QP nonconvex
+                raise ValueError(f"ClfQpConfig.{name} must be >= 0, got {getattr(self, name)}")
         if not self.zmp_back < self.zmp_front:
             raise ValueError(
                 f"ClfQpConfig: zmp_back ({self.zmp_back}) must be below zmp_front "

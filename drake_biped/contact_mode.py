@@ -14,7 +14,8 @@ one), makes the QP push on nothing or fight the ground. The rules:
   ground at its landing point, for at most `late_timeout`, after which the schedule wins.
 - Lift-off and landing are made gentle by a cap on the normal force of the foot about to lift
   (falling to the minimum normal force over the last `unload_time` of double support) and of
-  the foot that has just landed (rising from it over `load_time`).
+  the foot that has just landed (rising from it over `load_time` after its confirmed
+  touchdown, early, on time or late).
 """
 
 import dataclasses
@@ -35,7 +36,16 @@ class ContactSwitchConfig:
     late_timeout: float = 0.3  # the longest the controller waits for a late touchdown [s]
     late_press_depth: float = 0.003  # a late swing foot aims this far below the ground [m]
     unload_time: float = 0.3  # the lifting foot's Fz cap falls over this end of DS [s]
-    load_time: float = 0.1  # the landing foot's Fz cap rises over this start of DS [s]
+    load_time: float = 0.1  # the landed foot's Fz cap rises over this time after touchdown [s]
+
+    def __post_init__(self):
+        for name in ("contact_force", "unload_time", "load_time"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"ContactSwitchConfig.{name} must be positive")
+        if not 0 < self.early_fraction < 1:
+            raise ValueError("ContactSwitchConfig.early_fraction must be in (0, 1)")
+        if self.late_timeout < 0 or self.late_press_depth < 0:
+            raise ValueError("ContactSwitchConfig.late_timeout and late_press_depth must be >= 0")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,6 +54,7 @@ class ContactDecision:
     swing: str | None  # the foot whose sole is tracked, if any
     late: bool  # True while waiting for a late touchdown
     confirmed_step: int  # the index of the last single-support phase whose landing is confirmed
+    touchdown_time: float  # when that landing was confirmed [s] (the load ramp starts there)
     fz_max: dict[str, float]  # per supporting sole, the normal force cap [N] (inf: none)
 
 
@@ -64,6 +75,7 @@ def decide(
     t: float,
     on_ground: dict[str, bool] | None,
     confirmed_step: int,
+    touchdown_time: float,
     config: ContactSwitchConfig,
     weight: float,
     min_normal_force: float,
@@ -75,7 +87,7 @@ def decide(
         t: the time [s].
         on_ground: per foot, whether the plant measures it on the ground; None trusts the
             schedule alone.
-        confirmed_step: the previous decision's `confirmed_step` (state kept by the caller).
+        confirmed_step, touchdown_time: the previous decision's (state kept by the caller).
         config: the switching thresholds.
         weight: the robot's weight [N] (the cap's upper end).
         min_normal_force: the QP's minimum normal force [N] (the cap's lower end).
@@ -85,29 +97,34 @@ def decide(
     if phase.kind == "single":
         f = phase.swing
         progress = (t - phase.t_start) / phase.duration
-        landed = confirmed_step == phase.index or (
-            on_ground is not None and on_ground[f] and progress > config.early_fraction
-        )
-        if landed:
-            return ContactDecision(BOTH, None, False, phase.index, fz_max)
-        return ContactDecision(phase.stance, f, False, confirmed_step, {phase.stance[0]: np.inf})
+        if confirmed_step != phase.index:
+            if not (on_ground is not None and on_ground[f] and progress > config.early_fraction):
+                return ContactDecision(
+                    phase.stance, f, False, confirmed_step, touchdown_time, {}
+                )
+            confirmed_step, touchdown_time = phase.index, t  # an early touchdown, seen now
+        fz_max[f] = _ramp((t - touchdown_time) / config.load_time, min_normal_force, weight)
+        return ContactDecision(BOTH, None, False, confirmed_step, touchdown_time, fz_max)
 
     previous = schedule.phases[phase.index - 1] if phase.index > 0 else None
-    elapsed = t - phase.t_start
     if previous is not None and previous.kind == "single":
         f = previous.swing
-        waiting = confirmed_step != previous.index and on_ground is not None
-        if waiting and not on_ground[f] and elapsed < config.late_timeout:
-            return ContactDecision(previous.stance, f, True, confirmed_step, {})
-        confirmed_step = previous.index
-        # The foot that has just landed takes load gradually.
-        fz_max[f] = _ramp(elapsed / config.load_time, min_normal_force, weight)
+        if confirmed_step != previous.index:
+            waiting = on_ground is not None and not on_ground[f]
+            if waiting and t - phase.t_start < config.late_timeout:
+                return ContactDecision(
+                    previous.stance, f, True, confirmed_step, touchdown_time, {}
+                )
+            # Landed now (on time or late), or no measurement / the wait timed out.
+            confirmed_step = previous.index
+            touchdown_time = t if on_ground is not None else phase.t_start
+        # The foot that has just landed takes load gradually from its touchdown.
+        fz_max[f] = _ramp((t - touchdown_time) / config.load_time, min_normal_force, weight)
     following = schedule.phases[phase.index + 1] if phase.index + 1 < len(schedule.phases) else None
     if following is not None and following.kind == "single":
-        remaining = phase.t_end - t
-        cap = _ramp(remaining / config.unload_time, min_normal_force, weight)
+        cap = _ramp((phase.t_end - t) / config.unload_time, min_normal_force, weight)
         fz_max[following.swing] = min(fz_max[following.swing], cap)
-    return ContactDecision(BOTH, None, False, confirmed_step, fz_max)
+    return ContactDecision(BOTH, None, False, confirmed_step, touchdown_time, fz_max)
 
 
 def swing_target(

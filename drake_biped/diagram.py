@@ -83,18 +83,7 @@ def make_mpc_config(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario) -
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
     z0 = float(plant.CalcCenterOfMassPositionInWorld(context)[2])
-    cfg = scenario.planner
-    return MpcConfig(
-        com_height=z0,
-        dt=cfg.dt,
-        horizon_steps=cfg.horizon_steps,
-        w1=cfg.w1,
-        w2=cfg.w2,
-        w_goal=cfg.w_goal,
-        terminal_constraints=cfg.terminal_constraints,
-        discretization=cfg.discretization,
-        solver=cfg.solver,
-    )
+    return scenario.planner.mpc_config(z0)
 
 
 def make_planner(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario, schedule):
@@ -198,6 +187,8 @@ def build_diagram(
     if references is not None:
         sources["zmp_reference"] = references.GetOutputPort("zmp_reference")
         sources["com_reference"] = references.GetOutputPort("com_reference")
+    if planner is not None:
+        sources["mpc_failures"] = planner.GetOutputPort("num_failures")
     loggers = {}
     for name, port in sources.items():
         logger = LogVectorOutput(port, builder, period)

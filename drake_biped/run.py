@@ -140,6 +140,9 @@ def simulate(
         "real_time_factor": sim_time / wall_time if wall_time > 0 else float("nan"),
         **tick_statistics(log),
         "qp_failures": failures,
+        # The separate LIPM-MPC's failed re-plans (it keeps its last plan); the unified QP's MPC
+        # is inside its QP, counted in qp_failures.
+        "mpc_failures": int(log.extra["mpc_failures"][-1, 0]) if "mpc_failures" in log.extra else 0,
         "fell": monitor.fall is not None,
         "fall": monitor.fall,
         "stopped_early": sim_time < end_time - 1e-9,

@@ -18,6 +18,7 @@ from pydrake.visualization import VisualizationConfig
 from drake_biped.clf_qp import ClfQpConfig
 from drake_biped.contact_mode import ContactSwitchConfig
 from drake_biped.gait import GaitConfig
+from drake_biped.lipm_mpc_problem import MpcConfig
 from drake_biped.plant import DEFAULT_MODEL, ModelFileError, resolve_model
 from drake_biped.qp import QP_SOLVERS
 from drake_biped.unified_qp import SYNTHESIS_ZMP
@@ -61,6 +62,20 @@ class PlannerConfig:
     discretization: str = "exact"  # "exact" or "euler" (eq. 26)
     solver: str = "clarabel"  # "clarabel" or "osqp"
     replan_period: float = 0.1  # [s]; the control period re-plans every tick
+
+    def mpc_config(self, com_height: float) -> MpcConfig:
+        """The MpcConfig of these settings for a LIPM of COM height z0 = com_height [m]."""
+        return MpcConfig(
+            com_height=com_height,
+            dt=self.dt,
+            horizon_steps=self.horizon_steps,
+            w1=self.w1,
+            w2=self.w2,
+            w_goal=self.w_goal,
+            terminal_constraints=self.terminal_constraints,
+            discretization=self.discretization,
+            solver=self.solver,
+        )
 
 
 @dataclasses.dataclass
@@ -147,17 +162,57 @@ def _check_scalar(value, field_type, key: str) -> None:
         )
 
 
+def _check_timing(scenario: Scenario, source: str) -> None:
+    if scenario.simulator_config.start_time != 0.0:
+        raise ScenarioError(
+            f"{source}: simulator_config.start_time must be 0 (the gait schedule and the "
+            f"controllers run on absolute time), got {scenario.simulator_config.start_time}"
+        )
+    period, step = scenario.controller.period, scenario.plant_config.time_step
+    if not period > 0:
+        raise ScenarioError(f"{source}: controller.period must be positive, got {period}")
+    if step > 0 and abs(period / step - round(period / step)) > 1e-9:
+        raise ScenarioError(
+            f"{source}: controller.period {period} s must be a multiple of "
+            f"plant_config.time_step {step} s (ticks off the plant's grid read stale states)"
+        )
+    if not scenario.metrics.fall_hip_height > 0:
+        raise ScenarioError(f"{source}: metrics.fall_hip_height must be positive")
+
+
+def _check_walking(scenario: Scenario, source: str) -> None:
+    """The planner's settings (checked by building its config) and one rule across sections:
+    the MPC plans the ZMP inside bounds the CLF-QP also allows."""
+    try:
+        scenario.planner.mpc_config(com_height=0.6)  # any plausible z0: the robot's is unknown yet
+    except ValueError as e:
+        raise ScenarioError(f"{source}: planner: {e}") from e
+    if scenario.controller.kind == "zmp_walking" and not scenario.planner.replan_period > 0:
+        raise ScenarioError(f"{source}: planner.replan_period must be positive")
+    gait, qp = scenario.gait, scenario.controller.qp
+    if gait.zmp_back < qp.zmp_back or gait.zmp_front > qp.zmp_front:
+        raise ScenarioError(
+            f"{source}: the MPC's ZMP bounds gait.zmp_back/zmp_front ({gait.zmp_back}, "
+            f"{gait.zmp_front}) must lie within the CLF-QP's controller.qp.zmp_back/zmp_front "
+            f"({qp.zmp_back}, {qp.zmp_front})"
+        )
+
+
 def validate(scenario: Scenario, source: str) -> Scenario:
     # yaml_load_typed assigns fields after construction: rebuild the configs that check
     # themselves in __post_init__ so that their checks see the loaded values.
     for key, value in (
         ("gait", scenario.gait),
         ("controller.qp", scenario.controller.qp),
+        ("controller.switching", scenario.controller.switching),
     ):
         try:
             dataclasses.replace(value)
         except ValueError as e:
             raise ScenarioError(f"{source}: {key}: {e}") from e
+    _check_timing(scenario, source)
+    if scenario.controller.kind != "stand":
+        _check_walking(scenario, source)
     if scenario.controller.kind not in CONTROLLER_KINDS:
         raise ScenarioError(
             f"{source}: controller.kind {scenario.controller.kind!r} is not one of "

@@ -22,8 +22,8 @@ def schedule():
     return GaitSchedule(GaitConfig(num_steps=2, first_swing="right"), 0.0, 0.0)
 
 
-def _decide(schedule, t, on_ground, confirmed=NO_CONFIRMED_STEP):
-    return decide(schedule, t, on_ground, confirmed, CFG, WEIGHT, F_MIN)
+def _decide(schedule, t, on_ground, confirmed=NO_CONFIRMED_STEP, touchdown=0.0):
+    return decide(schedule, t, on_ground, confirmed, touchdown, CFG, WEIGHT, F_MIN)
 
 
 def test_schedule_alone(schedule):
@@ -64,10 +64,37 @@ def test_normal_force_caps_unload_before_liftoff_and_load_after_touchdown(schedu
     end = _decide(schedule, 1.0 - 1e-6, on)
     assert end.fz_max["right"] == pytest.approx(F_MIN, abs=0.1)  # about to lift
     assert np.isinf(end.fz_max["left"])
-    landing = _decide(schedule, 3.0 + 1e-6, on, confirmed=1)
+    landing = _decide(schedule, 3.0 + 1e-6, on, confirmed=1, touchdown=3.0)
     assert landing.fz_max["right"] == pytest.approx(F_MIN, abs=0.1)  # just landed
-    later = _decide(schedule, 3.0 + CFG.load_time, on, confirmed=1)
+    later = _decide(schedule, 3.0 + CFG.load_time, on, confirmed=1, touchdown=3.0)
     assert later.fz_max["right"] == pytest.approx(WEIGHT)
+
+
+def test_load_ramps_from_the_confirmed_touchdown_early_or_late(schedule):
+    on = {"left": True, "right": True}
+    half = 0.5 * (F_MIN + WEIGHT)
+    # Early: seen at 2.8 s in single support; the ramp runs from there, across the phase change.
+    early = _decide(schedule, 2.8, on)
+    assert early.touchdown_time == 2.8
+    assert early.fz_max["right"] == pytest.approx(F_MIN)
+    mid = _decide(schedule, 2.8 + CFG.load_time / 2, on, early.confirmed_step, 2.8)
+    assert mid.fz_max["right"] == pytest.approx(half)
+    after = _decide(schedule, 3.0 + 1e-6, on, early.confirmed_step, 2.8)
+    assert after.fz_max["right"] == pytest.approx(WEIGHT)  # no drop at the scheduled switch
+    # Late: seen at 3.2 s; the ramp starts there, not at the scheduled 3.0 s.
+    late = _decide(schedule, 3.2, on)
+    assert late.confirmed_step == 1 and late.touchdown_time == 3.2
+    assert late.fz_max["right"] == pytest.approx(F_MIN)
+    late_mid = _decide(schedule, 3.2 + CFG.load_time / 2, on, 1, 3.2)
+    assert late_mid.fz_max["right"] == pytest.approx(half)
+
+
+@pytest.mark.parametrize(
+    "field, value", [("load_time", 0.0), ("early_fraction", 1.0), ("late_timeout", -1.0)]
+)
+def test_bad_switching_config(field, value):
+    with pytest.raises(ValueError, match=field):
+        ContactSwitchConfig(**{field: value})
 
 
 def test_on_ground_reads_the_normal_forces():

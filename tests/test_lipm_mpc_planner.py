@@ -70,7 +70,7 @@ def test_fix_value_and_eval(mpc):
 
 
 @pytest.mark.parametrize(
-    "period, t_final, plans, t_last", [(None, 1.05, 11, 1.0), (0.01, 0.205, 21, 0.2)]
+    "period, t_final, plans, t_last", [(None, 1.05, 12, 1.0), (0.01, 0.205, 22, 0.2)]
 )
 def test_simulated_replan_cadence_and_no_nan(mpc, period, t_final, plans, t_last):
     planner = LipmMpcPlanner(mpc, replan_period=period)
@@ -86,7 +86,8 @@ def test_simulated_replan_cadence_and_no_nan(mpc, period, t_final, plans, t_last
             value = planner.GetOutputPort(name).Eval(context)
             assert np.all(np.isfinite(value)), name
         seen.append(planner.plan_start_time(context))
-    assert planner.num_plans(context) == plans  # the initialization + one per period
+    # The initialization, then one per period on the grid from t = 0 (which repeats it).
+    assert planner.num_plans(context) == plans
     assert planner.plan_start_time(context) == pytest.approx(t_last)
     assert np.all(np.diff(seen) >= 0)
     assert planner.GetOutputPort("num_failures").Eval(context)[0] == 0
@@ -99,7 +100,8 @@ def test_infeasible_plans_are_counted_and_the_outputs_stay_finite(mpc):
     # At x = 0 with 2 m/s: the capture point is 57 cm ahead, beyond the 15 cm toe.
     planner.GetInputPort("com_state").FixValue(context, [0.0, 2.0])
     simulator.AdvanceTo(0.35)
-    assert planner.GetOutputPort("num_failures").Eval(context)[0] == 4  # t = 0, 0.1, 0.2, 0.3
+    # The initialization, then t = 0 (again), 0.1, 0.2, 0.3.
+    assert planner.GetOutputPort("num_failures").Eval(context)[0] == 5
     assert planner.num_plans(context) == 0
     for name in ("com_reference", "zmp_reference", "horizon"):
         assert np.all(np.isfinite(planner.GetOutputPort(name).Eval(context)))
@@ -108,7 +110,7 @@ def test_infeasible_plans_are_counted_and_the_outputs_stay_finite(mpc):
     simulator.AdvanceTo(0.45)
     assert planner.num_plans(context) == 1
     assert planner.plan_start_time(context) == pytest.approx(0.4)
-    assert planner.GetOutputPort("num_failures").Eval(context)[0] == 4
+    assert planner.GetOutputPort("num_failures").Eval(context)[0] == 5
 
 
 def test_constructor_validation(mpc):

@@ -30,10 +30,24 @@ def test_every_scenario_loads(path):
         ("controller: {kind: fly}", "controller.kind 'fly' is not one of"),
         ("controller: {qp: {solver: gurobi}}", "solver 'gurobi' is not one of"),
         ("duration: -1", "duration must be positive"),
+        ("controller: {period: 0.0015}", "must be a multiple of plant_config.time_step"),
+        ("simulator_config: {start_time: 5.0}", "start_time must be 0"),
+        ("controller: {qp: {torque_regularization: -1.0}}", "torque_regularization must be >= 0"),
+        ("controller: {switching: {load_time: 0.0}}", "controller.switching: .*load_time"),
+        ("metrics: {fall_hip_height: -5.0}", "fall_hip_height must be positive"),
+        (
+            "controller: {kind: zmp_walking}\nplanner: {horizon_steps: 1}",
+            "planner: MpcConfig.horizon_steps must be >= 2",
+        ),
+        (
+            "controller: {kind: zmp_walking, qp: {zmp_back: -0.03}}\ngait: {zmp_back: -0.05}",
+            "must lie within the CLF-QP's",
+        ),
     ],
 )
 def test_bad_input_names_the_key(text, message):
-    with pytest.raises(ScenarioError, match=message.replace("(", r"\(").replace("[", r"\[")):
+    pattern = message.replace("(", r"\(").replace("[", r"\[").replace("'", "'")
+    with pytest.raises(ScenarioError, match=pattern):
         load_scenario_string(text, source="test.yaml")
 
 

@@ -72,3 +72,9 @@ def test_two_step_walk_keeps_zmp_feet_and_torques_in_bounds(walk):
     limit = walk.built.scenario.controller.qp.torque_limit
     assert np.all(np.abs(walk.log.u) <= limit + 1e-6)
     assert (walk.output_dir / "zmp.png").is_file()
+
+
+@pytest.mark.slow
+def test_two_step_walk_planner_never_failed(walk):
+    assert "mpc_failures" in walk.log.extra  # the separate planner's count is logged
+    assert walk.summary["mpc_failures"] == 0

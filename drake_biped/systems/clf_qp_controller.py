@@ -112,7 +112,8 @@ class ClfQpController(LeafSystem):
         # The initial COM (x, z), captured at the first tick (NaN until then).
         self._com0 = self.DeclareDiscreteState(np.full(2, np.nan))
         self._tracking = self.DeclareDiscreteState(3 * len(TRACKED))
-        self._confirmed = self.DeclareDiscreteState(np.array([float(NO_CONFIRMED_STEP)]))
+        # contact_mode's memory: [confirmed step, its touchdown time [s]].
+        self._confirmed = self.DeclareDiscreteState(np.array([float(NO_CONFIRMED_STEP), 0.0]))
         self.DeclareStateOutputPort("actuation", self._u)
         self.DeclareStateOutputPort("diagnostics", self._diag)
         self.DeclareStateOutputPort("output_tracking", self._tracking)
@@ -135,14 +136,15 @@ class ClfQpController(LeafSystem):
 
     def _decision(self, context) -> ContactDecision:
         if self.schedule is None:
-            return ContactDecision(BOTH, None, False, NO_CONFIRMED_STEP, {})
+            return ContactDecision(BOTH, None, False, NO_CONFIRMED_STEP, 0.0, {})
         wrench = self._wrench_port.Eval(context) if self._wrench_port.HasValue(context) else None
-        confirmed = int(context.get_discrete_state(self._confirmed).value()[0])
+        confirmed, touchdown_time = context.get_discrete_state(self._confirmed).value()
         return decide(
             self.schedule,
             context.get_time(),
             on_ground(wrench, self.switching),
-            confirmed,
+            int(confirmed),
+            touchdown_time,
             self.switching,
             self._weight,
             self.config.min_normal_force,
@@ -191,7 +193,7 @@ class ClfQpController(LeafSystem):
             diag[_DIAG["num_failures"]] += 1
         discrete_state.get_mutable_vector(self._com0).SetFromVector(com0)
         discrete_state.get_mutable_vector(self._confirmed).SetFromVector(
-            [float(decision.confirmed_step)]
+            [float(decision.confirmed_step), decision.touchdown_time]
         )
         discrete_state.get_mutable_vector(self._tracking).SetFromVector(
             tracking_vector(outputs, snap.v)

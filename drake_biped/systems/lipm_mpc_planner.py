@@ -109,8 +109,10 @@ class LipmMpcPlanner(LeafSystem):
             prerequisites_of_calc={self.time_ticket()},
         )
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        # Offset one period: the initialization event already plans at t = 0.
-        self.DeclarePeriodicDiscreteUpdateEvent(period, period, self._replan)
+        # On the plant's grid (offset 0): an offset of one period lands a rounding error off it
+        # (0.30000000000000004 s), and the controller's tick at 0.3 s then reads the old plan.
+        # The re-plan at t = 0 repeats the initialization's from the same state.
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._replan)
 
     # ---- state access -------------------------------------------------------------------------
     def _plan_of(self, context: Context) -> tuple[float, np.ndarray, np.ndarray]:
@@ -161,7 +163,7 @@ class LipmMpcPlanner(LeafSystem):
         counts = state.get_mutable_vector(self._counts)
         try:
             plan = self.mpc.plan(t, x0, guess)
-        except InfeasiblePlanError:
+        except (InfeasiblePlanError, ValueError):  # ValueError: a non-finite state (a fall)
             counts.SetAtIndex(1, counts.GetAtIndex(1) + 1)
             return
         state.get_mutable_vector(self._t_plan).SetAtIndex(0, t)

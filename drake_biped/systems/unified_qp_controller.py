@@ -35,6 +35,7 @@ MEMORY = (
     "lipm_rate",
     "lipm_time",
     "confirmed_step",  # contact_mode: the last single-support phase whose landing was seen
+    "touchdown_time",  # contact_mode: when that landing was seen [s]
 )
 _MEM = {name: i for i, name in enumerate(MEMORY)}
 
@@ -120,7 +121,7 @@ class UnifiedQpController(LeafSystem):
         self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
         self._warm = self.DeclareDiscreteState(self.qp.num_vars)  # last solution, solver coords
         self._memory = self.DeclareDiscreteState(
-            np.array([np.nan, np.nan, np.nan, 0.0, np.nan, float(NO_CONFIRMED_STEP)])
+            np.array([np.nan, np.nan, np.nan, 0.0, np.nan, float(NO_CONFIRMED_STEP), 0.0])
         )
         self._tracking = self.DeclareDiscreteState(3 * len(TRACKED))
         self._zmp_ref = self.DeclareDiscreteState(3)
@@ -151,6 +152,7 @@ class UnifiedQpController(LeafSystem):
             context.get_time(),
             on_ground(wrench, self.switching),
             int(memory[_MEM["confirmed_step"]]),
+            memory[_MEM["touchdown_time"]],
             self.switching,
             self._weight,
             self.config.min_normal_force,
@@ -218,6 +220,7 @@ class UnifiedQpController(LeafSystem):
             # keeps its last rate.
             diag[_DIAG["num_failures"]] += 1
         memory[_MEM["confirmed_step"]] = decision.confirmed_step
+        memory[_MEM["touchdown_time"]] = decision.touchdown_time
         discrete_state.get_mutable_vector(self._memory).SetFromVector(memory)
         tracking = tracking_vector(outputs, snap.v)
         k = len(TRACKED)
