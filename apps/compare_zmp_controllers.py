@@ -12,17 +12,14 @@ import dataclasses
 import sys
 from pathlib import Path
 
+from drake_biped.bench_controllers import UNIFIED_BENCH
 from drake_biped.compare import comparison_row, load_run, markdown_table, write_tables
 from drake_biped.compare_figures import save_comparison_figures
 from drake_biped.plant import make_control_plant
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
 
-RUNS = (
-    ("separate MPC + CLF-QP", "diagrams/zmp_walking.yaml"),
-    ("unified QP", "diagrams/unified_qp.yaml"),
-    ("unified QP, terminal constraints", "diagrams/unified_qp_terminal.yaml"),
-)
+RUNS = UNIFIED_BENCH  # (label, scenario file): the separate controller first
 
 
 def main(argv=None) -> int:

@@ -62,7 +62,9 @@ def main() -> None:
     parser.add_argument("--terminal", action="store_true", help="terminal COM equalities on")
     parser.add_argument("--solver", choices=QP_SOLVERS, default="clarabel")
     parser.add_argument("--discretization", choices=DISCRETIZATIONS, default="exact")
-    parser.add_argument("--com-height", type=float, default=0.8, help="LIPM z0 [m]")
+    parser.add_argument(
+        "--com-height", type=float, default=0.653, help="LIPM z0 [m] (zmp_walking.yaml's robot)"
+    )
     args = parser.parse_args()
 
     schedule = GaitSchedule(GaitConfig(num_steps=args.steps))

@@ -15,7 +15,6 @@ controller:
   qp:
     solver: clarabel
     epsilon: 50.0
-    relaxation_weight: 1000.0
     torque_limit: 30.0
     min_normal_force: 5.0
     friction: 0.7

@@ -69,7 +69,7 @@ def bench_unified_qp(
     Args:
         duration: simulated seconds of each walk (from its start: double support, then the
             first steps) [s].
-        output: each run's record goes to output/unified_bench_<scenario>/.
+        output: each run's record goes to output/unified_<scenario file stem>/.
         scenarios: (label, scenario file) pairs; each with its own solver (Clarabel).
 
     Returns one dict per scenario: controller, scenario, solver, sim_time_s, tick_median_us,

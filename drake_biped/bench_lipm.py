@@ -8,7 +8,7 @@ from drake_biped.gait import GaitConfig, GaitSchedule
 from drake_biped.lipm_mpc import LipmMpc, MpcConfig, simulate_closed_loop
 from drake_biped.qp import QP_SOLVERS
 
-# z0 [m]: omega^2 = g / z0 ~ 12 1/s^2, the AMBER 3 model's COM height to within a few cm.
+# z0 [m]: a round height above AMBER 3's 0.63-0.65 m COM (the solve time barely depends on it).
 BENCH_COM_HEIGHT = 0.8
 
 

@@ -99,9 +99,7 @@ def decide(
         progress = (t - phase.t_start) / phase.duration
         if confirmed_step != phase.index:
             if not (on_ground is not None and on_ground[f] and progress > config.early_fraction):
-                return ContactDecision(
-                    phase.stance, f, False, confirmed_step, touchdown_time, {}
-                )
+                return ContactDecision(phase.stance, f, False, confirmed_step, touchdown_time, {})
             confirmed_step, touchdown_time = phase.index, t  # an early touchdown, seen now
         fz_max[f] = _ramp((t - touchdown_time) / config.load_time, min_normal_force, weight)
         return ContactDecision(BOTH, None, False, confirmed_step, touchdown_time, fz_max)
@@ -112,9 +110,7 @@ def decide(
         if confirmed_step != previous.index:
             waiting = on_ground is not None and not on_ground[f]
             if waiting and t - phase.t_start < config.late_timeout:
-                return ContactDecision(
-                    previous.stance, f, True, confirmed_step, touchdown_time, {}
-                )
+                return ContactDecision(previous.stance, f, True, confirmed_step, touchdown_time, {})
             # Landed now (on time or late), or no measurement / the wait timed out.
             confirmed_step = previous.index
             touchdown_time = t if on_ground is not None else phase.t_start

@@ -111,7 +111,9 @@ def plot_zmp(log: RunLog, soles: np.ndarray, com: np.ndarray, support, path: Pat
     ax.plot(log.t, com[:, 0], color="tab:green", lw=1, label="COM x")
     planned = log.extra.get("com_reference")
     if planned is not None:
-        ax.plot(log.t, planned[:, 0], ":", color="tab:green", lw=1.2, label="planned COM x")
+        ax.plot(
+            log.t, planned[:, 0], ":", color="tab:green", lw=1.2, label="LIPM COM x (com_reference)"
+        )
     ax.set_xlabel("t [s]")
     ax.set_ylabel("x [m]")
     ax.set_title("ZMP and COM (chapter Fig. 1, left)")

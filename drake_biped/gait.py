@@ -42,7 +42,7 @@ class GaitConfig:
     num_steps: int = 10  # forward steps, not counting the closing step [-]
     first_swing: str = "right"  # the foot that swings first: "left" or "right"
     # ZMP bounds about the ankle along x [m] (source: COM_replan.m, +0.15 / -0.05); the sole reaches
-    # 0.1524 m in front of the ankle and 0.0508 m behind it (AMBER3.md), so these keep ~3 mm inside.
+    # 0.1524 m in front of the ankle and 0.0508 m behind it (AMBER3.md): 2.4 mm and 0.8 mm inside.
     zmp_front: float = 0.15
     zmp_back: float = -0.05
     # Desired ZMP in single support relative to the stance ankle [m]: the middle of

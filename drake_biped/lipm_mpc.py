@@ -290,7 +290,7 @@ class ClosedLoopResult:
         return max(float(excess[k]), 0.0), float(t[k])
 
     def metrics(self, schedule: GaitSchedule) -> dict:
-        """The figures of merit of the walk (issue 3), JSON-ready.
+        """The figures of merit of the walk, JSON-ready.
 
         zmp_bound_violation_m (largest, exact) and its time (of the closest approach when it is
         0); min_zmp_margin_m at the samples;

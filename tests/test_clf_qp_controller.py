@@ -20,7 +20,10 @@ def _tick(controller, state, com_reference=None):
     values = controller.EvalUniquePeriodicDiscreteUpdate(context)
     u = values.get_vector(0).value().copy()
     diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
-    return u, diag, controller.solve_for(context)
+    sol = controller.solve_for(context)
+    if diag["qp_ok"]:
+        np.testing.assert_allclose(u, sol.u, atol=1e-9)  # the tick emits what solve_for reports
+    return u, diag, sol
 
 
 @pytest.fixture(scope="module", params=["clarabel", "osqp"])

@@ -3,6 +3,7 @@
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 import pytest
 from pydrake.lcm import DrakeLcm
 
@@ -42,3 +43,15 @@ def test_meldis_visualization_builds_on_memq():
 def test_bad_visualize_choice():
     with pytest.raises(ValueError, match="visualize must be one of"):
         build_diagram(load_scenario(DIAGRAMS[0]), visualize="vr")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", DIAGRAMS, ids=lambda p: p.stem)
+def test_every_scenario_runs_a_moment(path, tmp_path):
+    from drake_biped.run import simulate
+
+    scenario = dataclasses.replace(load_scenario(path), duration=0.05)
+    result = simulate(scenario, tmp_path, progress=False, save_figures=False)
+    assert not result.summary["fell"]
+    assert result.summary["qp_failures"] == 0
+    assert np.all(np.isfinite(result.log.u))

@@ -25,7 +25,9 @@ def test_standing_keeps_the_com_within_5_mm(stand_run):
     assert not summary["fell"]
     assert summary["qp_failures"] == 0
     assert summary["sim_time_s"] == pytest.approx(2.0)
-    assert summary["metrics"]["com_drift_max_m"] < 0.005
+    assert summary["metrics"]["com_drift_max_m"] < 0.005  # issue 2's bound
+    # ... and the exact CLF penalty's: without it the COM sags ~3 mm in 2 s, with it ~0.05 mm.
+    assert summary["metrics"]["com_drift_max_m"] < 2e-4
     assert np.all(np.isfinite(stand_run.log.u))
 
 

@@ -54,7 +54,7 @@ def _case(robot, setup, stance, **kwargs):
 
 # Every reading with Clarabel (the default solver); OSQP with the default reading. Cold-started
 # OSQP needs ~1000 iterations here and hits its 4000-iteration limit for "first_sample" in single
-# support (docs/unified_qp.md).
+# support (README, "Unified QP vs separate MPC + CLF-QP").
 SOLVER_CASES = [("clarabel", s) for s in SYNTHESIS_ZMP] + [("osqp", "next_tick")]
 
 

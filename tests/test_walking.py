@@ -38,6 +38,7 @@ def test_single_support_tick_binds_the_zmp_when_the_com_is_pushed(robot):
         assert diag["mode"] == MODES[("left",)]
         assert diag["qp_ok"] == 1.0
         sol = controller.solve_for(context)
+        np.testing.assert_allclose(values.get_vector(0).value(), sol.u, atol=1e-9)
         assert set(sol.wrenches) == {"left"}
         fx, fz, my = sol.wrenches["left"]
         zmp = -my / fz

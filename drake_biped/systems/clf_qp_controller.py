@@ -166,24 +166,24 @@ class ClfQpController(LeafSystem):
             builder.sole(decision.swing, p, v, a)
         return builder.build()
 
-    def solve_for(self, context) -> ClfQpSolution:
-        """The QP solution for `context`'s inputs and state (what the next tick computes)."""
-        snap = self.robot.evaluate(self._state_port.Eval(context))
-        com0 = self._captured_com(context, snap)
-        decision = self._decision(context)
-        outputs = self._outputs(context, snap, com0, decision)
-        warm = context.get_discrete_state(self._warm).value()
-        return self.qp.solve(snap, decision.stance, outputs, warm, decision.fz_max)
-
-    def _tick(self, context, discrete_state) -> EventStatus:
-        start = time.perf_counter()
-        diag = context.get_discrete_state(self._diag).value().copy()
+    def _solve(self, context):
+        """One tick's work: (snapshot, captured COM, contact decision, outputs, QP solution)."""
         snap = self.robot.evaluate(self._state_port.Eval(context))
         com0 = self._captured_com(context, snap)
         decision = self._decision(context)
         outputs = self._outputs(context, snap, com0, decision)
         warm = context.get_discrete_state(self._warm).value()
         sol = self.qp.solve(snap, decision.stance, outputs, warm, decision.fz_max)
+        return snap, com0, decision, outputs, sol
+
+    def solve_for(self, context) -> ClfQpSolution:
+        """The QP solution for `context`'s inputs and state (what the next tick computes)."""
+        return self._solve(context)[-1]
+
+    def _tick(self, context, discrete_state) -> EventStatus:
+        start = time.perf_counter()
+        diag = context.get_discrete_state(self._diag).value().copy()
+        snap, com0, decision, outputs, sol = self._solve(context)
         ok = sol.result.ok and bool(np.all(np.isfinite(sol.u)))
         if ok:
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)

@@ -187,23 +187,32 @@ class UnifiedQpController(LeafSystem):
             memory[_MEM["lipm_zmp"]] + (t - memory[_MEM["lipm_time"]]) * memory[_MEM["lipm_rate"]]
         )
 
+    def _solve(self, context: Context):
+        """One tick's work: (snapshot, memory, decision, outputs, LIPM ZMP, solution)."""
+        t = context.get_time()
+        snap, memory, decision, outputs = self._problem(context)
+        zmp_state = self._lipm_zmp_at(memory, t)
+        warm = context.get_discrete_state(self._warm).value()
+        sol = self.qp.solve(snap, decision.stance, outputs, t, zmp_state, warm, decision.fz_max)
+        return snap, memory, decision, outputs, zmp_state, sol
+
     def solve_for(self, context: Context) -> UnifiedQpSolution:
         """The unified QP's solution for `context` (what the next tick computes)."""
-        snap, memory, decision, outputs = self._problem(context)
-        zmp_state = self._lipm_zmp_at(memory, context.get_time())
-        warm = context.get_discrete_state(self._warm).value()
-        return self.qp.solve(
-            snap, decision.stance, outputs, context.get_time(), zmp_state, warm, decision.fz_max
-        )
+        return self._solve(context)[-1]
 
     def _tick(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
         start = time.perf_counter()
         t = context.get_time()
         diag = context.get_discrete_state(self._diag).value().copy()
-        snap, memory, decision, outputs = self._problem(context)
-        zmp_state = self._lipm_zmp_at(memory, t)
-        warm = context.get_discrete_state(self._warm).value()
-        sol = self.qp.solve(snap, decision.stance, outputs, t, zmp_state, warm, decision.fz_max)
+        try:
+            snap, memory, decision, outputs, zmp_state, sol = self._solve(context)
+        except ValueError:
+            # A non-finite state (the robot has blown up) makes no MPC problem: hold the
+            # torques and count the failure rather than stop the simulation.
+            diag[_DIAG["num_failures"]] += 1
+            diag[_DIAG["qp_ok"]] = 0.0
+            discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
+            return EventStatus.Succeeded()
         com_ref = discrete_state.get_mutable_vector(self._com_ref)
         if sol.ok:
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
