@@ -16,6 +16,7 @@ from pydrake.systems.framework import EventStatus
 
 from drake_biped import figures, metrics
 from drake_biped.diagram import BuiltDiagram, Visualize, build_diagram
+from drake_biped.diagram_picture import save_diagram_png
 from drake_biped.records import (
     RunLog,
     collect_log,
@@ -78,6 +79,7 @@ def _meshcat_visualizers(built: BuiltDiagram) -> list[MeshcatVisualizer]:
 def save_diagram_picture(built: BuiltDiagram, output_dir: Path) -> None:
     dot = built.diagram.GetGraphvizString(max_depth=1)
     (output_dir / "diagram.dot").write_text(dot)
+    save_diagram_png(built.diagram, output_dir / "diagram.png")
     if shutil.which("dot"):
         subprocess.run(
             ["dot", "-Tsvg", "-o", str(output_dir / "diagram.svg")], input=dot.encode(), check=False

@@ -46,7 +46,15 @@ def test_measured_ground_reaction_carries_the_weight(stand_run):
 @pytest.mark.slow
 def test_run_record_files(stand_run):
     out = stand_run.output_dir
-    for name in ("log.npz", "summary.json", "diagram.dot", "torques.png", "ground_reaction.png"):
+    names = (
+        "log.npz",
+        "summary.json",
+        "diagram.dot",
+        "diagram.png",
+        "torques.png",
+        "ground_reaction.png",
+    )
+    for name in names:
         assert (out / name).is_file(), name
     log = np.load(out / "log.npz")
     for key in ("t", "q", "v", "u", "q_names", "v_names", "u_names", "model_file", "foot_wrench"):
