@@ -54,6 +54,7 @@ class ClfQpConfig:
     contact_damping: float = 20.0  # k_d of the contact rows [1/s]: pulls sole velocity to 0
     torque_regularization: float = 1e-6  # r_u [(m/s^2)^2 / (N m)^2]
     solver: str = "clarabel"  # "osqp" or "clarabel"
+    clarabel_refinement: bool = False  # Clarabel's iterative refinement (see ClfQp)
 
     def __post_init__(self):
         for name in ("epsilon", "relaxation_weight", "torque_limit", "friction"):
@@ -89,30 +90,34 @@ def contact_constrained_dynamics(
 ) -> ContactDynamics:
     """Eq. (34): the accelerations and contact wrenches as affine functions of the torques.
 
-    With Xi = J M^-1 J', the contact condition J v_dot + Jdot_v = -k_d J v gives
-    F = -Xi^-1 (J M^-1 (B u - H) + Jdot_v + k_d J v), and v_dot = M^-1 (B u + J' F - H).
+    The dynamics M v_dot + H = B u + J' F with the contact condition J v_dot + Jdot_v = -k_d J v
+    form one linear system in (v_dot, F), solved once for the torques' columns and the constant:
+
+        [ M  -J' ] [ v_dot ]   [ B u - H               ]
+        [ J   0  ] [ F     ] = [ -(Jdot_v + k_d J v)   ]
+
+    (the same as eq. 34's F = -Xi^-1 (J M^-1 (B u - H) + Jdot_v + k_d J v), Xi = J M^-1 J').
     """
-    M_inv = np.linalg.inv(snap.M)
+    nv, nu = B.shape
     if not stance:
-        return ContactDynamics(
-            M_inv @ B, -(M_inv @ snap.bias), np.zeros((0, B.shape[1])), np.zeros(0)
-        )
+        sol = np.linalg.solve(snap.M, np.column_stack([B, -snap.bias]))
+        return ContactDynamics(sol[:, :nu], sol[:, nu], np.zeros((0, nu)), np.zeros(0))
     J, Jdv = snap.contact_rows(stance)
-    JM = J @ M_inv
+    nc = J.shape[0]
+    kkt = np.zeros((nv + nc, nv + nc))
+    kkt[:nv, :nv] = snap.M
+    kkt[:nv, nv:] = -J.T
+    kkt[nv:, :nv] = J
+    rhs = np.zeros((nv + nc, nu + 1))
+    rhs[:nv, :nu] = B
+    rhs[:nv, nu] = -snap.bias
+    rhs[nv:, nu] = -(Jdv + contact_damping * (J @ snap.v))
     try:
-        Xi_inv = np.linalg.inv(JM @ J.T)
+        sol = np.linalg.solve(kkt, rhs)
     except np.linalg.LinAlgError:
         # A stretched knee makes the contact Jacobian lose rank: take the least-squares wrench.
-        Xi_inv = np.linalg.pinv(JM @ J.T)
-    F_u = -Xi_inv @ (JM @ B)
-    F_0 = -Xi_inv @ (Jdv + contact_damping * (J @ snap.v) - JM @ snap.bias)
-    MJt = M_inv @ J.T
-    return ContactDynamics(
-        V_u=M_inv @ B + MJt @ F_u,
-        V_0=MJt @ F_0 - M_inv @ snap.bias,
-        F_u=F_u,
-        F_0=F_0,
-    )
+        sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+    return ContactDynamics(V_u=sol[:nv, :nu], V_0=sol[:nv, nu], F_u=sol[nv:, :nu], F_0=sol[nv:, nu])
 
 
 @dataclasses.dataclass
@@ -211,9 +216,19 @@ class ClfQp:
         for stance, k in modes.items():
             n = self.nu + 1
             num_ineq = 2 + self.nu + len(self._wrench[1]) * len(stance)
-            self._qps[stance] = ParametricQp(n, num_ineq, 0, config.solver, name="z")
+            self._qps[stance] = ParametricQp(
+                n, num_ineq, 0, config.solver, name="z", solver_options=self._solver_options()
+            )
             self._clfs[stance] = ResClf(k, config.epsilon)
             self._templates[stance] = self._constant_rows(stance, n, num_ineq)
+
+    def _solver_options(self) -> dict:
+        # Clarabel's iterative refinement polishes each KKT solve: here it costs a third of the
+        # solve (~120 -> ~85 us) and changes nothing measurable (standing drift, walking tracking
+        # and torque rates alike, no failures; README "Timing").
+        if self.config.solver == "clarabel" and not self.config.clarabel_refinement:
+            return {"iterative_refinement_enable": False}
+        return {}
 
     def _constant_rows(self, stance, n, num_ineq):
         """Rows that never change (delta >= 0, torque limits), room for the others."""

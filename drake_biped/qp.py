@@ -88,6 +88,7 @@ class ParametricQp:
         num_eq: the number of rows of A_eq (0 for none).
         solver: "osqp" or "clarabel".
         name: a prefix for the decision variables' names (for debugging).
+        solver_options: extra options of that solver (its own names), over the defaults.
     """
 
     def __init__(
@@ -97,12 +98,15 @@ class ParametricQp:
         num_eq: int,
         solver: str = "clarabel",
         name: str = "x",
+        solver_options: dict | None = None,
     ):
         if num_vars <= 0:
             raise QpDimensionError(f"a QP needs at least one variable, got num_vars={num_vars}")
         self.num_vars, self.num_ineq, self.num_eq = num_vars, num_ineq, num_eq
         self.solver_name = solver
         self._solver, self._options = make_solver(solver)
+        for key, value in (solver_options or {}).items():
+            self._options.SetOption(self._solver.solver_id(), key, value)
         self.prog = MathematicalProgram()
         self.x = self.prog.NewContinuousVariables(num_vars, name)
         self._cost = self.prog.AddQuadraticCost(

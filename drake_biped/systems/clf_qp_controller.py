@@ -1,5 +1,6 @@
 """The RES-CLF-QP controller as a sample-and-hold LeafSystem: standing and ZMP walking."""
 
+import functools
 import time
 
 import numpy as np
@@ -184,7 +185,7 @@ class ClfQpController(LeafSystem):
         start = time.perf_counter()
         diag = context.get_discrete_state(self._diag).value().copy()
         snap, com0, decision, outputs, sol = self._solve(context)
-        ok = sol.result.ok and bool(np.all(np.isfinite(sol.u)))
+        ok = sol.result.ok  # ParametricQp: solved, and every entry finite
         if ok:
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
             discrete_state.get_mutable_vector(self._warm).SetFromVector(sol.result.x)
@@ -210,15 +211,22 @@ class ClfQpController(LeafSystem):
         return EventStatus.Succeeded()
 
 
+@functools.lru_cache(maxsize=16)
+def _tracked_indices(names: tuple[str, ...]) -> np.ndarray:
+    """Where each output goes in TRACKED; a sole's outputs are the swing sole's."""
+    keys = []
+    for name in names:
+        for axis in ("x", "z", "pitch"):
+            if name.endswith(f"_sole_{axis}"):
+                name = f"swing_{axis}"
+        keys.append(TRACKED.index(name))
+    return np.array(keys)
+
+
 def tracking_vector(outputs: OutputStack, v: np.ndarray) -> np.ndarray:
     """[actual, desired, active] of TRACKED; the swing sole's entries take its outputs' names."""
     k = len(TRACKED)
+    j = _tracked_indices(tuple(outputs.names))
     values = np.zeros(3 * k)
-    for i, name in enumerate(outputs.names):
-        key = name
-        for axis in ("x", "z", "pitch"):
-            if name.endswith(f"_sole_{axis}"):
-                key = f"swing_{axis}"
-        j = TRACKED.index(key)
-        values[j], values[k + j], values[2 * k + j] = outputs.y[i], outputs.y_d[i], 1.0
+    values[j], values[k + j], values[2 * k + j] = outputs.y, outputs.y_d, 1.0
     return values
