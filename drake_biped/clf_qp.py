@@ -213,6 +213,10 @@ class ClfQp:
         )
         self._templates: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._torque_regularization = 2.0 * config.torque_regularization * np.eye(self.nu)
+        Aw, lbw, ubw = self._wrench
+        self._stacked_wrench = {
+            k: (np.kron(np.eye(k), Aw), np.tile(lbw, k), np.tile(ubw, k)) for k in (1, 2)
+        }
         for stance, k in modes.items():
             n = self.nu + 1
             num_ineq = 2 + self.nu + len(self._wrench[1]) * len(stance)
@@ -308,16 +312,15 @@ class ClfQp:
         A_in[0, -1] = -1.0
         ub[0] = -c * (clf.rate * V + LfV + LgV @ L_f)
         # Wrench rows of each sole, F_i = F_u,i u + F_0,i (eq. 21, friction, normal force).
-        Aw, lbw, ubw = self._wrench
-        m = len(lbw)
-        for i in range(len(stance)):
-            rows = slice(2 + nu + m * i, 2 + nu + m * (i + 1))
-            block = slice(WRENCH_SIZE * i, WRENCH_SIZE * (i + 1))
-            offset = Aw @ dyn.F_0[block]
-            A_in[rows, :nu] = Aw @ dyn.F_u[block]
-            lb[rows], ub[rows] = lbw - offset, ubw - offset
-            if fz_max is not None:
-                cap = max(fz_max.get(stance[i], np.inf), cfg.min_normal_force)
-                ub[rows.start] = cap - offset[0]
+        # One product for all soles: the wrench rows' block diagonal times F_u and F_0.
+        Aw, lbw, ubw = self._stacked_wrench[len(stance)]
+        offset = Aw @ dyn.F_0
+        A_in[2 + nu :, :nu] = Aw @ dyn.F_u
+        lb[2 + nu :], ub[2 + nu :] = lbw - offset, ubw - offset
+        if fz_max:
+            m = len(self._wrench[1])
+            for i, leg in enumerate(stance):  # row 0 of each sole's block: Fz <= F_max
+                cap = max(fz_max.get(leg, np.inf), cfg.min_normal_force)
+                ub[2 + nu + m * i] = cap - offset[m * i]
 
         return ClfQpBlocks(H, f, A_in, lb, ub, dyn, stance, V, nu)

@@ -126,6 +126,7 @@ class ParametricQp:
                 np.zeros((num_eq, num_vars)), np.zeros(num_eq), self.x
             )
         self._guess = np.zeros(num_vars)
+        self._shapes_checked = False
 
     def _check(self, label: str, value: np.ndarray, shape: tuple[int, ...]) -> None:
         if value.shape != shape:
@@ -143,17 +144,21 @@ class ParametricQp:
     ) -> None:
         """Replaces the coefficients in place (no new bindings). H must be symmetric PSD."""
         n = self.num_vars
-        self._check("H", H, (n, n))
-        self._check("f", f, (n,))
+        if not self._shapes_checked:  # a caller's shapes do not change from tick to tick
+            self._check("H", H, (n, n))
+            self._check("f", f, (n,))
+            if self._ineq is not None:
+                self._check("A", A, (self.num_ineq, n))
+                self._check("lb", lb, (self.num_ineq,))
+                self._check("ub", ub, (self.num_ineq,))
+            if self._eq is not None:
+                self._check("A_eq", A_eq, (self.num_eq, n))
+                self._check("b_eq", b_eq, (self.num_eq,))
+            self._shapes_checked = True
         self._cost.evaluator().UpdateCoefficients(H, f, 0.0, is_convex=True)
         if self._ineq is not None:
-            self._check("A", A, (self.num_ineq, n))
-            self._check("lb", lb, (self.num_ineq,))
-            self._check("ub", ub, (self.num_ineq,))
             self._ineq.evaluator().UpdateCoefficients(A, lb, ub)
         if self._eq is not None:
-            self._check("A_eq", A_eq, (self.num_eq, n))
-            self._check("b_eq", b_eq, (self.num_eq,))
             self._eq.evaluator().UpdateCoefficients(A_eq, b_eq)
 
     def solve(self, initial_guess: np.ndarray | None = None) -> QpResult:

@@ -80,9 +80,7 @@ class RobotModel:
         self._origin = np.zeros(3)
         self._torso_pitch_row = np.zeros(self.indices.nv)
         self._torso_pitch_row[self._torso_pitch_v] = 1.0
-        self._leg_q = {
-            leg: np.array(self.indices.joint_q[3 * k : 3 * k + 3]) for k, leg in enumerate(LEGS)
-        }
+        self._leg_q = {leg: self.indices.joint_q[3 * k : 3 * k + 3] for k, leg in enumerate(LEGS)}
 
     @property
     def nv(self) -> int:
@@ -110,7 +108,8 @@ class RobotModel:
             J_soles[rows] = J[PLANAR_ROWS]
             Jdv_soles[rows] = Ab.get_coeffs()[PLANAR_ROWS]
             # Every joint turns about -y: a sole's pitch is the sum of the angles above it.
-            pitch = q[self._torso_pitch_q] + q[self._leg_q[leg]].sum()
+            hip, knee, ankle = self._leg_q[leg]
+            pitch = q[self._torso_pitch_q] + q[hip] + q[knee] + q[ankle]
             soles[leg] = SoleKinematics(
                 pose=np.array([p[0, 0], p[2, 0], pitch]), J=J_soles[rows], Jdot_v=Jdv_soles[rows]
             )
