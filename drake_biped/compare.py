@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_biped.controller_io import DIAGNOSTICS
 from drake_biped.records import RunLog
-from drake_biped.systems.clf_qp_controller import DIAGNOSTICS
 
 CHATTER_WINDOW = 0.02  # [s] centred moving average that torque_chatter_rms removes
 # Output RMS columns: (name in clf_qp_controller.TRACKED, column, scale to the column's unit).

@@ -19,9 +19,9 @@ from pydrake.multibody.plant import MultibodyPlant  # noqa: E402
 
 from drake_biped import metrics  # noqa: E402
 from drake_biped.compare import ComparedRun  # noqa: E402
+from drake_biped.controller_io import DIAGNOSTICS, TRACKED  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
 from drake_biped.records import sole_trajectories  # noqa: E402
-from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, TRACKED  # noqa: E402
 
 ZOOM_LENGTH = 1.5  # [s] of the torque zoom, around a lift-off in the middle of the walk
 

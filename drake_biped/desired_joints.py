@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from drake_biped.controller_io import MODES, TRACKED
 from drake_biped.model_params import LEGS
 from drake_biped.robot_model import RobotModel
-from drake_biped.systems.clf_qp_controller import MODES, TRACKED
 
 _STANCE_OF_MODE = {code: stance for stance, code in MODES.items()}
 _SOLE_SIGNS = np.array([1.0, 1.0, -1.0])  # x, z, pitch (pitch about -y: its rate is -wy)

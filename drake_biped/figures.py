@@ -11,10 +11,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_biped import metrics  # noqa: E402
+from drake_biped.controller_io import TRACKED  # noqa: E402
 from drake_biped.desired_joints import desired_configurations  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
 from drake_biped.records import LogKinematics, RunLog  # noqa: E402
-from drake_biped.systems.clf_qp_controller import TRACKED  # noqa: E402
 
 
 def _save(fig, path: Path) -> None:

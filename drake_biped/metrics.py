@@ -7,10 +7,10 @@ import dataclasses
 
 import numpy as np
 
+from drake_biped.controller_io import TRACKED
 from drake_biped.gait import GaitSchedule
 from drake_biped.model_params import LEGS
 from drake_biped.records import LogKinematics, RunLog
-from drake_biped.systems.clf_qp_controller import TRACKED
 
 CONTACT_FORCE = 20.0  # a sole carries weight above this normal force [N]
 LANDING_TOLERANCE = 0.02  # a step counts when its sole lands within this of its target x [m]

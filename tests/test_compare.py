@@ -18,9 +18,9 @@ from drake_biped.compare import (
     write_tables,
 )
 from drake_biped.compare_figures import save_comparison_figures, zoom_window
+from drake_biped.controller_io import DIAGNOSTICS, TRACKED
 from drake_biped.pose import standing_pose
 from drake_biped.records import RunLog
-from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, TRACKED
 
 DT = 0.001  # [s]
 

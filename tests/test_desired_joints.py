@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
+from drake_biped.controller_io import MODES, TRACKED
 from drake_biped.desired_joints import desired_configurations
-from drake_biped.systems.clf_qp_controller import MODES, TRACKED
 
 
 def _tracking(snap, com_z_offset):

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from drake_biped.clf_qp import ClfQpConfig
+from drake_biped.controller_io import DIAGNOSTICS, MODES, TRACKED
 from drake_biped.diagram import build_diagram, make_mpc_config
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
-from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, MODES, TRACKED
 from drake_biped.systems.unified_qp_controller import MEMORY, UnifiedQpController
 
 DIAGRAMS = Path(__file__).parent.parent / "diagrams"

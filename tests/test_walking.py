@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from drake_biped.controller_io import DIAGNOSTICS, MODES
 from drake_biped.diagram import build_diagram
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
-from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, MODES
 
 WALK = Path(__file__).parent.parent / "diagrams" / "zmp_walking.yaml"
 

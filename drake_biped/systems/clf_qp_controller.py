@@ -1,6 +1,5 @@
 """The RES-CLF-QP controller as a sample-and-hold LeafSystem: standing and ZMP walking."""
 
-import functools
 import time
 
 import numpy as np
@@ -16,27 +15,11 @@ from drake_biped.contact_mode import (
     on_ground,
     swing_target,
 )
+from drake_biped.controller_io import DIAGNOSTICS, TRACKED, tracking_vector, write_diagnostics
 from drake_biped.gait import GaitSchedule
 from drake_biped.model_params import LEGS
 from drake_biped.outputs import OutputBuilder, OutputStack
 from drake_biped.robot_model import RobotModel, RobotSnapshot
-
-MODES = {BOTH: 0, ("left",): 1, ("right",): 2}
-# The `diagnostics` output, one entry per name.
-DIAGNOSTICS = (
-    "qp_ok",  # 1 if this tick's QP solved, else 0 (the last good torques were held)
-    "qp_solve_time",  # the solver's own time [s]
-    "tick_time",  # wall time of the whole controller tick [s]
-    "clf_value",  # V of eq. (29)
-    "clf_relaxation",  # delta of eq. (33)
-    "num_failures",  # QP failures so far
-    "mode",  # 0 double support, 1 left stance, 2 right stance
-    "qp_iterations",
-    "late_touchdown",  # 1 while the controller waits for a late touchdown
-)
-_DIAG = {name: i for i, name in enumerate(DIAGNOSTICS)}
-# The `output_tracking` output: actual, desired and active flag of each of these outputs.
-TRACKED = ("com_x", "com_z", "torso_pitch", "swing_x", "swing_z", "swing_pitch")
 
 
 class ClfQpController(LeafSystem):
@@ -189,44 +172,14 @@ class ClfQpController(LeafSystem):
         if ok:
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
             discrete_state.get_mutable_vector(self._warm).SetFromVector(sol.result.x)
-        else:
-            # Hold the last good torques (already in the state) and count the failure.
-            diag[_DIAG["num_failures"]] += 1
+        # else: hold the last good torques (already in the state); the failure is counted.
         discrete_state.get_mutable_vector(self._com0).SetFromVector(com0)
         discrete_state.get_mutable_vector(self._confirmed).SetFromVector(
             [float(decision.confirmed_step), decision.touchdown_time]
         )
-        discrete_state.get_mutable_vector(self._tracking).SetFromVector(
-            tracking_vector(outputs, snap.v)
+        discrete_state.get_mutable_vector(self._tracking).SetFromVector(tracking_vector(outputs))
+        write_diagnostics(
+            diag, ok, sol.result, sol.V, sol.delta, decision, time.perf_counter() - start
         )
-        diag[_DIAG["qp_ok"]] = float(ok)
-        diag[_DIAG["qp_solve_time"]] = sol.result.solve_time
-        diag[_DIAG["clf_value"]] = sol.V
-        diag[_DIAG["clf_relaxation"]] = sol.delta if ok else 0.0
-        diag[_DIAG["mode"]] = MODES[decision.stance]
-        diag[_DIAG["qp_iterations"]] = sol.result.iterations
-        diag[_DIAG["late_touchdown"]] = float(decision.late)
-        diag[_DIAG["tick_time"]] = time.perf_counter() - start
         discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
         return EventStatus.Succeeded()
-
-
-@functools.lru_cache(maxsize=16)
-def _tracked_indices(names: tuple[str, ...]) -> np.ndarray:
-    """Where each output goes in TRACKED; a sole's outputs are the swing sole's."""
-    keys = []
-    for name in names:
-        for axis in ("x", "z", "pitch"):
-            if name.endswith(f"_sole_{axis}"):
-                name = f"swing_{axis}"
-        keys.append(TRACKED.index(name))
-    return np.array(keys)
-
-
-def tracking_vector(outputs: OutputStack, v: np.ndarray) -> np.ndarray:
-    """[actual, desired, active] of TRACKED; the swing sole's entries take its outputs' names."""
-    k = len(TRACKED)
-    j = _tracked_indices(tuple(outputs.names))
-    values = np.zeros(3 * k)
-    values[j], values[k + j], values[2 * k + j] = outputs.y, outputs.y_d, 1.0
-    return values

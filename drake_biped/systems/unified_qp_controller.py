@@ -14,15 +14,14 @@ from drake_biped.contact_mode import (
     on_ground,
     swing_target,
 )
+from drake_biped.controller_io import DIAG, DIAGNOSTICS, TRACKED, tracking_vector, write_diagnostics
 from drake_biped.gait import GaitSchedule
 from drake_biped.lipm_mpc_problem import MpcConfig
 from drake_biped.model_params import LEGS
 from drake_biped.outputs import OutputBuilder, OutputStack
 from drake_biped.robot_model import RobotModel, RobotSnapshot
-from drake_biped.systems.clf_qp_controller import DIAGNOSTICS, MODES, TRACKED, tracking_vector
 from drake_biped.unified_qp import UnifiedQp, UnifiedQpSolution
 
-_DIAG = {name: i for i, name in enumerate(DIAGNOSTICS)}
 _COM_X = TRACKED.index("com_x")
 # The `memory` state group: what one tick hands the next, besides torques and warm start.
 MEMORY = (
@@ -209,8 +208,8 @@ class UnifiedQpController(LeafSystem):
         except ValueError:
             # A non-finite state (the robot has blown up) makes no MPC problem: hold the
             # torques and count the failure rather than stop the simulation.
-            diag[_DIAG["num_failures"]] += 1
-            diag[_DIAG["qp_ok"]] = 0.0
+            diag[DIAG["num_failures"]] += 1
+            diag[DIAG["qp_ok"]] = 0.0
             discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
             return EventStatus.Succeeded()
         com_ref = discrete_state.get_mutable_vector(self._com_ref)
@@ -224,25 +223,18 @@ class UnifiedQpController(LeafSystem):
             discrete_state.get_mutable_vector(self._zmp_ref).SetFromVector([sol.zmp, lo, hi])
             x0 = sol.mpc.x0
             com_ref.SetFromVector([x0[0], x0[1], sol.lipm_accel])
-        else:
-            # Hold the last good torques and references (already in the state); the LIPM's ZMP
-            # keeps its last rate.
-            diag[_DIAG["num_failures"]] += 1
+        # else: hold the last good torques and references (already in the state), the LIPM's
+        # ZMP keeps its last rate; write_diagnostics counts the failure.
         memory[_MEM["confirmed_step"]] = decision.confirmed_step
         memory[_MEM["touchdown_time"]] = decision.touchdown_time
         discrete_state.get_mutable_vector(self._memory).SetFromVector(memory)
-        tracking = tracking_vector(outputs, snap.v)
+        tracking = tracking_vector(outputs)
         k = len(TRACKED)
         # COM x is planned, not tracked: report the full model's and the LIPM's, inactive.
         tracking[_COM_X], tracking[k + _COM_X] = snap.com[0], com_ref.GetAtIndex(0)
         discrete_state.get_mutable_vector(self._tracking).SetFromVector(tracking)
-        diag[_DIAG["qp_ok"]] = float(sol.ok)
-        diag[_DIAG["qp_solve_time"]] = sol.result.solve_time
-        diag[_DIAG["clf_value"]] = sol.clf.V
-        diag[_DIAG["clf_relaxation"]] = sol.delta if sol.ok else 0.0
-        diag[_DIAG["mode"]] = MODES[decision.stance]
-        diag[_DIAG["qp_iterations"]] = sol.result.iterations
-        diag[_DIAG["late_touchdown"]] = float(decision.late)
-        diag[_DIAG["tick_time"]] = time.perf_counter() - start
+        write_diagnostics(
+            diag, sol.ok, sol.result, sol.clf.V, sol.delta, decision, time.perf_counter() - start
+        )
         discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
         return EventStatus.Succeeded()
