@@ -12,35 +12,26 @@ import numpy as np
 
 from drake_biped.controller_io import MODES, TRACKED
 from drake_biped.model_params import LEGS
+from drake_biped.outputs import OutputBuilder
 from drake_biped.robot_model import RobotModel
 
 _STANCE_OF_MODE = {code: stance for stance, code in MODES.items()}
-_SOLE_SIGNS = np.array([1.0, 1.0, -1.0])  # x, z, pitch (pitch about -y: its rate is -wy)
 
 
 def _residual_and_jacobian(robot: RobotModel, q, desired, active, stance, soles_fixed, swing):
+    """(y - y_d, J) of the tracked outputs and the supporting soles at configuration q."""
     snap = robot.evaluate(np.concatenate([q, np.zeros(robot.nv)]))
-    rows, values = [], []
-    k = len(TRACKED)
-    candidates = {
-        "com_x": (snap.com[0], snap.J_com[0]),
-        "com_z": (snap.com[1], snap.J_com[1]),
-        "torso_pitch": (snap.torso_pitch, robot.torso_pitch_jacobian()),
-    }
-    if swing is not None:
-        sole = snap.soles[swing]
-        for i, axis in enumerate(("x", "z", "pitch")):
-            candidates[f"swing_{axis}"] = (sole.pose[i], _SOLE_SIGNS[i] * sole.J[i])
-    for j, name in enumerate(TRACKED[:k]):
-        if active[j] and name in candidates:
-            y, J = candidates[name]
-            values.append(y - desired[j])
-            rows.append(J)
+    builder = OutputBuilder(robot, snap)
+    at_rest = np.zeros(3)
+    for j, add in enumerate((builder.com_x, builder.com_z, builder.torso_pitch)):
+        if active[j]:
+            add((desired[j], 0.0, 0.0))
+    if swing is not None and active[3]:
+        builder.sole(swing, desired[3:6], at_rest, at_rest)
     for leg in stance:
-        sole = snap.soles[leg]
-        values.extend(sole.pose - soles_fixed[leg])
-        rows.extend(_SOLE_SIGNS[:, None] * sole.J)
-    return np.array(values), np.array(rows)
+        builder.sole(leg, soles_fixed[leg], at_rest, at_rest)
+    outputs = builder.build()
+    return outputs.y - outputs.y_d, outputs.J
 
 
 def desired_configurations(

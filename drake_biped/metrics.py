@@ -7,12 +7,14 @@ import dataclasses
 
 import numpy as np
 
+from drake_biped.contact_mode import ContactSwitchConfig
 from drake_biped.controller_io import TRACKED
 from drake_biped.gait import GaitSchedule
 from drake_biped.model_params import LEGS
 from drake_biped.records import LogKinematics, RunLog
 
-CONTACT_FORCE = 20.0  # a sole carries weight above this normal force [N]
+# A sole carries weight above this normal force [N]: the controllers' contact threshold.
+CONTACT_FORCE = ContactSwitchConfig().contact_force
 LANDING_TOLERANCE = 0.02  # a step counts when its sole lands within this of its target x [m]
 
 

@@ -36,7 +36,7 @@ class OutputStack:
         return np.concatenate([self.y - self.y_d, self.J @ v - self.y_d_dot])
 
 
-MAX_OUTPUTS = 6
+MAX_OUTPUTS = 12  # room for the outputs and the soles' rows (desired_joints.py)
 
 
 class OutputBuilder:

@@ -55,11 +55,6 @@ class RobotSnapshot:
         J = np.vstack([self.soles[leg].J for leg in stance])
         return J, np.concatenate([self.soles[leg].Jdot_v for leg in stance])
 
-    def accelerations(self, B: np.ndarray, columns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(M^-1 [B J^T], -M^-1 H): v_dot = first @ u_bar + second for u_bar = [u; F]."""
-        M_inv = np.linalg.inv(self.M)  # 9 x 9 SPD: inv + products beat solve's overhead
-        return M_inv @ columns, -(M_inv @ self.bias)
-
 
 class RobotModel:
     """Evaluates `RobotSnapshot`s with a private plant and context built from `model`.

@@ -9,7 +9,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
@@ -154,7 +153,3 @@ def simulate(
     if save_figures:
         figures.save_all(built, log, kinematics, output_dir)
     return RunResult(output_dir=output_dir, log=log, summary=summary, built=built)
-
-
-def nan_free(log: RunLog) -> bool:
-    return bool(np.all(np.isfinite(log.u)))
