@@ -245,8 +245,9 @@ class ClfQp:
         lb[2 : 2 + nu], ub[2 : 2 + nu] = -cfg.torque_limit, cfg.torque_limit
         return A_in, lb, ub
 
-    def num_variables(self, stance: tuple[str, ...]) -> int:
-        return self._qps[stance].num_vars
+    def num_rows(self, stance: tuple[str, ...]) -> int:
+        """The number of inequality rows `assemble` returns for `stance`."""
+        return self._qps[stance].num_ineq
 
     def solve(
         self,

@@ -125,9 +125,14 @@ def log_kinematics(plant: MultibodyPlant, q: np.ndarray) -> LogKinematics:
     return LogKinematics(com=com_trajectory(plant, q), soles=sole_trajectories(plant, q))
 
 
+TICK_KEYS = ("tick_median_us", "tick_p99_us", "qp_solve_median_us", "qp_solve_p99_us")
+
+
 def tick_statistics(log: RunLog) -> dict[str, float]:
     ticks = log.diagnostic("tick_time")[1:] * 1e6  # the first tick includes initialization
     solves = log.diagnostic("qp_solve_time")[1:] * 1e6
+    if len(ticks) == 0:  # a run stopped at its first tick
+        return {key: float("nan") for key in TICK_KEYS}
     return {
         "tick_median_us": float(np.median(ticks)),
         "tick_p99_us": float(np.percentile(ticks, 99)),

@@ -53,7 +53,7 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.clf_qp import ClfQp, ClfQpBlocks, ClfQpConfig, ClfQpSolution, wrench_rows
+from drake_biped.clf_qp import ClfQp, ClfQpBlocks, ClfQpConfig, ClfQpSolution
 from drake_biped.contact_mode import BOTH
 from drake_biped.gait import GaitSchedule
 from drake_biped.lipm_mpc_problem import MpcConfig, MpcProblem, MpcStructure, build_mpc_problem
@@ -157,15 +157,12 @@ class UnifiedQp:
         self.delta_col = self.nu + self.N
         self.num_vars = self.nu + self.N + 1 + int(self.lifted)
 
-        c = clf_config
-        per_sole = len(wrench_rows(c.friction, c.min_normal_force, c.zmp_back, c.zmp_front)[1])
         self._num_clf_rows: dict[tuple[str, ...], int] = {}
         self._qps: dict[tuple[str, ...], ParametricQp] = {}
         self._arrays: dict[tuple[str, ...], UnifiedQpBlocks] = {}
         n, y = self.num_vars, self.y_cols
         for stance in UNIFIED_MODES:
-            # ClfQp's rows: the CLF row, delta >= 0, torque limits, the wrench rows of each sole.
-            num_clf = self._num_clf_rows[stance] = 2 + self.nu + per_sole * len(stance)
+            num_clf = self._num_clf_rows[stance] = self.clf.num_rows(stance)
             num_ineq = num_clf + self.N
             num_eq = s.num_eq + int(self.lifted) + 1
             self._qps[stance] = ParametricQp(n, num_ineq, num_eq, clf_config.solver, name="z")
@@ -218,12 +215,7 @@ class UnifiedQp:
         blocks = self._arrays[stance]
         nu, y, d = self.nu, self.y_cols, self.delta_col
         clf = self.clf.assemble(snap, stance, outputs, fz_max)
-        m = len(clf.lb)
-        if m != self._num_clf_rows[stance]:
-            raise RuntimeError(
-                f"ClfQp.assemble returned {m} rows for {stance}, the unified QP was built for "
-                f"{self._num_clf_rows[stance]}: update the row count in UnifiedQp.__init__"
-            )
+        m = self._num_clf_rows[stance]  # the CLF-QP's rows come first
         J_x = snap.J_com[0]
         x0 = np.array([snap.com[0], J_x @ snap.v, zmp_state])
         mpc = build_mpc_problem(self.structure, self.schedule, t, x0)
