@@ -164,6 +164,19 @@ class ClfQpBlocks:
         return ClfQpSolution(u, delta, self.V, result, self.dynamics, self.stance)
 
 
+def solver_options(config: ClfQpConfig) -> dict:
+    """Options of the CLF-QP's solver (and the unified QP's, which embeds it).
+
+    Clarabel's iterative refinement polishes each KKT solve: here it costs a third to a half of
+    the solve (CLF-QP ~120 -> ~85 us, unified ~400 -> ~220 us) and changes nothing measurable for
+    the worse (standing drift, walking tracking alike, no failures; double-support torque chatter
+    lower without it: README "Timing").
+    """
+    if config.solver == "clarabel" and not config.clarabel_refinement:
+        return {"iterative_refinement_enable": False}
+    return {}
+
+
 def wrench_rows(
     friction: float, min_normal_force: float, zmp_back: float, zmp_front: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -227,12 +240,7 @@ class ClfQp:
             self._templates[stance] = self._constant_rows(stance, n, num_ineq)
 
     def _solver_options(self) -> dict:
-        # Clarabel's iterative refinement polishes each KKT solve: here it costs a third of the
-        # solve (~120 -> ~85 us) and changes nothing measurable (standing drift, walking tracking
-        # and torque rates alike, no failures; README "Timing").
-        if self.config.solver == "clarabel" and not self.config.clarabel_refinement:
-            return {"iterative_refinement_enable": False}
-        return {}
+        return solver_options(self.config)
 
     def _constant_rows(self, stance, n, num_ineq):
         """Rows that never change (delta >= 0, torque limits), room for the others."""

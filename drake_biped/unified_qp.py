@@ -53,7 +53,7 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.clf_qp import ClfQp, ClfQpBlocks, ClfQpConfig, ClfQpSolution
+from drake_biped.clf_qp import ClfQp, ClfQpBlocks, ClfQpConfig, ClfQpSolution, solver_options
 from drake_biped.contact_mode import BOTH
 from drake_biped.gait import GaitSchedule
 from drake_biped.lipm_mpc_problem import MpcConfig, MpcProblem, MpcStructure, build_mpc_problem
@@ -165,7 +165,9 @@ class UnifiedQp:
             num_clf = self._num_clf_rows[stance] = self.clf.num_rows(stance)
             num_ineq = num_clf + self.N
             num_eq = s.num_eq + int(self.lifted) + 1
-            self._qps[stance] = ParametricQp(n, num_ineq, num_eq, clf_config.solver, name="z")
+            self._qps[stance] = ParametricQp(
+                n, num_ineq, num_eq, clf_config.solver, "z", solver_options(clf_config)
+            )
             H = np.zeros((n, n))
             H[y, y] = H_y  # constant
             A = np.zeros((num_ineq, n))
