@@ -154,7 +154,6 @@ class GaitSchedule:
                 f"initial ankle x must be finite, got left={left_ankle_x0}, right={right_ankle_x0}"
             )
         feet = {"left": float(left_ankle_x0), "right": float(right_ankle_x0)}
-        self.initial_feet = dict(feet)
         self.initial_midpoint = 0.5 * (feet["left"] + feet["right"])
 
         phases: list[SupportPhase] = []
@@ -234,8 +233,7 @@ class GaitSchedule:
         i = self._index(t)
         phase = self.phases[i]
         if phase.swing == foot:
-            s = (t - phase.t_start) / phase.duration
-            return phase.liftoff_x + (phase.landing_x - phase.liftoff_x) * _quintic(s)[0]
+            return float(self.swing_reference(t)[0][0])  # one home for the swing polynomial
         left, right = self._foot_x[i]
         return left if foot == "left" else right
 
