@@ -17,17 +17,27 @@ z = [u; delta] is
          F_z >= F_min,  |F_x| <= mu F_z                                  (normal force, friction)
          x_z^- <= -M_y / F_z <= x_z^+ for each sole                        (eq. 21, linear in F)
 
-Two additions to eq. (35), both small: p_1 delta (an exact penalty, see ClfQpConfig) and r_u |u|^2,
-which picks the torques among those that give the same motion (in double support three
-directions of u only squeeze the ground between the feet) and keeps the QP strictly convex.
-Seven variables and no equality rows: small, well scaled, fast.
+Two additions to eq. (35): p_1 delta (an exact penalty, see ClfQpConfig) and r_u |u|^2, which
+picks the torques among those that give the same motion (in double support three directions of
+u only squeeze the ground between the feet) and keeps the QP strictly convex. Seven variables
+and no equality rows: small, well scaled, fast.
+
+Units of delta. The solver sees the CLF row divided by lambda_max(P_eps) (4331 at epsilon = 50;
+see `assemble`), so its slack is delta_n = delta / lambda_max(P_eps). The weights are given in
+the source's units, on the raw delta [V/s]: the cost p delta^2 + p_1 delta is
+(p lambda_max^2) delta_n^2 + (p_1 lambda_max) delta_n, and solutions report the raw delta.
+The exact penalty: delta = 0 is optimal whenever p_1 is at least the multiplier of the CLF row
+in the QP without relaxation (the exact-penalty theorem: at delta = 0 the cost's slope p_1 must
+pay for what relaxing the row would save). With no other row binding that multiplier is at most
+clf.ResClf.max_multiplier (epsilon / 2 raw, (sqrt(3) / 2) epsilon^3 = 1.08e5 normalized at
+epsilon = 50: it grows as epsilon^3 in the solver's units); p_1 = `exact_penalty` times it.
 """
 
 import dataclasses
 
 import numpy as np
 
-from drake_biped.clf import ResClf
+from drake_biped.clf import RATE_CONVENTIONS, ResClf
 from drake_biped.outputs import OutputStack
 from drake_biped.qp import ParametricQp, QpResult
 from drake_biped.robot_model import RobotSnapshot
@@ -39,13 +49,18 @@ WRENCH_SIZE = 3  # (Fx, Fz, My) in the plane
 class ClfQpConfig:
     """Gains and limits of the RES-CLF QP."""
 
-    epsilon: float = 50.0  # RES-CLF rate (the chapter's epsilon; the source's 50), see clf.py
-    relaxation_weight: float = 10.0  # p of eq. (35) on delta^2 (the source's 10)
-    # p_1 on delta >= 0 (an exact penalty, beyond eq. 35): with delta^2 alone the relaxation is
-    # nearly free near eta = 0 (delta ~ |eta|^2 costs |eta|^4, tracking costs |eta|^2) and the
-    # outputs settle on an error floor. Above the constraint's multiplier (~2 sqrt(3) epsilon^2 /
-    # sqrt(3) ~ 2 epsilon^2 here) the CLF holds exactly whenever it can.
-    relaxation_linear_weight: float = 1e5
+    epsilon: float = 50.0  # RES-CLF rate parameter (the chapter's epsilon; the source's 50)
+    clf_rate: str = "theory"  # V_dot <= -rate V: clf.RATE_CONVENTIONS ("theory": c3 epsilon)
+    # p of eq. (35) on delta^2, in the source's units: delta is the raw row's slack, a rate of V
+    # [V/s] (the source's Hp = blkdiag(10, ...); the QP scales it to its normalized row).
+    relaxation_weight: float = 10.0
+    # p_1 delta, an exact penalty beside eq. (35), as a multiple of the CLF row's largest
+    # multiplier (clf.ResClf.max_multiplier: epsilon / 2 in the source's units for "theory",
+    # (sqrt(3) / 2) epsilon^3 in the normalized row). With p delta^2 alone the relaxation is nearly
+    # free near eta = 0 (delta ~ |eta|^2 costs |eta|^4, tracking |eta|^2) and the outputs settle
+    # on an error floor; with p_1 above the multiplier, delta = 0 is optimal whenever the CLF row
+    # can hold with no other row binding. 0 turns it off.
+    exact_penalty: float = 2.0
     torque_limit: float = 30.0  # |u| bound inside the QP [N m] (the source's QP used 30)
     min_normal_force: float = 5.0  # F_z lower bound per supporting sole [N] (source)
     friction: float = 0.7  # mu of the friction rows, below the model's 1.0 for margin
@@ -61,13 +76,18 @@ class ClfQpConfig:
             if not getattr(self, name) > 0:
                 raise ValueError(f"ClfQpConfig.{name} must be positive, got {getattr(self, name)}")
         for name in (
-            "relaxation_linear_weight",
+            "exact_penalty",
             "min_normal_force",
             "contact_damping",
             "torque_regularization",
         ):
             if not getattr(self, name) >= 0:  # a negative regularization makes the QP nonconvex
                 raise ValueError(f"ClfQpConfig.{name} must be >= 0, got {getattr(self, name)}")
+        if self.clf_rate not in RATE_CONVENTIONS:
+            raise ValueError(
+                f"ClfQpConfig.clf_rate must be one of {', '.join(RATE_CONVENTIONS)}, "
+                f"got {self.clf_rate!r}"
+            )
         if not self.zmp_back < self.zmp_front:
             raise ValueError(
                 f"ClfQpConfig: zmp_back ({self.zmp_back}) must be below zmp_front "
@@ -123,7 +143,7 @@ def contact_constrained_dynamics(
 @dataclasses.dataclass
 class ClfQpSolution:
     u: np.ndarray  # (nu,) joint torques [N m]
-    delta: float  # the CLF relaxation, in units of V / lambda_max(P_eps) per second
+    delta: float  # the CLF relaxation of eq. (33) [V/s] (the raw row's, the source's units)
     V: float  # the CLF value
     result: QpResult
     dynamics: ContactDynamics
@@ -156,12 +176,15 @@ class ClfQpBlocks:
     stance: tuple[str, ...]
     V: float
     nu: int
+    delta_scale: float  # raw delta [V/s] per unit of the solver's (normalized) delta
 
     def solution(self, result: QpResult, u: np.ndarray | None = None, delta=None):
-        """The ClfQpSolution of `result` (or of given u and delta from a larger QP)."""
+        """The ClfQpSolution of `result` (or of given u and the solver's delta from a larger QP)."""
         u = result.x[: self.nu].copy() if u is None else u
         delta = float(result.x[-1]) if delta is None else float(delta)
-        return ClfQpSolution(u, delta, self.V, result, self.dynamics, self.stance)
+        return ClfQpSolution(
+            u, delta * self.delta_scale, self.V, result, self.dynamics, self.stance
+        )
 
 
 def solver_options(config: ClfQpConfig) -> dict:
@@ -170,10 +193,11 @@ def solver_options(config: ClfQpConfig) -> dict:
     Clarabel's iterative refinement polishes each KKT solve: here it costs a third to a half of
     the solve (CLF-QP ~120 -> ~85 us, unified ~400 -> ~220 us) and changes nothing measurable for
     the worse (standing drift, walking tracking alike, no failures; double-support torque chatter
-    lower without it: README "Timing").
+    lower without it: README "Timing"). Clarabel's yes/no options are ints (drake 1.58 rejects
+    a double).
     """
     if config.solver == "clarabel" and not config.clarabel_refinement:
-        return {"iterative_refinement_enable": False}
+        return {"iterative_refinement_enable": 0}
     return {}
 
 
@@ -221,6 +245,7 @@ class ClfQp:
         self.nv, self.nu = B.shape
         self._qps: dict[tuple[str, ...], ParametricQp] = {}
         self._clfs: dict[tuple[str, ...], ResClf] = {}
+        self._relaxation: dict[tuple[str, ...], tuple[float, float]] = {}
         self._wrench = wrench_rows(
             config.friction, config.min_normal_force, config.zmp_back, config.zmp_front
         )
@@ -236,7 +261,13 @@ class ClfQp:
             self._qps[stance] = ParametricQp(
                 n, num_ineq, 0, config.solver, name="z", solver_options=self._solver_options()
             )
-            self._clfs[stance] = ResClf(k, config.epsilon)
+            self._clfs[stance] = clf = ResClf(k, config.epsilon, config.clf_rate)
+            # The relaxation's cost in the solver's delta_n = c delta (module docstring).
+            c = clf.normalization
+            self._relaxation[stance] = (
+                2.0 * config.relaxation_weight / c**2,
+                config.exact_penalty * clf.max_multiplier / c,
+            )
             self._templates[stance] = self._constant_rows(stance, n, num_ineq)
 
     def _solver_options(self) -> dict:
@@ -308,14 +339,13 @@ class ClfQp:
         f = np.zeros(n)
         H[:nu, :nu] = 2.0 * (A.T @ A) + self._torque_regularization
         f[:nu] = 2.0 * (A.T @ L_f)
-        H[-1, -1] = 2.0 * cfg.relaxation_weight
-        f[-1] = cfg.relaxation_linear_weight
+        H[-1, -1], f[-1] = self._relaxation[stance]
 
         A_in, lb, ub = self._templates[stance]
         # RES-CLF (eq. 33): LgV A u - delta <= -rate V - LfV - LgV L_f.
         # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
         # the raw row grows like epsilon^2, and an interior-point solver then misreads a
-        # feasible QP as infeasible. delta is a rate of that normalized V.
+        # feasible QP as infeasible. The solver's delta is a rate of that normalized V.
         c = clf.normalization
         A_in[0, :nu] = c * (LgV @ A)
         A_in[0, -1] = -1.0
@@ -332,4 +362,4 @@ class ClfQp:
                 cap = max(fz_max.get(leg, np.inf), cfg.min_normal_force)
                 ub[2 + nu + m * i] = cap - offset[m * i]
 
-        return ClfQpBlocks(H, f, A_in, lb, ub, dyn, stance, V, nu)
+        return ClfQpBlocks(H, f, A_in, lb, ub, dyn, stance, V, nu, 1.0 / c)

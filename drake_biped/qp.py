@@ -57,25 +57,51 @@ class QpResult:
     iterations: int
 
 
-def make_solver(name: str):
-    """Returns (solver, options) for `name` in QP_SOLVERS; raises ValueError naming the choices."""
-    options = SolverOptions()
+# The project's options of each solver, over the solver's own defaults. OSQP 1.0 option names
+# (DRAKE_NOTES); tighter than the defaults, which leave N m errors.
+SOLVER_DEFAULTS: dict[str, dict[str, int | float]] = {
+    "osqp": {
+        "eps_abs": 1e-6,
+        "eps_rel": 1e-6,
+        "max_iter": 4000,
+        "polishing": 1,
+        "warm_starting": 1,
+        "adaptive_rho_interval": 25,
+    },
+    "clarabel": {},
+}
+
+
+def option_value(value: bool | int | float | str) -> int | float | str:
+    """A solver option's value as Drake's solvers expect it: a yes/no option is an int.
+
+    Drake stores each option as a double, an int or a string, and OSQP and Clarabel read their
+    integer and yes/no options as ints. A Python bool does not bind the same way everywhere:
+    drake 1.51 stores False as the int 0, drake 1.58 as the double 0.0, which fails every
+    solve with "Expected an integer value for option ...". Converting here keeps callers'
+    True/False working on every Drake.
+    """
+    return int(value) if isinstance(value, bool) else value
+
+
+def make_solver(name: str, extra_options: dict | None = None):
+    """Returns (solver, options) for `name` in QP_SOLVERS; raises ValueError naming the choices.
+
+    Args:
+        name: the solver.
+        extra_options: options of that solver (its own names), over SOLVER_DEFAULTS.
+    """
     if name == "osqp":
         solver = OsqpSolver()
-        sid = solver.solver_id()
-        # OSQP 1.0 option names (DRAKE_NOTES); tighter than the defaults, which leave N m errors.
-        options.SetOption(sid, "eps_abs", 1e-6)
-        options.SetOption(sid, "eps_rel", 1e-6)
-        options.SetOption(sid, "max_iter", 4000)
-        options.SetOption(sid, "polishing", 1)
-        options.SetOption(sid, "warm_starting", 1)
-        options.SetOption(sid, "adaptive_rho_interval", 25)
     elif name == "clarabel":
         solver = ClarabelSolver()
     else:
         raise ValueError(f"unknown QP solver {name!r}: choose one of {', '.join(QP_SOLVERS)}")
     if not solver.available():
         raise RuntimeError(f"the QP solver {name!r} is not available in this build of Drake")
+    options = SolverOptions()
+    for key, value in {**SOLVER_DEFAULTS[name], **(extra_options or {})}.items():
+        options.SetOption(solver.solver_id(), key, option_value(value))
     return solver, options
 
 
@@ -88,7 +114,8 @@ class ParametricQp:
         num_eq: the number of rows of A_eq (0 for none).
         solver: "osqp" or "clarabel".
         name: a prefix for the decision variables' names (for debugging).
-        solver_options: extra options of that solver (its own names), over the defaults.
+        solver_options: extra options of that solver (its own names), over SOLVER_DEFAULTS;
+            a True/False is passed as 1/0 (`option_value`).
     """
 
     def __init__(
@@ -104,9 +131,7 @@ class ParametricQp:
             raise QpDimensionError(f"a QP needs at least one variable, got num_vars={num_vars}")
         self.num_vars, self.num_ineq, self.num_eq = num_vars, num_ineq, num_eq
         self.solver_name = solver
-        self._solver, self._options = make_solver(solver)
-        for key, value in (solver_options or {}).items():
-            self._options.SetOption(self._solver.solver_id(), key, value)
+        self._solver, self._options = make_solver(solver, solver_options)
         self.prog = MathematicalProgram()
         self.x = self.prog.NewContinuousVariables(num_vars, name)
         self._cost = self.prog.AddQuadraticCost(
