@@ -29,6 +29,14 @@ point) and convergent zeta = x_c - xdot_c / omega, we add:
   w_goal = 10 brings the closed-loop walk to rest within 5 mm of the final midpoint at the end of
   the schedule, against 18 mm without it.
 
+The source's cost (`cost: source`). The chapter gives no weights. The authors' COM_replan.m,
+whose w1 = 1, w2 = 0.1, w3 = 0.1 are the defaults here, has no ZMP-tracking term: it weights the
+ZMP rate, every predicted COM position against one goal (desireX, the COM goal of the step) and
+every predicted COM velocity against desireV, with terminal equalities on both. `cost: source`
+replaces eq. 36's ZMP term by w2 |X_c - x_c^goal|^2 + w3 |Xdot_c|^2 with x_c^goal as below and
+the velocity goal 0 (COM_plan.m overwrites desireV with 0; COM_replan.m's drifts with the phase
+in the stance-foot frame); r = 0 (or the terminal equalities) and the w_goal term stay.
+
 Terminal constraints (optional, `terminal_constraints`, then they replace r = 0): x_c,N = x_c^goal
 and xdot_c,N = 0 with x_c^goal the desired ZMP at t_N, the end of the horizon. The source's
 COM_plan.m plans one step from double support to a goal one step ahead with terminal velocity 0
@@ -58,6 +66,7 @@ from drake_biped.gait import GaitSchedule
 from drake_biped.lipm import DISCRETIZATIONS, lipm_omega, lipm_prediction
 from drake_biped.qp import QP_SOLVERS
 
+MPC_COSTS = ("eq36", "source")
 # Tail of the DCM integral: sampled until e^{-omega s} < 1e-6, then the last value is held.
 _TAIL_DECAY = 14.0
 # Phase changes closer than this to the edge of a sample's window do not count [s].
@@ -71,8 +80,12 @@ class MpcConfig:
     com_height: float  # z0, the LIPM's constant COM height [m] (from the caller's robot)
     dt: float = 0.1  # MPC sampling time dT [s] (Table 1)
     horizon_steps: int = 30  # N: a 3 s horizon at dT = 0.1 s (Table 1)
-    w1: float = 1.0  # weight on U'U [1/(m/s)^2] (source: COM_replan.m w1)
-    w2: float = 0.1  # weight on |X_z - X_z^goal|^2 [1/m^2] (source: COM_replan.m w2)
+    w1: float = 1.0  # weight on U'U [1/(m/s)^2] (COM_replan.m's w1; the chapter gives none)
+    # eq36: w2 |X_z - X_z^goal|^2, the chapter's ZMP tracking. source: COM_replan.m's cost,
+    # w2 |X_c - x_c^goal|^2 + w3 |Xdot_c|^2 on the predicted COM (module docstring).
+    cost: str = "eq36"
+    w2: float = 0.1  # eq36: on the ZMP [1/m^2]; source: on the COM position (COM_replan.m w2)
+    w3: float = 0.1  # source only: on the COM velocity [1/(m/s)^2] (COM_replan.m w3)
     w_goal: float = 10.0  # weight on (zeta_N - x_c^goal)^2, the soft COM goal [1/m^2] (module doc)
     terminal_constraints: bool = False  # x_c,N = x_c^goal, xdot_c,N = 0 (COM_plan.m), not r = 0
     g: float = 9.81  # gravity [m/s^2]
@@ -93,7 +106,9 @@ class MpcConfig:
             raise ValueError(f"MpcConfig.horizon_steps must be an int, got {self.horizon_steps!r}")
         if self.horizon_steps < 2:
             raise ValueError(f"MpcConfig.horizon_steps must be >= 2, got {self.horizon_steps}")
-        for name in ("w1", "w2", "w_goal"):
+        if self.cost not in MPC_COSTS:
+            raise ValueError(f"MpcConfig.cost must be one of {MPC_COSTS}, got {self.cost!r}")
+        for name in ("w1", "w2", "w3", "w_goal"):
             value = getattr(self, name)
             if not (value >= 0.0 and math.isfinite(value)):
                 raise ValueError(f"MpcConfig.{name} must be a finite weight >= 0, got {value}")
@@ -153,9 +168,13 @@ class MpcStructure:
         self.zeta_row = c_zeta @ p.B_bar[-3:]
         self.zeta_x0 = c_zeta @ p.A_bar[-3:]
         self.tail_offsets, self.tail_weights = _dcm_tail_weights(omega, dt)
+        if config.cost == "eq36":
+            tracking = config.w2 * self.B_z.T @ self.B_z
+        else:  # COM_replan.m: the COM position and velocity over the horizon
+            tracking = config.w2 * self.B_c.T @ self.B_c + config.w3 * self.B_v.T @ self.B_v
         self.H = 2.0 * (
             config.w1 * np.eye(n)
-            + config.w2 * self.B_z.T @ self.B_z
+            + tracking
             + config.w_goal * np.outer(self.zeta_row, self.zeta_row)
         )
         if config.terminal_constraints:
@@ -313,10 +332,11 @@ def build_mpc_problem(
     vel_offset = s.A_v @ x0
     dcm_offset = float(s.dcm_x0 @ x0 - s.discount * xi_tail)
     zeta_offset = float(s.zeta_x0 @ x0)
-    f = 2.0 * (
-        cfg.w2 * (s.B_z.T @ (zmp_offset - zmp_goal))
-        + cfg.w_goal * (zeta_offset - com_goal) * s.zeta_row
-    )
+    if cfg.cost == "eq36":
+        tracking = cfg.w2 * (s.B_z.T @ (zmp_offset - zmp_goal))
+    else:  # COM_replan.m: every predicted COM to the goal, every velocity to 0
+        tracking = cfg.w2 * (s.B_c.T @ (com_offset - com_goal)) + cfg.w3 * (s.B_v.T @ vel_offset)
+    f = 2.0 * (tracking + cfg.w_goal * (zeta_offset - com_goal) * s.zeta_row)
     if cfg.terminal_constraints:
         b_eq = np.array([s.discount * com_goal - s.dcm_x0 @ x0, com_goal - zeta_offset])
     else:

@@ -55,8 +55,10 @@ class PlannerConfig:
 
     dt: float = 0.1  # MPC sampling time [s] (Table 1)
     horizon_steps: int = 30  # N: a 3 s horizon (Table 1)
-    w1: float = 1.0  # weight on the ZMP rate (source)
-    w2: float = 0.1  # weight on ZMP tracking (source)
+    w1: float = 1.0  # weight on the ZMP rate (COM_replan.m's w1)
+    cost: str = "eq36"  # "eq36" (ZMP tracking) or "source" (COM_replan.m's COM terms)
+    w2: float = 0.1  # eq36: on ZMP tracking; source: on the COM position (COM_replan.m's w2)
+    w3: float = 0.1  # source only: on the COM velocity (COM_replan.m's w3)
     w_goal: float = 10.0  # weight on the soft COM goal
     terminal_constraints: bool = False  # COM position and velocity equalities at the horizon end
     discretization: str = "exact"  # "exact" or "euler" (eq. 26)
@@ -70,7 +72,9 @@ class PlannerConfig:
             dt=self.dt,
             horizon_steps=self.horizon_steps,
             w1=self.w1,
+            cost=self.cost,
             w2=self.w2,
+            w3=self.w3,
             w_goal=self.w_goal,
             terminal_constraints=self.terminal_constraints,
             discretization=self.discretization,

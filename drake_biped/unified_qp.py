@@ -34,6 +34,15 @@ ahead of the LIPM's own state: on the LIPM alone, re-planned every 1 ms, that lo
 MPC's feasible set within 7-10 s of walking, and AMBER 3 falls at 7.9 s; "next_tick" and
 "current" walk to the end, alike (README, "Unified QP vs separate MPC + CLF-QP").
 
+"source" is the authors' MATLAB (calcEOM_Case8_1_bc.m, case 'QP-OCLF'): its synthesis row
+[0, LgLf_xcomA, 9.81/y0(2), 0 ...] = -LfLf_xcomA + 9.81/y0(2) x_c puts the first ZMP rate U_1
+[m/s] where the ZMP [m] belongs, xddot_c = omega^2 (x_c - U_1), and its MPC starts from
+plan_IC = [x_c; xdot_c; x_c], the ZMP state set to the COM every tick. Here: x_z0 = x_c (the
+caller's ZMP state is ignored) and x_z = x_z0 + (1 s) U_0, a lead of SOURCE_ZMP_LEAD = 1 s
+(against h = 1 ms for next_tick and dT = 0.1 s for first_sample), so xddot_c = -omega^2 (1 s) U_0.
+(The source's x_c is measured from an output offset y0(1) and its slot holds U_1 alone; keeping
+x_z0 makes the reading independent of that origin.)
+
 Conditioning. The solver sees the MPC block in ZMP coordinates y = B_z U (the predicted ZMP
 samples less their free response, X_z = zmp_offset + y), an invertible change of variables
 (B_z = dT x lower-triangular ones, so U = B_z^-1 y is a difference of neighbours) that leaves the
@@ -62,7 +71,9 @@ from drake_biped.outputs import OutputStack
 from drake_biped.qp import ParametricQp, QpResult
 from drake_biped.robot_model import RobotSnapshot
 
-SYNTHESIS_ZMP = ("next_tick", "current", "first_sample")
+SYNTHESIS_ZMP = ("next_tick", "current", "first_sample", "source")
+# tau of x_z = x_z0 + tau U_0 for the "source" reading [s]: U_0 [m/s] stands in the ZMP's slot.
+SOURCE_ZMP_LEAD = 1.0
 # CLF outputs per contact mode with COM x removed: COM z and torso pitch, plus the swing sole's
 # x, z and pitch in single support.
 UNIFIED_MODES: dict[tuple[str, ...], int] = {BOTH: 2, **{(leg,): 5 for leg in LEGS}}
@@ -142,7 +153,12 @@ class UnifiedQp:
         self.clf_config, self.mpc_config, self.schedule = clf_config, mpc_config, schedule
         self.control_period = control_period
         self.synthesis_zmp = synthesis_zmp
-        leads = {"next_tick": control_period, "current": 0.0, "first_sample": mpc_config.dt}
+        leads = {
+            "next_tick": control_period,
+            "current": 0.0,
+            "first_sample": mpc_config.dt,
+            "source": SOURCE_ZMP_LEAD,
+        }
         self.zmp_lead = leads[synthesis_zmp]  # tau of x_z = x_z0 + tau U_0 [s]
         self.clf = ClfQp(clf_config, B, UNIFIED_MODES)
         self.structure = s = MpcStructure(mpc_config)
@@ -209,7 +225,8 @@ class UnifiedQp:
             stance: the supporting soles.
             outputs: the CLF outputs (without COM x) and their targets.
             t: the time [s], the MPC's t0.
-            zmp_state: the LIPM's ZMP x_z0 at t [m] (the MPC's own state).
+            zmp_state: the LIPM's ZMP x_z0 at t [m] (the MPC's own state; replaced by the COM
+                for the "source" reading, `initial_zmp`).
             fz_max: per supporting sole, a cap on its normal force [N].
         """
         if stance not in self._arrays:
@@ -218,6 +235,7 @@ class UnifiedQp:
         nu, y, d = self.nu, self.y_cols, self.delta_col
         clf = self.clf.assemble(snap, stance, outputs, fz_max)
         m = self._num_clf_rows[stance]  # the CLF-QP's rows come first
+        zmp_state = self.initial_zmp(snap, zmp_state)
         J_x = snap.J_com[0]
         x0 = np.array([snap.com[0], J_x @ snap.v, zmp_state])
         mpc = build_mpc_problem(self.structure, self.schedule, t, x0)
@@ -265,7 +283,11 @@ class UnifiedQp:
         qp = self._qps[stance]
         qp.update(blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub, blocks.A_eq, blocks.b_eq)
         result = qp.solve(initial_guess)
-        return self.solution(blocks, result, snap, zmp_state)
+        return self.solution(blocks, result, snap, self.initial_zmp(snap, zmp_state))
+
+    def initial_zmp(self, snap: RobotSnapshot, zmp_state: float) -> float:
+        """The MPC's initial ZMP x_z0: the LIPM's own (`zmp_state`), or the COM for "source"."""
+        return float(snap.com[0]) if self.synthesis_zmp == "source" else zmp_state
 
     def solution(
         self, blocks: UnifiedQpBlocks, result: QpResult, snap: RobotSnapshot, zmp_state: float

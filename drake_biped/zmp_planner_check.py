@@ -7,8 +7,9 @@ its COM is the bounded ("anticipative") response to it. We give it our schedule'
 exactly (the smoothstep transfers are cubic Hermite segments with zero end slopes), in 2-D
 (y = 0) from the same initial COM state.
 
-Where they must differ: our MPC does not track the reference closely. Eq. 36 with the source's
-weights w1 = 1 on the ZMP rate and w2 = 0.1 on the ZMP error gives a tracking time constant of
+Where they must differ: our MPC does not track the reference closely. Eq. 36 with the default
+weights w1 = 1 on the ZMP rate and w2 = 0.1 on the ZMP error (the values of the source's
+COM_replan.m, whose w2 weights the COM instead: MpcConfig.cost) gives a tracking time constant of
 sqrt(w1 / w2) ~ 3 s, so the MPC's ZMP rides the bounds of eq. 28 and smooths the steps (a few cm
 from the reference), while the ZmpPlanner, with no ZMP inequality constraints at all, follows the
 reference and would follow it out of the support if asked. Its horizon is infinite, ours is 3 s

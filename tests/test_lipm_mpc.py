@@ -247,3 +247,37 @@ def test_bench_returns_rows_without_timing_assertions():
     for row in rows:
         assert row["num_solves"] > 0
         assert np.isfinite([row["solve_median_ms"], row["solve_p99_ms"], row["wall_p99_ms"]]).all()
+
+
+def test_source_cost_is_com_replans(schedule):
+    """cost "source": w1 U'U + w2 |X_c - x_c^goal|^2 + w3 |Xdot_c|^2 (+ the soft goal), the
+    authors' COM_replan.m, against the cost evaluated on predicted trajectories."""
+    cfg = MpcConfig(com_height=Z0, cost="source", w2=0.3, w3=0.2)
+    mpc = LipmMpc(cfg, schedule)
+    x0 = np.array([0.02, 0.05, 0.01])
+    prob = mpc.problem(2.3, x0)
+
+    def cost(U):
+        X = prob.predict(U)
+        zeta = X[-1, 0] - X[-1, 1] / cfg.omega
+        return (
+            cfg.w1 * U @ U
+            + 0.3 * np.sum((X[1:, 0] - prob.com_goal) ** 2)
+            + 0.2 * np.sum(X[1:, 1] ** 2)
+            + cfg.w_goal * (zeta - prob.com_goal) ** 2
+        )
+
+    rng = np.random.default_rng(1)
+    U0 = np.zeros(cfg.horizon_steps)
+    for _ in range(3):
+        U = 0.1 * rng.normal(size=cfg.horizon_steps)
+        quadratic = 0.5 * U @ prob.H @ U + prob.f @ U
+        assert quadratic == pytest.approx(cost(U) - cost(U0), rel=1e-9, abs=1e-12)
+    with pytest.raises(ValueError, match="MpcConfig.cost"):
+        MpcConfig(com_height=Z0, cost="zmp")
+
+
+def test_closed_loop_walk_with_the_source_cost(schedule):
+    """The source's COM cost walks the LIPM too (ZMP inside its bounds, one step per step)."""
+    cfg = MpcConfig(com_height=Z0, cost="source")
+    _walk_checks(simulate_closed_loop(LipmMpc(cfg, schedule), np.zeros(3)), schedule)

@@ -67,13 +67,18 @@ def test_full_model_com_acceleration_equals_the_lipms(robot, setup, solver, synt
     sol = qp.solve(snap, stance, outputs, t, zmp_state)
     assert sol.ok, sol.result.status
     assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=SYNTHESIS_TOL[solver])
+    if synthesis == "source":  # the source's MPC starts from x_z0 = x_c
+        zmp_state = float(snap.com[0])
+        assert sol.mpc.x0[2] == zmp_state
     # x_z = x_z0 + tau U_0 with the lead of the chosen reading; the state advances by h U_0.
-    lead = {"next_tick": H, "current": 0.0, "first_sample": qp.mpc_config.dt}[synthesis]
+    lead = {"next_tick": H, "current": 0.0, "first_sample": qp.mpc_config.dt, "source": 1.0}
+    lead = lead[synthesis]
     assert sol.zmp == pytest.approx(zmp_state + lead * sol.U[0], abs=1e-12)
     assert sol.next_zmp_state == pytest.approx(zmp_state + H * sol.U[0], abs=1e-12)
     omega2 = qp.mpc_config.omega**2
     assert sol.lipm_accel == pytest.approx(omega2 * (snap.com[0] - sol.zmp), abs=1e-12)
-    assert sol.lipm_accel > 0.0  # forward
+    if synthesis != "source":  # (source: x_z0 = x_c, the acceleration is -omega^2 (1 s) U_0)
+        assert sol.lipm_accel > 0.0  # forward
     if synthesis == "current":  # x_z = x_z0 exactly: omega^2 * 0.02 m
         assert sol.lipm_accel == pytest.approx(omega2 * 0.02, rel=1e-9)
     # The CLF part keeps its own limits.
