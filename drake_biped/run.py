@@ -63,7 +63,9 @@ class _Monitor:
                 reason = f"{int(others)} contact(s) on bodies other than the soles"
         if reason is not None:
             self.fall = {"time": t, "reason": reason}
-            return EventStatus.ReachedTermination(None, f"fall at t = {t:.3f} s: {reason}")
+            # drake 1.58 requires the system that stops the run (1.51 also took None).
+            message = f"fall at t = {t:.3f} s: {reason}"
+            return EventStatus.ReachedTermination(self.built.diagram, message)
         if self.progress and t >= self._next_report:
             wall = time.perf_counter() - self._start
             print(f"  t = {t:5.1f} / {self.duration:.1f} s  (wall {wall:5.1f} s)", file=sys.stderr)
