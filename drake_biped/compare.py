@@ -167,6 +167,7 @@ def comparison_row(run: ComparedRun) -> dict:
         "distance_m": m.get("distance_walked_m"),
         "zmp_excursion_max_mm": _scaled(m.get("zmp_excursion_max_m"), 1e3),
         "stance_slip_max_um": _scaled(m.get("stance_slip_max_m"), 1e6),
+        "com_drift_max_mm": _scaled(m.get("com_drift_max_m"), 1e3),  # standing runs
     }
     for name, column, scale in OUTPUT_COLUMNS:
         row[column] = _scaled(rms.get(name), scale)
@@ -225,3 +226,25 @@ def write_tables(rows: list[dict], folder: Path) -> tuple[Path, Path]:
         for row in rows:
             writer.writerow({k: "" if v is None else v for k, v in row.items()})
     return md, csv_path
+
+
+def run_study(
+    scenario_paths: list[Path], output: Path, reuse: bool = False, duration: float | None = None
+) -> list[dict]:
+    """Simulates each scenario into output/<scenario name>/ (or reads the runs saved there with
+    `reuse`), writes comparison.md and comparison.csv into `output` and returns the rows: the
+    comparison table of any set of scenarios (diagrams/studies/)."""
+    from drake_biped.run import simulate  # the simulation stack only when a study runs
+    from drake_biped.scenario import load_scenario
+
+    rows = []
+    for path in scenario_paths:
+        scenario = load_scenario(path)
+        if duration is not None:
+            scenario = dataclasses.replace(scenario, duration=duration)
+        folder = Path(output) / scenario.name
+        if not reuse:
+            simulate(scenario, folder, save_figures=False)
+        rows.append(comparison_row(load_run(folder, scenario.name)))
+    write_tables(rows, Path(output))
+    return rows

@@ -5,6 +5,8 @@ import pytest
 
 from drake_biped.clf import ResClf
 
+EPS = 50.0
+
 
 def test_unscaled_P_solves_the_care():
     clf = ResClf(2, 1.0)
@@ -39,3 +41,51 @@ def test_bad_arguments():
         ResClf(2, 0.0)
     with pytest.raises(ValueError, match="at least one output"):
         ResClf(0, 1.0)
+
+
+@pytest.mark.parametrize("epsilon", [5.0, 50.0])
+def test_lie_derivatives_are_the_time_derivative_of_V(epsilon):
+    """L_f V + L_g V mu = d/dt (eta' P_eps eta) along eta_dot = F eta + G mu (eq. 7), for random
+    eta and mu (finite differences of V, independent of how evaluate() builds its matrices)."""
+    clf = ResClf(3, epsilon)
+    rng = np.random.default_rng(4)
+    h = 1e-7
+    for _ in range(20):
+        eta, mu = rng.normal(size=6), rng.normal(size=3)
+        V, LfV, LgV = clf.evaluate(eta)
+        eta_dot = clf.F @ eta + clf.G @ mu
+        V_plus = clf.evaluate(eta + h * eta_dot)[0]
+        V_minus = clf.evaluate(eta - h * eta_dot)[0]
+        assert LfV + LgV @ mu == pytest.approx((V_plus - V_minus) / (2 * h), rel=1e-6, abs=1e-6)
+
+
+@pytest.mark.parametrize("rate", ["theory", "eq33", "source"])
+def test_max_multiplier_is_the_supremum_over_eta(rate):
+    """2 (rate V + L_f V) / |L_g V|^2 over many directions never exceeds max_multiplier and comes
+    within 0.1 % of it; for "theory" it is epsilon / 2, reached at y_dot = epsilon y."""
+    clf = ResClf(1, EPS, rate)
+    angles = np.linspace(0.0, np.pi, 20001)
+    ratios = []
+    for a in angles:
+        eta = np.array([np.cos(a), np.sin(a)])
+        V, LfV, LgV = clf.evaluate(eta)
+        if abs(LgV[0]) > 1e-9:
+            ratios.append(2 * (clf.rate * V + LfV) / LgV[0] ** 2)
+    assert max(ratios) <= clf.max_multiplier * (1 + 1e-9)
+    assert max(ratios) >= clf.max_multiplier * (1 - 1e-3)
+    if rate == "theory":
+        assert clf.max_multiplier == pytest.approx(EPS / 2, rel=1e-9)
+        V, LfV, LgV = clf.evaluate(np.array([1.0, EPS]))
+        assert 2 * (clf.rate * V + LfV) / LgV[0] ** 2 == pytest.approx(EPS / 2, rel=1e-9)
+
+
+def test_rate_conventions():
+    theory, eq33, source = (ResClf(2, EPS, r) for r in ("theory", "eq33", "source"))
+    assert theory.rate == pytest.approx(EPS / (1 + np.sqrt(3)))  # c3 = 1 / lambda_max(P)
+    assert theory.rate == pytest.approx(18.30, abs=0.01)
+    assert eq33.rate == EPS
+    assert source.rate == pytest.approx(EPS / np.max(np.linalg.eigvalsh(source.P)))
+    assert source.rate == pytest.approx(0.01155, abs=1e-5)
+    assert 1.0 / theory.normalization == pytest.approx(4330.7, abs=0.1)
+    with pytest.raises(ValueError, match="rate convention"):
+        ResClf(2, EPS, "fast")

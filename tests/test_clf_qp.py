@@ -156,3 +156,26 @@ def test_config_rejects_an_unknown_rate():
     with pytest.raises(ValueError, match="clf_rate"):
         ClfQpConfig(clf_rate="fast")
     assert dataclasses.replace(ClfQpConfig(), clf_rate="source").clf_rate == "source"
+
+
+def test_on_target_the_outputs_get_their_feed_forward_acceleration(robot, stance_state):
+    """A moving robot exactly on its targets (eta = 0) with a target acceleration: the QP plans
+    y_ddot = J v_dot + Jdot_v = y_d_ddot (drift Jdot v and feed-forward both enter L_f)."""
+    rng = np.random.default_rng(7)
+    state = stance_state.copy()
+    nq = len(state) - robot.nv
+    state[nq + 3 :] = 0.6 * rng.normal(size=robot.nv - 3)
+    snap = robot.evaluate(state)
+    builder = OutputBuilder(robot, snap)
+    y_dot = lambda row: float(row @ snap.v)  # noqa: E731
+    builder.com_x((snap.com[0], y_dot(snap.J_com[0]), 0.3))
+    builder.com_z((snap.com[1], y_dot(snap.J_com[1]), -0.5))
+    builder.torso_pitch((snap.torso_pitch, snap.torso_pitch_rate, 0.2))
+    outputs = builder.build()
+    np.testing.assert_allclose(outputs.eta(snap.v), 0.0, atol=1e-12)
+    assert np.max(np.abs(outputs.Jdot_v)) > 3e-2  # a drift worth checking
+    sol = _qp(robot).solve(snap, BOTH, outputs)
+    assert sol.result.ok
+    y_ddot = outputs.J @ sol.v_dot + outputs.Jdot_v
+    # (to 2e-3: r_u |u|^2 trades a little tracking for smaller torques)
+    np.testing.assert_allclose(y_ddot, [0.3, -0.5, 0.2], atol=2e-3)

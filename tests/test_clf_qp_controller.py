@@ -89,3 +89,24 @@ def test_infeasible_qp_holds_last_torques_and_counts(stance_state):
 def test_bad_period():
     with pytest.raises(ValueError, match="period must be positive"):
         ClfQpController(DEFAULT_MODEL, ClfQpConfig(), period=0.0)
+
+
+def test_standing_target_is_captured_once(stance_state):
+    """The COM target is the COM of the first tick: after the robot drifts 1 cm the target stays
+    where it was, so the controller pulls the COM back."""
+    from drake_biped.controller_io import TRACKED
+
+    controller = ClfQpController(DEFAULT_MODEL, ClfQpConfig())
+    context = controller.CreateDefaultContext()
+    port = controller.get_robot_state_input_port()
+    port.FixValue(context, stance_state)
+    context.SetDiscreteState(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    com0 = controller.robot.evaluate(stance_state).com.copy()
+    moved = stance_state.copy()
+    moved[0] += 0.01  # the base (and the COM) 1 cm forward
+    port.FixValue(context, moved)
+    context.SetDiscreteState(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    tracking = controller.GetOutputPort("output_tracking").Eval(context)
+    k, i = len(TRACKED), TRACKED.index("com_x")
+    assert tracking[k + i] == pytest.approx(com0[0], abs=1e-12)  # desired: the first COM
+    assert tracking[i] == pytest.approx(com0[0] + 0.01, abs=1e-9)  # actual: moved

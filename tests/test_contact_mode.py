@@ -103,3 +103,11 @@ def test_on_ground_reads_the_normal_forces():
     assert on_ground(None, CFG) is None
     wrench = np.array([0.0, CFG.contact_force + 1, 0.0, 5.0, CFG.contact_force - 1, 3.0])
     assert on_ground(wrench, CFG) == {"left": True, "right": False}
+
+
+def test_early_touchdown_is_read_on_the_swing_foot(schedule):
+    """Late in the swing, the stance foot on the ground and the swing foot in the air: still
+    single support (the stance foot's force says nothing about a touchdown)."""
+    swinging = _decide(schedule, 2.8, {"left": True, "right": False})
+    assert swinging.stance == ("left",) and swinging.swing == "right"
+    assert swinging.confirmed_step == NO_CONFIRMED_STEP

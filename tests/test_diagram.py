@@ -55,3 +55,31 @@ def test_every_scenario_runs_a_moment(path, tmp_path):
     assert not result.summary["fell"]
     assert result.summary["qp_failures"] == 0
     assert np.all(np.isfinite(result.log.u))
+
+
+def test_foot_sensor_puts_the_standing_zmp_under_the_com():
+    """50 ms of standing (the stand scenario, COM 3 cm ahead of the ankles): the ZMP of the
+    measured foot wrenches, x_sole - My / Fz, lies under the COM (a static robot), and the
+    feet carry its weight."""
+    from pydrake.systems.analysis import Simulator
+
+    built = build_diagram(load_scenario(Path(__file__).parent.parent / "diagrams" / "stand.yaml"))
+    simulator = Simulator(built.diagram)
+    context = simulator.get_mutable_context()
+    built.set_initial_state(context)
+    simulator.AdvanceTo(0.05)
+    wrench = built.diagram.GetOutputPort("foot_wrench").Eval(context).reshape(2, 3)
+    plant_context = built.plant.GetMyContextFromRoot(context)
+    com_x = built.plant.CalcCenterOfMassPositionInWorld(plant_context)[0]
+    soles = [
+        built.plant.CalcRelativeTransform(
+            plant_context, built.plant.world_frame(), built.plant.GetFrameByName(f"{leg}_sole")
+        ).translation()[0]
+        for leg in ("left", "right")
+    ]
+    fz = wrench[:, 1]
+    zmp = np.sum(np.array(soles) * fz - wrench[:, 2]) / np.sum(fz)
+    weight = built.plant.CalcTotalMass(plant_context) * 9.81
+    assert np.sum(fz) == pytest.approx(weight, rel=0.02)
+    assert zmp == pytest.approx(com_x, abs=3e-3)
+    assert abs(com_x - soles[0]) > 0.02  # the moment is not zero: its sign matters

@@ -281,3 +281,63 @@ def test_closed_loop_walk_with_the_source_cost(schedule):
     """The source's COM cost walks the LIPM too (ZMP inside its bounds, one step per step)."""
     cfg = MpcConfig(com_height=Z0, cost="source")
     _walk_checks(simulate_closed_loop(LipmMpc(cfg, schedule), np.zeros(3)), schedule)
+
+
+def test_capture_region_is_continuous_across_phase_changes():
+    """The backward recursion through phases of unequal length (1.2 s first DS, 2 s SS, 0.5 s
+    DS): the region just before a phase change equals the region just after it."""
+    sched = GaitSchedule(GaitConfig(num_steps=3, t_ss=2.0, t_ds=0.5, initial_ds=1.2))
+    region = LipmMpc(MpcConfig(com_height=Z0), sched).capture_region
+    for phase in sched.phases[1:]:
+        before, after = region(phase.t_start - 1e-9), region(phase.t_start)
+        np.testing.assert_allclose(before, after, atol=1e-6)
+
+
+def _fake_solution(mpc, U):
+    """Makes the MPC's QP return U as an optimal solution (to exercise the post-solve checks)."""
+    qp = mpc._qp()
+    real = qp.solve
+
+    def solve(initial_guess=None):
+        result = real(initial_guess)
+        result.x = np.asarray(U, dtype=float)
+        result.ok = True
+        return result
+
+    qp.solve = solve
+
+
+def test_a_solution_outside_the_zmp_bounds_is_never_returned(schedule):
+    mpc = LipmMpc(MpcConfig(com_height=Z0), schedule)
+    _fake_solution(mpc, np.full(mpc.config.horizon_steps, 1.0))  # the ZMP runs off at 1 m/s
+    with pytest.raises(InfeasiblePlanError, match="leaves"):
+        mpc.plan(0.5, np.zeros(3))
+
+
+def test_a_solution_whose_com_cannot_be_caught_is_never_returned():
+    """At the end of a one-step walk, the COM 1 cm ahead of the ZMP and moving at 0.2 m/s: a
+    constant ZMP (U = 0) stays inside the final support but the COM runs away."""
+    sched = GaitSchedule(GaitConfig(num_steps=1))
+    mpc = LipmMpc(MpcConfig(com_height=Z0), sched)
+    x_mid = sched.final_midpoint
+    _fake_solution(mpc, np.zeros(mpc.config.horizon_steps))
+    with pytest.raises(InfeasiblePlanError, match="cannot be caught"):
+        mpc.plan(sched.end_time - 0.5, np.array([x_mid + 0.01, 0.2, x_mid]))
+
+
+def test_a_solution_missing_the_terminal_goal_is_never_returned():
+    sched = GaitSchedule(GaitConfig(num_steps=1))
+    mpc = LipmMpc(MpcConfig(com_height=Z0, terminal_constraints=True), sched)
+    _fake_solution(mpc, np.zeros(mpc.config.horizon_steps))
+    x_mid = sched.final_midpoint
+    with pytest.raises(InfeasiblePlanError, match="terminal COM misses"):
+        mpc.plan(sched.end_time - 0.5, np.array([x_mid + 1e-3, 0.0, x_mid]))
+
+
+def test_interpolation_starts_from_the_previous_sample(schedule):
+    """Past the middle of a sample (0.63 of it) the state still follows from sample k."""
+    mpc = LipmMpc(MpcConfig(com_height=Z0), schedule)
+    plan = mpc.plan(2.0, np.array([0.06, 0.03, 0.06]))
+    t = plan.times[4] + 0.063
+    expected = lipm_state_at(plan.X[4], plan.U[4], 0.063, mpc.config.omega)
+    np.testing.assert_allclose(plan.state_at(t), expected, atol=1e-14)

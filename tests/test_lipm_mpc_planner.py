@@ -118,3 +118,20 @@ def test_constructor_validation(mpc):
         LipmMpcPlanner(mpc, replan_period=0.0)
     with pytest.raises(ValueError, match="initial_zmp"):
         LipmMpcPlanner(mpc, initial_zmp=float("nan"))
+
+
+def test_replans_start_from_the_plans_own_zmp_not_the_com(mpc):
+    """The chapter's third change: a re-plan takes the COM position and velocity measured now
+    and the ZMP of the running plan (no ZMP feedback), never the COM as the ZMP."""
+    planner = LipmMpcPlanner(mpc)
+    context = planner.CreateDefaultContext()
+    planner.GetInputPort("com_state").FixValue(context, np.array([0.03, 0.05]))
+    simulator = Simulator(planner, context)
+    simulator.Initialize()  # the first plan starts with the ZMP under the COM
+    first = planner.GetOutputPort("horizon").Eval(context).reshape(N + 1, 4).copy()
+    simulator.AdvanceTo(0.15)
+    horizon = planner.GetOutputPort("horizon").Eval(context).reshape(N + 1, 4)
+    assert horizon[0, 0] == pytest.approx(0.1)
+    np.testing.assert_allclose(horizon[0, 1:3], [0.03, 0.05])
+    assert horizon[0, 3] == pytest.approx(first[1, 3], abs=1e-9)  # the plan's ZMP at 0.1 s
+    assert abs(horizon[0, 3] - 0.03) > 1e-3

@@ -60,3 +60,28 @@ def test_loading_does_not_share_mutable_defaults():
     a = load_scenario_string("duration: 1")
     b = load_scenario_string("duration: 2")
     assert a.controller.qp is not b.controller.qp
+
+
+@pytest.mark.parametrize(
+    "qp, gait",
+    [("{zmp_back: -0.03}", "{zmp_back: -0.05}"), ("{zmp_front: 0.12}", "{zmp_front: 0.135}")],
+    ids=["back", "front"],
+)
+def test_both_mpc_zmp_bounds_must_lie_within_the_qps(qp, gait):
+    text = f"controller: {{kind: zmp_walking, qp: {qp}}}\ngait: {gait}"
+    with pytest.raises(ScenarioError, match="must lie within the CLF-QP's"):
+        load_scenario_string(text, source="test.yaml")
+
+
+def test_new_options_load_and_bad_values_name_the_key():
+    text = (
+        "controller: {kind: unified_qp, synthesis_zmp: source, qp: {clf_rate: eq33}}\n"
+        "planner: {cost: source, w3: 0.2}"
+    )
+    s = load_scenario_string(text)
+    assert s.controller.synthesis_zmp == "source" and s.controller.qp.clf_rate == "eq33"
+    assert s.planner.mpc_config(0.6).cost == "source" and s.planner.mpc_config(0.6).w3 == 0.2
+    with pytest.raises(ScenarioError, match="MpcConfig.cost"):
+        load_scenario_string("controller: {kind: zmp_walking}\nplanner: {cost: zmp}")
+    with pytest.raises(ScenarioError, match="clf_rate"):
+        load_scenario_string("controller: {qp: {clf_rate: fast}}")

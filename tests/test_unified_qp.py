@@ -177,3 +177,19 @@ def test_bad_arguments(robot, setup):
     qp = UnifiedQp(clf, robot.B, mpc, schedule, H)
     with pytest.raises(ValueError, match="unknown contact mode"):
         qp.assemble(snap, ("hands",), _outputs(robot, snap, BOTH), T_DS, 0.0)
+
+
+@pytest.mark.parametrize("stance, t", [(BOTH, T_DS), (("left",), T_SS)], ids=["ds", "ss"])
+def test_synthesis_holds_for_a_moving_robot(robot, setup, stance, t):
+    """With the joints moving the COM has a bias acceleration Jdot v: the synthesis equality
+    must still equate the full model's COM acceleration with the LIPM's."""
+    qp, snap, _ = _case(robot, setup, stance)
+    rng = np.random.default_rng(5)
+    state = np.concatenate([snap.q, snap.v])
+    state[len(snap.q) + 3 :] = 0.8 * rng.normal(size=robot.nv - 3)  # joint velocities
+    moving = robot.evaluate(state)
+    assert abs(moving.com_Jdot_v[0]) > 1e-2  # a bias worth checking
+    zmp_state = float(moving.com[0]) - 0.01
+    sol = qp.solve(moving, stance, _outputs(robot, moving, stance), t, zmp_state)
+    assert sol.ok, sol.result.status
+    assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-7)

@@ -1,0 +1,98 @@
+"""Mutation testing of the ZMP half: applies each mutant of mutants.py alone to a COPY of the
+repository and runs the fast test suite there; a mutant is killed when a test fails.
+
+    python tests/mutation/run_mutants.py --copy /tmp/mut-x [--rev HEAD] [--only id ...]
+
+--copy is a folder for a git worktree of --rev (created if missing; the shared checkout is never
+mutated). Per mutant the test files most likely to kill it run first (stop at the first failure),
+then, if it survived, the whole fast suite. Prints one line per mutant and the score; writes
+mutation_results.json in the copy.
+"""
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from mutants import MUTANTS  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+# The tests to try first, by the mutated file's name.
+FIRST = {
+    "clf.py": ["tests/test_clf.py", "tests/test_clf_qp.py"],
+    "clf_qp.py": ["tests/test_clf_qp.py", "tests/test_clf_qp_controller.py"],
+    "lipm.py": ["tests/test_lipm.py"],
+    "lipm_mpc_problem.py": ["tests/test_lipm_mpc.py"],
+    "lipm_mpc.py": ["tests/test_lipm_mpc.py"],
+    "unified_qp.py": ["tests/test_unified_qp.py"],
+    "metrics.py": ["tests/test_metrics.py"],
+    "scenario.py": ["tests/test_scenario.py"],
+    "contact_mode.py": ["tests/test_contact_mode.py"],
+    "compare.py": ["tests/test_compare.py"],
+}
+
+
+def _pytest(copy: Path, python: str, args: list[str]) -> bool:
+    """True when every selected test passes."""
+    cmd = [python, "-m", "pytest", "-x", "-q", "-m", "not slow", "-p", "no:cacheprovider", *args]
+    return subprocess.run(cmd, cwd=copy, capture_output=True).returncode == 0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--copy", required=True, type=Path)
+    parser.add_argument("--rev", default="HEAD")
+    parser.add_argument("--only", nargs="*")
+    args = parser.parse_args()
+    copy = args.copy.resolve()
+    if copy == REPO or REPO in copy.parents:
+        sys.exit("--copy must lie outside the repository")
+    if not copy.exists():
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", str(copy), args.rev], cwd=REPO, check=True
+        )
+    python = sys.executable
+    where = subprocess.run(
+        [python, "-c", "import drake_biped; print(drake_biped.__file__)"],
+        cwd=copy,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    if not where.startswith(str(copy)):
+        sys.exit(f"the copy imports drake_biped from {where}, not from {copy}")
+    if not _pytest(copy, python, []):
+        sys.exit("the unmutated copy fails its fast tests")
+    results = {}
+    for mid, file, subs, what in MUTANTS:
+        if args.only and mid not in args.only:
+            continue
+        path = copy / file
+        original = path.read_text()
+        applied = next(((a, b) for a, b in subs if original.count(a) == 1), None)
+        if applied is None:
+            results[mid] = "n/a"
+            print(f"{mid:32s} n/a", flush=True)
+            continue
+        start = time.perf_counter()
+        path.write_text(original.replace(*applied))
+        try:
+            first = [f for f in FIRST.get(Path(file).name, []) if (copy / f).exists()]
+            survived = (not first or _pytest(copy, python, first)) and _pytest(copy, python, [])
+        finally:
+            path.write_text(original)
+        results[mid] = "survived" if survived else "killed"
+        print(
+            f"{mid:32s} {results[mid]:9s} {time.perf_counter() - start:5.1f} s  {what}", flush=True
+        )
+    scored = [r for r in results.values() if r != "n/a"]
+    killed = scored.count("killed")
+    print(f"killed {killed} of {len(scored)} ({100 * killed / max(len(scored), 1):.1f} %)")
+    (copy / "mutation_results.json").write_text(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()
