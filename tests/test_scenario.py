@@ -85,3 +85,11 @@ def test_new_options_load_and_bad_values_name_the_key():
         load_scenario_string("controller: {kind: zmp_walking}\nplanner: {cost: zmp}")
     with pytest.raises(ScenarioError, match="clf_rate"):
         load_scenario_string("controller: {qp: {clf_rate: fast}}")
+
+
+STUDIES = sorted((Path(__file__).parent.parent / "diagrams" / "studies").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)
+def test_every_study_scenario_loads(path):
+    assert load_scenario(path).name == path.stem

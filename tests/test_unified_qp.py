@@ -193,3 +193,21 @@ def test_synthesis_holds_for_a_moving_robot(robot, setup, stance, t):
     sol = qp.solve(moving, stance, _outputs(robot, moving, stance), t, zmp_state)
     assert sol.ok, sol.result.status
     assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-7)
+
+
+def test_a_solution_whose_plan_leaves_the_zmp_bounds_is_not_ok(robot, setup):
+    """The post-solve check: a 'solved' result whose predicted ZMP leaves eq. 28's bounds (here
+    forced: y = 1 m on every sample) is reported as failed, so the controller holds."""
+    qp, snap, outputs = _case(robot, setup, BOTH)
+    solver = qp._qps[BOTH]
+    real = solver.solve
+
+    def solve(initial_guess=None):
+        result = real(initial_guess)
+        result.x = result.x.copy()
+        result.x[qp.y_cols] = 1.0
+        return result
+
+    solver.solve = solve
+    sol = qp.solve(snap, BOTH, outputs, T_DS, float(snap.com[0]))
+    assert sol.result.ok and not sol.ok
