@@ -13,6 +13,8 @@ Two measures of torque chattering, both over every joint and tick of the run:
   Fig. 2 (left), not the torque profile of a step; also within single and within double support
   (the controller's mode), leaving out the windows across a contact switch, where the torques
   step on purpose.
+Both, and the peak torque, are taken up to the first failed QP tick of a run (`first_qp_failure_s`;
+the whole run when none failed): after it the controller holds its last torques.
 """
 
 import csv
@@ -154,8 +156,13 @@ def comparison_row(run: ComparedRun) -> dict:
     m = s.get("metrics", {})
     rms = m.get("output_rms", {})
     skip = 1  # the first tick includes initialization
-    t, u = log.t[skip:], log.u[skip:]
-    mode = log.diagnostics[skip:, DIAGNOSTICS.index("mode")]  # the controller's
+    failures = log.diagnostics[:, DIAGNOSTICS.index("num_failures")]
+    failed = np.flatnonzero(failures > failures[0])
+    # The torque measures stop at the first failed tick: after it the controller holds torques
+    # and, if it does not recover, the robot falls; neither is the controller's chattering.
+    end = int(failed[0]) if len(failed) else len(log.t)
+    t, u = log.t[skip:end], log.u[skip:end]
+    mode = log.diagnostics[skip:end, DIAGNOSTICS.index("mode")]  # the controller's
     steady = steady_samples(t, mode)
     single = mode != 0
     row = {
@@ -179,6 +186,7 @@ def comparison_row(run: ComparedRun) -> dict:
             "torque_chatter_ss_Nm": torque_chatter_rms(t, u, where=single & steady),
             "torque_chatter_ds_Nm": torque_chatter_rms(t, u, where=~single & steady),
             "qp_failures": s.get("qp_failures"),
+            "first_qp_failure_s": float(log.t[end]) if len(failed) else None,
             "tick_median_us": s.get("tick_median_us"),
             "tick_p99_us": s.get("tick_p99_us"),
             "qp_solve_median_us": s.get("qp_solve_median_us"),

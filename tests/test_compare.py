@@ -171,3 +171,17 @@ def test_steady_samples_leave_out_windows_across_a_switch():
     assert not steady[45:55].any()
     assert steady[:45].all() and steady[55:].all()
     assert steady_samples(t, np.zeros(100)).all()
+
+
+def test_torque_measures_stop_at_the_first_failed_tick(robot, tmp_path):
+    log = _log(robot)
+    log.diagnostics[300:, DIAGNOSTICS.index("num_failures")] = 1.0 + np.arange(100)
+    log.u[300:] = 25.0 * (-1.0) ** np.arange(100)[:, None]  # what a held, falling run might do
+    log.save(tmp_path / "log.npz")
+    (tmp_path / "summary.json").write_text(json.dumps({**SUMMARY, "qp_failures": 100}))
+    row = comparison_row(load_run(tmp_path, "failing"))
+    assert row["first_qp_failure_s"] == pytest.approx(log.t[300])
+    assert row["torque_rate_rms_Nm_per_s"] == pytest.approx(
+        torque_rate_rms(log.t[1:300], log.u[1:300])
+    )
+    assert row["peak_torque_Nm"] < 1.0

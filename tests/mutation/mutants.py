@@ -484,3 +484,117 @@ MUTANTS = [
         "per-phase chatter keeps the windows across a contact switch",
     ),
 ]
+
+# Written after the tests of issue 15 were (not aimed at by any of them): an estimate of how
+# well the suite catches bugs nobody listed. Run with run_mutants.py --set new.
+NEW_MUTANTS = [
+    (
+        "clf_multiplier_half",
+        D + "clf.py",
+        [("return 2.0 * float(eta0 @ M @ eta0", "return 1.0 * float(eta0 @ M @ eta0")],
+        "the exact penalty's multiplier halved",
+    ),
+    (
+        "clf_multiplier_line",
+        D + "clf.py",
+        [("w = np.array([-n[1], n[0]])", "w = np.array([n[1], n[0]])")],
+        "the multiplier maximized along the wrong line",
+    ),
+    (
+        "qp_bias_sign",
+        D + "clf_qp.py",
+        [("    rhs[:nv, nu] = -snap.bias\n", "    rhs[:nv, nu] = snap.bias\n")],
+        "the bias forces with the wrong sign in the contact dynamics",
+    ),
+    (
+        "qp_no_torque_regularization",
+        D + "clf_qp.py",
+        [
+            (
+                "H[:nu, :nu] = 2.0 * (A.T @ A) + self._torque_regularization",
+                "H[:nu, :nu] = 2.0 * (A.T @ A)",
+            )
+        ],
+        "no torque regularization",
+    ),
+    (
+        "qp_backward_friction_sign",
+        D + "clf_qp.py",
+        [("[-1.0, -friction, 0.0],", "[-1.0, friction, 0.0],")],
+        "the backward friction row with the wrong sign",
+    ),
+    (
+        "mpc_discount_off_by_one",
+        D + "lipm_mpc_problem.py",
+        [("self.discount = lam ** (-n)", "self.discount = lam ** (-(n - 1))")],
+        "the capture-point row's discount off by one sample",
+    ),
+    (
+        "mpc_source_w3_is_w2",
+        D + "lipm_mpc_problem.py",
+        [("cfg.w3 * (s.B_v.T @ vel_offset)", "cfg.w2 * (s.B_v.T @ vel_offset)")],
+        "the source cost's velocity term weighted by w2 in f",
+    ),
+    (
+        "unified_source_keeps_lipm_zmp",
+        D + "unified_qp.py",
+        [
+            (
+                'return float(snap.com[0]) if self.synthesis_zmp == "source" else zmp_state',
+                "return zmp_state",
+            )
+        ],
+        "the source reading keeps the LIPM's own ZMP state",
+    ),
+    (
+        "unified_source_lead_h",
+        D + "unified_qp.py",
+        [('"source": SOURCE_ZMP_LEAD,', '"source": control_period,')],
+        "the source reading with a lead of one tick",
+    ),
+    (
+        "metrics_zmp_without_weight",
+        D + "metrics.py",
+        [("zmp[total < CONTACT_FORCE] = np.nan", "zmp[total < 0.0] = np.nan")],
+        "a ZMP reported while the robot is in the air",
+    ),
+    (
+        "contact_late_press_up",
+        D + "contact_mode.py",
+        [
+            (
+                "p = np.array([phase.landing_x, -config.late_press_depth, 0.0])",
+                "p = np.array([phase.landing_x, config.late_press_depth, 0.0])",
+            )
+        ],
+        "a late swing foot aims above the ground",
+    ),
+    (
+        "lipm_exact_A",
+        D + "lipm.py",
+        [
+            (
+                "[[ch, sh / omega, 1.0 - ch], [omega * sh, ch, -omega * sh]",
+                "[[ch, sh / omega, ch - 1.0], [omega * sh, ch, -omega * sh]",
+            )
+        ],
+        "the exact discretization's ZMP column of x_c with the wrong sign",
+    ),
+    (
+        "scenario_replan_unchecked",
+        D + "scenario.py",
+        [
+            (
+                "and not scenario.planner.replan_period > 0:",
+                "and False:",
+            )
+        ],
+        "a non-positive re-plan period accepted",
+    ),
+    (
+        "compare_no_failure_cut",
+        D + "compare.py",
+        [("end = int(failed[0]) if len(failed) else len(log.t)", "end = len(log.t)")],
+        "torque measures over the held ticks after a failure",
+    ),
+]

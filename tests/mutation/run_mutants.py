@@ -1,12 +1,13 @@
 """Mutation testing of the ZMP half: applies each mutant of mutants.py alone to a COPY of the
 repository and runs the fast test suite there; a mutant is killed when a test fails.
 
-    python tests/mutation/run_mutants.py --copy /tmp/mut-x [--rev HEAD] [--only id ...]
+    python tests/mutation/run_mutants.py --copy /tmp/mut-x [--rev HEAD] [--set issue|new]
+        [--only id ...]
 
 --copy is a folder for a git worktree of --rev (created if missing; the shared checkout is never
 mutated). Per mutant the test files most likely to kill it run first (stop at the first failure),
 then, if it survived, the whole fast suite. Prints one line per mutant and the score; writes
-mutation_results.json in the copy.
+mutation_results_<set>.json in the copy. docs/mutation.md has the scores.
 """
 
 import argparse
@@ -17,7 +18,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from mutants import MUTANTS  # noqa: E402
+from mutants import MUTANTS, NEW_MUTANTS  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 # The tests to try first, by the mutated file's name.
@@ -46,6 +47,7 @@ def main() -> None:
     parser.add_argument("--copy", required=True, type=Path)
     parser.add_argument("--rev", default="HEAD")
     parser.add_argument("--only", nargs="*")
+    parser.add_argument("--set", choices=("issue", "new"), default="issue", help="which list")
     args = parser.parse_args()
     copy = args.copy.resolve()
     if copy == REPO or REPO in copy.parents:
@@ -67,7 +69,7 @@ def main() -> None:
     if not _pytest(copy, python, []):
         sys.exit("the unmutated copy fails its fast tests")
     results = {}
-    for mid, file, subs, what in MUTANTS:
+    for mid, file, subs, what in MUTANTS if args.set == "issue" else NEW_MUTANTS:
         if args.only and mid not in args.only:
             continue
         path = copy / file
@@ -91,7 +93,7 @@ def main() -> None:
     scored = [r for r in results.values() if r != "n/a"]
     killed = scored.count("killed")
     print(f"killed {killed} of {len(scored)} ({100 * killed / max(len(scored), 1):.1f} %)")
-    (copy / "mutation_results.json").write_text(json.dumps(results, indent=1))
+    (copy / f"mutation_results_{args.set}.json").write_text(json.dumps(results, indent=1))
 
 
 if __name__ == "__main__":
