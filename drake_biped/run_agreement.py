@@ -59,6 +59,6 @@ def agreement_table(rows: list[FigureAgreement], names: tuple[str, str]) -> str:
         a, b = (f"{v:.6g}" for v in row.values)
         verdict = "yes" if row.ok else "NO"
         lines.append(
-            f"| {row.label} | {a} | {b} | {100 * row.relative_difference:.3f} % | {verdict} |"
+            f"| {row.label} | {a} | {b} | {100 * row.relative_difference:.2g} % | {verdict} |"
         )
     return "\n".join(lines)

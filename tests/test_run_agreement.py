@@ -47,4 +47,4 @@ def test_reads_a_run_folder_or_its_file_and_tabulates(tmp_path):
     (tmp_path / "summary.json").write_text(json.dumps(summary()))
     assert load_summary(tmp_path) == load_summary(tmp_path / "summary.json") == summary()
     table = agreement_table(compare_walks(summary(), summary(slip=6e-6)), ("old", "new"))
-    assert "| stance slip max [um] | 5 | 6 | 16.667 % | NO |" in table
+    assert "| stance slip max [um] | 5 | 6 | 17 % | NO |" in table
