@@ -55,3 +55,11 @@ def test_a_step_counts_only_where_it_was_planned():
     assert steps_completed(log, soles, in_contact, schedule) >= 1
     soles[t >= first.t_touchdown, i, 0] = first.x + 0.05  # lands 5 cm long
     assert steps_completed(log, soles, in_contact, schedule) == 0
+
+
+def test_no_zmp_without_ground_contact():
+    """In the air (both feet below the contact threshold) the ZMP is undefined: NaN."""
+    wrench = np.array([[[0.0, 3.0, 0.1], [0.0, 2.0, 0.0]]])
+    soles = np.zeros((1, 2, 3))
+    zmp, in_contact = measured_zmp(SimpleNamespace(foot_wrench=wrench), soles)
+    assert np.isnan(zmp[0]) and not in_contact.any()

@@ -93,3 +93,8 @@ STUDIES = sorted((Path(__file__).parent.parent / "diagrams" / "studies").glob("*
 @pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)
 def test_every_study_scenario_loads(path):
     assert load_scenario(path).name == path.stem
+
+
+def test_the_separate_planner_needs_a_positive_replan_period():
+    with pytest.raises(ScenarioError, match="replan_period must be positive"):
+        load_scenario_string("controller: {kind: zmp_walking}\nplanner: {replan_period: 0.0}")
