@@ -139,6 +139,10 @@ class HumanOutputs:
         """c_p: p_hip = c_p q and p_hip_dot = c_p v (constant; do not modify)."""
         return self._rows[stance][0]
 
+    def foot_row(self, leg: str) -> np.ndarray:
+        """The row giving `leg`'s absolute foot pitch from q (0 = flat)."""
+        return self._link_rows(leg)[2]
+
     def actual_rows(self, stance: str) -> np.ndarray:
         """C2: y2^a = C2 q (constant; do not modify)."""
         return self._rows[stance][1:]
@@ -177,29 +181,47 @@ class HumanOutputs:
         """The state with y2 = 0, y2_dot = 0 at phase `tau`, hip velocity `p_hip_dot`, the
         stance sole flat at (stance_sole_x, 0) and at rest, and its accelerations for
         `p_hip_ddot` (y2_ddot = 0, stance sole acceleration zero). One 7x7 solve per order."""
+        q, v, vdot = self.surface_states(
+            np.array([tau]), p_hip_dot, stance, params, stance_sole_x, p_hip_ddot
+        )
+        return SurfaceState(q=q[0], v=v[0], vdot=vdot[0])
+
+    def surface_states(
+        self,
+        tau: np.ndarray,
+        p_hip_dot: float,
+        stance: str,
+        params: PhaseParams,
+        stance_sole_x: float = 0.0,
+        p_hip_ddot: float = 0.0,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """surface_state at each phase of `tau` (n,): (q, v, vdot), each (n, nq)."""
         idx, g = self.indices, self.geometry
         inv = self._inverse[stance]
         alpha, vh = params.alpha, params.v_hip
+        tau = np.asarray(tau, dtype=float)[:, None]
+        n = tau.shape[0]
         tau_dot, tau_ddot = p_hip_dot / vh, p_hip_ddot / vh
-        d, d1, d2 = cwf(alpha, tau), cwf_dot(alpha, tau), cwf_ddot(alpha, tau)
-        zero = np.zeros(1)
+        d, d1, d2 = cwf(alpha, tau), cwf_dot(alpha, tau), cwf_ddot(alpha, tau)  # (n, 5)
+        ones, zero = np.ones((n, 1)), np.zeros((n, 1))
         p_hip = params.p_hip_plus + vh * tau
-        ang = inv @ np.concatenate([[p_hip], d, zero])
-        ang_dot = inv @ np.concatenate([[p_hip_dot], d1 * tau_dot, zero])
-        ang_ddot = inv @ np.concatenate([[p_hip_ddot], d2 * tau_dot**2 + d1 * tau_ddot, zero])
+        ang = np.hstack([p_hip, d, zero]) @ inv.T
+        ang_dot = np.hstack([p_hip_dot * ones, d1 * tau_dot, zero]) @ inv.T
+        ang_ddot = np.hstack([p_hip_ddot * ones, d2 * tau_dot**2 + d1 * tau_ddot, zero]) @ inv.T
         cols = self._angle_columns()
-        q, v, vdot = np.zeros(idx.nq), np.zeros(idx.nv), np.zeros(idx.nv)
-        q[cols], v[cols], vdot[cols] = ang, ang_dot, ang_ddot
+        q, v, vdot = np.zeros((n, idx.nq)), np.zeros((n, idx.nv)), np.zeros((n, idx.nv))
+        q[:, cols], v[:, cols], vdot[:, cols] = ang, ang_dot, ang_ddot
         # The hip from the stance ankle, exactly (the linearization is only in the outputs).
         st, ss, _ = self._link_rows(stance)
-        hip_pos = np.array([stance_sole_x, g.ankle_height])
-        hip_vel, hip_acc = np.zeros(2), np.zeros(2)
+        hip_pos = np.tile([stance_sole_x, g.ankle_height], (n, 1))
+        hip_vel, hip_acc = np.zeros((n, 2)), np.zeros((n, 2))
         for length, row in ((g.thigh, st), (g.shin, ss)):
-            a, a_dot, a_ddot = row @ q, row @ v, row @ vdot
-            dir_, perp = np.array([np.sin(a), -np.cos(a)]), np.array([np.cos(a), np.sin(a)])
+            a, a_dot, a_ddot = (q @ row)[:, None], (v @ row)[:, None], (vdot @ row)[:, None]
+            dir_ = np.hstack([np.sin(a), -np.cos(a)])
+            perp = np.hstack([np.cos(a), np.sin(a)])
             hip_pos = hip_pos - length * dir_
             hip_vel = hip_vel - length * perp * a_dot
             hip_acc = hip_acc - length * (perp * a_ddot - dir_ * a_dot**2)
         base = [idx.base_x, idx.base_z]
-        q[base], v[base], vdot[base] = hip_pos, hip_vel, hip_acc
-        return SurfaceState(q=q, v=v, vdot=vdot)
+        q[:, base], v[:, base], vdot[:, base] = hip_pos, hip_vel, hip_acc
+        return q, v, vdot

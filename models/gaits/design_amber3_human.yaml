@@ -1,0 +1,21 @@
+# Settings of apps/optimize_gait.py for amber3_human.urdf (drake_biped.human_inspired.gait_file.GaitDesignConfig).
+stance: left
+path_samples: 21
+cost_samples: 26
+output_weights: [1.0, 1.0, 1.0, 1.0, 0.1]
+v_hip_weight: 0.0
+min_normal_force: 0.1
+friction: 0.7
+cop_margin: 0.01
+joint_margin: 0.02
+torque_fraction: 1.0
+clearance: 0.02
+min_guard_descent: 0.02
+min_step_length: 0.1
+min_hip_velocity_ratio: [0.5, 0.6, 0.7]
+v_hip_bounds: [0.2, 1.2]
+step_time_bounds: [0.3, 0.9]
+solver: snopt
+major_iterations: 500
+optimality_tolerance: 0.0001
+feasibility_tolerance: 1.0e-06

@@ -1,0 +1,132 @@
+"""The committed PHZD gaits (eqs. 51-52): constraints and PHZD residual recomputed from the
+files, periodicity through the impact, inverse dynamics against Drake's, model checks, and the
+infeasibility report."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import MultibodyForces
+
+from drake_biped.human_inspired.gait_file import (
+    GAITS_DIR,
+    GaitModelError,
+    load_gait,
+    save_gait,
+)
+from drake_biped.human_inspired.human_data import load_human_fit
+from drake_biped.human_inspired.phzd import (
+    PhzdProblem,
+    design_of,
+    optimize,
+    optimize_staged,
+)
+
+MODELS = {
+    "amber3_human": "package://drake_biped/amber3_human.urdf",
+    "amber3": "package://drake_biped/amber3.urdf",
+}
+TOLERANCE = 1e-6  # the issue's: every constraint to 1e-6
+
+
+@pytest.fixture(scope="module", params=sorted(MODELS))
+def committed(request):
+    model = MODELS[request.param]
+    gait = load_gait(GAITS_DIR / f"{request.param}.yaml", model)
+    human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
+    return gait, PhzdProblem(model, human, gait.design)
+
+
+def test_committed_gait_satisfies_every_constraint(committed):
+    gait, problem = committed
+    z = design_of(gait).pack()
+    problem.min_hip_velocity_ratio = gait.design.min_hip_velocity_ratio[-1]
+    residuals = problem.residuals(z)
+    assert residuals.max() <= TOLERANCE, problem.violated(z, TOLERANCE)
+    assert residuals.max() == pytest.approx(gait.max_constraint_residual, rel=1e-6, abs=1e-12)
+    assert problem.phzd_residual(z) == pytest.approx(gait.phzd_residual, rel=1e-6, abs=1e-12)
+    assert problem.phzd_residual(z) <= TOLERANCE
+    assert problem.cost(z) == pytest.approx(gait.cost, rel=1e-9)
+    impact = problem.impact(design_of(gait))
+    assert impact.step_length == pytest.approx(gait.step_length, rel=1e-9)
+    assert impact.hip_velocity_ratio >= gait.design.min_hip_velocity_ratio[-1] - TOLERANCE
+
+
+def test_committed_gait_is_periodic_through_the_impact(committed):
+    """x+ (after the impact and relabelling) is the surface state at tau = 0 with the hip
+    velocity the impact leaves: the PHZD conditions seen from the states."""
+    gait, problem = committed
+    design = design_of(gait)
+    impact = problem.impact(design)
+    nq = problem.robot.indices.nq
+    start = problem.outputs.surface_state(
+        0.0,
+        impact.hip_velocity_ratio * gait.v_hip,
+        gait.stance,
+        gait.params,
+        stance_sole_x=impact.step_length,
+    )
+    np.testing.assert_allclose(impact.post[:nq], start.q, atol=1e-5)
+    np.testing.assert_allclose(impact.post[nq:], start.v, atol=1e-5)
+    # The impact stops the landing sole and its impulse pushes up.
+    assert impact.impulse[1] > 0
+
+
+def test_step_profile_torques_match_drakes_inverse_dynamics(committed):
+    gait, problem = committed
+    plant, robot = problem.robot.plant, problem.robot
+    context = plant.CreateDefaultContext()
+    profile = problem.step_profile(design_of(gait), samples=7)
+    for q, v, u, wrench in zip(profile.q, profile.v, profile.u, profile.wrench, strict=True):
+        x = np.concatenate([q, v])
+        plant.SetPositionsAndVelocities(context, x)
+        forces = MultibodyForces(plant)
+        plant.CalcForceElementsContribution(context, forces)  # gravity (DRAKE_NOTES)
+        J = robot.evaluate(x).soles[gait.stance].J
+        forces.mutable_generalized_forces()[:] += J.T @ wrench
+        vdot = _vdot_at(problem, gait, q)
+        id_tau = plant.CalcInverseDynamics(context, vdot, forces)
+        np.testing.assert_allclose(id_tau, robot.B @ u, atol=1e-6)
+    # A human-like step: the stance foot carries about the body weight, torques within limits.
+    assert np.all(profile.wrench[:, 1] > 0.5 * problem.weight)
+    assert np.all(np.abs(profile.u) <= problem.geometry.torque_limit + 1e-6)
+
+
+def _vdot_at(problem, gait, q):
+    """The surface accelerations at the phase of q (p_hip_ddot = 0)."""
+    tau = gait.params.tau(float(problem.outputs.hip_row(gait.stance) @ q))
+    return problem.outputs.surface_state(tau, gait.v_hip, gait.stance, gait.params).vdot
+
+
+def test_loading_a_gait_for_another_model_is_an_error(tmp_path):
+    with pytest.raises(GaitModelError, match="optimized for"):
+        load_gait(GAITS_DIR / "amber3_human.yaml", MODELS["amber3"])
+    gait = load_gait(GAITS_DIR / "amber3.yaml")
+    changed = dataclasses.replace(gait, model_fingerprint={**gait.model_fingerprint, "mass": 1.0})
+    save_gait(changed, tmp_path / "changed.yaml")
+    with pytest.raises(GaitModelError, match="changed since"):
+        load_gait(tmp_path / "changed.yaml", MODELS["amber3"])
+
+
+def test_infeasible_design_reports_the_violated_constraints():
+    gait = load_gait(GAITS_DIR / "amber3.yaml", MODELS["amber3"])
+    human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
+    # A 1.5 m step is out of the legs' reach: the guard's step-length row must be named.
+    config = dataclasses.replace(
+        gait.design, min_step_length=1.5, path_samples=5, major_iterations=30
+    )
+    problem = PhzdProblem(MODELS["amber3"], human, config)
+    result = optimize(problem, design_of(gait), feasibility_only=True)
+    assert not result.success
+    names = [name for name, _ in result.violated]
+    assert names and all(amount > config.feasibility_tolerance for _, amount in result.violated)
+    assert any(name.startswith("guard_") or name.startswith("phzd_") for name in names)
+
+
+@pytest.mark.slow
+def test_rerunning_the_optimization_reproduces_the_committed_gait():
+    gait = load_gait(GAITS_DIR / "amber3.yaml", MODELS["amber3"])
+    human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
+    results = optimize_staged(PhzdProblem(MODELS["amber3"], human, gait.design))
+    assert results[-1].success
+    np.testing.assert_allclose(results[-1].design.pack(), design_of(gait).pack(), atol=1e-6)
