@@ -163,6 +163,7 @@ def comparison_row(run: ComparedRun) -> dict:
     end = int(failed[0]) if len(failed) else len(log.t)
     t, u = log.t[skip:end], log.u[skip:end]
     mode = log.diagnostics[skip:end, DIAGNOSTICS.index("mode")]  # the controller's
+    relaxation = log.diagnostics[skip:end, DIAGNOSTICS.index("clf_relaxation")]
     steady = steady_samples(t, mode)
     single = mode != 0
     row = {
@@ -185,6 +186,8 @@ def comparison_row(run: ComparedRun) -> dict:
             "torque_chatter_rms_Nm": torque_chatter_rms(t, u),
             "torque_chatter_ss_Nm": torque_chatter_rms(t, u, where=single & steady),
             "torque_chatter_ds_Nm": torque_chatter_rms(t, u, where=~single & steady),
+            # The largest CLF relaxation delta of eq. (33) [V/s] (0 when the CLF always held).
+            "clf_relaxation_max": float(np.max(relaxation)) if len(relaxation) else None,
             "qp_failures": s.get("qp_failures"),
             "first_qp_failure_s": float(log.t[end]) if len(failed) else None,
             "tick_median_us": s.get("tick_median_us"),
