@@ -224,7 +224,7 @@ def test_cross_check_with_drakes_zmp_planner(walks, schedule):
     difference, itself bounded by the error of our piecewise-linear ZMP against the smooth
     reference, dT^2 / 8 max |z''| = 0.75 mm (measured 0.12 mm in COM).
 
-    With the chapter's weights our ZMP lags the reference by cm (time constant sqrt(w1 / w2)
+    With eq. (36)'s default weights our ZMP lags the reference by cm (time constant sqrt(w1 / w2)
     ~ 3 s) while staying in its bounds, so the COMs differ by cm; the LIPM's bounded COM is the ZMP
     smoothed by a kernel of unit area, so the COM difference stays below the ZMP difference.
     """
