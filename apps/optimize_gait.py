@@ -64,6 +64,17 @@ def main() -> None:
         f"{gait.cost:.4g}, largest residual {gait.max_constraint_residual:.2g}, PHZD residual "
         f"{gait.phzd_residual:.2g}"
     )
+    profile = problem.step_profile(result.design, samples=201)
+    fz = profile.wrench[:, 1]
+    print(
+        f"ideal step (201 phases): peak |u| {abs(profile.u).max():.1f} N m (limit "
+        f"{problem.geometry.torque_limit.max():.1f}), stance F_z {fz.min() / problem.weight:.2f}"
+        f"-{fz.max() / problem.weight:.2f} body weights, |F_x/F_z| <= "
+        f"{abs(profile.wrench[:, 0] / fz).max():.2f}, CoP {100 * profile.cop.min():.1f} to "
+        f"{100 * profile.cop.max():.1f} cm (sole -{100 * problem.geometry.heel:.1f} to "
+        f"{100 * problem.geometry.toe:.1f}), swing heel up to "
+        f"{100 * profile.swing_heel_z.max():.1f} cm"
+    )
     if args.figure:
         plot_step(problem, result.design, args.figure)
         print(f"figure: {args.figure}")

@@ -12,7 +12,7 @@ torque_fraction: 1.0
 clearance: 0.02
 min_guard_descent: 0.02
 min_step_length: 0.1
-min_hip_velocity_ratio: [0.5, 0.6, 0.7]
+min_hip_velocity_ratio: [0.5, 0.6, 0.7, 0.75, 0.8, 0.85]
 v_hip_bounds: [0.2, 1.2]
 step_time_bounds: [0.3, 0.9]
 solver: snopt
