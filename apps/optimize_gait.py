@@ -3,10 +3,12 @@
     python apps/optimize_gait.py [--model package://drake_biped/amber3_human.urdf] \
         [--design models/gaits/design_amber3_human.yaml] [--solver snopt|ipopt] \
         [--output models/gaits/amber3_human.yaml] [--figure docs/figures/gait_amber3_human.png]
+    python apps/optimize_gait.py --check models/gaits/amber3_human.yaml [--figure ...]
 
 Writes the gait (typed YAML, gait_file.Gait) when every constraint holds; otherwise prints the
-violated constraints, worst first, and exits with status 1. The figure shows the ideal step
-open loop: joint angles, inverse-dynamics torques, the stance sole's forces and CoP, the swing
+violated constraints, worst first, and exits with status 1. `--check` re-evaluates a committed
+gait (residuals, the ideal step) without optimizing. The figure shows the ideal step open
+loop: joint angles, inverse-dynamics torques, the stance sole's forces and CoP, the swing
 foot's heel and toe heights.
 """
 
@@ -19,9 +21,55 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_load_typed
 
 from drake_biped.human_inspired.gait_figure import plot_step
-from drake_biped.human_inspired.gait_file import GAITS_DIR, GaitDesignConfig, save_gait
+from drake_biped.human_inspired.gait_file import (
+    GAITS_DIR,
+    GaitDesignConfig,
+    load_gait,
+    save_gait,
+)
 from drake_biped.human_inspired.human_data import load_human_fit
-from drake_biped.human_inspired.phzd import PhzdProblem, gait_from_result, optimize_staged
+from drake_biped.human_inspired.phzd import (
+    GaitDesign,
+    PhzdProblem,
+    design_of,
+    gait_from_result,
+    optimize_staged,
+)
+
+REPO = GAITS_DIR.parents[1]
+
+
+def report(problem: PhzdProblem, design: GaitDesign, figure: str | None) -> None:
+    z = design.pack()
+    impact = problem.impact(design)
+    print(
+        f"v_hip {design.v_hip:.3f} m/s, step {impact.step_length:.3f} m in "
+        f"{design.step_time:.3f} s, impact keeps {impact.hip_velocity_ratio:.2f} of v_hip; "
+        f"cost {problem.cost(z):.4g}, largest residual {problem.residuals(z).max():.2g}, "
+        f"PHZD residual {problem.phzd_residual(z):.2g}"
+    )
+    profile = problem.step_profile(design, samples=201)
+    g, fz = problem.geometry, profile.wrench[:, 1]
+    print(
+        f"ideal step (201 phases): peak |u| {abs(profile.u).max():.1f} N m (limit "
+        f"{g.torque_limit.max():.1f}), stance F_z {fz.min() / problem.weight:.2f}-"
+        f"{fz.max() / problem.weight:.2f} body weights, |F_x/F_z| <= "
+        f"{abs(profile.wrench[:, 0] / fz).max():.2f}, CoP {100 * profile.cop.min():.1f} to "
+        f"{100 * profile.cop.max():.1f} cm (sole -{100 * g.heel:.1f} to {100 * g.toe:.1f}), "
+        f"swing heel up to {100 * profile.swing_heel_z.max():.1f} cm"
+    )
+    if figure:
+        plot_step(problem, design, figure)
+        print(f"figure: {figure}")
+
+
+def check(path: str, figure: str | None) -> None:
+    gait = load_gait(path)
+    gait = load_gait(path, gait.model)  # the model must still be the one it was made for
+    problem = PhzdProblem(gait.model, load_human_fit(REPO / gait.human_fit), gait.design)
+    problem.min_hip_velocity_ratio = gait.design.min_hip_velocity_ratio[-1]
+    print(f"{path} ({gait.model}, {gait.solver}: {gait.solver_status}):")
+    report(problem, design_of(gait), figure)
 
 
 def main() -> None:
@@ -32,7 +80,11 @@ def main() -> None:
     parser.add_argument("--solver", choices=("snopt", "ipopt"), help="overrides the design's")
     parser.add_argument("--output", help="gait YAML (default: models/gaits/<model>.yaml)")
     parser.add_argument("--figure", help="PNG of the ideal step (default: none)")
+    parser.add_argument("--check", metavar="GAIT", help="re-evaluate a gait file, no solve")
     args = parser.parse_args()
+    if args.check:
+        check(args.check, args.figure)
+        return
     stem = Path(args.model).stem
     design_path = Path(args.design or GAITS_DIR / f"design_{stem}.yaml")
     config = (
@@ -42,7 +94,7 @@ def main() -> None:
     )
     if args.solver:
         config = dataclasses.replace(config, solver=args.solver)
-    human_path = Path(args.human_fit or GAITS_DIR / f"human_fit_{stem}.yaml")
+    human_path = Path(args.human_fit or GAITS_DIR / f"human_fit_{stem}.yaml").resolve()
     problem = PhzdProblem(args.model, load_human_fit(human_path), config)
     start = time.monotonic()
     results = optimize_staged(problem, log=print)
@@ -53,31 +105,11 @@ def main() -> None:
         for name, amount in result.violated[:20]:
             print(f"  {name}: {amount:.3g}")
         sys.exit(1)
-    gait = gait_from_result(
-        problem, result, human_fit=str(human_path.relative_to(GAITS_DIR.parents[1]))
-    )
+    gait = gait_from_result(problem, result, human_fit=str(human_path.relative_to(REPO)))
     output = Path(args.output or GAITS_DIR / f"{stem}.yaml")
     save_gait(gait, output)
-    print(
-        f"{output}: v_hip {gait.v_hip:.3f} m/s, step {gait.step_length:.3f} m in "
-        f"{gait.step_time:.3f} s, impact keeps {gait.hip_velocity_ratio:.2f} of v_hip; cost "
-        f"{gait.cost:.4g}, largest residual {gait.max_constraint_residual:.2g}, PHZD residual "
-        f"{gait.phzd_residual:.2g}"
-    )
-    profile = problem.step_profile(result.design, samples=201)
-    fz = profile.wrench[:, 1]
-    print(
-        f"ideal step (201 phases): peak |u| {abs(profile.u).max():.1f} N m (limit "
-        f"{problem.geometry.torque_limit.max():.1f}), stance F_z {fz.min() / problem.weight:.2f}"
-        f"-{fz.max() / problem.weight:.2f} body weights, |F_x/F_z| <= "
-        f"{abs(profile.wrench[:, 0] / fz).max():.2f}, CoP {100 * profile.cop.min():.1f} to "
-        f"{100 * profile.cop.max():.1f} cm (sole -{100 * problem.geometry.heel:.1f} to "
-        f"{100 * problem.geometry.toe:.1f}), swing heel up to "
-        f"{100 * profile.swing_heel_z.max():.1f} cm"
-    )
-    if args.figure:
-        plot_step(problem, result.design, args.figure)
-        print(f"figure: {args.figure}")
+    print(f"{output}:", end=" ")
+    report(problem, result.design, args.figure)
 
 
 if __name__ == "__main__":

@@ -120,7 +120,7 @@ def test_infeasible_design_reports_the_violated_constraints():
     assert not result.success
     names = [name for name, _ in result.violated]
     assert names and all(amount > config.feasibility_tolerance for _, amount in result.violated)
-    assert any(name.startswith("guard_") or name.startswith("phzd_") for name in names)
+    assert "guard_step_length" in names
 
 
 @pytest.mark.slow

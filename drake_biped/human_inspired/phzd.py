@@ -19,14 +19,20 @@ Constraints (each row named; infeasibility is reported with the names of the vio
   impact (impact.py): plastic flat-foot impact of the swing sole, its impulse inside the
     friction cone with its CoP inside the sole, the old stance foot (heel and toe) lifting;
   PHZD (eq. 52), after the impact and the relabelling: y2 = 0 and p_hip = p_hip^+ (6 position
-    rows, which also make the gait periodic) and dy2/dt = 0 (5 velocity rows); and the hip
+    rows, which also make the gait periodic) and dy2/dt = 0 (5 velocity rows [rad/s],
+    L_f y2 = 0 of eq. 51); the PHZD residual is the largest of these 11; and the hip
     keeping at least `min_hip_velocity_ratio` of v_hip (the impact loses part of it: PHZD
     covers the relative-degree-two outputs only; y1 is restored by the controller).
 
 What the chapter leaves unsaid and is chosen here: the cost (distance to the human fit at the
 same normalized phase), the impact model (plastic, flat foot, old stance foot free), the
-path sampling, the margins and the hip velocity the impact must keep. Gradients are forward
+path sampling, the margins and the hip velocity the impact must keep. Gradients are central
 finite differences of the numpy evaluation (one evaluation is ~N plant evaluations).
+
+How it is solved (optimize_staged): from the human fit, a cost-free solve first finds a
+feasible point, then the full problem is solved once per hip-velocity bound of
+`min_hip_velocity_ratio`, each warm-started from the previous (SNOPT from the human fit with
+the cost straight away stalled at its iteration limit with the PHZD velocity rows unmet).
 """
 
 from __future__ import annotations
