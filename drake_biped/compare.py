@@ -13,8 +13,8 @@ Two measures of torque chattering, both over every joint and tick of the run:
   Fig. 2 (left), not the torque profile of a step; also within single and within double support
   (the controller's mode), leaving out the windows across a contact switch, where the torques
   step on purpose.
-Both, and the peak torque, are taken up to the first failed QP tick of a run (`first_qp_failure_s`;
-the whole run when none failed): after it the controller holds its last torques.
+Both, and the peak torque, are taken up to the first failed QP tick (`first_qp_failure_s`) of a
+run that fell, over the whole run otherwise.
 """
 
 import csv
@@ -158,9 +158,9 @@ def comparison_row(run: ComparedRun) -> dict:
     skip = 1  # the first tick includes initialization
     failures = log.diagnostics[:, DIAGNOSTICS.index("num_failures")]
     failed = np.flatnonzero(failures > failures[0])
-    # The torque measures stop at the first failed tick: after it the controller holds torques
-    # and, if it does not recover, the robot falls; neither is the controller's chattering.
-    end = int(failed[0]) if len(failed) else len(log.t)
+    # In a run that fell, the torque measures stop at its first failed tick: from there the
+    # controller held torques while the robot went down, which is not the controller's chattering.
+    end = int(failed[0]) if len(failed) and s.get("fell") else len(log.t)
     t, u = log.t[skip:end], log.u[skip:end]
     mode = log.diagnostics[skip:end, DIAGNOSTICS.index("mode")]  # the controller's
     relaxation = log.diagnostics[skip:end, DIAGNOSTICS.index("clf_relaxation")]
@@ -189,7 +189,7 @@ def comparison_row(run: ComparedRun) -> dict:
             # The largest CLF relaxation delta of eq. (33) [V/s] (0 when the CLF always held).
             "clf_relaxation_max": float(np.max(relaxation)) if len(relaxation) else None,
             "qp_failures": s.get("qp_failures"),
-            "first_qp_failure_s": float(log.t[end]) if len(failed) else None,
+            "first_qp_failure_s": float(log.t[failed[0]]) if len(failed) else None,
             "tick_median_us": s.get("tick_median_us"),
             "tick_p99_us": s.get("tick_p99_us"),
             "qp_solve_median_us": s.get("qp_solve_median_us"),

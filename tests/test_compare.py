@@ -173,12 +173,17 @@ def test_steady_samples_leave_out_windows_across_a_switch():
     assert steady_samples(t, np.zeros(100)).all()
 
 
-def test_torque_measures_stop_at_the_first_failed_tick(robot, tmp_path):
+def test_torque_measures_of_a_fall_stop_at_the_first_failed_tick(robot, tmp_path):
     log = _log(robot)
     log.diagnostics[300:, DIAGNOSTICS.index("num_failures")] = 1.0 + np.arange(100)
     log.u[300:] = 25.0 * (-1.0) ** np.arange(100)[:, None]  # what a held, falling run might do
     log.save(tmp_path / "log.npz")
     (tmp_path / "summary.json").write_text(json.dumps({**SUMMARY, "qp_failures": 100}))
+    kept = comparison_row(load_run(tmp_path, "failing"))  # walked on: every tick counts
+    assert kept["peak_torque_Nm"] == pytest.approx(25.0)
+    (tmp_path / "summary.json").write_text(
+        json.dumps({**SUMMARY, "qp_failures": 100, "fell": True})
+    )
     row = comparison_row(load_run(tmp_path, "failing"))
     assert row["first_qp_failure_s"] == pytest.approx(log.t[300])
     assert row["torque_rate_rms_Nm_per_s"] == pytest.approx(

@@ -594,7 +594,12 @@ NEW_MUTANTS = [
     (
         "compare_no_failure_cut",
         D + "compare.py",
-        [("end = int(failed[0]) if len(failed) else len(log.t)", "end = len(log.t)")],
+        [
+            (
+                'end = int(failed[0]) if len(failed) and s.get("fell") else len(log.t)',
+                "end = len(log.t)",
+            )
+        ],
         "torque measures over the held ticks after a failure",
     ),
 ]
