@@ -10,6 +10,7 @@ from pydrake.multibody.tree import MultibodyForces
 
 from drake_biped.human_inspired.gait_file import (
     GAITS_DIR,
+    GaitFileError,
     GaitModelError,
     load_gait,
     save_gait,
@@ -130,3 +131,16 @@ def test_rerunning_the_optimization_reproduces_the_committed_gait():
     results = optimize_staged(PhzdProblem(MODELS["amber3"], human, gait.design))
     assert results[-1].success
     np.testing.assert_allclose(results[-1].design.pack(), design_of(gait).pack(), atol=1e-6)
+
+
+def test_malformed_gait_files_and_designs_are_clear_errors(tmp_path):
+    gait = load_gait(GAITS_DIR / "amber3.yaml")
+    save_gait(dataclasses.replace(gait, alpha=gait.alpha[:4]), tmp_path / "short.yaml")
+    with pytest.raises(GaitFileError, match="alpha of shape"):
+        load_gait(tmp_path / "short.yaml")
+    with pytest.raises(GaitFileError, match="not found"):
+        load_gait(tmp_path / "missing.yaml")
+    human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
+    bad = dataclasses.replace(gait.design, solver="quadprog", min_hip_velocity_ratio=[])
+    with pytest.raises(ValueError, match="solver 'quadprog'.*at least one stage"):
+        PhzdProblem(MODELS["amber3"], human, bad)

@@ -12,7 +12,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_biped.human_inspired.geometry import read_geometry
-from drake_biped.human_inspired.outputs import PhaseParams
+from drake_biped.human_inspired.outputs import NUM_OUTPUTS, OUTPUT_NAMES, PhaseParams
 from drake_biped.plant import ModelFileError, resolve_model
 
 GAITS_DIR = Path(__file__).resolve().parents[2] / "models" / "gaits"
@@ -100,6 +100,11 @@ def load_gait(path: str | Path, model: str | None = None) -> Gait:
         gait = yaml_load_typed(schema=Gait, filename=str(path))
     except (RuntimeError, ValueError, TypeError) as e:
         raise GaitFileError(f"{path}: {e}") from e
+    if gait.output_names != list(OUTPUT_NAMES) or np.shape(gait.alpha) != (NUM_OUTPUTS, 5):
+        raise GaitFileError(
+            f"{path}: expected CWF parameters (5 each) for the outputs {list(OUTPUT_NAMES)}, "
+            f"got {gait.output_names} with alpha of shape {np.shape(gait.alpha)}"
+        )
     if model is not None:
         check_gait_model(gait, model, source=str(path))
     return gait

@@ -161,9 +161,28 @@ class _Blocks:
         return np.concatenate(self._lower), np.concatenate(self._upper)
 
 
-def violations(names, values, lower, upper) -> np.ndarray:
+def violations(values, lower, upper) -> np.ndarray:
+    """How far each value lies outside [lower, upper] (0 inside)."""
     values = np.asarray(values)
     return np.maximum(np.maximum(np.asarray(lower) - values, values - np.asarray(upper)), 0.0)
+
+
+def _validate(config: GaitDesignConfig) -> None:
+    problems = []
+    if config.solver not in SOLVERS:
+        problems.append(f"solver {config.solver!r} is not one of {SOLVERS}")
+    if config.stance not in LEGS:
+        problems.append(f"stance {config.stance!r} is not one of {LEGS}")
+    if not config.min_hip_velocity_ratio:
+        problems.append("min_hip_velocity_ratio needs at least one stage")
+    for name in ("v_hip_bounds", "step_time_bounds"):
+        bounds = getattr(config, name)
+        if len(bounds) != 2 or not 0 < bounds[0] <= bounds[1]:
+            problems.append(f"{name} must be [low, high] with 0 < low <= high, got {bounds}")
+    if config.path_samples < 3:
+        problems.append(f"path_samples must be at least 3, got {config.path_samples}")
+    if problems:
+        raise ValueError("gait design: " + "; ".join(problems))
 
 
 class PhzdProblem:
@@ -176,6 +195,7 @@ class PhzdProblem:
     """
 
     def __init__(self, model: str, human: HumanFit, config: GaitDesignConfig):
+        _validate(config)
         self.config = config
         self.model = model
         self.geometry: BipedGeometry = read_geometry(model)
@@ -194,8 +214,6 @@ class PhzdProblem:
         self._weights = np.asarray(config.output_weights, dtype=float)
         if self._weights.shape != (NUM_OUTPUTS,):
             raise ValueError(f"output_weights needs {NUM_OUTPUTS} entries ({OUTPUT_NAMES})")
-        if config.solver not in SOLVERS:
-            raise ValueError(f"solver {config.solver!r} is not one of {SOLVERS}")
         self._context = self.robot.plant.CreateDefaultContext()
         self._sole_frames = {leg: self.robot.plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in LEGS}
         self._origin = np.zeros(3)
@@ -372,7 +390,7 @@ class PhzdProblem:
 
     def residuals(self, z: np.ndarray) -> np.ndarray:
         """How far each row is outside its bounds (0 where satisfied)."""
-        return violations(self.names, self.constraint_values(z), self.lower, self.upper)
+        return violations(self.constraint_values(z), self.lower, self.upper)
 
     def phzd_residual(self, z: np.ndarray) -> float:
         values = self.constraint_values(z)
