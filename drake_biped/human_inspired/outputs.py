@@ -98,7 +98,7 @@ class HumanOutputs:
         self._inverse = {}
         for leg in LEGS:
             angles = self._angle_columns()
-            square = np.vstack([self._rows[leg][:, angles], self._stance_foot_row(leg)[angles]])
+            square = np.vstack([self._rows[leg][:, angles], self.foot_row(leg)[angles]])
             self._inverse[leg] = np.linalg.inv(square)
 
     # --- the linear maps ------------------------------------------------------------------
@@ -120,9 +120,6 @@ class HumanOutputs:
         foot = shin.copy()
         foot[ankle] = 1.0
         return thigh, shin, foot
-
-    def _stance_foot_row(self, stance: str) -> np.ndarray:
-        return self._link_rows(stance)[2]
 
     def _linear_rows(self, stance: str) -> np.ndarray:
         """(6, nq): rows [p_hip; y2^a] of the module docstring."""
@@ -178,9 +175,10 @@ class HumanOutputs:
         stance_sole_x: float = 0.0,
         p_hip_ddot: float = 0.0,
     ) -> SurfaceState:
-        """The state with y2 = 0, y2_dot = 0 at phase `tau`, hip velocity `p_hip_dot`, the
-        stance sole flat at (stance_sole_x, 0) and at rest, and its accelerations for
-        `p_hip_ddot` (y2_ddot = 0, stance sole acceleration zero). One 7x7 solve per order."""
+        """The state on PZ_alpha (eq. 51: y2 = 0, y2_dot = 0) at phase `tau` and hip velocity
+        `p_hip_dot`, with the stance sole flat at (stance_sole_x, 0) and at rest, and its
+        accelerations for `p_hip_ddot` (y2_ddot = 0, stance sole acceleration zero). One 7x7
+        solve per order."""
         q, v, vdot = self.surface_states(
             np.array([tau]), p_hip_dot, stance, params, stance_sole_x, p_hip_ddot
         )
