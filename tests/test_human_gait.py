@@ -6,8 +6,10 @@ import dataclasses
 
 import numpy as np
 import pytest
+from pydrake.autodiffutils import ExtractGradient, InitializeAutoDiff
 from pydrake.multibody.tree import MultibodyForces
 
+from drake_biped.human_inspired.autodiff import with_gradients
 from drake_biped.human_inspired.gait_file import (
     GAITS_DIR,
     GaitFileError,
@@ -97,6 +99,27 @@ def _vdot_at(problem, gait, q):
     """The surface accelerations at the phase of q (p_hip_ddot = 0)."""
     tau = gait.params.tau(float(problem.outputs.hip_row(gait.stance) @ q))
     return problem.outputs.surface_state(tau, gait.v_hip, gait.stance, gait.params).vdot
+
+
+@pytest.mark.parametrize("where", ["committed", "cold_start"])
+def test_exact_gradients_match_central_differences(committed, where):
+    """The solvers' gradients (AutoDiffXd through the plant) against central differences of
+    the float evaluation, at the gait and at the human fit the cold start begins from."""
+    gait, problem = committed
+    z = design_of(gait).pack() if where == "committed" else problem.initial_guess().pack()
+    for f in (problem.constraint_values, problem.cost):
+        exact = with_gradients(f)(InitializeAutoDiff(z).ravel())
+        J = ExtractGradient(np.atleast_1d(exact))
+        np.testing.assert_allclose([x.value() for x in np.atleast_1d(exact)], f(z), atol=1e-12)
+        central = np.empty_like(J)
+        for i in range(z.size):
+            step = np.zeros(z.size)
+            step[i] = 1e-6 * max(1.0, abs(z[i]))
+            central[:, i] = (np.atleast_1d(f(z + step)) - np.atleast_1d(f(z - step))) / (
+                2 * step[i]
+            )
+        # Central differences are good to ~1e-9 of the largest entry here (measured).
+        np.testing.assert_allclose(J, central, atol=1e-7 * max(1.0, np.abs(J).max()))
 
 
 def test_loading_a_gait_for_another_model_is_an_error(tmp_path):

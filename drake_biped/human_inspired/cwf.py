@@ -18,7 +18,8 @@ NUM_PARAMS = 5
 
 
 def _parts(alpha: np.ndarray, t):
-    alpha = np.asarray(alpha, dtype=float)
+    alpha = np.asarray(alpha)
+    alpha = alpha if alpha.dtype == object else alpha.astype(float)  # AutoDiffXd stays
     a1, a2, a3, a4, a5 = (alpha[..., i] for i in range(NUM_PARAMS))
     e = np.exp(a4 * t)
     c, s = np.cos(a2 * t), np.sin(a2 * t)

@@ -52,6 +52,10 @@ class GaitDesignConfig:
     v_hip_bounds: list[float] = dataclasses.field(default_factory=lambda: [0.2, 1.2])  # [m/s]
     step_time_bounds: list[float] = dataclasses.field(default_factory=lambda: [0.3, 0.9])  # [s]
     solver: str = "snopt"  # "snopt" or "ipopt"
+    # solver of the cold start's cost-free first stage (phzd.optimize_staged); that stage has
+    # no unique answer, so the design file names the solver measured to land on the same
+    # feasible point in both CI environments (README, "What converged")
+    feasibility_solver: str = "ipopt"
     major_iterations: int = 500
     optimality_tolerance: float = 1e-4
     feasibility_tolerance: float = 1e-6

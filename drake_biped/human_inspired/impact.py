@@ -21,6 +21,7 @@ import dataclasses
 
 import numpy as np
 
+from drake_biped.human_inspired.autodiff import solve
 from drake_biped.plant import RobotIndices
 from drake_biped.robot_model import RobotModel
 
@@ -38,19 +39,26 @@ def plastic_impact(
 ) -> ImpactResult:
     """v+ and the impulse of a plastic impact of `landing_leg`'s sole (rows "flat": the whole
     sole stops; "point": only its sole point's translation)."""
-    nv = model.nv
     snapshot = model.evaluate(state_minus)
-    J = snapshot.soles[landing_leg].J[IMPACT_ROWS[rows]]
-    k = J.shape[0]
-    kkt = np.block([[snapshot.M, -J.T], [J, np.zeros((k, k))]])
-    solution = np.linalg.solve(kkt, np.concatenate([snapshot.M @ snapshot.v, np.zeros(k)]))
+    return plastic_impact_terms(snapshot.M, snapshot.soles[landing_leg].J, snapshot.v, rows)
+
+
+def plastic_impact_terms(
+    M: np.ndarray, J_landing: np.ndarray, v_minus: np.ndarray, rows: str = "flat"
+) -> ImpactResult:
+    """The KKT solve of the module docstring from the mass matrix, the landing sole's planar
+    Jacobian (vx, vz, wy) and v-; floats or AutoDiffXd (phzd.py's exact gradients)."""
+    J = J_landing[IMPACT_ROWS[rows]]
+    nv, k = M.shape[0], J.shape[0]
+    kkt = np.block([[M, -J.T], [J, np.zeros((k, k))]])
+    solution = solve(kkt, np.concatenate([M @ v_minus, np.zeros(k)]))
     return ImpactResult(v_plus=solution[:nv], impulse=solution[nv:])
 
 
 def relabel(state: np.ndarray, indices: RobotIndices) -> np.ndarray:
     """Swaps the left and right legs' coordinates of x = (q, v) (the model is symmetric), so
     the leg that has just landed takes the old stance leg's label."""
-    state = np.asarray(state, dtype=float)
+    state = np.asarray(state)
     out = state.copy()
     for offset, cols in ((0, indices.joint_q), (indices.nq, indices.joint_v)):
         left = [offset + c for c in cols[:3]]

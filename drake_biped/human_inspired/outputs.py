@@ -149,18 +149,18 @@ class HumanOutputs:
         self, q: np.ndarray, v: np.ndarray, stance: str, params: PhaseParams
     ) -> HumanOutputValues:
         c_p, C2 = self.hip_row(stance), self.actual_rows(stance)
-        tau = params.tau(float(c_p @ q))
-        tau_dot = float(c_p @ v) / params.v_hip
+        tau = params.tau(c_p @ q)
+        tau_dot = (c_p @ v) / params.v_hip
         d, d1, d2 = cwf(params.alpha, tau), cwf_dot(params.alpha, tau), cwf_ddot(params.alpha, tau)
         y2a = C2 @ q
         return HumanOutputValues(
             tau=tau,
             tau_dot=tau_dot,
-            y1=float(c_p @ v) - params.v_hip,
+            y1=c_p @ v - params.v_hip,
             J1=c_p,
             y2=y2a - d,
             J2=C2 - np.outer(d1, c_p) / params.v_hip,
-            Jdot_v2=-d2 * tau_dot**2,
+            Jdot_v2=-d2 * (tau_dot * tau_dot),
             y2_actual=y2a,
             y2_desired=d,
         )
@@ -197,7 +197,7 @@ class HumanOutputs:
         idx, g = self.indices, self.geometry
         inv = self._inverse[stance]
         alpha, vh = params.alpha, params.v_hip
-        tau = np.asarray(tau, dtype=float)[:, None]
+        tau = np.asarray(tau)[:, None]  # float or AutoDiffXd (phzd's exact gradients)
         n = tau.shape[0]
         tau_dot, tau_ddot = p_hip_dot / vh, p_hip_ddot / vh
         d, d1, d2 = cwf(alpha, tau), cwf_dot(alpha, tau), cwf_ddot(alpha, tau)  # (n, 5)
@@ -205,9 +205,12 @@ class HumanOutputs:
         p_hip = params.p_hip_plus + vh * tau
         ang = np.hstack([p_hip, d, zero]) @ inv.T
         ang_dot = np.hstack([p_hip_dot * ones, d1 * tau_dot, zero]) @ inv.T
-        ang_ddot = np.hstack([p_hip_ddot * ones, d2 * tau_dot**2 + d1 * tau_ddot, zero]) @ inv.T
+        tau_dot2 = tau_dot * tau_dot  # not ** 2: AutoDiffXd's pow has a 0/0 derivative at 0
+        ang_ddot = np.hstack([p_hip_ddot * ones, d2 * tau_dot2 + d1 * tau_ddot, zero]) @ inv.T
         cols = self._angle_columns()
-        q, v, vdot = np.zeros((n, idx.nq)), np.zeros((n, idx.nv)), np.zeros((n, idx.nv))
+        dtype = ang_ddot.dtype
+        q = np.zeros((n, idx.nq), dtype)
+        v, vdot = np.zeros((n, idx.nv), dtype), np.zeros((n, idx.nv), dtype)
         q[:, cols], v[:, cols], vdot[:, cols] = ang, ang_dot, ang_ddot
         # The hip from the stance ankle, exactly (the linearization is only in the outputs).
         st, ss, _ = self._link_rows(stance)
@@ -219,7 +222,7 @@ class HumanOutputs:
             perp = np.hstack([np.cos(a), np.sin(a)])
             hip_pos = hip_pos - length * dir_
             hip_vel = hip_vel - length * perp * a_dot
-            hip_acc = hip_acc - length * (perp * a_ddot - dir_ * a_dot**2)
+            hip_acc = hip_acc - length * (perp * a_ddot - dir_ * (a_dot * a_dot))
         base = [idx.base_x, idx.base_z]
         q[:, base], v[:, base], vdot[:, base] = hip_pos, hip_vel, hip_acc
         return q, v, vdot

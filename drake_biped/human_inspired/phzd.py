@@ -26,13 +26,21 @@ Constraints (each row named; infeasibility is reported with the names of the vio
 
 What the chapter leaves unsaid and is chosen here: the cost (distance to the human fit at the
 same normalized phase), the impact model (plastic, flat foot, old stance foot free), the
-path sampling, the margins and the hip velocity the impact must keep. Gradients are central
-finite differences of the numpy evaluation (one evaluation is ~N plant evaluations).
+path sampling, the margins and the hip velocity the impact must keep.
 
-How it is solved (optimize_staged): from the human fit, a cost-free solve first finds a
-feasible point, then the full problem is solved once per hip-velocity bound of
-`min_hip_velocity_ratio`, each warm-started from the previous (SNOPT from the human fit with
-the cost straight away stalled at its iteration limit with the PHZD velocity rows unmet).
+Gradients are exact: the same numpy code runs on AutoDiffXd scalars (autodiff.py) through the
+plant's ToAutoDiffXd() copy, one derivative per variable. Central finite differences (h = 1e-6)
+turned the 1e-13 rounding differences between two numpy/Drake builds into 1e-7 in the
+Jacobian, enough to send SNOPT elsewhere.
+
+How it is solved (optimize_staged): from the human fit, a cost-free solve with
+config.feasibility_solver first finds a feasible point, then config.solver (SNOPT) solves the
+full problem once per hip-velocity bound of `min_hip_velocity_ratio`, each warm-started from
+the previous, to an optimality tolerance of 1e-6 (the design files) so that the last stage
+pins its local optimum. The cost-free stage has no unique answer and is the sensitive one:
+with exact gradients, SNOPT there reached different feasible points for set A in the two CI
+environments and IPOPT did for set B; each design file names the solver that reached the
+same point in both.
 """
 
 from __future__ import annotations
@@ -40,15 +48,15 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
+from drake_biped.human_inspired.autodiff import solve, with_gradients
 from drake_biped.human_inspired.cwf import cwf
 from drake_biped.human_inspired.gait_file import Gait, GaitDesignConfig
 from drake_biped.human_inspired.geometry import BipedGeometry, read_geometry
 from drake_biped.human_inspired.human_data import HumanFit
-from drake_biped.human_inspired.impact import plastic_impact, relabel
+from drake_biped.human_inspired.impact import plastic_impact, plastic_impact_terms, relabel
 from drake_biped.human_inspired.outputs import (
     NUM_OUTPUTS,
     OUTPUT_NAMES,
@@ -84,12 +92,14 @@ class GaitDesign:
 
     @staticmethod
     def unpack(z: np.ndarray) -> GaitDesign:
-        z = np.asarray(z, dtype=float)
+        """Floats, or AutoDiffXd scalars for an AutoDiffXd z (exact gradients)."""
+        z = np.asarray(z)
+        scalar = (lambda x: x) if z.dtype == object else float
         return GaitDesign(
             alpha=z[:NUM_ALPHA].reshape(NUM_OUTPUTS, 5).copy(),
-            v_hip=float(z[NUM_ALPHA]),
-            step_time=float(z[NUM_ALPHA + 1]),
-            p_hip_plus=float(z[NUM_ALPHA + 2]),
+            v_hip=scalar(z[NUM_ALPHA]),
+            step_time=scalar(z[NUM_ALPHA + 1]),
+            p_hip_plus=scalar(z[NUM_ALPHA + 2]),
         )
 
 
@@ -144,7 +154,7 @@ class _Blocks:
         self._values, self._lower, self._upper = [], [], []
 
     def add(self, name: str, value, lower: float, upper: float, first: int = 0):
-        value = np.atleast_1d(np.asarray(value, dtype=float))
+        value = np.atleast_1d(np.asarray(value))
         self._values.append(value)
         if self.with_names:
             self._lower.append(np.full(value.size, lower))
@@ -169,8 +179,9 @@ def violations(values, lower, upper) -> np.ndarray:
 
 def _validate(config: GaitDesignConfig) -> None:
     problems = []
-    if config.solver not in SOLVERS:
-        problems.append(f"solver {config.solver!r} is not one of {SOLVERS}")
+    for name in ("solver", "feasibility_solver"):
+        if getattr(config, name) not in SOLVERS:
+            problems.append(f"{name} {getattr(config, name)!r} is not one of {SOLVERS}")
     if config.stance not in LEGS:
         problems.append(f"stance {config.stance!r} is not one of {LEGS}")
     if not config.min_hip_velocity_ratio:
@@ -214,8 +225,11 @@ class PhzdProblem:
         self._weights = np.asarray(config.output_weights, dtype=float)
         if self._weights.shape != (NUM_OUTPUTS,):
             raise ValueError(f"output_weights needs {NUM_OUTPUTS} entries ({OUTPUT_NAMES})")
-        self._context = self.robot.plant.CreateDefaultContext()
-        self._sole_frames = {leg: self.robot.plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in LEGS}
+        # The plant in floats and in AutoDiffXd (exact gradients), each with its context.
+        self._plants = {}
+        for scalar, plant in ((float, self.robot.plant), (object, self.robot.plant.ToAutoDiffXd())):
+            frames = {leg: plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in LEGS}
+            self._plants[scalar] = (plant, plant.CreateDefaultContext(), frames)
         self._origin = np.zeros(3)
         self._foot_rows = {leg: self.outputs.foot_row(leg) for leg in LEGS}
         blocks = self._rows(self.initial_guess().pack(), _Blocks(with_names=True))
@@ -236,25 +250,28 @@ class PhzdProblem:
     def cost(self, z: np.ndarray) -> float:
         d = GaitDesign.unpack(z)
         robot = cwf(d.alpha, d.step_time * self._cost_s[:, None])  # (S, 5)
-        shape = float(np.mean((robot - self._human_outputs) ** 2, axis=0) @ self._weights)
-        return shape + self.config.v_hip_weight * (d.v_hip - self.human.v_hip) ** 2
+        # Products, not ** 2: AutoDiffXd's pow has a 0/0 derivative at 0 (the human torso).
+        error, v_error = robot - self._human_outputs, d.v_hip - self.human.v_hip
+        shape = np.mean(error * error, axis=0) @ self._weights
+        return shape + self.config.v_hip_weight * v_error * v_error
 
     # --- the ideal step ---------------------------------------------------------------------
     def _path(self, design: GaitDesign, n: int) -> list[_Sample]:
         """The ideal states at n phases from 0 to T, with the dynamics terms at each."""
-        taus = np.linspace(0.0, design.step_time, n)
+        taus = design.step_time * np.linspace(0.0, 1.0, n)
         q, v, vdot = self.outputs.surface_states(taus, design.v_hip, self.stance, design.params)
-        plant, ctx, world = self.robot.plant, self._context, self.robot.plant.world_frame()
+        plant, ctx, frames = self._plants[object if q.dtype == object else float]
+        world = plant.world_frame()
         samples = []
         for k in range(n):
             plant.SetPositionsAndVelocities(ctx, np.concatenate([q[k], v[k]]))
             J, pose = {}, {}
-            for leg, frame in self._sole_frames.items():
+            for leg, frame in frames.items():
                 J[leg] = plant.CalcJacobianSpatialVelocity(
                     ctx, JacobianWrtVariable.kV, frame, self._origin, world, world
                 )[PLANAR_ROWS]
                 p = plant.CalcPointsPositions(ctx, frame, self._origin, world)[:, 0]
-                pose[leg] = (p[0], p[2], float(self._foot_rows[leg] @ q[k]))
+                pose[leg] = (p[0], p[2], self._foot_rows[leg] @ q[k])
             samples.append(
                 _Sample(
                     tau=taus[k],
@@ -272,7 +289,7 @@ class PhzdProblem:
     def inverse_dynamics(self, sample: _Sample) -> tuple[np.ndarray, np.ndarray]:
         """(u, stance wrench (F_x, F_z, M_y)) with M vdot + H = B u + J_st^T lambda."""
         A = np.hstack([self.robot.B, sample.J[self.stance].T])
-        solution = np.linalg.solve(A, sample.M @ sample.vdot + sample.bias)
+        solution = solve(A, sample.M @ sample.vdot + sample.bias)
         nu = self.robot.B.shape[1]
         return solution[:nu], solution[nu:]
 
@@ -366,8 +383,7 @@ class PhzdProblem:
         step = guard.pose[self.swing][0] - guard.pose[self.stance][0]
         blocks.add("guard_step_length", step - cfg.min_step_length, 0.0, np.inf)
         # The impact Delta_R and the PHZD conditions (eq. 52) after relabelling.
-        pre = np.concatenate([guard.q, guard.v])
-        result = plastic_impact(self.robot, pre, self.swing)
+        result = plastic_impact_terms(guard.M, guard.J[self.swing], guard.v)
         self._wrench_block(blocks, "impact_{name}", result.impulse, g.mass * 1.0, 0.0)
         lift = self._corner_vz(guard.J[self.stance] @ result.v_plus)
         for name, vz in zip(("sole", "heel", "toe"), lift, strict=True):
@@ -422,29 +438,6 @@ class PhzdProblem:
         return lo, hi
 
 
-def _finite_difference(f, h: float = 1e-6):
-    """Wraps a float function so that Drake's solvers get central-difference gradients
-    (forward differences left SNOPT short of 1e-6 on the PHZD velocity rows)."""
-
-    def wrapped(z):
-        if z.dtype != object:
-            return f(z)
-        value = ExtractValue(z).ravel()
-        raw = f(value)
-        f0 = np.atleast_1d(raw)
-        J = np.empty((f0.size, value.size))
-        for i in range(value.size):
-            step = h * max(1.0, abs(value[i]))
-            plus, minus = value.copy(), value.copy()
-            plus[i] += step
-            minus[i] -= step
-            J[:, i] = (np.atleast_1d(f(plus)) - np.atleast_1d(f(minus))) / (2 * step)
-        out = InitializeAutoDiff(f0, J @ ExtractGradient(z)).ravel()
-        return out[0] if np.ndim(raw) == 0 else out
-
-    return wrapped
-
-
 @dataclasses.dataclass
 class OptimizationResult:
     design: GaitDesign
@@ -463,9 +456,10 @@ def optimize(
     print_file: str = "",
     feasibility_only: bool = False,
 ) -> OptimizationResult:
-    """Solves the PHZD gait optimization from `initial` (default: the human fit); with
-    `feasibility_only`, without the cost (a feasible point near `initial`). SNOPT scales its
-    feasibility tolerance with the variables: a cost-free solve asks for a tenth of ours."""
+    """Solves the PHZD gait optimization from `initial` (default: the human fit) with
+    config.solver; with `feasibility_only`, without the cost (a feasible point near `initial`)
+    and with config.feasibility_solver. SNOPT scales its feasibility tolerance with the
+    variables: a cost-free solve asks for a tenth of ours."""
     cfg = problem.config
     z0 = (initial or problem.initial_guess()).pack()
     prog = MathematicalProgram()
@@ -473,9 +467,9 @@ def optimize(
     lo, hi = problem.variable_bounds()
     prog.AddBoundingBoxConstraint(lo, hi, z)
     if not feasibility_only:
-        prog.AddCost(_finite_difference(problem.cost), z)
+        prog.AddCost(with_gradients(problem.cost), z)
     prog.AddConstraint(
-        _finite_difference(problem.constraint_values),
+        with_gradients(problem.constraint_values),
         problem.lower,
         problem.upper,
         z,
@@ -483,7 +477,8 @@ def optimize(
     )
     options = SolverOptions()
     solver_feasibility = cfg.feasibility_tolerance * (0.1 if feasibility_only else 1.0)
-    if cfg.solver == "snopt":
+    solver_name = cfg.feasibility_solver if feasibility_only else cfg.solver
+    if solver_name == "snopt":
         solver = SnoptSolver()
         sid = solver.solver_id()
         options.SetOption(sid, "Major iterations limit", cfg.major_iterations)
@@ -502,7 +497,7 @@ def optimize(
         options.SetOption(sid, "print_level", 0)
     result = solver.Solve(prog, np.clip(z0, lo, hi), options)
     z_opt = result.GetSolution(z)
-    if cfg.solver == "snopt":
+    if solver_name == "snopt":
         status = f"SNOPT info {result.get_solver_details().info}"
     else:
         status = f"IPOPT status {result.get_solver_details().status}"
@@ -510,9 +505,9 @@ def optimize(
     return OptimizationResult(
         design=GaitDesign.unpack(z_opt),
         success=bool(result.is_success()) and not violated,
-        solver=cfg.solver,
+        solver=solver_name,
         status=status,
-        cost=problem.cost(z_opt),
+        cost=float(problem.cost(z_opt)),
         max_residual=float(np.max(problem.residuals(z_opt))),
         phzd_residual=problem.phzd_residual(z_opt),
         violated=violated,
@@ -520,11 +515,11 @@ def optimize(
 
 
 def optimize_staged(problem: PhzdProblem, log=None) -> list[OptimizationResult]:
-    """The cold-start recipe: from the human fit, SNOPT (or IPOPT) first finds a feasible point
-    without the cost (stage "feasibility", with the first hip-velocity bound), then solves
-    the full problem once per entry of config.min_hip_velocity_ratio, each warm-started from
-    the previous stage; stops at the first stage that fails. A stage that ends within 1e-4
-    of feasibility (finite-difference gradients limit SNOPT's accuracy) is polished by a
+    """The cold-start recipe: from the human fit, config.feasibility_solver first finds a
+    feasible point without the cost (stage "feasibility", with the first hip-velocity bound),
+    then config.solver solves the full problem once per entry of
+    config.min_hip_velocity_ratio, each warm-started from the previous stage; stops at the
+    first stage that fails. A stage that ends within 1e-4 of feasibility is polished by a
     cost-free solve from its end point, which moves it by about its residual."""
     results, initial = [], None
     ratios = problem.config.min_hip_velocity_ratio

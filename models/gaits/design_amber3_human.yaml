@@ -16,6 +16,7 @@ min_hip_velocity_ratio: [0.5, 0.6, 0.7, 0.75, 0.8, 0.85]
 v_hip_bounds: [0.2, 1.2]
 step_time_bounds: [0.3, 0.9]
 solver: snopt
+feasibility_solver: snopt
 major_iterations: 500
-optimality_tolerance: 0.0001
+optimality_tolerance: 1.0e-06
 feasibility_tolerance: 1.0e-06
