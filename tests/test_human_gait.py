@@ -149,11 +149,16 @@ def test_infeasible_design_reports_the_violated_constraints():
 
 @pytest.mark.slow
 def test_rerunning_the_optimization_reproduces_the_committed_gait():
+    """From the cold start, every stage feasible to 1e-6 and the same local optimum: the CI
+    environments' re-runs differ from the committed gait by 5e-9 at most (README); the other
+    optima the measurements reached differ from it by more than 1 in some parameter."""
     gait = load_gait(GAITS_DIR / "amber3.yaml", MODELS["amber3"])
     human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
     results = optimize_staged(PhzdProblem(MODELS["amber3"], human, gait.design))
-    assert results[-1].success
+    assert len(results) == 1 + len(gait.design.min_hip_velocity_ratio)
+    assert all(r.success and r.max_residual <= TOLERANCE for r in results)
     np.testing.assert_allclose(results[-1].design.pack(), design_of(gait).pack(), atol=1e-6)
+    assert results[-1].cost == pytest.approx(gait.cost, rel=1e-9)
 
 
 def test_malformed_gait_files_and_designs_are_clear_errors(tmp_path):
