@@ -4,12 +4,15 @@
         [--design models/gaits/design_amber3_human.yaml] [--solver snopt|ipopt] \
         [--output models/gaits/amber3_human.yaml] [--figure docs/figures/gait_amber3_human.png]
     python apps/optimize_gait.py --check models/gaits/amber3_human.yaml [--figure ...]
+    python apps/optimize_gait.py --perturb-start 1e-9 --seed 1 --output /tmp/gait.yaml [...]
 
 Writes the gait (typed YAML, gait_file.Gait) when every constraint holds; otherwise prints the
 violated constraints, worst first, and exits with status 1. `--check` re-evaluates a committed
 gait (residuals, the ideal step) without optimizing. The figure shows the ideal step open
 loop: joint angles, inverse-dynamics torques, the stance sole's forces and CoP, the swing
-foot's heel and toe heights.
+foot's heel and toe heights. `--perturb-start REL` scales each variable of the cold start by
+1 + REL N(0, 1) (seeded) and prints how far the result lands from the committed gait: how
+sensitive the solvers' path is.
 """
 
 import argparse
@@ -18,8 +21,10 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
+from drake_biped.human_inspired.cwf import cwf
 from drake_biped.human_inspired.gait_figure import plot_step
 from drake_biped.human_inspired.gait_file import (
     GAITS_DIR,
@@ -28,7 +33,9 @@ from drake_biped.human_inspired.gait_file import (
     save_gait,
 )
 from drake_biped.human_inspired.human_data import load_human_fit
+from drake_biped.human_inspired.outputs import OUTPUT_NAMES
 from drake_biped.human_inspired.phzd import (
+    NUM_ALPHA,
     GaitDesign,
     PhzdProblem,
     design_of,
@@ -81,6 +88,8 @@ def main() -> None:
     parser.add_argument("--output", help="gait YAML (default: models/gaits/<model>.yaml)")
     parser.add_argument("--figure", help="PNG of the ideal step (default: none)")
     parser.add_argument("--check", metavar="GAIT", help="re-evaluate a gait file, no solve")
+    parser.add_argument("--perturb-start", type=float, default=0.0, metavar="REL")
+    parser.add_argument("--seed", type=int, default=1, help="of --perturb-start")
     args = parser.parse_args()
     if args.check:
         check(args.check, args.figure)
@@ -96,10 +105,15 @@ def main() -> None:
         config = dataclasses.replace(config, solver=args.solver)
     human_path = Path(args.human_fit or GAITS_DIR / f"human_fit_{stem}.yaml").resolve()
     problem = PhzdProblem(args.model, load_human_fit(human_path), config)
-    start = time.monotonic()
-    results = optimize_staged(problem, log=print)
+    start = None
+    if args.perturb_start:
+        z = problem.initial_guess().pack()
+        noise = np.random.default_rng(args.seed).standard_normal(z.size)
+        start = GaitDesign.unpack(z * (1.0 + args.perturb_start * noise))
+    began = time.monotonic()
+    results = optimize_staged(problem, log=print, start=start)
     result = results[-1]
-    print(f"{time.monotonic() - start:.0f} s in {len(results)} stage(s)")
+    print(f"{time.monotonic() - began:.0f} s in {len(results)} stage(s)")
     if not result.success:
         print(f"infeasible ({result.status}); violated constraints, worst first:")
         for name, amount in result.violated[:20]:
@@ -110,6 +124,25 @@ def main() -> None:
     save_gait(gait, output)
     print(f"{output}:", end=" ")
     report(problem, result.design, args.figure)
+    committed = GAITS_DIR / f"{stem}.yaml"
+    if output.resolve() != committed.resolve() and committed.is_file():
+        compare(problem, result.design, design_of(load_gait(committed)))
+
+
+def compare(problem: PhzdProblem, design: GaitDesign, committed: GaitDesign) -> None:
+    """How far a re-run lands from the committed gait: parameters, outputs, cost."""
+    diff = np.abs(design.pack() - committed.pack())
+    s = np.linspace(0.0, 1.0, 201)[:, None]
+    outputs = cwf(design.alpha, design.step_time * s) - cwf(
+        committed.alpha, committed.step_time * s
+    )
+    worst = int(np.argmax(diff[:NUM_ALPHA]))
+    print(
+        f"vs committed: alpha up to {diff[:NUM_ALPHA].max():.2g} "
+        f"({OUTPUT_NAMES[worst // 5]} alpha{worst % 5 + 1}), v_hip/T/p_hip+ up to "
+        f"{diff[NUM_ALPHA:].max():.2g}, desired outputs up to {np.abs(outputs).max():.2g} rad "
+        f"(201 phases), cost {problem.cost(design.pack()) - problem.cost(committed.pack()):.2g}"
+    )
 
 
 if __name__ == "__main__":

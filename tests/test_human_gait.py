@@ -10,6 +10,7 @@ from pydrake.autodiffutils import ExtractGradient, InitializeAutoDiff
 from pydrake.multibody.tree import MultibodyForces
 
 from drake_biped.human_inspired.autodiff import with_gradients
+from drake_biped.human_inspired.cwf import cwf
 from drake_biped.human_inspired.gait_file import (
     GAITS_DIR,
     GaitFileError,
@@ -19,6 +20,7 @@ from drake_biped.human_inspired.gait_file import (
 )
 from drake_biped.human_inspired.human_data import load_human_fit
 from drake_biped.human_inspired.phzd import (
+    NUM_ALPHA,
     PhzdProblem,
     design_of,
     optimize,
@@ -149,15 +151,25 @@ def test_infeasible_design_reports_the_violated_constraints():
 
 @pytest.mark.slow
 def test_rerunning_the_optimization_reproduces_the_committed_gait():
-    """From the cold start, every stage feasible to 1e-6 and the same local optimum: the CI
-    environments' re-runs differ from the committed gait by 5e-9 at most (README); the other
-    optima the measurements reached differ from it by more than 1 in some parameter."""
+    """From the cold start, every stage feasible to 1e-6 and the same local optimum.
+
+    The gait (its desired outputs over the step, v_hip, T, p_hip^+) must match to 1e-6 and
+    the cost to 1e-9. The CWF parameters get 1e-5: the torso's alpha2 is weakly determined
+    (its oscillation is 0.06 rad, decaying as exp(-5 t)); 1e-9 relative perturbations of the
+    cold start moved it by 4.1e-6 while the outputs moved 1.8e-7 rad (README). Other optima
+    the measurements reached differ from this one by more than 1 in some parameter."""
     gait = load_gait(GAITS_DIR / "amber3.yaml", MODELS["amber3"])
     human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
     results = optimize_staged(PhzdProblem(MODELS["amber3"], human, gait.design))
     assert len(results) == 1 + len(gait.design.min_hip_velocity_ratio)
     assert all(r.success and r.max_residual <= TOLERANCE for r in results)
-    np.testing.assert_allclose(results[-1].design.pack(), design_of(gait).pack(), atol=1e-6)
+    got, want = results[-1].design, design_of(gait)
+    np.testing.assert_allclose(got.pack()[NUM_ALPHA:], want.pack()[NUM_ALPHA:], atol=1e-6)
+    s = np.linspace(0.0, 1.0, 201)[:, None]
+    np.testing.assert_allclose(
+        cwf(got.alpha, got.step_time * s), cwf(want.alpha, want.step_time * s), atol=1e-6
+    )
+    np.testing.assert_allclose(got.alpha, want.alpha, atol=1e-5)
     assert results[-1].cost == pytest.approx(gait.cost, rel=1e-9)
 
 

@@ -37,7 +37,7 @@ How it is solved (optimize_staged): from the human fit, a cost-free solve with
 config.feasibility_solver first finds a feasible point, then config.solver (SNOPT) solves the
 full problem once per hip-velocity bound of `min_hip_velocity_ratio`, each warm-started from
 the previous, to an optimality tolerance of 1e-6 (the design files) so that the last stage
-pins its local optimum. The cost-free stage has no unique answer and is the sensitive one:
+ends close to its local optimum. The cost-free stage has no unique answer and is the sensitive one:
 with exact gradients, SNOPT there reached different feasible points for set A in the two CI
 environments and IPOPT did for set B; each design file names the solver that reached the
 same point in both.
@@ -514,14 +514,17 @@ def optimize(
     )
 
 
-def optimize_staged(problem: PhzdProblem, log=None) -> list[OptimizationResult]:
-    """The cold-start recipe: from the human fit, config.feasibility_solver first finds a
+def optimize_staged(
+    problem: PhzdProblem, log=None, start: GaitDesign | None = None
+) -> list[OptimizationResult]:
+    """The cold-start recipe: from `start` (default: the human fit, problem.initial_guess),
+    config.feasibility_solver first finds a
     feasible point without the cost (stage "feasibility", with the first hip-velocity bound),
     then config.solver solves the full problem once per entry of
     config.min_hip_velocity_ratio, each warm-started from the previous stage; stops at the
     first stage that fails. A stage that ends within 1e-4 of feasibility is polished by a
     cost-free solve from its end point, which moves it by about its residual."""
-    results, initial = [], None
+    results, initial = [], start
     ratios = problem.config.min_hip_velocity_ratio
     stages = [("feasibility", ratios[0])] + [("optimal", r) for r in ratios]
     for kind, ratio in stages:
