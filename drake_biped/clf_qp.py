@@ -8,11 +8,12 @@ are affine in the torques (`contact_constrained_dynamics`):
     v_dot = V_u u + V_0,     F = F_u u + F_0,     F_i = [Fx, Fz, My] of sole i (world, about the
                                                    sole point below the ankle)
 
-The outputs then read y_ddot - y_d_ddot = L_f + A u (eq. 4 for the errors), and the QP over
-z = [u; delta] is
+The outputs, in error coordinates (outputs.py), then read [e1_dot; e2_ddot] = L_f + A u (eqs. 4-5),
+and the QP over z = [u; delta; ...] (named column blocks, `QpLayout`) is
 
-    min  |A u + L_f|^2 + p delta^2 + p_1 delta + r_u |u|^2             (eq. 35, see below)
+    min  |A u + L_f|^2 + sum_i (p_i delta_i^2 + p_1,i delta_i) + r_u |u|^2   (eqs. 35, 57)
     s.t. L_f V + L_g V (L_f + A u) <= -rate V + delta,  delta >= 0      (eq. 33, clf.py)
+         one more row and slack per further CLF term (eq. 59: ClfTerm)
          |u| <= u_max
          F_z >= F_min,  |F_x| <= mu F_z                                  (normal force, friction)
          x_z^- <= -M_y / F_z <= x_z^+ for each sole                        (eq. 21, linear in F)
@@ -20,7 +21,7 @@ z = [u; delta] is
 Two additions to eq. (35), both small: p_1 delta (an exact penalty, see ClfQpConfig) and r_u |u|^2,
 which picks the torques among those that give the same motion (in double support three
 directions of u only squeeze the ground between the feet) and keeps the QP strictly convex.
-Seven variables and no equality rows: small, well scaled, fast.
+With the output CLF alone: seven variables and no equality rows: small, well scaled, fast.
 """
 
 import dataclasses
@@ -30,6 +31,7 @@ import numpy as np
 from drake_biped.clf import ResClf
 from drake_biped.outputs import OutputStack
 from drake_biped.qp import ParametricQp, QpResult
+from drake_biped.qp_layout import QpLayout
 from drake_biped.robot_model import RobotSnapshot
 
 WRENCH_SIZE = 3  # (Fx, Fz, My) in the plane
@@ -46,7 +48,9 @@ class ClfQpConfig:
     # outputs settle on an error floor. Above the constraint's multiplier (~2 sqrt(3) epsilon^2 /
     # sqrt(3) ~ 2 epsilon^2 here) the CLF holds exactly whenever it can.
     relaxation_linear_weight: float = 1e5
-    torque_limit: float = 30.0  # |u| bound inside the QP [N m] (the source's QP used 30)
+    # |u| bound inside the QP [N m] (the source's QP used 30 on AMBER 3); None: the model's
+    # effort limits (71.5 N m on amber3.urdf, 300 N m on amber3_human.urdf)
+    torque_limit: float | None = None
     min_normal_force: float = 5.0  # F_z lower bound per supporting sole [N] (source)
     friction: float = 0.7  # mu of the friction rows, below the model's 1.0 for margin
     zmp_back: float = -0.05  # ZMP bound behind the sole point, along x [m] (source: -0.05)
@@ -58,6 +62,8 @@ class ClfQpConfig:
 
     def __post_init__(self):
         for name in ("epsilon", "relaxation_weight", "torque_limit", "friction"):
+            if name == "torque_limit" and self.torque_limit is None:
+                continue
             if not getattr(self, name) > 0:
                 raise ValueError(f"ClfQpConfig.{name} must be positive, got {getattr(self, name)}")
         for name in (
@@ -121,13 +127,110 @@ def contact_constrained_dynamics(
 
 
 @dataclasses.dataclass
+class ClfProblem:
+    """What one tick asks of the CLF-QP: the supporting soles, the outputs, the caps.
+
+    Attributes:
+        stance: the supporting soles (a mode given to ClfQp).
+        outputs: the tracked outputs in error coordinates (outputs.py).
+        fz_max: per supporting sole, a cap on its normal force [N] (contact switching).
+        targets: inputs of further CLF terms by their slack's name (e.g. the desired angular
+            momentum of eq. 55 for a term with slack "delta_k").
+    """
+
+    stance: tuple[str, ...]
+    outputs: OutputStack
+    fz_max: dict[str, float] | None = None
+    targets: dict = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass
+class ClfRow:
+    """One CLF term's row, a u - slack <= ub, its value V, and its cost on u (or None)."""
+
+    V: float
+    a: np.ndarray  # (nu,)
+    ub: float
+    H_u: np.ndarray | None = None  # (nu, nu): 1/2 u'H_u u + f_u'u added to the cost
+    f_u: np.ndarray | None = None
+
+
+class ClfTerm:
+    """A Lyapunov condition of the QP with its own slack (eqs. 33, 58, 59).
+
+    A term brings one row `a u - slack <= ub` (with slack >= 0) and the slack's weights
+    p slack^2 + p_1 slack; the output CLF also brings the tracking cost of eq. 35. The QP's
+    layout gives each term's slack a column named `slack`.
+    """
+
+    slack: str = "delta"
+    relaxation_weight: float = 1.0  # p [1/(slack unit)^2]
+    relaxation_linear_weight: float = 0.0  # p_1
+
+    def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
+        raise NotImplementedError
+
+
+class OutputClf(ClfTerm):
+    """The RES-CLF of the tracked outputs (eqs. 5-7, 29-35), slack `delta` (delta_1 of eq. 58).
+
+    With [e1_dot; e2_ddot] = L_f + A u (A = J_e V_u, L_f = J_e V_0 + bias_e), the row is eq. 33,
+    L_f V + L_g V (L_f + A u) <= -rate V + delta, normalized by lambda_max(P_eps); the cost is
+    |A u + L_f|^2 (eq. 35).
+
+    Args:
+        config: epsilon and the relaxation weights.
+        modes: per contact mode, its number of relative-degree-two outputs (or a pair
+            (relative degree one, relative degree two)); the CLFs are built here, once.
+    """
+
+    slack = "delta"
+
+    def __init__(self, config: ClfQpConfig, modes: dict):
+        self.relaxation_weight = config.relaxation_weight
+        self.relaxation_linear_weight = config.relaxation_linear_weight
+        self._clfs: dict[tuple[str, ...], ResClf] = {}
+        for stance, k in modes.items():
+            k1, k2 = (0, k) if isinstance(k, int) else k
+            self._clfs[stance] = ResClf(k2, config.epsilon, num_rd1=k1)
+
+    def clf(self, stance: tuple[str, ...]) -> ResClf:
+        return self._clfs[stance]
+
+    def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
+        clf, outputs = self._clfs[problem.stance], problem.outputs
+        if (outputs.num_rd1, outputs.num_outputs) != (clf.num_rd1, clf.num_outputs):
+            raise ValueError(
+                f"mode {problem.stance} tracks {clf.num_rd1} + {clf.num_outputs} outputs "
+                f"(relative degree one + two), got {outputs.num_rd1} + {outputs.num_outputs}"
+            )
+        A = outputs.J @ dyn.V_u
+        L_f = outputs.J @ dyn.V_0 + outputs.bias
+        V, LfV, LgV = clf.evaluate(outputs.eta)
+        # RES-CLF (eq. 33): LgV A u - delta <= -rate V - LfV - LgV L_f.
+        # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
+        # the raw row grows like epsilon^2, and an interior-point solver then misreads a
+        # feasible QP as infeasible. delta is a rate of that normalized V.
+        c = clf.normalization
+        return ClfRow(
+            V=V,
+            a=c * (LgV @ A),
+            ub=-c * (clf.rate * V + LfV + LgV @ L_f),
+            H_u=2.0 * (A.T @ A),
+            f_u=2.0 * (A.T @ L_f),
+        )
+
+
+@dataclasses.dataclass
 class ClfQpSolution:
     u: np.ndarray  # (nu,) joint torques [N m]
-    delta: float  # the CLF relaxation, in units of V / lambda_max(P_eps) per second
-    V: float  # the CLF value
+    delta: float  # the output CLF's relaxation, in units of V / lambda_max(P_eps) per second
+    V: float  # the output CLF's value
     result: QpResult
     dynamics: ContactDynamics
     stance: tuple[str, ...]
+    slacks: dict[str, float] = dataclasses.field(default_factory=dict)  # every term's slack
+    values: dict[str, float] = dataclasses.field(default_factory=dict)  # every term's V
 
     @property
     def wrenches(self) -> dict[str, np.ndarray]:
@@ -142,10 +245,14 @@ class ClfQpSolution:
         """The planned generalized accelerations."""
         return self.dynamics.V_u @ self.u + self.dynamics.V_0
 
+    @property
+    def ok(self) -> bool:
+        return self.result.ok
+
 
 @dataclasses.dataclass
 class ClfQpBlocks:
-    """The CLF-QP of one tick over z = [u; delta]: min 1/2 z'Hz + f'z, lb <= A z <= ub."""
+    """The CLF-QP of one tick over z (columns `layout`): min 1/2 z'Hz + f'z, lb <= A z <= ub."""
 
     H: np.ndarray
     f: np.ndarray
@@ -154,14 +261,28 @@ class ClfQpBlocks:
     ub: np.ndarray
     dynamics: ContactDynamics
     stance: tuple[str, ...]
-    V: float
-    nu: int
+    values: dict[str, float]  # each term's V, by its slack's name
+    layout: QpLayout
 
-    def solution(self, result: QpResult, u: np.ndarray | None = None, delta=None):
-        """The ClfQpSolution of `result` (or of given u and delta from a larger QP)."""
-        u = result.x[: self.nu].copy() if u is None else u
-        delta = float(result.x[-1]) if delta is None else float(delta)
-        return ClfQpSolution(u, delta, self.V, result, self.dynamics, self.stance)
+    @property
+    def V(self) -> float:
+        return self.values["delta"]
+
+    def solution(self, result: QpResult, x: np.ndarray | None = None) -> ClfQpSolution:
+        """The ClfQpSolution of `result`, or of x (this QP's columns) picked from a larger QP."""
+        x = result.x if x is None else x
+        layout = self.layout
+        slacks = {name: float(x[layout.index(name)]) for name in self.values}
+        return ClfQpSolution(
+            u=x[layout["u"]].copy(),
+            delta=slacks["delta"],
+            V=self.values["delta"],
+            result=result,
+            dynamics=self.dynamics,
+            stance=self.stance,
+            slacks=slacks,
+            values=dict(self.values),
+        )
 
 
 def solver_options(config: ClfQpConfig) -> dict:
@@ -203,11 +324,18 @@ def wrench_rows(
 class ClfQp:
     """The CLF-QP of one robot, one ParametricQp per contact mode, built once.
 
+    Columns (`layout`): the torques "u", then one slack per CLF term (the output CLF's
+    "delta" first). Rows (`row_layout(stance)`): per term its CLF row and slack >= 0, then
+    the torque limits, then each supporting sole's wrench rows.
+
     Args:
         config: gains and limits.
         B: the actuation matrix (nv, nu).
-        modes: the contact modes to prepare, each a tuple of sole names in contact.
-        num_outputs: for each mode, the number of outputs it tracks.
+        modes: the contact modes to prepare, each a tuple of sole names in contact, with the
+            number of outputs the output CLF tracks in it (see OutputClf).
+        terms: further CLF terms beside the output CLF (each with its own slack).
+        torque_limits: |u| bounds per actuator [N m] (RobotModel.torque_limits); default
+            config.torque_limit for all.
     """
 
     def __init__(
@@ -215,12 +343,24 @@ class ClfQp:
         config: ClfQpConfig,
         B: np.ndarray,
         modes: dict[tuple[str, ...], int],
+        terms: tuple[ClfTerm, ...] = (),
+        torque_limits: np.ndarray | None = None,
     ):
         self.config = config
         self.B = B
         self.nv, self.nu = B.shape
+        if torque_limits is None:
+            if config.torque_limit is None:
+                raise ValueError("ClfQp: give torque_limits (the model's) or config.torque_limit")
+            torque_limits = np.full(self.nu, float(config.torque_limit))
+        self.torque_limits = np.asarray(torque_limits, dtype=float)
+        self.output_clf = OutputClf(config, modes)
+        self.terms: tuple[ClfTerm, ...] = (self.output_clf, *terms)
+        slacks = [t.slack for t in self.terms]
+        self.layout = QpLayout([("u", self.nu)] + [(name, 1) for name in slacks])
+        self._slack_cols = [self.layout.index(name) for name in slacks]
         self._qps: dict[tuple[str, ...], ParametricQp] = {}
-        self._clfs: dict[tuple[str, ...], ResClf] = {}
+        self._row_layouts: dict[tuple[str, ...], QpLayout] = {}
         self._wrench = wrench_rows(
             config.friction, config.min_normal_force, config.zmp_back, config.zmp_front
         )
@@ -230,106 +370,102 @@ class ClfQp:
         self._stacked_wrench = {
             k: (np.kron(np.eye(k), Aw), np.tile(lbw, k), np.tile(ubw, k)) for k in (1, 2)
         }
-        for stance, k in modes.items():
-            n = self.nu + 1
-            num_ineq = 2 + self.nu + len(self._wrench[1]) * len(stance)
-            self._qps[stance] = ParametricQp(
-                n, num_ineq, 0, config.solver, name="z", solver_options=self._solver_options()
+        for stance in modes:
+            rows = QpLayout(
+                [(r, 1) for name in slacks for r in (f"clf_{name}", f"{name}_nonnegative")]
+                + [("torque", self.nu), ("wrench", len(self._wrench[1]) * len(stance))]
             )
-            self._clfs[stance] = ResClf(k, config.epsilon)
-            self._templates[stance] = self._constant_rows(stance, n, num_ineq)
+            self._row_layouts[stance] = rows
+            # Clarabel ignores the initial guess (Drake passes none to it): the warm start
+            # kept by the controller serves OSQP only.
+            self._qps[stance] = ParametricQp(
+                self.layout.size,
+                rows.size,
+                0,
+                config.solver,
+                name="z",
+                solver_options=solver_options(config),
+            )
+            self._templates[stance] = self._constant_rows(rows)
 
-    def _solver_options(self) -> dict:
-        return solver_options(self.config)
-
-    def _constant_rows(self, stance, n, num_ineq):
-        """Rows that never change (delta >= 0, torque limits), room for the others."""
-        cfg, nu = self.config, self.nu
-        A_in = np.zeros((num_ineq, n))
-        lb = np.full(num_ineq, -np.inf)
-        ub = np.full(num_ineq, np.inf)
-        A_in[1, -1], lb[1] = 1.0, 0.0  # delta >= 0
-        A_in[2 : 2 + nu, :nu] = np.eye(nu)
-        lb[2 : 2 + nu], ub[2 : 2 + nu] = -cfg.torque_limit, cfg.torque_limit
+    def _constant_rows(self, rows: QpLayout):
+        """Rows that never change (slack >= 0, torque limits), room for the others."""
+        nu, layout = self.nu, self.layout
+        A_in = np.zeros((rows.size, layout.size))
+        lb = np.full(rows.size, -np.inf)
+        ub = np.full(rows.size, np.inf)
+        for term in self.terms:
+            r, col = rows.index(f"clf_{term.slack}"), layout.index(term.slack)
+            A_in[r, col] = -1.0  # a u - slack <= ub
+            r = rows.index(f"{term.slack}_nonnegative")
+            A_in[r, col], lb[r] = 1.0, 0.0
+        torque = rows["torque"]
+        A_in[torque, layout["u"]] = np.eye(nu)
+        lb[torque], ub[torque] = -self.torque_limits, self.torque_limits
         return A_in, lb, ub
 
     def num_rows(self, stance: tuple[str, ...]) -> int:
         """The number of inequality rows `assemble` returns for `stance`."""
         return self._qps[stance].num_ineq
 
-    def solve(
-        self,
-        snap: RobotSnapshot,
-        stance: tuple[str, ...],
-        outputs: OutputStack,
-        initial_guess: np.ndarray | None = None,
-        fz_max: dict[str, float] | None = None,
-    ) -> ClfQpSolution:
+    def row_layout(self, stance: tuple[str, ...]) -> QpLayout:
+        """The named row blocks of `stance`'s QP."""
+        return self._row_layouts[stance]
+
+    @property
+    def modes(self) -> tuple[tuple[str, ...], ...]:
+        return tuple(self._qps)
+
+    def solve(self, snap: RobotSnapshot, problem: ClfProblem, initial_guess=None) -> ClfQpSolution:
         """One tick: builds the coefficients for `snap` and solves (eqs. 31-35).
 
         Args:
             snap: the robot's state, evaluated.
-            stance: the supporting soles (a mode given to the constructor).
-            outputs: the tracked outputs and their targets.
-            initial_guess: the warm start [u; delta].
-            fz_max: per supporting sole, a cap on its normal force [N] (contact switching).
+            problem: the tick's stance, outputs and caps.
+            initial_guess: the warm start (this QP's columns; used by OSQP only).
         """
-        blocks = self.assemble(snap, stance, outputs, fz_max)
-        qp = self._qps[stance]
+        blocks = self.assemble(snap, problem)
+        qp = self._qps[problem.stance]
         qp.update(blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub)
         result = qp.solve(initial_guess)
         return blocks.solution(result)
 
-    def assemble(
-        self,
-        snap: RobotSnapshot,
-        stance: tuple[str, ...],
-        outputs: OutputStack,
-        fz_max: dict[str, float] | None = None,
-    ) -> "ClfQpBlocks":
-        """The QP's coefficients over z = [u; delta] (eqs. 31-35), for embedding in a larger QP
+    def assemble(self, snap: RobotSnapshot, problem: ClfProblem) -> ClfQpBlocks:
+        """The QP's coefficients over `layout` (eqs. 31-35), for embedding in a larger QP
         (the unified QP of eq. 37) or solving here. The arrays are reused by the next call."""
-        cfg, nu = self.config, self.nu
-        clf = self._clfs[stance]
-        if outputs.num_outputs != clf.num_outputs:
-            raise ValueError(
-                f"mode {stance} tracks {clf.num_outputs} outputs, got {outputs.num_outputs}"
-            )
+        cfg, stance = self.config, problem.stance
+        if stance not in self._qps:
+            raise ValueError(f"unknown contact mode {stance}: choose one of {list(self._qps)}")
         dyn = contact_constrained_dynamics(snap, self.B, stance, cfg.contact_damping)
-
-        # Outputs: y_ddot - y_d_ddot = L_f + A u.
-        A = outputs.J @ dyn.V_u
-        L_f = outputs.J @ dyn.V_0 + outputs.Jdot_v - outputs.y_d_ddot
-        eta = outputs.eta(snap.v)
-        V, LfV, LgV = clf.evaluate(eta)
-
-        n = nu + 1
+        n, u = self.layout.size, self.layout["u"]
         H = np.zeros((n, n))
         f = np.zeros(n)
-        H[:nu, :nu] = 2.0 * (A.T @ A) + self._torque_regularization
-        f[:nu] = 2.0 * (A.T @ L_f)
-        H[-1, -1] = 2.0 * cfg.relaxation_weight
-        f[-1] = cfg.relaxation_linear_weight
-
+        H[u, u] = self._torque_regularization
         A_in, lb, ub = self._templates[stance]
-        # RES-CLF (eq. 33): LgV A u - delta <= -rate V - LfV - LgV L_f.
-        # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
-        # the raw row grows like epsilon^2, and an interior-point solver then misreads a
-        # feasible QP as infeasible. delta is a rate of that normalized V.
-        c = clf.normalization
-        A_in[0, :nu] = c * (LgV @ A)
-        A_in[0, -1] = -1.0
-        ub[0] = -c * (clf.rate * V + LfV + LgV @ L_f)
+        rows = self._row_layouts[stance]
+        values = {}
+        for term, col in zip(self.terms, self._slack_cols, strict=True):
+            row = term.row(snap, dyn, problem)
+            values[term.slack] = row.V
+            if row.H_u is not None:
+                H[u, u] += row.H_u
+                f[u] += row.f_u
+            H[col, col] = 2.0 * term.relaxation_weight
+            f[col] = term.relaxation_linear_weight
+            r = rows.index(f"clf_{term.slack}")
+            A_in[r, u] = row.a
+            ub[r] = row.ub
         # Wrench rows of each sole, F_i = F_u,i u + F_0,i (eq. 21, friction, normal force).
         # One product for all soles: the wrench rows' block diagonal times F_u and F_0.
         Aw, lbw, ubw = self._stacked_wrench[len(stance)]
         offset = Aw @ dyn.F_0
-        A_in[2 + nu :, :nu] = Aw @ dyn.F_u
-        lb[2 + nu :], ub[2 + nu :] = lbw - offset, ubw - offset
-        if fz_max:
-            m = len(self._wrench[1])
+        w = rows["wrench"]
+        A_in[w, u] = Aw @ dyn.F_u
+        lb[w], ub[w] = lbw - offset, ubw - offset
+        if problem.fz_max:
+            m, w0 = len(self._wrench[1]), w.start
             for i, leg in enumerate(stance):  # row 0 of each sole's block: Fz <= F_max
-                cap = max(fz_max.get(leg, np.inf), cfg.min_normal_force)
-                ub[2 + nu + m * i] = cap - offset[m * i]
+                cap = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force)
+                ub[w0 + m * i] = cap - offset[m * i]
 
-        return ClfQpBlocks(H, f, A_in, lb, ub, dyn, stance, V, nu)
+        return ClfQpBlocks(H, f, A_in, lb, ub, dyn, stance, values, self.layout)

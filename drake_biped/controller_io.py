@@ -1,13 +1,10 @@
-"""What every walking controller reports: the layouts of its `diagnostics` and `output_tracking`
-ports, shared by the controllers (which write them) and the records, metrics and figures (which
-read them)."""
-
-import functools
+"""What the QP controller reports: the layout of its `diagnostics` port, shared by the
+controller (which writes it) and the records, metrics and figures (which read it). The
+`output_tracking` layout is the task's (`Task.tracked`), saved in the log with it."""
 
 import numpy as np
 
-from drake_biped.contact_mode import BOTH, ContactDecision
-from drake_biped.outputs import OutputStack
+from drake_biped.contact_mode import BOTH
 from drake_biped.qp import QpResult
 
 MODES = {BOTH: 0, ("left",): 1, ("right",): 2}
@@ -22,10 +19,18 @@ DIAGNOSTICS = (
     "mode",  # 0 double support, 1 left stance, 2 right stance
     "qp_iterations",
     "late_touchdown",  # 1 while the controller waits for a late touchdown
+    # 1 when the CLF was relaxed (delta > 0) with a torque at its limit: the CLF asked for more
+    # than the motors give (e.g. a heavier model than the limits were set for)
+    "relaxed_at_torque_limit",
 )
 DIAG = {name: i for i, name in enumerate(DIAGNOSTICS)}
-# The `output_tracking` output: actual, desired and active flag of each of these outputs.
-TRACKED = ("com_x", "com_z", "torso_pitch", "swing_x", "swing_z", "swing_pitch")
+RELAXED = 1e-6  # a relaxation delta above this counts as relaxed
+AT_LIMIT = 1e-3  # a torque within this of its limit counts as at the limit [N m]
+
+
+def relaxed_at_limit(delta: float, u: np.ndarray, limits: np.ndarray) -> bool:
+    """Whether the CLF was relaxed with some torque at its limit."""
+    return delta > RELAXED and bool(np.any(np.abs(u) >= limits - AT_LIMIT))
 
 
 def write_diagnostics(
@@ -34,8 +39,10 @@ def write_diagnostics(
     result: QpResult,
     V: float,
     delta: float,
-    decision: ContactDecision,
+    stance: tuple[str, ...],
+    late: bool,
     tick_time: float,
+    at_limit: bool = False,
 ) -> None:
     """Fills `diag` (the previous tick's, for the failure count) with this tick's entries."""
     if not ok:
@@ -44,28 +51,14 @@ def write_diagnostics(
     diag[DIAG["qp_solve_time"]] = result.solve_time
     diag[DIAG["clf_value"]] = V
     diag[DIAG["clf_relaxation"]] = delta if ok else 0.0
-    diag[DIAG["mode"]] = MODES[decision.stance]
+    diag[DIAG["mode"]] = MODES[stance]
     diag[DIAG["qp_iterations"]] = result.iterations
-    diag[DIAG["late_touchdown"]] = float(decision.late)
+    diag[DIAG["late_touchdown"]] = float(late)
     diag[DIAG["tick_time"]] = tick_time
+    diag[DIAG["relaxed_at_torque_limit"]] = float(ok and at_limit)
 
 
-@functools.lru_cache(maxsize=16)
-def _tracked_indices(names: tuple[str, ...]) -> np.ndarray:
-    """Where each output goes in TRACKED; a sole's outputs are the swing sole's."""
-    keys = []
-    for name in names:
-        for axis in ("x", "z", "pitch"):
-            if name.endswith(f"_sole_{axis}"):
-                name = f"swing_{axis}"
-        keys.append(TRACKED.index(name))
-    return np.array(keys)
-
-
-def tracking_vector(outputs: OutputStack) -> np.ndarray:
-    """[actual, desired, active] of TRACKED; the swing sole's entries take its outputs' names."""
-    k = len(TRACKED)
-    j = _tracked_indices(tuple(outputs.names))
-    values = np.zeros(3 * k)
-    values[j], values[k + j], values[2 * k + j] = outputs.y, outputs.y_d, 1.0
-    return values
+def tracking_layout(tracked: tuple[str, ...]) -> dict[str, slice]:
+    """The blocks of an `output_tracking` vector of `tracked` outputs: actual, desired, active."""
+    k = len(tracked)
+    return {"actual": slice(0, k), "desired": slice(k, 2 * k), "active": slice(2 * k, 3 * k)}

@@ -1,9 +1,20 @@
-"""Output functions y(q) of relative degree two, their Jacobians, and the stack the CLF-QP tracks.
+"""Outputs as error coordinates: what the CLF-QP tracks, with Jacobians and biases.
 
-Each output is y = h(q) with y_dot = J v and y_ddot = J v_dot + Jdot_v; with a desired
-trajectory (y_d, y_d_dot, y_d_ddot) the CLF-QP drives the error y - y_d to zero (eq. 4 for the
-error). The ZMP half of the chapter ("Setup for Nonlinear CLF-QP") uses COM x, COM z, torso
-angle, and in single support the swing foot's x, z and pitch.
+Every output is carried as its error e = y - y_d and the Jacobian and bias of its highest
+derivative, the one the torques reach (eqs. 4-5):
+
+    relative degree two (y2 = h(q)):         e2_ddot = J_e v_dot + bias_e
+    relative degree one (y1 = h(q, v)):      e1_dot  = J_e v_dot + bias_e
+
+so that the QP needs only (eta, J_e, bias_e) whatever the target depends on:
+
+- a target in time, y_d(t) (the ZMP half): J_e = J, bias_e = Jdot_v - y_d_ddot;
+- a target in a state-based phase tau(q) (eq. 50, y_d(rho(theta))): e = y(q) - y_d(tau(q)),
+  J_e = J - y_d'(tau) J_tau, bias_e = Jdot_v - y_d''(tau) (J_tau v)^2 - y_d'(tau) Jdot_tau_v
+  (`phase_error`).
+
+The ZMP half (chapter "Setup for Nonlinear CLF-QP") tracks COM x, COM z, the torso angle, and
+in single support the swing foot's x, z and pitch, all of relative degree two in time.
 """
 
 from __future__ import annotations
@@ -17,58 +28,115 @@ from drake_biped.robot_model import RobotModel, RobotSnapshot
 
 @dataclasses.dataclass
 class OutputStack:
-    """k outputs and their desired trajectories, stacked."""
+    """k1 relative-degree-one then k2 relative-degree-two outputs in error coordinates.
+
+    Attributes:
+        names: the outputs' names, relative degree one first.
+        num_rd1: k1.
+        y, y_d: actual and desired values (k,), for the records.
+        eta: the output coordinates [e1; e2; e2_dot] of eq. (7), (k1 + 2 k2,).
+        J: (k, nv) and bias (k,): [e1_dot; e2_ddot] = J v_dot + bias.
+    """
 
     names: list[str]
-    y: np.ndarray  # (k,)
-    J: np.ndarray  # (k, nv)
-    Jdot_v: np.ndarray  # (k,)
-    y_d: np.ndarray  # (k,)
-    y_d_dot: np.ndarray  # (k,)
-    y_d_ddot: np.ndarray  # (k,)
+    num_rd1: int
+    y: np.ndarray
+    y_d: np.ndarray
+    eta: np.ndarray
+    J: np.ndarray
+    bias: np.ndarray
 
     @property
     def num_outputs(self) -> int:
-        return len(self.names)
+        """k2, the number of relative-degree-two outputs (a ResClf's `num_outputs`)."""
+        return len(self.names) - self.num_rd1
 
-    def eta(self, v: np.ndarray) -> np.ndarray:
-        """The output coordinates eta = [y - y_d; y_dot - y_d_dot] of eq. (7)."""
-        return np.concatenate([self.y - self.y_d, self.J @ v - self.y_d_dot])
+
+@dataclasses.dataclass(frozen=True)
+class Phase:
+    """A state-based phase variable tau(q) at one state: its value, Jacobian row and bias
+    (tau_dot = J v, tau_ddot = J v_dot + Jdot_v), e.g. the normalized hip position of eq. 50."""
+
+    tau: float
+    J: np.ndarray  # (nv,)
+    Jdot_v: float
+
+
+def phase_error(y, J, Jdot_v, v, phase: Phase, target) -> tuple[float, float, np.ndarray, float]:
+    """(e, e_dot, J_e, bias_e) of y(q) - y_d(tau(q)) for target = (y_d, dy_d/dtau, d2y_d/dtau2)
+    at phase.tau (see the module docstring)."""
+    y_d, dy, ddy = target
+    J_e = J - dy * phase.J
+    tau_dot = float(phase.J @ v)
+    bias = Jdot_v - ddy * tau_dot**2 - dy * phase.Jdot_v
+    return float(y - y_d), float(J_e @ v), J_e, float(bias)
 
 
 MAX_OUTPUTS = 12  # room for the outputs and the soles' rows (desired_joints.py)
 
 
 class OutputBuilder:
-    """Collects outputs of one snapshot, in order, with their targets."""
+    """Collects outputs of one snapshot, with their targets, into an OutputStack."""
 
     def __init__(self, model: RobotModel, snapshot: RobotSnapshot):
         self._model, self._snap = model, snapshot
-        self.names: list[str] = []
-        self._y = np.empty(MAX_OUTPUTS)
-        self._J = np.empty((MAX_OUTPUTS, model.nv))
-        self._Jdv = np.empty(MAX_OUTPUTS)
-        self._targets = np.empty((3, MAX_OUTPUTS))  # rows: position, velocity, acceleration
+        nv = model.nv
+        self._names: list[list[str]] = [[], []]  # relative degree one, two
+        self._y = np.empty((2, MAX_OUTPUTS))
+        self._y_d = np.empty((2, MAX_OUTPUTS))
+        self._e = np.empty((2, MAX_OUTPUTS))  # e1, or e2
+        self._e_dot = np.empty(MAX_OUTPUTS)  # e2_dot
+        self._J = np.empty((2, MAX_OUTPUTS, nv))
+        self._bias = np.empty((2, MAX_OUTPUTS))
 
-    def _add(self, name, y, J, Jdv, target) -> OutputBuilder:
-        k = len(self.names)
-        self.names.append(name)
-        self._y[k], self._J[k], self._Jdv[k] = y, J, Jdv
-        self._targets[:, k] = target
+    def _row(self, degree: int, name: str) -> int:
+        names = self._names[degree - 1]
+        names.append(name)
+        return len(names) - 1
+
+    def add(self, name, y, J, Jdot_v, target) -> OutputBuilder:
+        """A relative-degree-two output y(q) (y_dot = J v) with a target in time
+        (y_d, y_d_dot, y_d_ddot)."""
+        i, d = self._row(2, name), 1
+        self._y[d, i], self._y_d[d, i] = y, target[0]
+        self._e[d, i] = y - target[0]
+        self._e_dot[i] = J @ self._snap.v - target[1]
+        self._J[d, i] = J
+        self._bias[d, i] = Jdot_v - target[2]
+        return self
+
+    def add_phase(self, name, y, J, Jdot_v, phase: Phase, target) -> OutputBuilder:
+        """A relative-degree-two output y(q) with a target in the phase, y_d(tau(q)):
+        target = (y_d, dy_d/dtau, d2y_d/dtau2) at phase.tau (phase_error)."""
+        i, d = self._row(2, name), 1
+        e, e_dot, J_e, bias = phase_error(y, J, Jdot_v, self._snap.v, phase, target)
+        self._y[d, i], self._y_d[d, i] = y, target[0]
+        self._e[d, i], self._e_dot[i] = e, e_dot
+        self._J[d, i], self._bias[d, i] = J_e, bias
+        return self
+
+    def add_rate(self, name, y, J, Jdot_v, target) -> OutputBuilder:
+        """A relative-degree-one output y = J v (e.g. the hip velocity of eq. 50), y_dot =
+        J v_dot + Jdot_v, with target (y_d, y_d_dot)."""
+        i, d = self._row(1, name), 0
+        self._y[d, i], self._y_d[d, i] = y, target[0]
+        self._e[d, i] = y - target[0]
+        self._J[d, i] = J
+        self._bias[d, i] = Jdot_v - target[1]
         return self
 
     def com_x(self, target) -> OutputBuilder:
         s = self._snap
-        return self._add("com_x", s.com[0], s.J_com[0], s.com_Jdot_v[0], target)
+        return self.add("com_x", s.com[0], s.J_com[0], s.com_Jdot_v[0], target)
 
     def com_z(self, target) -> OutputBuilder:
         s = self._snap
-        return self._add("com_z", s.com[1], s.J_com[1], s.com_Jdot_v[1], target)
+        return self.add("com_z", s.com[1], s.J_com[1], s.com_Jdot_v[1], target)
 
     def torso_pitch(self, target) -> OutputBuilder:
         J = self._model.torso_pitch_jacobian()
         # The base's planar angle is a coordinate: its Jacobian is constant, Jdot_v = 0.
-        return self._add("torso_pitch", self._snap.torso_pitch, J, 0.0, target)
+        return self.add("torso_pitch", self._snap.torso_pitch, J, 0.0, target)
 
     def sole(self, leg: str, p, v, a) -> OutputBuilder:
         """The sole frame's x, z and pitch of `leg` with targets p, v, a (each [x, z, pitch]);
@@ -76,7 +144,7 @@ class OutputBuilder:
         sole = self._snap.soles[leg]
         signs = (1.0, 1.0, -1.0)
         for i, axis in enumerate(("x", "z", "pitch")):
-            self._add(
+            self.add(
                 f"{leg}_sole_{axis}",
                 sole.pose[i],
                 signs[i] * sole.J[i],
@@ -86,13 +154,23 @@ class OutputBuilder:
         return self
 
     def build(self) -> OutputStack:
-        k = len(self.names)
+        k1, k2 = len(self._names[0]), len(self._names[1])
+        if k1 == 0:  # the ZMP half: views, no copies
+            return OutputStack(
+                names=self._names[1],
+                num_rd1=0,
+                y=self._y[1, :k2],
+                y_d=self._y_d[1, :k2],
+                eta=np.concatenate([self._e[1, :k2], self._e_dot[:k2]]),
+                J=self._J[1, :k2],
+                bias=self._bias[1, :k2],
+            )
         return OutputStack(
-            names=self.names,
-            y=self._y[:k],
-            J=self._J[:k],
-            Jdot_v=self._Jdv[:k],
-            y_d=self._targets[0, :k],
-            y_d_dot=self._targets[1, :k],
-            y_d_ddot=self._targets[2, :k],
+            names=self._names[0] + self._names[1],
+            num_rd1=k1,
+            y=np.concatenate([self._y[0, :k1], self._y[1, :k2]]),
+            y_d=np.concatenate([self._y_d[0, :k1], self._y_d[1, :k2]]),
+            eta=np.concatenate([self._e[0, :k1], self._e[1, :k2], self._e_dot[:k2]]),
+            J=np.concatenate([self._J[0, :k1], self._J[1, :k2]]),
+            bias=np.concatenate([self._bias[0, :k1], self._bias[1, :k2]]),
         )

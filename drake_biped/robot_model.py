@@ -81,6 +81,15 @@ class RobotModel:
     def nv(self) -> int:
         return self.indices.nv
 
+    def torque_limits(self, limit: float | None = None) -> np.ndarray:
+        """|u| bounds per actuator [N m]: `limit` for all, or (None) the model's effort limits."""
+        if limit is not None:
+            return np.full(self.indices.nu, float(limit))
+        plant = self.plant
+        return np.array(
+            [plant.get_joint_actuator(i).effort_limit() for i in plant.GetJointActuatorIndices()]
+        )
+
     def evaluate(self, state: np.ndarray) -> RobotSnapshot:
         plant, ctx, world, kV = self.plant, self.context, self._world, JacobianWrtVariable.kV
         nq = self.indices.nq

@@ -46,20 +46,29 @@ dense Hessian are what made the interior-point factorization fill in: Clarabel t
 solve in U, ~0.4 ms in these coordinates; a warm-started OSQP converges in tens of iterations
 instead of thousands. The synthesis row is kept in the chapter's form (units of m, like the ZMP
 rows); the cost blocks keep the chapter's relative weight 1. Warm starts are kept in the
-solver's coordinates [u; y; delta; g].
+solver's coordinates [u; y; delta; g] (`layout`); they serve OSQP only (Drake's Clarabel
+ignores the initial guess).
 """
 
 import dataclasses
 
 import numpy as np
 
-from drake_biped.clf_qp import ClfQp, ClfQpBlocks, ClfQpConfig, ClfQpSolution, solver_options
+from drake_biped.clf_qp import (
+    ClfProblem,
+    ClfQp,
+    ClfQpBlocks,
+    ClfQpConfig,
+    ClfQpSolution,
+    ClfTerm,
+    solver_options,
+)
 from drake_biped.contact_mode import BOTH
 from drake_biped.gait import GaitSchedule
 from drake_biped.lipm_mpc_problem import MpcConfig, MpcProblem, MpcStructure, build_mpc_problem
 from drake_biped.model_params import LEGS
-from drake_biped.outputs import OutputStack
 from drake_biped.qp import ParametricQp, QpResult
+from drake_biped.qp_layout import QpLayout
 from drake_biped.robot_model import RobotSnapshot
 
 SYNTHESIS_ZMP = ("next_tick", "current", "first_sample")
@@ -111,6 +120,11 @@ class UnifiedQpSolution:
     result: QpResult
     ok: bool
 
+    @property
+    def V(self) -> float:
+        """The output CLF's value."""
+        return self.clf.V
+
 
 class UnifiedQp:
     """Eq. 37 for one robot: one ParametricQp per contact mode, built once, updated every tick.
@@ -122,6 +136,8 @@ class UnifiedQp:
         schedule: the walk (ZMP bounds and references of the MPC).
         control_period: h, the control tick [s] (the LIPM's ZMP advances by h U_0 per tick).
         synthesis_zmp: which x_z enters the synthesis equality, one of SYNTHESIS_ZMP.
+        terms: further CLF terms of the embedded CLF-QP (each brings its slack column).
+        torque_limits: |u| bounds per actuator [N m] (default clf_config.torque_limit).
     """
 
     def __init__(
@@ -132,6 +148,8 @@ class UnifiedQp:
         schedule: GaitSchedule,
         control_period: float,
         synthesis_zmp: str = "next_tick",
+        terms: tuple[ClfTerm, ...] = (),
+        torque_limits: np.ndarray | None = None,
     ):
         if not control_period > 0:
             raise ValueError(f"control_period must be positive [s], got {control_period}")
@@ -144,23 +162,27 @@ class UnifiedQp:
         self.synthesis_zmp = synthesis_zmp
         leads = {"next_tick": control_period, "current": 0.0, "first_sample": mpc_config.dt}
         self.zmp_lead = leads[synthesis_zmp]  # tau of x_z = x_z0 + tau U_0 [s]
-        self.clf = ClfQp(clf_config, B, UNIFIED_MODES)
+        self.clf = ClfQp(clf_config, B, UNIFIED_MODES, terms, torque_limits)
         self.structure = s = MpcStructure(mpc_config)
         self.nu, self.N = B.shape[1], mpc_config.horizon_steps
         self.omega2 = mpc_config.omega**2
         self._T_inv, H_y, lift_row = _zmp_coordinates(s, mpc_config.w_goal)
         self._T_inv_t = np.ascontiguousarray(self._T_inv.T)  # f_y = B_z^-T f_p each tick
         self.lifted = lift_row is not None
-        # Solver variables [u; y; delta; g], g only when lifted.
-        self.u_cols = slice(0, self.nu)
-        self.y_cols = slice(self.nu, self.nu + self.N)
-        self.delta_col = self.nu + self.N
-        self.num_vars = self.nu + self.N + 1 + int(self.lifted)
+        # Solver columns [u; y; the CLF terms' slacks; g], g only when lifted. The CLF-QP's
+        # blocks are embedded by name (`_clf_cols`: its columns in this layout).
+        slacks = [(name, 1) for name in self.clf.layout.names if name != "u"]
+        self.layout = QpLayout(
+            [("u", self.nu), ("y", self.N), *slacks, ("g", int(self.lifted))]
+        )
+        self.num_vars = self.layout.size
+        self._clf_cols = self.clf.layout.indices_in(self.layout)
+        self._clf_ix = np.ix_(self._clf_cols, self._clf_cols)
 
         self._num_clf_rows: dict[tuple[str, ...], int] = {}
         self._qps: dict[tuple[str, ...], ParametricQp] = {}
         self._arrays: dict[tuple[str, ...], UnifiedQpBlocks] = {}
-        n, y = self.num_vars, self.y_cols
+        n, y = self.num_vars, self.layout["y"]
         for stance in UNIFIED_MODES:
             num_clf = self._num_clf_rows[stance] = self.clf.num_rows(stance)
             num_ineq = num_clf + self.N
@@ -175,8 +197,9 @@ class UnifiedQp:
             A_eq = np.zeros((num_eq, n))
             A_eq[: s.num_eq, y] = s.A_eq @ self._T_inv  # r = 0 or the terminal rows, constant
             if self.lifted:
-                H[-1, -1] = 2.0 * mpc_config.w_goal
-                A_eq[s.num_eq, y], A_eq[s.num_eq, -1] = lift_row, -1.0  # g = zeta_row U
+                g = self.layout.index("g")
+                H[g, g] = 2.0 * mpc_config.w_goal
+                A_eq[s.num_eq, y], A_eq[s.num_eq, g] = lift_row, -1.0  # g = zeta_row U
             # The synthesis row's y columns: tau U_0 = tau (B_z^-1 y)_0 (its u columns vary).
             A_eq[-1, y] = self.zmp_lead * self._T_inv[0]
             self._arrays[stance] = UnifiedQpBlocks(
@@ -193,30 +216,23 @@ class UnifiedQp:
             )
 
     def assemble(
-        self,
-        snap: RobotSnapshot,
-        stance: tuple[str, ...],
-        outputs: OutputStack,
-        t: float,
-        zmp_state: float,
-        fz_max: dict[str, float] | None = None,
+        self, snap: RobotSnapshot, problem: ClfProblem, t: float, zmp_state: float
     ) -> UnifiedQpBlocks:
         """The coefficients of eq. 37 at time t [s], in the solver's coordinates (arrays reused
         by the next call).
 
         Args:
             snap: the robot's state, evaluated.
-            stance: the supporting soles.
-            outputs: the CLF outputs (without COM x) and their targets.
+            problem: the CLF-QP's stance, outputs (without COM x) and caps.
             t: the time [s], the MPC's t0.
             zmp_state: the LIPM's ZMP x_z0 at t [m] (the MPC's own state).
-            fz_max: per supporting sole, a cap on its normal force [N].
         """
+        stance = problem.stance
         if stance not in self._arrays:
             raise ValueError(f"unknown contact mode {stance}: choose one of {list(UNIFIED_MODES)}")
         blocks = self._arrays[stance]
-        nu, y, d = self.nu, self.y_cols, self.delta_col
-        clf = self.clf.assemble(snap, stance, outputs, fz_max)
+        nu, y, c = self.nu, self.layout["y"], self._clf_cols
+        clf = self.clf.assemble(snap, problem)
         m = self._num_clf_rows[stance]  # the CLF-QP's rows come first
         J_x = snap.J_com[0]
         x0 = np.array([snap.com[0], J_x @ snap.v, zmp_state])
@@ -225,13 +241,11 @@ class UnifiedQp:
             raise RuntimeError("build_mpc_problem's ZMP rows are no longer B_z: update UnifiedQp")
 
         H, f = blocks.H, blocks.f
-        H[:nu, :nu] = clf.H[:nu, :nu]
-        H[d, d] = clf.H[-1, -1]
-        f[:nu], f[y], f[d] = clf.f[:nu], self._T_inv_t @ mpc.f, clf.f[-1]
+        H[self._clf_ix] = clf.H
+        f[c], f[y] = clf.f, self._T_inv_t @ mpc.f
 
         A, lb, ub = blocks.A, blocks.lb, blocks.ub
-        A[:m, :nu] = clf.A[:, :nu]
-        A[:m, d] = clf.A[:, -1]
+        A[:m, c] = clf.A
         lb[:m], ub[:m] = clf.lb, clf.ub
         lb[m:], ub[m:] = mpc.lb, mpc.ub  # lb <= B_z U = y <= ub
 
@@ -252,17 +266,15 @@ class UnifiedQp:
     def solve(
         self,
         snap: RobotSnapshot,
-        stance: tuple[str, ...],
-        outputs: OutputStack,
+        problem: ClfProblem,
         t: float,
         zmp_state: float,
         initial_guess: np.ndarray | None = None,
-        fz_max: dict[str, float] | None = None,
     ) -> UnifiedQpSolution:
         """One tick of eq. 37 (arguments as in `assemble`; initial_guess: the last solution's
-        `result.x`, in the solver's coordinates)."""
-        blocks = self.assemble(snap, stance, outputs, t, zmp_state, fz_max)
-        qp = self._qps[stance]
+        `result.x`, in the solver's coordinates; used by OSQP only, Clarabel ignores it)."""
+        blocks = self.assemble(snap, problem, t, zmp_state)
+        qp = self._qps[problem.stance]
         qp.update(blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub, blocks.A_eq, blocks.b_eq)
         result = qp.solve(initial_guess)
         return self.solution(blocks, result, snap, zmp_state)
@@ -272,10 +284,9 @@ class UnifiedQp:
     ) -> UnifiedQpSolution:
         """Splits `result` into its parts and checks it (finite, MPC's ZMP inside its bounds)."""
         x = result.x
-        u, delta = x[self.u_cols].copy(), float(x[self.delta_col])
-        y = x[self.y_cols]
+        y = x[self.layout["y"]]
         U = self._T_inv @ y
-        clf = blocks.clf.solution(result, u, delta)
+        clf = blocks.clf.solution(result, x[self._clf_cols])
         mpc = blocks.mpc
         zmp = zmp_state + blocks.zmp_lead * U[0]
         ok = result.ok and bool(np.all(np.isfinite(x)))
@@ -284,9 +295,9 @@ class UnifiedQp:
             tol = self.mpc_config.bound_tolerance
             ok = bool(np.all(X_z >= mpc.zmp_lo - tol) and np.all(X_z <= mpc.zmp_hi + tol))
         return UnifiedQpSolution(
-            u=u,
+            u=clf.u,
             U=U,
-            delta=delta,
+            delta=clf.delta,
             clf=clf,
             zmp=float(zmp),
             com_accel=float(snap.J_com[0] @ clf.v_dot + snap.com_Jdot_v[0]),

@@ -1,0 +1,174 @@
+"""The one QP controller: a sample-and-hold LeafSystem shell around a task (tasks/)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from pydrake.systems.framework import Context, DiscreteValues, EventStatus, LeafSystem
+
+from drake_biped.clf_qp import ClfQpConfig
+from drake_biped.controller_io import DIAG, DIAGNOSTICS, relaxed_at_limit, write_diagnostics
+from drake_biped.robot_model import RobotModel
+from drake_biped.tasks.base import Plan, Task, Tick
+
+
+class QpController(LeafSystem):
+    """
+    .. pydrake_system::
+
+        name: QpController
+        input_ports:
+        - robot_state
+        - <the task's inputs> (optional)
+        output_ports:
+        - actuation
+        - diagnostics
+        - output_tracking
+        - <the task's outputs>
+
+    Every `period` (and at initialization) it evaluates the robot's state, asks the task for
+    the tick's plan (contact, outputs, CLF terms), solves the task's QP and holds the torques
+    in its state until the next tick (sample and hold: no algebraic loop, one tick of delay as
+    on hardware). On a failed solve it holds the last good torques and warm start and counts
+    the failure; a non-finite robot state (the simulation has blown up) is counted the same way
+    without a solve. Anything else that goes wrong raises.
+
+    - robot_state: the plant's state (q, v).
+    - actuation: joint torques [N m] in the model's actuator order.
+    - diagnostics: the entries of controller_io.DIAGNOSTICS.
+    - output_tracking: for the task's `tracked` outputs, their actual values, then desired
+      values, then 1/0 whether each is tracked now.
+
+    Args:
+        model: the model file, parsed into the controller's own plant.
+        task: what to track (tasks/); it builds its QP here.
+        config: the CLF-QP's gains and limits.
+        period: the control tick [s].
+    """
+
+    def __init__(self, model: str, task: Task, config: ClfQpConfig, period: float = 0.001):
+        super().__init__()
+        if not period > 0:
+            raise ValueError(f"the control period must be positive, got {period}")
+        self.robot = RobotModel(model)
+        self.task, self.config, self.period = task, config, period
+        self.torque_limits = self.robot.torque_limits(config.torque_limit)
+        num_vars = task.build(self.robot, config, period)
+        nx = self.robot.indices.nq + self.robot.indices.nv
+        self._state_port = self.DeclareVectorInputPort("robot_state", nx)
+        for name, size in task.inputs:
+            self.DeclareVectorInputPort(name, size)
+        self._u = self.DeclareDiscreteState(self.robot.indices.nu)
+        self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
+        self._warm = self.DeclareDiscreteState(num_vars)  # the last solution (OSQP's warm start)
+        self._memory = self.DeclareDiscreteState(np.array([v for _, v in task.memory] or [0.0]))
+        self._tracking = self.DeclareDiscreteState(3 * len(task.tracked))
+        self._extra = {name: self.DeclareDiscreteState(size) for name, size in task.outputs}
+        self.DeclareStateOutputPort("actuation", self._u)
+        self.DeclareStateOutputPort("diagnostics", self._diag)
+        self.DeclareStateOutputPort("output_tracking", self._tracking)
+        for name, index in self._extra.items():
+            self.DeclareStateOutputPort(name, index)
+        self._tracked_indices: dict[tuple[str, ...], np.ndarray] = {}
+        # A tick at initialization (no zero torques in the first step), then every period on
+        # the plant's grid (offset 0: an offset of one period lands a rounding error off it,
+        # and ticks then see the same plant state twice).
+        self.DeclareInitializationDiscreteUpdateEvent(self._tick)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._tick)
+
+    def get_robot_state_input_port(self):
+        return self._state_port
+
+    # ---- state access -----------------------------------------------------------------------
+    def memory(self, state) -> dict[str, float]:
+        """The task's memory by name, from a Context or DiscreteValues."""
+        values = _group(state, self._memory)
+        return {name: float(values[i]) for i, (name, _) in enumerate(self.task.memory)}
+
+    def output_value(self, state, name: str) -> np.ndarray:
+        """One of the task's extra outputs (or actuation, diagnostics, output_tracking, warm)
+        from a Context or DiscreteValues."""
+        groups = {
+            "actuation": self._u,
+            "diagnostics": self._diag,
+            "output_tracking": self._tracking,
+            "warm_start": self._warm,
+            **self._extra,
+        }
+        return _group(state, groups[name]).copy()
+
+    # ---- one tick ---------------------------------------------------------------------------
+    def _prepare(self, context: Context) -> Tick | None:
+        state = self._state_port.Eval(context)
+        if not np.isfinite(state).all():
+            return None
+        memory = context.get_discrete_state(self._memory).value().copy()
+        extra = {n: context.get_discrete_state(i).value().copy() for n, i in self._extra.items()}
+        return Tick(self, context, self.robot.evaluate(state), memory, extra)
+
+    def _solve(self, context: Context):
+        tick = self._prepare(context)
+        if tick is None:
+            raise ValueError(f"the robot state at t = {context.get_time()} s is not finite")
+        plan = self.task.plan(tick)
+        warm = context.get_discrete_state(self._warm).value()
+        return tick, plan, self.task.solve(tick, plan, warm)
+
+    def solve_for(self, context: Context):
+        """The task's QP solution for `context` (what the next tick computes)."""
+        return self._solve(context)[-1]
+
+    def _tracking_vector(self, plan: Plan) -> np.ndarray:
+        outputs, tracked = plan.problem.outputs, self.task.tracked
+        names = tuple(outputs.names)
+        j = self._tracked_indices.get(names)
+        if j is None:
+            j = np.array([tracked.index(self.task.tracked_name(n)) for n in names], dtype=int)
+            self._tracked_indices[names] = j
+        k = len(tracked)
+        values = np.zeros(3 * k)
+        values[j], values[k + j], values[2 * k + j] = outputs.y, outputs.y_d, 1.0
+        return values
+
+    def _tick(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
+        start = time.perf_counter()
+        diag = context.get_discrete_state(self._diag).value().copy()
+        if not np.isfinite(self._state_port.Eval(context)).all():
+            # The robot has blown up: no QP to solve. Hold the torques, count the failure.
+            diag[DIAG["num_failures"]] += 1
+            diag[DIAG["qp_ok"]] = 0.0
+            discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
+            return EventStatus.Succeeded()
+        tick, plan, sol = self._solve(context)
+        ok = sol.ok  # solved, every entry finite (and whatever the task's QP checks)
+        if ok:
+            discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
+            discrete_state.get_mutable_vector(self._warm).SetFromVector(sol.result.x)
+        # else: hold the last good torques (already in the state); the failure is counted.
+        tracking = self._tracking_vector(plan)
+        self.task.update(tick, plan, sol, tracking)
+        discrete_state.get_mutable_vector(self._memory).SetFromVector(tick.memory)
+        for name, index in self._extra.items():
+            discrete_state.get_mutable_vector(index).SetFromVector(tick.outputs[name])
+        discrete_state.get_mutable_vector(self._tracking).SetFromVector(tracking)
+        at_limit = ok and relaxed_at_limit(sol.delta, sol.u, self.torque_limits)
+        write_diagnostics(
+            diag,
+            ok,
+            sol.result,
+            sol.V,
+            sol.delta,
+            plan.problem.stance,
+            plan.late,
+            time.perf_counter() - start,
+            at_limit,
+        )
+        discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
+        return EventStatus.Succeeded()
+
+
+def _group(state, index: int) -> np.ndarray:
+    if isinstance(state, Context):
+        return state.get_discrete_state(index).value()
+    return state.get_vector(index).value()

@@ -1,0 +1,47 @@
+"""Standing in double support: the COM held where it started, the torso upright."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_biped.clf_qp import ClfProblem, ClfQp, ClfQpConfig
+from drake_biped.contact_mode import BOTH
+from drake_biped.outputs import OutputBuilder
+from drake_biped.robot_model import RobotModel
+from drake_biped.tasks.base import Plan, Task, Tick
+
+STAND_TRACKED = ("com_x", "com_z", "torso_pitch")
+
+
+class StandTask(Task):
+    """Tracks COM x and z (held at their values at the first tick) and the torso's pitch (0)
+    with both soles supporting: the RES-CLF-QP of eqs. 31-35 in double support."""
+
+    tracked = STAND_TRACKED
+    memory = (("com0_x", np.nan), ("com0_z", np.nan))  # the COM at the first tick [m]
+
+    def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
+        self.robot = robot
+        self.qp = ClfQp(config, robot.B, {BOTH: 3}, torque_limits=robot.torque_limits(config.torque_limit))
+        return self.qp.layout.size
+
+    def capture_com(self, tick: Tick) -> tuple[float, float]:
+        """The COM at the first tick, kept in memory (x, z) [m]."""
+        if np.isnan(self.mem(tick, "com0_x")):
+            self.set_mem(tick, "com0_x", tick.snap.com[0])
+            self.set_mem(tick, "com0_z", tick.snap.com[1])
+        return self.mem(tick, "com0_x"), self.mem(tick, "com0_z")
+
+    def plan(self, tick: Tick) -> Plan:
+        x0, z0 = self.capture_com(tick)
+        outputs = (
+            OutputBuilder(self.robot, tick.snap)
+            .com_x((x0, 0.0, 0.0))
+            .com_z((z0, 0.0, 0.0))
+            .torso_pitch((0.0, 0.0, 0.0))
+            .build()
+        )
+        return Plan(ClfProblem(BOTH, outputs))
+
+    def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
+        return self.qp.solve(tick.snap, plan.problem, warm)

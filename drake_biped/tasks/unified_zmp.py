@@ -1,0 +1,134 @@
+"""ZMP walking with the unified QP of eq. 37: the task plans the COM and controls in one QP."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_biped.clf_qp import ClfProblem, ClfQpConfig
+from drake_biped.contact_mode import ContactSwitchConfig
+from drake_biped.gait import GaitSchedule
+from drake_biped.lipm_mpc_problem import MpcConfig
+from drake_biped.outputs import OutputBuilder
+from drake_biped.robot_model import RobotModel
+from drake_biped.tasks.base import Plan, Task, Tick
+from drake_biped.tasks.stand import StandTask
+from drake_biped.tasks.zmp_tracking import (
+    CONTACT_MEMORY,
+    WRENCH_INPUT,
+    ZMP_TRACKED,
+    ScheduledContact,
+    swing_tracked_name,
+)
+from drake_biped.unified_qp import UnifiedQp
+
+_COM_X = ZMP_TRACKED.index("com_x")
+
+
+class UnifiedZmpTask(Task):
+    """The unified QP of eq. 37 (unified_qp.py): every tick it plans the COM with the LIPM-MPC
+    and computes the torques of the RES-CLF-QP in one QP over [u; U; delta], tied by the
+    synthesis equality (the full model's COM x acceleration equals the LIPM's).
+
+    CLF outputs: COM z (held at its initial height), torso pitch (0) and, in single support,
+    the swing sole's x, z and pitch; COM x is not tracked (the chapter's first change), the MPC
+    plans it, and `output_tracking` reports it inactive (actual: the full model's, desired: the
+    LIPM's). The MPC starts from the full model's COM position and velocity and the LIPM's own
+    ZMP x_z0, which lives in memory, time-stamped and moving at the last solution's U_0 (the
+    chapter's third change: no ZMP feedback). On a failed solve (solver status, NaN, or the
+    MPC's ZMP outside its bounds) the references hold and the LIPM's ZMP moves on at its last
+    rate.
+
+    - foot_wrench: as ZmpTrackingTask.
+    - zmp_reference: [x_z, lo, hi] [m]: the synthesis ZMP the full model is asked to realize
+      and the schedule's support interval now.
+    - com_reference: the LIPM now, [x_c [m], xdot_c [m/s], xddot_c [m/s^2]]; x_c and xdot_c are
+      the full model's (the MPC's initial state), xddot_c = omega^2 (x_c - x_z).
+
+    Args:
+        schedule: the walk.
+        mpc_config: the LIPM-MPC's parameters (its own `solver` is not used).
+        switching: the contact-switching thresholds.
+        synthesis_zmp: which x_z enters the synthesis equality (unified_qp.SYNTHESIS_ZMP).
+    """
+
+    tracked = ZMP_TRACKED
+    inputs = (WRENCH_INPUT,)
+    memory = (
+        *StandTask.memory,
+        # The LIPM's ZMP, the MPC's own state: x_z [m] at time lipm_time [s], moving at U_0
+        # [m/s] since (the last solution's), so x_z0 = lipm_zmp + (t - lipm_time) lipm_rate at
+        # any tick; NaN until the first tick.
+        ("lipm_zmp", np.nan),
+        ("lipm_rate", 0.0),
+        ("lipm_time", np.nan),
+        *CONTACT_MEMORY,
+    )
+    outputs = (("zmp_reference", 3), ("com_reference", 3))
+
+    def __init__(
+        self,
+        schedule: GaitSchedule,
+        mpc_config: MpcConfig,
+        switching: ContactSwitchConfig | None = None,
+        synthesis_zmp: str = "next_tick",
+    ):
+        self.schedule, self.mpc_config = schedule, mpc_config
+        self.switching = switching or ContactSwitchConfig()
+        self.synthesis_zmp = synthesis_zmp
+
+    capture_com = StandTask.capture_com
+
+    def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
+        self.robot = robot
+        self.contact = ScheduledContact(self.schedule, self.switching, robot, config)
+        self.qp = UnifiedQp(
+            config,
+            robot.B,
+            self.mpc_config,
+            self.schedule,
+            period,
+            self.synthesis_zmp,
+            torque_limits=robot.torque_limits(config.torque_limit),
+        )
+        return self.qp.num_vars
+
+    def lipm_zmp(self, tick: Tick) -> float:
+        """x_z0 now [m]: the LIPM's ZMP moves at its last U_0 between solutions."""
+        zmp, rate, t0 = (self.mem(tick, n) for n in ("lipm_zmp", "lipm_rate", "lipm_time"))
+        return float(zmp + (tick.t - t0) * rate)
+
+    def plan(self, tick: Tick) -> Plan:
+        _, z0 = self.capture_com(tick)
+        if np.isnan(self.mem(tick, "lipm_zmp")):  # the LIPM starts at rest under the COM
+            self.set_mem(tick, "lipm_zmp", tick.snap.com[0])
+            self.set_mem(tick, "lipm_time", tick.t)
+        decision = self.contact.decide(self, tick)
+        builder = OutputBuilder(self.robot, tick.snap).com_z((z0, 0.0, 0.0))
+        builder.torso_pitch((0.0, 0.0, 0.0))
+        self.contact.add_swing(builder, tick.t, decision)
+        problem = ClfProblem(decision.stance, builder.build(), decision.fz_max)
+        data = {"decision": decision, "zmp_state": self.lipm_zmp(tick)}
+        return Plan(problem, late=decision.late, data=data)
+
+    def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
+        return self.qp.solve(tick.snap, plan.problem, tick.t, plan.data["zmp_state"], warm)
+
+    def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:
+        if solution.ok:
+            # x_z0 + h U_0 = solution.next_zmp_state at the next tick, the synthesis ZMP's time.
+            self.set_mem(tick, "lipm_zmp", plan.data["zmp_state"])
+            self.set_mem(tick, "lipm_time", tick.t)
+            self.set_mem(tick, "lipm_rate", solution.U[0])
+            lo, hi = self.schedule.zmp_bounds(tick.t)
+            tick.outputs["zmp_reference"][:] = (solution.zmp, lo, hi)
+            x0 = solution.mpc.x0
+            tick.outputs["com_reference"][:] = (x0[0], x0[1], solution.lipm_accel)
+        # else: the references hold, the LIPM's ZMP keeps its last rate.
+        self.contact.remember(self, tick, plan.data["decision"])
+        k = len(self.tracked)
+        # COM x is planned, not tracked: report the full model's and the LIPM's, inactive.
+        tracking[_COM_X] = tick.snap.com[0]
+        tracking[k + _COM_X] = tick.outputs["com_reference"][0]
+
+    def tracked_name(self, output_name: str) -> str:
+        return swing_tracked_name(output_name)

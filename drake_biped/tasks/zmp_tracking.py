@@ -1,0 +1,127 @@
+"""ZMP walking with the separate LIPM-MPC: the CLF-QP tracks the planned COM (eqs. 21-36).
+
+Also the pieces every task on the gait schedule shares: the contact decision kept in memory
+(`ScheduledContact`, contact_mode.py) and the swing sole's outputs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_biped.clf_qp import ClfProblem, ClfQp, ClfQpConfig
+from drake_biped.contact_mode import (
+    BOTH,
+    NO_CONFIRMED_STEP,
+    ContactDecision,
+    ContactSwitchConfig,
+    decide,
+    on_ground,
+    swing_target,
+)
+from drake_biped.gait import GaitSchedule
+from drake_biped.model_params import LEGS
+from drake_biped.outputs import OutputBuilder
+from drake_biped.robot_model import RobotModel
+from drake_biped.tasks.base import Plan, Task, Tick
+from drake_biped.tasks.stand import StandTask
+
+ZMP_TRACKED = ("com_x", "com_z", "torso_pitch", "swing_x", "swing_z", "swing_pitch")
+CONTACT_MEMORY = (
+    ("confirmed_step", float(NO_CONFIRMED_STEP)),  # the last single-support phase seen landing
+    ("touchdown_time", 0.0),  # when that landing was seen [s]
+)
+WRENCH_INPUT = ("foot_wrench", 3 * len(LEGS))  # FootWrenchSensor's [Fx, Fz, My] per leg
+
+
+def swing_tracked_name(output_name: str) -> str:
+    """A sole output "<leg>_sole_<axis>" is reported as the swing sole's, "swing_<axis>"."""
+    for axis in ("x", "z", "pitch"):
+        if output_name.endswith(f"_sole_{axis}"):
+            return f"swing_{axis}"
+    return output_name
+
+
+class ScheduledContact:
+    """The gait schedule's contact decision, confirmed by the measured foot wrench, with its
+    memory in a task's (CONTACT_MEMORY)."""
+
+    def __init__(
+        self, schedule: GaitSchedule, switching: ContactSwitchConfig, robot: RobotModel, config
+    ):
+        self.schedule, self.switching = schedule, switching
+        self.weight = robot.plant.CalcTotalMass(robot.context) * 9.81
+        self.min_normal_force = config.min_normal_force
+
+    def decide(self, task: Task, tick: Tick) -> ContactDecision:
+        return decide(
+            self.schedule,
+            tick.t,
+            on_ground(tick.input("foot_wrench"), self.switching),
+            int(task.mem(tick, "confirmed_step")),
+            task.mem(tick, "touchdown_time"),
+            self.switching,
+            self.weight,
+            self.min_normal_force,
+        )
+
+    def remember(self, task: Task, tick: Tick, decision: ContactDecision) -> None:
+        task.set_mem(tick, "confirmed_step", decision.confirmed_step)
+        task.set_mem(tick, "touchdown_time", decision.touchdown_time)
+
+    def add_swing(self, builder: OutputBuilder, t: float, decision: ContactDecision) -> None:
+        """The swing sole's x, z and pitch on the schedule's polynomials (or pressed down
+        while a touchdown is late)."""
+        if decision.swing is not None:
+            p, v, a = swing_target(self.schedule, t, decision, self.switching)
+            builder.sole(decision.swing, p, v, a)
+
+
+class ZmpTrackingTask(StandTask):
+    """Tracks COM x (the LIPM-MPC's plan at `com_reference`, else held where it started),
+    COM z (held at its initial height), the torso's pitch (0) and, in single support, the
+    swing sole's x, z and pitch (the gait schedule's polynomials), on the schedule's contacts.
+
+    - com_reference: the planned COM x [x [m], xdot [m/s], xddot [m/s^2]] (LipmMpcPlanner).
+    - foot_wrench: measured [Fx, Fz, My] of the left and right soles (FootWrenchSensor), which
+      confirms touchdowns (contact_mode.py); without it the schedule alone decides.
+
+    Args:
+        schedule: the walk.
+        switching: the contact-switching thresholds.
+    """
+
+    tracked = ZMP_TRACKED
+    inputs = (("com_reference", 3), WRENCH_INPUT)
+    memory = StandTask.memory + CONTACT_MEMORY
+
+    def __init__(self, schedule: GaitSchedule, switching: ContactSwitchConfig | None = None):
+        self.schedule = schedule
+        self.switching = switching or ContactSwitchConfig()
+
+    def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
+        self.robot = robot
+        self.contact = ScheduledContact(self.schedule, self.switching, robot, config)
+        modes = {BOTH: 3, **{(leg,): 6 for leg in LEGS}}
+        limits = robot.torque_limits(config.torque_limit)
+        self.qp = ClfQp(config, robot.B, modes, torque_limits=limits)
+        return self.qp.layout.size
+
+    def plan(self, tick: Tick) -> Plan:
+        x0, z0 = self.capture_com(tick)
+        decision = self.contact.decide(self, tick)
+        com_x = tick.input("com_reference")
+        builder = (
+            OutputBuilder(self.robot, tick.snap)
+            .com_x(com_x if com_x is not None else (x0, 0.0, 0.0))
+            .com_z((z0, 0.0, 0.0))
+            .torso_pitch((0.0, 0.0, 0.0))
+        )
+        self.contact.add_swing(builder, tick.t, decision)
+        problem = ClfProblem(decision.stance, builder.build(), decision.fz_max)
+        return Plan(problem, late=decision.late, data={"decision": decision})
+
+    def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:
+        self.contact.remember(self, tick, plan.data["decision"])
+
+    def tracked_name(self, output_name: str) -> str:
+        return swing_tracked_name(output_name)
