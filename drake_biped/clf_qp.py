@@ -18,17 +18,27 @@ and the QP over z = [u; delta; ...] (named column blocks, `QpLayout`) is
          F_z >= F_min,  |F_x| <= mu F_z                                  (normal force, friction)
          x_z^- <= -M_y / F_z <= x_z^+ for each sole                        (eq. 21, linear in F)
 
-Two additions to eq. (35), both small: p_1 delta (an exact penalty, see ClfQpConfig) and r_u |u|^2,
-which picks the torques among those that give the same motion (in double support three
-directions of u only squeeze the ground between the feet) and keeps the QP strictly convex.
-With the output CLF alone: seven variables and no equality rows: small, well scaled, fast.
+Two additions to eq. (35): p_1 delta (an exact penalty, see ClfQpConfig) and r_u |u|^2, which
+picks the torques among those that give the same motion (in double support three directions of
+u only squeeze the ground between the feet) and keeps the QP strictly convex. With the output
+CLF alone: seven variables and no equality rows: small, well scaled, fast.
+
+Units of delta. The solver sees the CLF row divided by lambda_max(P_eps) (4331 at epsilon = 50;
+see `assemble`), so its slack is delta_n = delta / lambda_max(P_eps). The weights are given in
+the source's units, on the raw delta [V/s]: the cost p delta^2 + p_1 delta is
+(p lambda_max^2) delta_n^2 + (p_1 lambda_max) delta_n, and solutions report the raw delta.
+The exact penalty: delta = 0 is optimal whenever p_1 is at least the multiplier of the CLF row
+in the QP without relaxation (the exact-penalty theorem: at delta = 0 the cost's slope p_1 must
+pay for what relaxing the row would save). With no other row binding that multiplier is at most
+clf.ResClf.max_multiplier (epsilon / 2 raw, (sqrt(3) / 2) epsilon^3 = 1.08e5 normalized at
+epsilon = 50: it grows as epsilon^3 in the solver's units); p_1 = `exact_penalty` times it.
 """
 
 import dataclasses
 
 import numpy as np
 
-from drake_biped.clf import ResClf
+from drake_biped.clf import RATE_CONVENTIONS, ResClf
 from drake_biped.outputs import OutputStack
 from drake_biped.qp import ParametricQp, QpResult
 from drake_biped.qp_layout import QpLayout
@@ -41,13 +51,18 @@ WRENCH_SIZE = 3  # (Fx, Fz, My) in the plane
 class ClfQpConfig:
     """Gains and limits of the RES-CLF QP."""
 
-    epsilon: float = 50.0  # RES-CLF rate (the chapter's epsilon; the source's 50), see clf.py
-    relaxation_weight: float = 10.0  # p of eq. (35) on delta^2 (the source's 10)
-    # p_1 on delta >= 0 (an exact penalty, beyond eq. 35): with delta^2 alone the relaxation is
-    # nearly free near eta = 0 (delta ~ |eta|^2 costs |eta|^4, tracking costs |eta|^2) and the
-    # outputs settle on an error floor. Above the constraint's multiplier (~2 sqrt(3) epsilon^2 /
-    # sqrt(3) ~ 2 epsilon^2 here) the CLF holds exactly whenever it can.
-    relaxation_linear_weight: float = 1e5
+    epsilon: float = 50.0  # RES-CLF rate parameter (the chapter's epsilon; the source's 50)
+    clf_rate: str = "theory"  # V_dot <= -rate V: clf.RATE_CONVENTIONS ("theory": c3 epsilon)
+    # p of eq. (35) on delta^2, in the source's units: delta is the raw row's slack, a rate of V
+    # [V/s] (the source's Hp = blkdiag(10, ...); the QP scales it to its normalized row).
+    relaxation_weight: float = 10.0
+    # p_1 delta, an exact penalty beside eq. (35), as a multiple of the CLF row's largest
+    # multiplier (clf.ResClf.max_multiplier: epsilon / 2 in the source's units for "theory",
+    # (sqrt(3) / 2) epsilon^3 in the normalized row). With p delta^2 alone the relaxation is nearly
+    # free near eta = 0 (delta ~ |eta|^2 costs |eta|^4, tracking |eta|^2) and the outputs settle
+    # on an error floor; with p_1 above the multiplier, delta = 0 is optimal whenever the CLF row
+    # can hold with no other row binding. 0 turns it off.
+    exact_penalty: float = 2.0
     # |u| bound inside the QP [N m] (the source's QP used 30 on AMBER 3); None: the model's
     # effort limits (71.5 N m on amber3.urdf, 300 N m on amber3_human.urdf)
     torque_limit: float | None = None
@@ -67,13 +82,18 @@ class ClfQpConfig:
             if not getattr(self, name) > 0:
                 raise ValueError(f"ClfQpConfig.{name} must be positive, got {getattr(self, name)}")
         for name in (
-            "relaxation_linear_weight",
+            "exact_penalty",
             "min_normal_force",
             "contact_damping",
             "torque_regularization",
         ):
             if not getattr(self, name) >= 0:  # a negative regularization makes the QP nonconvex
                 raise ValueError(f"ClfQpConfig.{name} must be >= 0, got {getattr(self, name)}")
+        if self.clf_rate not in RATE_CONVENTIONS:
+            raise ValueError(
+                f"ClfQpConfig.clf_rate must be one of {', '.join(RATE_CONVENTIONS)}, "
+                f"got {self.clf_rate!r}"
+            )
         if not self.zmp_back < self.zmp_front:
             raise ValueError(
                 f"ClfQpConfig: zmp_back ({self.zmp_back}) must be below zmp_front "
@@ -146,26 +166,29 @@ class ClfProblem:
 
 @dataclasses.dataclass
 class ClfRow:
-    """One CLF term's row, a u - slack <= ub, its value V, and its cost on u (or None)."""
+    """One CLF term's row in the solver's units, a u - s <= ub with s >= 0, its value V, the
+    cost of its slack, 1/2 slack_hessian s^2 + slack_linear s, the slack's raw value per unit
+    of s (`slack_scale`), and its cost on u, 1/2 u'H_u u + f_u'u (or None)."""
 
     V: float
     a: np.ndarray  # (nu,)
     ub: float
-    H_u: np.ndarray | None = None  # (nu, nu): 1/2 u'H_u u + f_u'u added to the cost
+    slack_hessian: float
+    slack_linear: float
+    slack_scale: float = 1.0
+    H_u: np.ndarray | None = None  # (nu, nu)
     f_u: np.ndarray | None = None
 
 
 class ClfTerm:
     """A Lyapunov condition of the QP with its own slack (eqs. 33, 58, 59).
 
-    A term brings one row `a u - slack <= ub` (with slack >= 0) and the slack's weights
-    p slack^2 + p_1 slack; the output CLF also brings the tracking cost of eq. 35. The QP's
-    layout gives each term's slack a column named `slack`.
+    A term brings one row `a u - slack <= ub` (with slack >= 0) and the slack's cost (eq. 57:
+    p_i delta_i^2, and an exact penalty if it wants one); the output CLF also brings the
+    tracking cost of eq. 35. The QP's layout gives each term's slack a column named `slack`.
     """
 
     slack: str = "delta"
-    relaxation_weight: float = 1.0  # p [1/(slack unit)^2]
-    relaxation_linear_weight: float = 0.0  # p_1
 
     def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
         raise NotImplementedError
@@ -187,12 +210,17 @@ class OutputClf(ClfTerm):
     slack = "delta"
 
     def __init__(self, config: ClfQpConfig, modes: dict):
-        self.relaxation_weight = config.relaxation_weight
-        self.relaxation_linear_weight = config.relaxation_linear_weight
         self._clfs: dict[tuple[str, ...], ResClf] = {}
+        self._relaxation: dict[tuple[str, ...], tuple[float, float]] = {}
         for stance, k in modes.items():
             k1, k2 = (0, k) if isinstance(k, int) else k
-            self._clfs[stance] = ResClf(k2, config.epsilon, num_rd1=k1)
+            self._clfs[stance] = clf = ResClf(k2, config.epsilon, config.clf_rate, num_rd1=k1)
+            # The relaxation's cost in the solver's delta_n = c delta (module docstring).
+            c = clf.normalization
+            self._relaxation[stance] = (
+                2.0 * config.relaxation_weight / c**2,
+                config.exact_penalty * clf.max_multiplier / c,
+            )
 
     def clf(self, stance: tuple[str, ...]) -> ResClf:
         return self._clfs[stance]
@@ -210,12 +238,16 @@ class OutputClf(ClfTerm):
         # RES-CLF (eq. 33): LgV A u - delta <= -rate V - LfV - LgV L_f.
         # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
         # the raw row grows like epsilon^2, and an interior-point solver then misreads a
-        # feasible QP as infeasible. delta is a rate of that normalized V.
+        # feasible QP as infeasible. The solver's delta is a rate of that normalized V.
         c = clf.normalization
+        p, p_1 = self._relaxation[problem.stance]
         return ClfRow(
             V=V,
             a=c * (LgV @ A),
             ub=-c * (clf.rate * V + LfV + LgV @ L_f),
+            slack_hessian=p,
+            slack_linear=p_1,
+            slack_scale=1.0 / c,
             H_u=2.0 * (A.T @ A),
             f_u=2.0 * (A.T @ L_f),
         )
@@ -224,12 +256,12 @@ class OutputClf(ClfTerm):
 @dataclasses.dataclass
 class ClfQpSolution:
     u: np.ndarray  # (nu,) joint torques [N m]
-    delta: float  # the output CLF's relaxation, in units of V / lambda_max(P_eps) per second
+    delta: float  # the output CLF's relaxation of eq. (33) [V/s] (the raw row's, the source's units)
     V: float  # the output CLF's value
     result: QpResult
     dynamics: ContactDynamics
     stance: tuple[str, ...]
-    slacks: dict[str, float] = dataclasses.field(default_factory=dict)  # every term's slack
+    slacks: dict[str, float] = dataclasses.field(default_factory=dict)  # every term's, raw
     values: dict[str, float] = dataclasses.field(default_factory=dict)  # every term's V
 
     @property
@@ -263,6 +295,7 @@ class ClfQpBlocks:
     stance: tuple[str, ...]
     values: dict[str, float]  # each term's V, by its slack's name
     layout: QpLayout
+    slack_scales: dict[str, float]  # each slack's raw value per unit of the solver's
 
     @property
     def V(self) -> float:
@@ -272,7 +305,9 @@ class ClfQpBlocks:
         """The ClfQpSolution of `result`, or of x (this QP's columns) picked from a larger QP."""
         x = result.x if x is None else x
         layout = self.layout
-        slacks = {name: float(x[layout.index(name)]) for name in self.values}
+        slacks = {
+            name: float(x[layout.index(name)]) * scale for name, scale in self.slack_scales.items()
+        }
         return ClfQpSolution(
             u=x[layout["u"]].copy(),
             delta=slacks["delta"],
@@ -291,10 +326,11 @@ def solver_options(config: ClfQpConfig) -> dict:
     Clarabel's iterative refinement polishes each KKT solve: here it costs a third to a half of
     the solve (CLF-QP ~120 -> ~85 us, unified ~400 -> ~220 us) and changes nothing measurable for
     the worse (standing drift, walking tracking alike, no failures; double-support torque chatter
-    lower without it: README "Timing").
+    lower without it: README "Timing"). Clarabel's yes/no options are ints (drake 1.58 rejects
+    a double).
     """
     if config.solver == "clarabel" and not config.clarabel_refinement:
-        return {"iterative_refinement_enable": False}
+        return {"iterative_refinement_enable": 0}
     return {}
 
 
@@ -443,15 +479,14 @@ class ClfQp:
         H[u, u] = self._torque_regularization
         A_in, lb, ub = self._templates[stance]
         rows = self._row_layouts[stance]
-        values = {}
+        values, scales = {}, {}
         for term, col in zip(self.terms, self._slack_cols, strict=True):
             row = term.row(snap, dyn, problem)
-            values[term.slack] = row.V
+            values[term.slack], scales[term.slack] = row.V, row.slack_scale
             if row.H_u is not None:
                 H[u, u] += row.H_u
                 f[u] += row.f_u
-            H[col, col] = 2.0 * term.relaxation_weight
-            f[col] = term.relaxation_linear_weight
+            H[col, col], f[col] = row.slack_hessian, row.slack_linear
             r = rows.index(f"clf_{term.slack}")
             A_in[r, u] = row.a
             ub[r] = row.ub
@@ -468,4 +503,4 @@ class ClfQp:
                 cap = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force)
                 ub[w0 + m * i] = cap - offset[m * i]
 
-        return ClfQpBlocks(H, f, A_in, lb, ub, dyn, stance, values, self.layout)
+        return ClfQpBlocks(H, f, A_in, lb, ub, dyn, stance, values, self.layout, scales)
