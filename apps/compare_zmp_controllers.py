@@ -34,7 +34,11 @@ def main(argv=None) -> int:
         scenario = load_scenario(path)
         if args.steps is not None:
             scenario = dataclasses.replace(
-                scenario, gait=dataclasses.replace(scenario.gait, num_steps=args.steps)
+                scenario,
+                task=dataclasses.replace(
+                    scenario.task,
+                    gait=dataclasses.replace(scenario.task.gait, num_steps=args.steps),
+                ),
             )
         if args.duration is not None:
             scenario = dataclasses.replace(scenario, duration=args.duration)

@@ -9,8 +9,8 @@ plant_config:
 initial_pose:
   hip_height: 0.80
   com_ahead_of_ankle: 0.03
+task: !Stand {}
 controller:
-  kind: stand
   period: 0.001
   qp:
     solver: clarabel

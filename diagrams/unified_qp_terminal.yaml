@@ -12,26 +12,24 @@ plant_config:
 initial_pose:
   hip_height: 0.83
   com_ahead_of_ankle: 0.0
-gait:
-  t_ss: 2.0
-  t_ds: 1.0
-  initial_ds: 1.0
-  step_length: 0.10
-  stride_height: 0.05
-  num_steps: 10
-  first_swing: right
-  zmp_back: -0.035
-  zmp_front: 0.135
-  zmp_goal_offset: 0.05
-planner:
-  dt: 0.1
-  horizon_steps: 30
-  terminal_constraints: true  # x_c,N = x_c^goal, xdot_c,N = 0 (the chapter dropped them)
-  # replan_period and solver are the separate planner's: the unified QP solves every tick
-  # with controller.qp.solver.
-controller:
-  kind: unified_qp
+task: !UnifiedZmpWalking
   synthesis_zmp: next_tick  # x_z = the LIPM's ZMP one tick ahead (unified_qp.py)
+  gait:
+    t_ss: 2.0
+    t_ds: 1.0
+    initial_ds: 1.0
+    step_length: 0.10
+    stride_height: 0.05
+    num_steps: 10
+    first_swing: right
+    zmp_back: -0.035
+    zmp_front: 0.135
+    zmp_goal_offset: 0.05
+  mpc:
+    dt: 0.1
+    horizon_steps: 30
+    terminal_constraints: true  # x_c,N = x_c^goal, xdot_c,N = 0 (the chapter dropped them)
+controller:
   period: 0.001
   qp:
     solver: clarabel

@@ -12,6 +12,7 @@ from pathlib import Path
 from drake_biped.qp import QP_SOLVERS
 from drake_biped.run import simulate
 from drake_biped.scenario import Scenario, load_scenario
+from drake_biped.tasks.registry import task_name
 
 DIAGRAMS = Path(__file__).resolve().parent.parent / "diagrams"
 SOLVER_BENCH = (DIAGRAMS / "stand.yaml", DIAGRAMS / "zmp_walking.yaml")
@@ -55,7 +56,7 @@ def bench_solvers(
                 scenario, controller=dataclasses.replace(scenario.controller, qp=qp)
             )
             folder = Path(output) / f"{scenario.name}_{solver}"
-            rows.append(timing_row(scenario.controller.kind, run, duration, folder))
+            rows.append(timing_row(task_name(scenario.task), run, duration, folder))
     return rows
 
 

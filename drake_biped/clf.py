@@ -1,4 +1,4 @@
-"""The rapidly exponentially stabilizing control Lyapunov function (RES-CLF), eqs. (5)-(7), (29)-(33).
+"""The rapidly exponentially stabilizing CLF (RES-CLF), eqs. (5)-(7), (29)-(33).
 
 Outputs of relative degree two, y2 (eq. 4), and optionally of relative degree one, y1 (eq. 5, the
 human-inspired hip velocity of eq. 50), are carried in the output coordinates

@@ -256,7 +256,9 @@ class OutputClf(ClfTerm):
 @dataclasses.dataclass
 class ClfQpSolution:
     u: np.ndarray  # (nu,) joint torques [N m]
-    delta: float  # the output CLF's relaxation of eq. (33) [V/s] (the raw row's, the source's units)
+    delta: (
+        float  # the output CLF's relaxation of eq. (33) [V/s] (the raw row's, the source's units)
+    )
     V: float  # the output CLF's value
     result: QpResult
     dynamics: ContactDynamics

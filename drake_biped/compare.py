@@ -23,10 +23,10 @@ from pathlib import Path
 import numpy as np
 
 from drake_biped.controller_io import DIAGNOSTICS
-from drake_biped.records import RunLog
+from drake_biped.records import RunLog, load_log
 
 CHATTER_WINDOW = 0.02  # [s] centred moving average that torque_chatter_rms removes
-# Output RMS columns: (name in clf_qp_controller.TRACKED, column, scale to the column's unit).
+# Output RMS columns: (tracked output's name, column, scale to the column's unit).
 OUTPUT_COLUMNS = (
     ("com_x", "rms_com_x_mm", 1e3),
     ("com_z", "rms_com_z_mm", 1e3),
@@ -45,47 +45,6 @@ class ComparedRun:
     folder: Path
     summary: dict
     log: RunLog
-
-
-def load_log(path: Path) -> RunLog:
-    """The RunLog of a log.npz written by RunLog.save."""
-    with np.load(path) as data:
-        names = [str(n) for n in data["diagnostics_names"]]
-        if tuple(names) != DIAGNOSTICS:
-            raise ValueError(
-                f"{path}: diagnostics {names} differ from this version's {list(DIAGNOSTICS)}: "
-                "re-run the scenario"
-            )
-        standard = {
-            "t",
-            "q",
-            "v",
-            "u",
-            "foot_wrench",
-            "foot_wrench_legs",
-            "foot_wrench_fields",
-            "diagnostics",
-            "diagnostics_names",
-            "other_contacts",
-            "q_names",
-            "v_names",
-            "u_names",
-            "model_file",
-        }
-        return RunLog(
-            t=data["t"],
-            q=data["q"],
-            v=data["v"],
-            u=data["u"],
-            foot_wrench=data["foot_wrench"],
-            diagnostics=data["diagnostics"],
-            other_contacts=data["other_contacts"],
-            q_names=[str(n) for n in data["q_names"]],
-            v_names=[str(n) for n in data["v_names"]],
-            u_names=[str(n) for n in data["u_names"]],
-            model_file=str(data["model_file"]),
-            extra={k: data[k] for k in data.files if k not in standard},
-        )
 
 
 def load_run(folder: Path, label: str) -> ComparedRun:

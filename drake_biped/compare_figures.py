@@ -19,7 +19,7 @@ from pydrake.multibody.plant import MultibodyPlant  # noqa: E402
 
 from drake_biped import metrics  # noqa: E402
 from drake_biped.compare import ComparedRun  # noqa: E402
-from drake_biped.controller_io import DIAGNOSTICS, TRACKED  # noqa: E402
+from drake_biped.controller_io import DIAGNOSTICS  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
 from drake_biped.records import sole_trajectories  # noqa: E402
 
@@ -79,15 +79,17 @@ def plot_joints(runs: list[ComparedRun], path: Path) -> None:
 
 
 def plot_tracking(runs: list[ComparedRun], path: Path) -> None:
-    k = len(TRACKED)
-    fig, axes = plt.subplots(k, 1, figsize=(11, 10), sharex=True)
-    for j, name in enumerate(TRACKED):
+    names = list(dict.fromkeys(name for run in runs for name in run.log.tracked))
+    k = max(len(names), 1)
+    fig, axes = plt.subplots(k, 1, figsize=(11, 10 * k / 6 + 1), sharex=True, squeeze=False)
+    axes = axes[:, 0]
+    for j, name in enumerate(names):
         for run in runs:
-            tracking = run.log.extra.get("output_tracking")
-            if tracking is None:
+            tracking = run.log.tracking() or {}
+            if name not in tracking:
                 continue
-            active = tracking[:, 2 * k + j] > 0.5
-            error = np.where(active, tracking[:, j] - tracking[:, k + j], np.nan)
+            actual, desired, active = tracking[name]
+            error = np.where(active, actual - desired, np.nan)
             axes[j].plot(run.log.t, error, lw=0.8, label=run.label)
         axes[j].set_ylabel(f"{name} error", fontsize=8)
         axes[j].grid(True, alpha=0.3)

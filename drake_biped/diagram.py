@@ -1,7 +1,8 @@
 """One diagram builder: a scenario in, the whole diagram out.
 
-    plant + scene graph  <-  controller (+ LIPM-MPC planner for zmp_walking; the unified QP
-                             plans itself)  <-  state
+    plant + scene graph  <-  controller (QpController + the scenario's task; the task's own
+                             systems, e.g. the separate LIPM-MPC planner: tasks/registry.py)
+                             <-  state
     push injector -> plant.applied_spatial_force
     foot wrench sensor, loggers, visualization
 
@@ -23,30 +24,27 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 from pydrake.visualization import ApplyVisualizationConfig
 
-from drake_biped.gait import GaitSchedule
-from drake_biped.lipm_mpc import LipmMpc
-from drake_biped.lipm_mpc_problem import MpcConfig
+from drake_biped.gait import GaitConfig, GaitSchedule
 from drake_biped.metrics import SupportGeometry
 from drake_biped.plant import SOLE_FRAMES, add_simulation_plant, sole_extent
 from drake_biped.pose import standing_pose
 from drake_biped.scenario import Scenario
-from drake_biped.systems.clf_qp_controller import ClfQpController
 from drake_biped.systems.com_sensor import CenterOfMassSensor
 from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 from drake_biped.systems.push_injector import PushInjector
-from drake_biped.systems.unified_qp_controller import UnifiedQpController
+from drake_biped.systems.qp_controller import QpController
+from drake_biped.tasks.registry import TaskContext, Wiring, task_entry
 
 Visualize = Literal["meshcat", "meldis", "none"]
 VISUALIZE_CHOICES = ("meshcat", "meldis", "none")
-WALKING_KINDS = ("zmp_walking", "unified_qp")
 
 
 @dataclasses.dataclass
 class BuiltDiagram:
     diagram: Diagram
     plant: MultibodyPlant
-    controller: ClfQpController | UnifiedQpController
+    controller: QpController
     loggers: dict[str, VectorLogSink]
     scenario: Scenario
     initial_positions: np.ndarray
@@ -67,48 +65,15 @@ def initial_pose(plant: MultibodyPlant, scenario: Scenario) -> np.ndarray:
     return standing_pose(plant, pose.hip_height, pose.com_ahead_of_ankle, pose.ankle_x)
 
 
-def make_schedule(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario) -> GaitSchedule:
-    """The walk of `scenario.gait` from the soles' positions in the initial pose."""
+def make_schedule(plant: MultibodyPlant, q0: np.ndarray, gait: GaitConfig) -> GaitSchedule:
+    """The walk of `gait` from the soles' positions in the initial pose."""
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q0)
     x = {
         leg: plant.GetFrameByName(frame).CalcPoseInWorld(context).translation()[0]
         for leg, frame in SOLE_FRAMES.items()
     }
-    return GaitSchedule(scenario.gait, x["left"], x["right"])
-
-
-def make_mpc_config(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario) -> MpcConfig:
-    """The LIPM-MPC's parameters, its COM height z0 the robot's initial COM height."""
-    context = plant.CreateDefaultContext()
-    plant.SetPositions(context, q0)
-    z0 = float(plant.CalcCenterOfMassPositionInWorld(context)[2])
-    return scenario.planner.mpc_config(z0)
-
-
-def make_planner(plant: MultibodyPlant, q0: np.ndarray, scenario: Scenario, schedule):
-    """The LIPM-MPC planner of the separate MPC + CLF-QP."""
-    mpc = LipmMpc(make_mpc_config(plant, q0, scenario), schedule)
-    return LipmMpcPlanner(mpc, replan_period=scenario.planner.replan_period)
-
-
-def make_controller(plant, q0: np.ndarray, scenario: Scenario, schedule):
-    """The controller of `scenario.controller.kind`: the unified QP (eq. 37), which plans too,
-    or the CLF-QP (standing, or tracking the separate planner)."""
-    cfg = scenario.controller
-    if cfg.kind == "unified_qp":
-        return UnifiedQpController(
-            scenario.model,
-            cfg.qp,
-            make_mpc_config(plant, q0, scenario),
-            schedule,
-            cfg.period,
-            switching=cfg.switching,
-            synthesis_zmp=cfg.synthesis_zmp,
-        )
-    return ClfQpController(
-        scenario.model, cfg.qp, cfg.period, schedule=schedule, switching=cfg.switching
-    )
+    return GaitSchedule(gait, x["left"], x["right"])
 
 
 def build_diagram(
@@ -134,42 +99,41 @@ def build_diagram(
     plant, scene_graph, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
 
     q0 = initial_pose(plant, scenario)
-    kind = scenario.controller.kind
-    walking = kind in WALKING_KINDS
-    schedule = make_schedule(plant, q0, scenario) if walking else None
+    entry = task_entry(scenario.task)
+    schedule = make_schedule(plant, q0, scenario.task.gait) if entry.walks else None
+    task_context = TaskContext(scenario, plant, q0, schedule)
+    cfg = scenario.controller
+    task = entry.make(scenario.task, task_context)
     controller = builder.AddNamedSystem(
-        "controller", make_controller(plant, q0, scenario, schedule)
+        "controller", QpController(scenario.model, task, cfg.qp, cfg.period)
     )
     state_port = plant.get_state_output_port()
     builder.Connect(state_port, controller.GetInputPort("robot_state"))
     builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port())
     com_sensor = builder.AddNamedSystem("com_sensor", CenterOfMassSensor(plant))
     builder.Connect(state_port, com_sensor.GetInputPort("robot_state"))
-    planner = None
-    if kind == "zmp_walking":
-        planner = builder.AddNamedSystem("planner", make_planner(plant, q0, scenario, schedule))
-        builder.Connect(com_sensor.GetOutputPort("com_x_state"), planner.GetInputPort("com_state"))
-        builder.Connect(
-            planner.GetOutputPort("com_reference"), controller.GetInputPort("com_reference")
-        )
+    systems, task_sources = entry.wire(
+        scenario.task, Wiring(builder, controller, com_sensor, task_context)
+    )
 
     push = scenario.push
     if push.force != 0.0:
+        phase = entry.phase_output
         injector = builder.AddNamedSystem(
             "push_injector",
-            PushInjector(plant, push.force, push.start, push.duration, push.height),
+            PushInjector(plant, push.force, push.trigger, push.duration, push.height, cfg.period),
         )
         builder.Connect(
             injector.GetOutputPort("applied_spatial_force"),
             plant.get_applied_spatial_force_input_port(),
         )
+        if phase is not None:
+            builder.Connect(controller.GetOutputPort(phase), injector.GetInputPort("phase"))
 
-    sensor = builder.AddNamedSystem(
-        "foot_wrench_sensor", FootWrenchSensor(plant, scenario.controller.period)
-    )
+    sensor = builder.AddNamedSystem("foot_wrench_sensor", FootWrenchSensor(plant, cfg.period))
     builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
     builder.Connect(state_port, sensor.GetInputPort("robot_state"))
-    if walking:
+    if controller.HasInputPort("foot_wrench"):
         builder.Connect(sensor.GetOutputPort("foot_wrench"), controller.GetInputPort("foot_wrench"))
 
     period = scenario.controller.period
@@ -182,13 +146,10 @@ def build_diagram(
         "output_tracking": controller.GetOutputPort("output_tracking"),
         "com": com_sensor.GetOutputPort("com"),
     }
-    # The LIPM's references: the separate planner's, or the unified controller's own.
-    references = planner if planner is not None else controller if kind == "unified_qp" else None
-    if references is not None:
-        sources["zmp_reference"] = references.GetOutputPort("zmp_reference")
-        sources["com_reference"] = references.GetOutputPort("com_reference")
-    if planner is not None:
-        sources["mpc_failures"] = planner.GetOutputPort("num_failures")
+    # The task's own outputs (the unified QP's LIPM references) and its systems' (the planner's).
+    for name, _ in task.outputs:
+        sources[name] = controller.GetOutputPort(name)
+    sources.update(task_sources)
     loggers = {}
     for name, port in sources.items():
         logger = LogVectorOutput(port, builder, period)
@@ -220,7 +181,7 @@ def build_diagram(
         initial_positions=q0,
         support=SupportGeometry(*sole_extent(plant, scene_graph)),
         schedule=schedule,
-        planner=planner,
+        planner=systems.get("planner"),
         meshcat=meshcat if visualize == "meshcat" else None,
         lcm=lcm,
     )

@@ -11,7 +11,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_biped import metrics  # noqa: E402
-from drake_biped.controller_io import TRACKED  # noqa: E402
 from drake_biped.desired_joints import desired_configurations  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
 from drake_biped.records import LogKinematics, RunLog  # noqa: E402
@@ -123,15 +122,14 @@ def plot_zmp(log: RunLog, soles: np.ndarray, com: np.ndarray, support, path: Pat
 
 
 def plot_output_tracking(log: RunLog, path: Path) -> None:
-    tracking = log.extra.get("output_tracking")
-    if tracking is None:
+    tracking = log.tracking()
+    if not tracking:
         return
-    k = len(TRACKED)
-    fig, axes = plt.subplots(k, 2, figsize=(11, 10), sharex=True)
-    for j, name in enumerate(TRACKED):
-        active = tracking[:, 2 * k + j] > 0.5
-        actual = np.where(active, tracking[:, j], np.nan)
-        desired = np.where(active, tracking[:, k + j], np.nan)
+    k = len(tracking)
+    fig, axes = plt.subplots(k, 2, figsize=(11, 10 * k / 6 + 1), sharex=True, squeeze=False)
+    for j, (name, (actual, desired, active)) in enumerate(tracking.items()):
+        actual = np.where(active, actual, np.nan)
+        desired = np.where(active, desired, np.nan)
         axes[j, 0].plot(log.t, desired, "--", lw=1, label="desired")
         axes[j, 0].plot(log.t, actual, lw=1, label="actual")
         axes[j, 0].set_ylabel(name, fontsize=8)
@@ -160,7 +158,7 @@ def save_all(built, log: RunLog, kinematics: LogKinematics, output_dir: Path) ->
     if "output_tracking" in log.extra:
         modes = log.diagnostic("mode")
         desired = desired_configurations(
-            built.controller.robot, log.q, log.extra["output_tracking"], modes
+            built.controller.robot, log.q, log.extra["output_tracking"], log.tracked, modes
         )
     plot_joint_angles(log, output_dir / "joint_angles.png", desired)
     plot_ticks(log, output_dir / "tick_times.png")

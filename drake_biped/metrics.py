@@ -8,12 +8,12 @@ import dataclasses
 import numpy as np
 
 from drake_biped.contact_mode import ContactSwitchConfig
-from drake_biped.controller_io import TRACKED
 from drake_biped.gait import GaitSchedule
 from drake_biped.model_params import LEGS
 from drake_biped.records import LogKinematics, RunLog
 
-# A sole carries weight above this normal force [N]: the controllers' contact threshold.
+# A sole carries weight above this normal force [N]: the controllers' default contact threshold
+# (a walking scenario's own, task.switching.contact_force, is passed in).
 CONTACT_FORCE = ContactSwitchConfig().contact_force
 LANDING_TOLERANCE = 0.02  # a step counts when its sole lands within this of its target x [m]
 
@@ -34,17 +34,19 @@ def standing_metrics(com: np.ndarray) -> dict:
     }
 
 
-def measured_zmp(log: RunLog, soles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def measured_zmp(
+    log: RunLog, soles: np.ndarray, contact_force: float = CONTACT_FORCE
+) -> tuple[np.ndarray, np.ndarray]:
     """(zmp, in_contact): the ZMP of the total ground reaction, eq. (21) summed over the feet,
-    x_z = sum(x_i Fz_i - My_i) / sum(Fz_i), NaN when the robot carries less than CONTACT_FORCE;
-    and per foot whether it carries weight, (T, 2)."""
+    x_z = sum(x_i Fz_i - My_i) / sum(Fz_i), NaN when the robot carries less than
+    `contact_force` [N]; and per foot whether it carries weight, (T, 2)."""
     fz = log.foot_wrench[:, :, 1]
     my = log.foot_wrench[:, :, 2]
-    in_contact = fz > CONTACT_FORCE
+    in_contact = fz > contact_force
     total = fz.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         zmp = (soles[:, :, 0] * fz - my).sum(axis=1) / total
-    zmp[total < CONTACT_FORCE] = np.nan
+    zmp[total < contact_force] = np.nan
     return zmp, in_contact
 
 
@@ -90,23 +92,24 @@ def steps_completed(log: RunLog, soles: np.ndarray, in_contact, schedule: GaitSc
 
 
 def tracking_rms(log: RunLog) -> dict[str, float]:
-    tracking = log.extra.get("output_tracking")
-    if tracking is None:
-        return {}
-    k = len(TRACKED)
+    """RMS of actual - desired of each tracked output (the log's names) while it is tracked."""
     rms = {}
-    for j, name in enumerate(TRACKED):
-        active = tracking[:, 2 * k + j] > 0.5
+    for name, (actual, desired, active) in (log.tracking() or {}).items():
         if np.any(active):
-            error = tracking[active, j] - tracking[active, k + j]
+            error = actual[active] - desired[active]
             rms[name] = float(np.sqrt(np.mean(error**2)))
     return rms
 
 
 def walking_metrics(
-    log: RunLog, com: np.ndarray, soles: np.ndarray, schedule: GaitSchedule, geometry
+    log: RunLog,
+    com: np.ndarray,
+    soles: np.ndarray,
+    schedule: GaitSchedule,
+    geometry,
+    contact_force: float = CONTACT_FORCE,
 ) -> dict:
-    zmp, in_contact = measured_zmp(log, soles)
+    zmp, in_contact = measured_zmp(log, soles, contact_force)
     lo, hi = support_polygon(soles, in_contact, geometry)
     valid = np.isfinite(zmp) & np.isfinite(lo)
     excursion = np.zeros_like(zmp)
@@ -120,16 +123,24 @@ def walking_metrics(
         "zmp_excursion_max_m": float(excursion.max()) if excursion.size else 0.0,
         "stance_slip_max_m": slip,
         "stance_sole_pitch_max_rad": pitch,
-        "output_rms": tracking_rms(log),
     }
 
 
-def evaluate(log: RunLog, kinematics: LogKinematics, schedule: GaitSchedule | None, geometry):
-    """The run's metrics: standing drift without a schedule, the walking ones with it."""
+def evaluate(
+    log: RunLog,
+    kinematics: LogKinematics,
+    schedule: GaitSchedule | None,
+    geometry,
+    contact_force: float = CONTACT_FORCE,
+):
+    """The run's metrics: standing drift without a schedule, the walking ones with it;
+    `contact_force` [N]: the scenario's contact threshold."""
     if len(log.t) == 0:
         return {}
     com = kinematics.com
     result = {
+        "output_rms": tracking_rms(log),
+        "relaxed_at_torque_limit_ticks": int(log.diagnostic("relaxed_at_torque_limit").sum()),
         "peak_torque_Nm": dict(zip(log.u_names, np.abs(log.u).max(axis=0).tolist(), strict=True)),
         "com_initial_m": com[0].tolist(),
         "com_final_m": com[-1].tolist(),
@@ -137,5 +148,7 @@ def evaluate(log: RunLog, kinematics: LogKinematics, schedule: GaitSchedule | No
     if schedule is None:
         result.update(standing_metrics(com))
     else:
-        result.update(walking_metrics(log, com, kinematics.soles, schedule, geometry))
+        result.update(
+            walking_metrics(log, com, kinematics.soles, schedule, geometry, contact_force)
+        )
     return result

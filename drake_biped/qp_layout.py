@@ -43,7 +43,8 @@ class QpLayout:
         try:
             return self._slices[name]
         except KeyError:
-            raise KeyError(f"no block {name!r} in this QP (blocks: {', '.join(self._slices)})")
+            blocks = ", ".join(self._slices)
+            raise KeyError(f"no block {name!r} in this QP (blocks: {blocks})") from None
 
     def index(self, name: str) -> int:
         """The single index of a block of size one (a slack)."""

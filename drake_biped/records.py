@@ -1,7 +1,9 @@
 """Run records: the logs of a simulation as arrays, its summary, and where they are written.
 
-A run directory holds
-  log.npz        t, q, v, u, names, model_file, foot_wrench (T, 2, 3), diagnostics, ...
+This module owns the log format: `RunLog.save` writes log.npz and `load_log` reads it back, so
+every figure and comparison can be redrawn from a saved record. A run directory holds
+  log.npz        t, q, v, u, names, model_file, foot_wrench (T, 2, 3), diagnostics and their
+                 names, output_tracking and the tracked outputs' names (the task's), ...
   summary.json   scenario, model, controller, solver, times, tick statistics, fall, metrics
   *.png          figures (figures.py), diagram.dot (and .svg when Graphviz is installed)
   meshcat.html   the static Meshcat recording, when visualizing with Meshcat
@@ -37,10 +39,22 @@ class RunLog:
     v_names: list[str]
     u_names: list[str]
     model_file: str
+    tracked: tuple[str, ...] = ()  # the names of output_tracking's outputs (the task's)
     extra: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
 
     def diagnostic(self, name: str) -> np.ndarray:
         return self.diagnostics[:, DIAGNOSTICS.index(name)]
+
+    def tracking(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] | None:
+        """Per tracked output: (actual, desired, active) over the log; None if not logged."""
+        data = self.extra.get("output_tracking")
+        if data is None:
+            return None
+        k = len(self.tracked)
+        return {
+            name: (data[:, j], data[:, k + j], data[:, 2 * k + j] > 0.5)
+            for j, name in enumerate(self.tracked)
+        }
 
     def save(self, path: Path) -> None:
         np.savez_compressed(
@@ -59,12 +73,16 @@ class RunLog:
             v_names=np.array(self.v_names),
             u_names=np.array(self.u_names),
             model_file=np.array(self.model_file),
+            output_tracking_names=np.array(self.tracked),
             **self.extra,
         )
 
 
-def collect_log(loggers: dict, context, plant: MultibodyPlant, model_file: str) -> RunLog:
-    """Reads the diagram's VectorLogSinks (all sampled at the control period)."""
+def collect_log(
+    loggers: dict, context, plant: MultibodyPlant, model_file: str, tracked: tuple[str, ...]
+) -> RunLog:
+    """Reads the diagram's VectorLogSinks (all sampled at the control period); `tracked`: the
+    names of the controller's output_tracking outputs."""
     logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
     length = min(log.num_samples() for log in logs.values())
     data = {name: log.data()[:, :length].T for name, log in logs.items()}
@@ -82,11 +100,56 @@ def collect_log(loggers: dict, context, plant: MultibodyPlant, model_file: str) 
         v_names=list(plant.GetVelocityNames(add_model_instance_prefix=False)),
         u_names=list(plant.GetActuatorNames(add_model_instance_prefix=False)),
         model_file=model_file,
+        tracked=tuple(tracked),
         extra={name: data[name] for name in data if name not in _STANDARD},
     )
 
 
 _STANDARD = ("state", "actuation", "foot_wrench", "diagnostics", "other_contacts")
+# log.npz's keys that are RunLog fields, not `extra` signals.
+_SAVED_FIELDS = {
+    "t",
+    "q",
+    "v",
+    "u",
+    "foot_wrench",
+    "foot_wrench_legs",
+    "foot_wrench_fields",
+    "diagnostics",
+    "diagnostics_names",
+    "other_contacts",
+    "q_names",
+    "v_names",
+    "u_names",
+    "model_file",
+    "output_tracking_names",
+}
+
+
+def load_log(path: Path) -> RunLog:
+    """The RunLog of a log.npz written by RunLog.save."""
+    with np.load(path) as data:
+        names = [str(n) for n in data["diagnostics_names"]]
+        if tuple(names) != DIAGNOSTICS:
+            raise ValueError(
+                f"{path}: diagnostics {names} differ from this version's {list(DIAGNOSTICS)}: "
+                "re-run the scenario"
+            )
+        return RunLog(
+            t=data["t"],
+            q=data["q"],
+            v=data["v"],
+            u=data["u"],
+            foot_wrench=data["foot_wrench"],
+            diagnostics=data["diagnostics"],
+            other_contacts=data["other_contacts"],
+            q_names=[str(n) for n in data["q_names"]],
+            v_names=[str(n) for n in data["v_names"]],
+            u_names=[str(n) for n in data["u_names"]],
+            model_file=str(data["model_file"]),
+            tracked=tuple(str(n) for n in data["output_tracking_names"]),
+            extra={k: data[k] for k in data.files if k not in _SAVED_FIELDS},
+        )
 
 
 def com_trajectory(plant: MultibodyPlant, q: np.ndarray) -> np.ndarray:

@@ -24,6 +24,7 @@ from drake_biped.records import (
     write_summary,
 )
 from drake_biped.scenario import Scenario
+from drake_biped.tasks.registry import contact_threshold, task_name
 
 PROGRESS_EVERY = 1.0  # [s] of simulated time between progress lines
 
@@ -129,14 +130,16 @@ def simulate(
     if recorders and meshcat is not None:
         (output_dir / "meshcat.html").write_text(meshcat.StaticHtml())
 
-    log = collect_log(built.loggers, context, built.plant, scenario.model)
+    log = collect_log(
+        built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
+    )
     log.save(output_dir / "log.npz")
     failures = int(log.diagnostic("num_failures")[-1]) if len(log.t) else 0
     kinematics = log_kinematics(built.plant, log.q)
     summary = {
         "scenario": scenario.name,
         "model": scenario.model,
-        "controller": scenario.controller.kind,
+        "task": task_name(scenario.task),
         "solver": scenario.controller.qp.solver,
         "sim_time_s": sim_time,
         "wall_time_s": wall_time,
@@ -149,7 +152,9 @@ def simulate(
         "fell": monitor.fall is not None,
         "fall": monitor.fall,
         "stopped_early": sim_time < end_time - 1e-9,
-        "metrics": metrics.evaluate(log, kinematics, built.schedule, built.support),
+        "metrics": metrics.evaluate(
+            log, kinematics, built.schedule, built.support, contact_threshold(scenario)
+        ),
     }
     write_summary(output_dir / "summary.json", summary)
     if save_figures:

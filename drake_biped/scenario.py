@@ -16,14 +16,10 @@ from pydrake.systems.analysis import SimulatorConfig
 from pydrake.visualization import VisualizationConfig
 
 from drake_biped.clf_qp import ClfQpConfig
-from drake_biped.contact_mode import ContactSwitchConfig
-from drake_biped.gait import GaitConfig
-from drake_biped.lipm_mpc_problem import MpcConfig
 from drake_biped.plant import DEFAULT_MODEL, ModelFileError, resolve_model
 from drake_biped.qp import QP_SOLVERS
-from drake_biped.unified_qp import SYNTHESIS_ZMP
-
-CONTROLLER_KINDS = ("stand", "zmp_walking", "unified_qp")
+from drake_biped.tasks.registry import TaskConfig, check_task
+from drake_biped.tasks.stand import Stand
 
 
 class ScenarioError(ValueError):
@@ -41,45 +37,26 @@ class InitialPose:
 
 @dataclasses.dataclass
 class ControllerConfig:
-    kind: str = "stand"  # one of CONTROLLER_KINDS
+    """The one QP controller (systems/qp_controller.py), whatever its task."""
+
     period: float = 0.001  # control tick [s]
     qp: ClfQpConfig = dataclasses.field(default_factory=ClfQpConfig)
-    switching: ContactSwitchConfig = dataclasses.field(default_factory=ContactSwitchConfig)
-    # unified_qp only: which ZMP enters the synthesis equality (unified_qp.SYNTHESIS_ZMP).
-    synthesis_zmp: str = "next_tick"
+
+
+# ---- push triggers ---------------------------------------------------------------------------
+@dataclasses.dataclass
+class AtTime:
+    """The push starts at a time."""
+
+    time: float = 0.0  # [s]
 
 
 @dataclasses.dataclass
-class PlannerConfig:
-    """The LIPM-MPC's settings (MpcConfig less the COM height, which comes from the robot)."""
+class AtPhase:
+    """The push starts when the task's phase tau first reaches `tau` (the chapter's push at
+    rho(theta) = 0.21); only for a task with a phase (tasks/registry.py)."""
 
-    dt: float = 0.1  # MPC sampling time [s] (Table 1)
-    horizon_steps: int = 30  # N: a 3 s horizon (Table 1)
-    w1: float = 1.0  # weight on the ZMP rate (COM_replan.m's w1)
-    cost: str = "eq36"  # "eq36" (ZMP tracking) or "source" (COM_replan.m's COM terms)
-    w2: float = 0.1  # eq36: on ZMP tracking; source: on the COM position (COM_replan.m's w2)
-    w3: float = 0.1  # source only: on the COM velocity (COM_replan.m's w3)
-    w_goal: float = 10.0  # weight on the soft COM goal
-    terminal_constraints: bool = False  # COM position and velocity equalities at the horizon end
-    discretization: str = "exact"  # "exact" or "euler" (eq. 26)
-    solver: str = "clarabel"  # "clarabel" or "osqp"
-    replan_period: float = 0.1  # [s]; the control period re-plans every tick
-
-    def mpc_config(self, com_height: float) -> MpcConfig:
-        """The MpcConfig of these settings for a LIPM of COM height z0 = com_height [m]."""
-        return MpcConfig(
-            com_height=com_height,
-            dt=self.dt,
-            horizon_steps=self.horizon_steps,
-            w1=self.w1,
-            cost=self.cost,
-            w2=self.w2,
-            w3=self.w3,
-            w_goal=self.w_goal,
-            terminal_constraints=self.terminal_constraints,
-            discretization=self.discretization,
-            solver=self.solver,
-        )
+    tau: float = 0.0
 
 
 @dataclasses.dataclass
@@ -87,7 +64,7 @@ class PushConfig:
     """A horizontal push on the torso; none when force is 0."""
 
     force: float = 0.0  # [N], along +x
-    start: float = 0.0  # [s]
+    trigger: AtTime | AtPhase = dataclasses.field(default_factory=AtTime)
     duration: float = 0.0  # [s]
     height: float = 0.25  # point of application above the hip [m]
 
@@ -115,13 +92,11 @@ class Scenario:
     simulator_config: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
     initial_pose: InitialPose = dataclasses.field(default_factory=InitialPose)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
-    gait: GaitConfig = dataclasses.field(default_factory=GaitConfig)  # walking only
-    planner: PlannerConfig = dataclasses.field(default_factory=PlannerConfig)  # walking only
+    task: TaskConfig = dataclasses.field(default_factory=Stand)  # what the controller does
     push: PushConfig = dataclasses.field(default_factory=PushConfig)
     visualization: VisualizationConfig = dataclasses.field(default_factory=VisualizationConfig)
     metrics: Metrics = dataclasses.field(default_factory=Metrics)
     duration: float = 10.0  # simulated time [s]
-    seed: int = 0  # for anything random (none yet in the ZMP half)
 
 
 def _fields_of(schema) -> dict[str, typing.Any] | None:
@@ -135,20 +110,37 @@ def _fields_of(schema) -> dict[str, typing.Any] | None:
     return None
 
 
+def _variant(data, field_type, path: str):
+    """The schema of a tagged union's value (`!Name {...}`; untagged: the first variant)."""
+    options = [a for a in typing.get_args(field_type) if a is not type(None)]
+    if len(options) <= 1 or not all(dataclasses.is_dataclass(a) for a in options):
+        return options[0] if len(options) == 1 else field_type
+    tag = data.get("_tag") if isinstance(data, dict) else None
+    if tag is None:
+        return options[0]
+    for option in options:
+        if tag == f"!{option.__name__}":
+            return option
+    names = ", ".join(f"!{a.__name__}" for a in options)
+    raise ScenarioError(f"{path.rstrip('.')!r}: unknown variant {tag}; choose one of {names}")
+
+
 def _check_keys(data, schema, path: str) -> None:
     """Raises ScenarioError for the first key that `schema` does not have, with its path."""
     fields = _fields_of(schema)
     if fields is None or not isinstance(data, dict):
         return
+    where = path.rstrip(".") or "the scenario"
+    if "_tag" in data:
+        where += f" (!{schema.__name__})"
     for key, value in data.items():
+        if key == "_tag":
+            continue
         if key not in fields:
             raise ScenarioError(
-                f"unknown key {path + key!r}; {path.rstrip('.') or 'the scenario'} takes: "
-                f"{', '.join(fields)}"
+                f"unknown key {path + key!r}; {where} takes: {', '.join(fields) or 'no keys'}"
             )
-        field_type = fields[key]
-        args = [a for a in typing.get_args(field_type) if a is not type(None)]
-        field_type = args[0] if len(args) == 1 else field_type
+        field_type = _variant(value, fields[key], path + key)
         _check_scalar(value, field_type, path + key)
         _check_keys(value, field_type, f"{path}{key}.")
 
@@ -184,49 +176,23 @@ def _check_timing(scenario: Scenario, source: str) -> None:
         raise ScenarioError(f"{source}: metrics.fall_hip_height must be positive")
 
 
-def _check_walking(scenario: Scenario, source: str) -> None:
-    """The planner's settings (checked by building its config) and one rule across sections:
-    the MPC plans the ZMP inside bounds the CLF-QP also allows."""
-    try:
-        scenario.planner.mpc_config(com_height=0.6)  # any plausible z0: the robot's is unknown yet
-    except ValueError as e:
-        raise ScenarioError(f"{source}: planner: {e}") from e
-    if scenario.controller.kind == "zmp_walking" and not scenario.planner.replan_period > 0:
-        raise ScenarioError(f"{source}: planner.replan_period must be positive")
-    gait, qp = scenario.gait, scenario.controller.qp
-    if gait.zmp_back < qp.zmp_back or gait.zmp_front > qp.zmp_front:
-        raise ScenarioError(
-            f"{source}: the MPC's ZMP bounds gait.zmp_back/zmp_front ({gait.zmp_back}, "
-            f"{gait.zmp_front}) must lie within the CLF-QP's controller.qp.zmp_back/zmp_front "
-            f"({qp.zmp_back}, {qp.zmp_front})"
-        )
-
-
 def validate(scenario: Scenario, source: str) -> Scenario:
     # yaml_load_typed assigns fields after construction: rebuild the configs that check
     # themselves in __post_init__ so that their checks see the loaded values.
-    for key, value in (
-        ("gait", scenario.gait),
-        ("controller.qp", scenario.controller.qp),
-        ("controller.switching", scenario.controller.switching),
-    ):
+    checked = [("controller.qp", scenario.controller.qp)]
+    for name in ("gait", "switching"):
+        if hasattr(scenario.task, name):
+            checked.append((f"task.{name}", getattr(scenario.task, name)))
+    for key, value in checked:
         try:
             dataclasses.replace(value)
         except ValueError as e:
             raise ScenarioError(f"{source}: {key}: {e}") from e
     _check_timing(scenario, source)
-    if scenario.controller.kind != "stand":
-        _check_walking(scenario, source)
-    if scenario.controller.kind not in CONTROLLER_KINDS:
-        raise ScenarioError(
-            f"{source}: controller.kind {scenario.controller.kind!r} is not one of "
-            f"{', '.join(CONTROLLER_KINDS)}"
-        )
-    if scenario.controller.synthesis_zmp not in SYNTHESIS_ZMP:
-        raise ScenarioError(
-            f"{source}: controller.synthesis_zmp {scenario.controller.synthesis_zmp!r} is not one "
-            f"of {', '.join(SYNTHESIS_ZMP)}"
-        )
+    try:
+        check_task(scenario)
+    except ValueError as e:
+        raise ScenarioError(f"{source}: {e}") from e
     if scenario.controller.qp.solver not in QP_SOLVERS:
         raise ScenarioError(
             f"{source}: controller.qp.solver {scenario.controller.qp.solver!r} is not one of "

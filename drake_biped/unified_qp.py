@@ -188,9 +188,7 @@ class UnifiedQp:
         # Solver columns [u; y; the CLF terms' slacks; g], g only when lifted. The CLF-QP's
         # blocks are embedded by name (`_clf_cols`: its columns in this layout).
         slacks = [(name, 1) for name in self.clf.layout.names if name != "u"]
-        self.layout = QpLayout(
-            [("u", self.nu), ("y", self.N), *slacks, ("g", int(self.lifted))]
-        )
+        self.layout = QpLayout([("u", self.nu), ("y", self.N), *slacks, ("g", int(self.lifted))])
         self.num_vars = self.layout.size
         self._clf_cols = self.clf.layout.indices_in(self.layout)
         self._clf_ix = np.ix_(self._clf_cols, self._clf_cols)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from drake_biped.clf import ResClf
-from drake_biped.clf_qp import ClfQp, ClfQpConfig, contact_constrained_dynamics
+from drake_biped.clf_qp import ClfProblem, ClfQp, ClfQpConfig, contact_constrained_dynamics
 from drake_biped.contact_mode import BOTH
 from drake_biped.outputs import OutputBuilder
 
@@ -15,7 +15,9 @@ EPS = 50.0
 
 
 def _qp(robot, **kwargs):
-    return ClfQp(ClfQpConfig(**kwargs), robot.B, {BOTH: 3, ("left",): 6})
+    cfg = ClfQpConfig(**kwargs)
+    limits = robot.torque_limits(cfg.torque_limit)
+    return ClfQp(cfg, robot.B, {BOTH: 3, ("left",): 6}, torque_limits=limits)
 
 
 def _outputs(robot, snap, com_z_error=(0.0, 0.0)):
@@ -29,9 +31,8 @@ def _outputs(robot, snap, com_z_error=(0.0, 0.0)):
 def _v_dot_of_v(clf, outputs, sol, snap):
     """(V, V_dot) of the solution: V_dot = L_f V + L_g V mu with mu the planned output error
     acceleration."""
-    eta = outputs.eta(snap.v)
-    V, LfV, LgV = clf.evaluate(eta)
-    mu = outputs.J @ sol.v_dot + outputs.Jdot_v - outputs.y_d_ddot
+    V, LfV, LgV = clf.evaluate(outputs.eta)
+    mu = outputs.J @ sol.v_dot + outputs.bias
     return V, LfV + LgV @ mu
 
 
@@ -45,27 +46,27 @@ def test_the_clf_holds_exactly_where_the_old_penalty_relaxed_it(robot, stance_st
     clf = ResClf(3, EPS)
     c = clf.normalization
     old = _qp(robot, exact_penalty=1e5 / (clf.max_multiplier / c), relaxation_weight=10 * c**2)
-    sol_old = old.solve(snap, BOTH, outputs)
+    sol_old = old.solve(snap, ClfProblem(BOTH, outputs))
     V, V_dot = _v_dot_of_v(clf, outputs, sol_old, snap)
     assert sol_old.result.ok
     assert sol_old.delta > 1e-3 * V  # relaxed ...
     assert V_dot / V > -0.8 * clf.rate  # ... and the decay well short of the rate
-    assert np.max(np.abs(sol_old.u)) < 0.5 * old.config.torque_limit  # not for lack of torque
+    assert np.max(np.abs(sol_old.u)) < 0.5 * old.torque_limits.max()  # not for lack of torque
 
     new = _qp(robot)
-    sol = new.solve(snap, BOTH, outputs)
+    sol = new.solve(snap, ClfProblem(BOTH, outputs))
     V, V_dot = _v_dot_of_v(clf, outputs, sol, snap)
     assert sol.result.ok
     assert sol.delta * c <= 1e-9  # zero to solver precision (its units)
     assert V_dot / V == pytest.approx(-clf.rate, rel=1e-4)
-    assert np.max(np.abs(sol.u)) < 0.5 * new.config.torque_limit
+    assert np.max(np.abs(sol.u)) < 0.5 * new.torque_limits.max()
 
 
 def test_without_the_exact_penalty_the_relaxation_is_cheap(robot, stance_state):
     """p delta^2 alone (the source's p = 10, its units) relaxes the row at the same state."""
     snap = robot.evaluate(stance_state)
     outputs = _outputs(robot, snap, com_z_error=(2e-4, EPS * 2e-4))
-    sol = _qp(robot, exact_penalty=0.0).solve(snap, BOTH, outputs)
+    sol = _qp(robot, exact_penalty=0.0).solve(snap, ClfProblem(BOTH, outputs))
     V, V_dot = _v_dot_of_v(ResClf(3, EPS), outputs, sol, snap)
     assert sol.delta > 1e-3 * V
     assert V_dot == pytest.approx(-ResClf(3, EPS).rate * V + sol.delta, rel=1e-4)  # row binds
@@ -76,7 +77,7 @@ def test_the_rate_convention_sets_the_required_decay(robot, stance_state, rate):
     """V_dot = -rate V on a binding row, with rate c3 epsilon, epsilon or epsilon / lambda_max."""
     snap = robot.evaluate(stance_state)
     outputs = _outputs(robot, snap, com_z_error=(2e-4, EPS * 2e-4))
-    sol = _qp(robot, clf_rate=rate).solve(snap, BOTH, outputs)
+    sol = _qp(robot, clf_rate=rate).solve(snap, ClfProblem(BOTH, outputs))
     clf = ResClf(3, EPS, rate)
     V, V_dot = _v_dot_of_v(clf, outputs, sol, snap)
     expected = {"theory": EPS / (1 + np.sqrt(3)), "eq33": EPS, "source": EPS * clf.normalization}
@@ -91,7 +92,7 @@ def test_delta_is_never_negative(robot, stance_state):
     negative delta would tighten the CLF row and raise the torques)."""
     snap = robot.evaluate(stance_state)
     outputs = _outputs(robot, snap, com_z_error=(1e-4, 0.0))
-    sol = _qp(robot).solve(snap, BOTH, outputs)
+    sol = _qp(robot).solve(snap, ClfProblem(BOTH, outputs))
     assert sol.result.ok
     assert sol.delta >= -1e-9
 
@@ -100,7 +101,7 @@ def test_one_torque_row_per_actuator(robot, stance_state):
     """Every actuator has its own |u_i| <= u_max row (none missing, none doubled)."""
     qp = _qp(robot, torque_limit=7.0)
     snap = robot.evaluate(stance_state)
-    blocks = qp.assemble(snap, BOTH, _outputs(robot, snap))
+    blocks = qp.assemble(snap, ClfProblem(BOTH, _outputs(robot, snap)))
     nu = robot.B.shape[1]
     for i in range(nu):
         e_i = np.zeros(nu + 1)
@@ -114,7 +115,7 @@ def test_the_qp_enforces_the_normal_force_cap(robot, stance_state):
     """fz_max caps the planned normal force of that sole in the solved QP, not only in the
     contact decision; the other foot takes the rest of the weight."""
     snap = robot.evaluate(stance_state)
-    sol = _qp(robot).solve(snap, BOTH, _outputs(robot, snap), fz_max={"left": 20.0})
+    sol = _qp(robot).solve(snap, ClfProblem(BOTH, _outputs(robot, snap), {"left": 20.0}))
     assert sol.result.ok
     weight = robot.plant.CalcTotalMass(robot.context) * 9.81
     assert 19.9 <= sol.wrenches["left"][1] <= 20.0 + 1e-6  # the cap binds
@@ -143,13 +144,14 @@ def test_relaxation_weights_are_in_the_source_units(robot, stance_state):
     in the source's delta is p delta^2 + p_1 delta, and the solution reports the raw delta."""
     snap = robot.evaluate(stance_state)
     cfg = ClfQpConfig(relaxation_weight=3.0, exact_penalty=0.5)
-    qp = ClfQp(cfg, robot.B, {BOTH: 3})
-    blocks = qp.assemble(snap, BOTH, _outputs(robot, snap))
+    qp = ClfQp(cfg, robot.B, {BOTH: 3}, torque_limits=robot.torque_limits())
+    blocks = qp.assemble(snap, ClfProblem(BOTH, _outputs(robot, snap)))
     clf = ResClf(3, cfg.epsilon)
     lam = 1.0 / clf.normalization
-    assert blocks.H[-1, -1] == pytest.approx(2 * 3.0 * lam**2)
-    assert blocks.f[-1] == pytest.approx(0.5 * clf.max_multiplier * lam)
-    assert blocks.delta_scale == pytest.approx(lam)
+    d = blocks.layout.index("delta")
+    assert blocks.H[d, d] == pytest.approx(2 * 3.0 * lam**2)
+    assert blocks.f[d] == pytest.approx(0.5 * clf.max_multiplier * lam)
+    assert blocks.slack_scales["delta"] == pytest.approx(lam)
 
 
 def test_config_rejects_an_unknown_rate():

@@ -18,9 +18,10 @@ from drake_biped.compare import (
     write_tables,
 )
 from drake_biped.compare_figures import save_comparison_figures, zoom_window
-from drake_biped.controller_io import DIAGNOSTICS, TRACKED
+from drake_biped.controller_io import DIAGNOSTICS
 from drake_biped.pose import standing_pose
 from drake_biped.records import RunLog
+from drake_biped.tasks.zmp_tracking import ZMP_TRACKED as TRACKED
 
 DT = 0.001  # [s]
 
@@ -87,6 +88,7 @@ def _log(robot, n: int = 400, modes=None) -> RunLog:
         v_names=list(robot.plant.GetVelocityNames(add_model_instance_prefix=False)),
         u_names=list(robot.plant.GetActuatorNames(add_model_instance_prefix=False)),
         model_file="package://drake_biped/amber3.urdf",
+        tracked=TRACKED,
         extra={"output_tracking": tracking, "zmp_reference": reference},
     )
 

@@ -1,8 +1,9 @@
 import numpy as np
 import pytest
 
-from drake_biped.controller_io import MODES, TRACKED
+from drake_biped.controller_io import MODES
 from drake_biped.desired_joints import desired_configurations
+from drake_biped.tasks.zmp_tracking import ZMP_TRACKED as TRACKED
 
 
 def _tracking(snap, com_z_offset):
@@ -19,7 +20,7 @@ def test_double_support_configuration_meets_the_desired_outputs(robot, stance_st
     q = stance_state[None, : robot.indices.nq]
     snap = robot.evaluate(stance_state)
     _, q_d = desired_configurations(
-        robot, q, _tracking(snap, offset), np.array([MODES[("left", "right")]]), every=1
+        robot, q, _tracking(snap, offset), TRACKED, np.array([MODES[("left", "right")]]), every=1
     )
     desired = robot.evaluate(np.concatenate([q_d[0], np.zeros(robot.nv)]))
     assert desired.com[1] == pytest.approx(snap.com[1] + offset, abs=1e-9)

@@ -8,7 +8,7 @@ import pytest
 from pydrake.lcm import DrakeLcm
 
 from drake_biped.diagram import build_diagram
-from drake_biped.scenario import load_scenario
+from drake_biped.scenario import AtTime, PushConfig, load_scenario
 
 DIAGRAMS = sorted((Path(__file__).parent.parent / "diagrams").glob("*.yaml"))
 
@@ -28,7 +28,7 @@ def test_diagram_builds_with_named_ports(path):
 def test_push_injector_is_wired_when_a_push_is_set():
     scenario = load_scenario(DIAGRAMS[0])
     pushed = dataclasses.replace(
-        scenario, push=dataclasses.replace(scenario.push, force=100.0, start=0.1, duration=0.05)
+        scenario, push=PushConfig(force=100.0, trigger=AtTime(time=0.1), duration=0.05)
     )
     assert build_diagram(pushed).diagram.HasSubsystemNamed("push_injector")
     assert not build_diagram(scenario).diagram.HasSubsystemNamed("push_injector")

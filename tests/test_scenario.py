@@ -24,23 +24,49 @@ def test_every_scenario_loads(path):
         ("durration: 3", "unknown key 'durration'"),
         ("duration: abc", "'duration' must be a float"),
         ("controller: {qp: {epsilon: [1, 2]}}", "'controller.qp.epsilon' must be a float"),
-        ("seed: 1.5", "'seed' must be a int"),
+        ("seed: 1", "unknown key 'seed'"),  # nothing random: no seed
+        (
+            "task: !ZmpWalking {planner: {horizon_steps: 1.5}}",
+            "'task.planner.horizon_steps' must be a int",
+        ),
         ("model: models/nope.urdf", "model file 'models/nope.urdf' not found"),
         ("model: package://other/x.urdf", "unknown package 'other'"),
-        ("controller: {kind: fly}", "controller.kind 'fly' is not one of"),
+        ("task: !Fly {}", "'task': unknown variant !Fly; choose one of !Stand, !ZmpWalking"),
+        ("controller: {kind: stand}", "unknown key 'controller.kind'"),
+        # Fields that do not apply to a task are errors naming them.
+        (
+            "task: !Stand {gait: {num_steps: 2}}",
+            "unknown key 'task.gait'; task .!Stand. takes: no keys",
+        ),
+        (
+            "task: !UnifiedZmpWalking {mpc: {replan_period: 0.1}}",
+            "unknown key 'task.mpc.replan_period'",
+        ),
+        ("task: !UnifiedZmpWalking {mpc: {solver: osqp}}", "unknown key 'task.mpc.solver'"),
+        ("task: !ZmpWalking {synthesis_zmp: current}", "unknown key 'task.synthesis_zmp'"),
+        ("task: !UnifiedZmpWalking {synthesis_zmp: later}", "synthesis_zmp 'later' is not one of"),
+        (
+            "push: {force: 10.0, trigger: !AtPhase {tau: 0.2}}",
+            "!AtPhase needs a task with a phase; !Stand has none",
+        ),
+        ("push: {trigger: !AtTime {tau: 0.2}}", "unknown key 'push.trigger.tau'"),
         ("controller: {qp: {solver: gurobi}}", "solver 'gurobi' is not one of"),
         ("duration: -1", "duration must be positive"),
         ("controller: {period: 0.0015}", "must be a multiple of plant_config.time_step"),
         ("simulator_config: {start_time: 5.0}", "start_time must be 0"),
         ("controller: {qp: {torque_regularization: -1.0}}", "torque_regularization must be >= 0"),
-        ("controller: {switching: {load_time: 0.0}}", "controller.switching: .*load_time"),
+        ("task: !ZmpWalking {switching: {load_time: 0.0}}", "task.switching: .*load_time"),
         ("metrics: {fall_hip_height: -5.0}", "fall_hip_height must be positive"),
         (
-            "controller: {kind: zmp_walking}\nplanner: {horizon_steps: 1}",
-            "planner: MpcConfig.horizon_steps must be >= 2",
+            "task: !ZmpWalking {planner: {horizon_steps: 1}}",
+            "task.planner: MpcConfig.horizon_steps must be >= 2",
         ),
         (
-            "controller: {kind: zmp_walking, qp: {zmp_back: -0.03}}\ngait: {zmp_back: -0.05}",
+            "task: !ZmpWalking {planner: {replan_period: 0.0}}",
+            "task.planner.replan_period must be positive",
+        ),
+        (
+            "controller: {qp: {zmp_back: -0.03}}\ntask: !ZmpWalking {gait: {zmp_back: -0.05}}",
             "must lie within the CLF-QP's",
         ),
     ],
@@ -54,6 +80,26 @@ def test_bad_input_names_the_key(text, message):
 def test_missing_scenario_file():
     with pytest.raises(ScenarioError, match="scenario file 'nowhere.yaml' not found"):
         load_scenario("nowhere.yaml")
+
+
+def test_lipm_settings_mirror_the_mpc_config():
+    """LipmConfig lists MpcConfig's problem fields, with the same defaults (one source of the
+    MPC's numbers: mpc_config passes every field on by name)."""
+    import dataclasses
+
+    from drake_biped.lipm_mpc_problem import MpcConfig
+    from drake_biped.tasks.zmp_tracking import LipmConfig
+
+    mpc = {f.name: f.default for f in dataclasses.fields(MpcConfig)}
+    for f in dataclasses.fields(LipmConfig):
+        assert mpc[f.name] == f.default, f.name
+    config = LipmConfig(horizon_steps=12, w2=0.3).mpc_config(0.7, "osqp")
+    assert (config.horizon_steps, config.w2, config.com_height, config.solver) == (
+        12,
+        0.3,
+        0.7,
+        "osqp",
+    )
 
 
 def test_loading_does_not_share_mutable_defaults():

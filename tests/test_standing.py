@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from drake_biped.run import simulate
-from drake_biped.scenario import load_scenario
+from drake_biped.scenario import AtTime, PushConfig, load_scenario
 
 STAND = Path(__file__).parent.parent / "diagrams" / "stand.yaml"
 
@@ -69,7 +69,7 @@ def test_run_record_files(stand_run):
 @pytest.mark.slow
 def test_a_shove_makes_a_fall_and_the_record_says_so(tmp_path):
     scenario = load_scenario(STAND)
-    shove = dataclasses.replace(scenario.push, force=2000.0, start=0.2, duration=0.2)
+    shove = PushConfig(force=2000.0, trigger=AtTime(time=0.2), duration=0.2)
     scenario = dataclasses.replace(scenario, duration=3.0, push=shove)
     result = simulate(scenario, tmp_path, progress=False)
     assert result.summary["fell"]

@@ -5,7 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_biped.clf_qp import ClfQpConfig
+from drake_biped.clf_qp import ClfProblem, ClfQpConfig
 from drake_biped.contact_mode import BOTH
 from drake_biped.gait import GaitConfig, GaitSchedule
 from drake_biped.lipm_mpc import LipmMpc
@@ -30,7 +30,7 @@ def setup(robot):
     gait = GaitConfig(num_steps=2, zmp_back=-0.035, zmp_front=0.135)
     schedule = GaitSchedule(gait, snap.soles["left"].pose[0], snap.soles["right"].pose[0])
     mpc = MpcConfig(com_height=float(snap.com[1]))
-    clf = ClfQpConfig(zmp_back=-0.035, zmp_front=0.135)
+    clf = ClfQpConfig(zmp_back=-0.035, zmp_front=0.135, torque_limit=30.0)
     return snap, schedule, mpc, clf
 
 
@@ -64,7 +64,7 @@ def test_full_model_com_acceleration_equals_the_lipms(robot, setup, solver, synt
     qp, snap, outputs = _case(robot, setup, stance, solver=solver, synthesis_zmp=synthesis)
     # The LIPM's ZMP 2 cm behind the COM: the COM must accelerate forward, omega^2 * 0.02.
     zmp_state = float(snap.com[0]) - 0.02
-    sol = qp.solve(snap, stance, outputs, t, zmp_state)
+    sol = qp.solve(snap, ClfProblem(stance, outputs), t, zmp_state)
     assert sol.ok, sol.result.status
     assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=SYNTHESIS_TOL[solver])
     if synthesis == "source":  # the source's MPC starts from x_z0 = x_c
@@ -100,7 +100,9 @@ def test_mpc_part_keeps_the_zmp_bounds_and_binds_them_when_pushed(robot, setup, 
     v = state[len(snap.q) :]
     v[0] = 0.4  # base x velocity [m/s] of the planar joint
     moving = robot.evaluate(state)
-    sol = qp.solve(moving, BOTH, _outputs(robot, moving, BOTH), T_DS, float(moving.com[0]))
+    sol = qp.solve(
+        moving, ClfProblem(BOTH, _outputs(robot, moving, BOTH)), T_DS, float(moving.com[0])
+    )
     assert sol.ok, sol.result.status
     plan = sol.mpc.predict(sol.U)
     tol = qp.mpc_config.bound_tolerance
@@ -121,7 +123,7 @@ def test_without_coupling_the_mpc_part_is_the_separate_mpc(robot, setup, termina
         robot, setup, BOTH, synthesis_zmp="current", mpc={"terminal_constraints": terminal}
     )
     zmp_state = float(snap.com[0]) + 0.01
-    sol = qp.solve(snap, BOTH, outputs, T_DS, zmp_state)
+    sol = qp.solve(snap, ClfProblem(BOTH, outputs), T_DS, zmp_state)
     plan = LipmMpc(qp.mpc_config, qp.schedule).plan(T_DS, sol.mpc.x0)
     np.testing.assert_allclose(sol.U, plan.U, atol=1e-6)
 
@@ -130,7 +132,7 @@ def test_solver_coordinates_leave_cost_and_rows_unchanged(robot, setup):
     """[u; y; delta; g] (y = B_z U, g the lifted goal term) against eq. 37 in [u; U; delta]."""
     qp, snap, outputs = _case(robot, setup, ("left",))
     zmp_state = float(snap.com[0])
-    blocks = qp.assemble(snap, ("left",), outputs, T_SS, zmp_state)
+    blocks = qp.assemble(snap, ClfProblem(("left",), outputs), T_SS, zmp_state)
     clf, mpc = blocks.clf, blocks.mpc
     assert qp.lifted and qp.num_vars == qp.nu + qp.N + 2
     rng = np.random.default_rng(0)
@@ -155,7 +157,7 @@ def test_solver_coordinates_leave_cost_and_rows_unchanged(robot, setup):
 def test_zero_goal_weight_needs_no_lifting(robot, setup):
     qp, snap, outputs = _case(robot, setup, BOTH, mpc={"w_goal": 0.0})
     assert not qp.lifted and qp.num_vars == qp.nu + qp.N + 1
-    sol = qp.solve(snap, BOTH, outputs, T_DS, float(snap.com[0]))
+    sol = qp.solve(snap, ClfProblem(BOTH, outputs), T_DS, float(snap.com[0]))
     assert sol.ok
     assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-8)
 
@@ -164,7 +166,7 @@ def test_infeasible_tick_is_reported_not_raised(robot, setup):
     snap, schedule, mpc, clf = setup
     heavy = dataclasses.replace(clf, min_normal_force=1000.0)  # 30 N m cannot push 2000 N
     qp = UnifiedQp(heavy, robot.B, mpc, schedule, H)
-    sol = qp.solve(snap, BOTH, _outputs(robot, snap, BOTH), T_DS, float(snap.com[0]))
+    sol = qp.solve(snap, ClfProblem(BOTH, _outputs(robot, snap, BOTH)), T_DS, float(snap.com[0]))
     assert not sol.ok
 
 
@@ -176,4 +178,4 @@ def test_bad_arguments(robot, setup):
         UnifiedQp(clf, robot.B, mpc, schedule, 0.0)
     qp = UnifiedQp(clf, robot.B, mpc, schedule, H)
     with pytest.raises(ValueError, match="unknown contact mode"):
-        qp.assemble(snap, ("hands",), _outputs(robot, snap, BOTH), T_DS, 0.0)
+        qp.assemble(snap, ClfProblem(("hands",), _outputs(robot, snap, BOTH)), T_DS, 0.0)

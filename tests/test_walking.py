@@ -17,8 +17,9 @@ WALK = Path(__file__).parent.parent / "diagrams" / "zmp_walking.yaml"
 
 def _two_steps():
     scenario = load_scenario(WALK)
-    gait = dataclasses.replace(scenario.gait, num_steps=1)
-    return dataclasses.replace(scenario, gait=gait, duration=7.5)
+    gait = dataclasses.replace(scenario.task.gait, num_steps=1)
+    task = dataclasses.replace(scenario.task, gait=gait)
+    return dataclasses.replace(scenario, task=task, duration=7.5)
 
 
 def test_single_support_tick_binds_the_zmp_when_the_com_is_pushed(robot):
@@ -28,11 +29,11 @@ def test_single_support_tick_binds_the_zmp_when_the_com_is_pushed(robot):
     context = controller.CreateDefaultContext()
     context.SetTime(2.0)  # mid-swing of the right foot: left stance
     controller.get_robot_state_input_port().FixValue(context, state)
-    controller.get_foot_wrench_input_port().FixValue(context, [0, 270, 0, 0, 0, 0])
+    controller.GetInputPort("foot_wrench").FixValue(context, [0, 270, 0, 0, 0, 0])
     snap = controller.robot.evaluate(state)
     cfg = controller.config
     for push, must_bind in ((0.0, False), (0.3, True)):
-        controller.get_com_reference_input_port().FixValue(context, [snap.com[0] + push, 0, 0])
+        controller.GetInputPort("com_reference").FixValue(context, [snap.com[0] + push, 0, 0])
         values = controller.EvalUniquePeriodicDiscreteUpdate(context)
         diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
         assert diag["mode"] == MODES[("left",)]
@@ -70,7 +71,7 @@ def test_two_step_walk_keeps_zmp_feet_and_torques_in_bounds(walk):
     assert m["zmp_excursion_max_m"] < 0.005
     assert m["stance_slip_max_m"] < 0.005
     assert m["stance_sole_pitch_max_rad"] < 0.01
-    limit = walk.built.scenario.controller.qp.torque_limit
+    limit = walk.built.controller.torque_limits.max()
     assert np.all(np.abs(walk.log.u) <= limit + 1e-6)
     assert (walk.output_dir / "zmp.png").is_file()
 

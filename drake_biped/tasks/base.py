@@ -10,8 +10,8 @@ terms and QP blocks it needs (it builds its QP), and what it remembers from tick
 from __future__ import annotations
 
 import abc
-import functools
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -95,7 +95,7 @@ class Task(abc.ABC):
     def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
         """Solves the task's QP; returns a solution with u, ok, result, V and delta."""
 
-    def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:
+    def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:  # noqa: B027
         """After the solve (ok or not): updates tick.memory and tick.outputs and may amend the
         `tracking` vector ([actual, desired, active] of `tracked`). Default: nothing."""
 

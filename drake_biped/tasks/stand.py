@@ -1,6 +1,6 @@
 """Standing in double support: the COM held where it started, the torso upright."""
 
-from __future__ import annotations
+import dataclasses
 
 import numpy as np
 
@@ -13,6 +13,11 @@ from drake_biped.tasks.base import Plan, Task, Tick
 STAND_TRACKED = ("com_x", "com_z", "torso_pitch")
 
 
+@dataclasses.dataclass
+class Stand:
+    """Stand in double support, the COM held where it started (tasks/stand.py)."""
+
+
 class StandTask(Task):
     """Tracks COM x and z (held at their values at the first tick) and the torso's pitch (0)
     with both soles supporting: the RES-CLF-QP of eqs. 31-35 in double support."""
@@ -22,7 +27,9 @@ class StandTask(Task):
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
-        self.qp = ClfQp(config, robot.B, {BOTH: 3}, torque_limits=robot.torque_limits(config.torque_limit))
+        self.qp = ClfQp(
+            config, robot.B, {BOTH: 3}, torque_limits=robot.torque_limits(config.torque_limit)
+        )
         return self.qp.layout.size
 
     def capture_com(self, tick: Tick) -> tuple[float, float]:

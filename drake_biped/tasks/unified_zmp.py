@@ -1,12 +1,12 @@
 """ZMP walking with the unified QP of eq. 37: the task plans the COM and controls in one QP."""
 
-from __future__ import annotations
+import dataclasses
 
 import numpy as np
 
 from drake_biped.clf_qp import ClfProblem, ClfQpConfig
 from drake_biped.contact_mode import ContactSwitchConfig
-from drake_biped.gait import GaitSchedule
+from drake_biped.gait import GaitConfig, GaitSchedule
 from drake_biped.lipm_mpc_problem import MpcConfig
 from drake_biped.outputs import OutputBuilder
 from drake_biped.robot_model import RobotModel
@@ -16,12 +16,25 @@ from drake_biped.tasks.zmp_tracking import (
     CONTACT_MEMORY,
     WRENCH_INPUT,
     ZMP_TRACKED,
+    LipmConfig,
     ScheduledContact,
     swing_tracked_name,
 )
 from drake_biped.unified_qp import UnifiedQp
 
 _COM_X = ZMP_TRACKED.index("com_x")
+
+
+@dataclasses.dataclass
+class UnifiedZmpWalking:
+    """Walk with the unified QP of eq. 37, planning and control in one QP every tick
+    (tasks/unified_zmp.py)."""
+
+    gait: GaitConfig = dataclasses.field(default_factory=GaitConfig)
+    mpc: LipmConfig = dataclasses.field(default_factory=LipmConfig)
+    # which ZMP enters the synthesis equality (unified_qp.SYNTHESIS_ZMP)
+    synthesis_zmp: str = "next_tick"
+    switching: ContactSwitchConfig = dataclasses.field(default_factory=ContactSwitchConfig)
 
 
 class UnifiedZmpTask(Task):

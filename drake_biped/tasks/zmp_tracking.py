@@ -4,7 +4,7 @@ Also the pieces every task on the gait schedule shares: the contact decision kep
 (`ScheduledContact`, contact_mode.py) and the swing sole's outputs.
 """
 
-from __future__ import annotations
+import dataclasses
 
 import numpy as np
 
@@ -18,7 +18,8 @@ from drake_biped.contact_mode import (
     on_ground,
     swing_target,
 )
-from drake_biped.gait import GaitSchedule
+from drake_biped.gait import GaitConfig, GaitSchedule
+from drake_biped.lipm_mpc_problem import MpcConfig
 from drake_biped.model_params import LEGS
 from drake_biped.outputs import OutputBuilder
 from drake_biped.robot_model import RobotModel
@@ -31,6 +32,50 @@ CONTACT_MEMORY = (
     ("touchdown_time", 0.0),  # when that landing was seen [s]
 )
 WRENCH_INPUT = ("foot_wrench", 3 * len(LEGS))  # FootWrenchSensor's [Fx, Fz, My] per leg
+
+
+@dataclasses.dataclass
+class LipmConfig:
+    """The LIPM-MPC's problem (MpcConfig less the COM height, which comes from the robot, and
+    less the solver, which is the planner's or the unified QP's)."""
+
+    dt: float = 0.1  # MPC sampling time [s] (Table 1)
+    horizon_steps: int = 30  # N: a 3 s horizon (Table 1)
+    w1: float = 1.0  # weight on the ZMP rate (COM_replan.m's w1)
+    cost: str = "eq36"  # "eq36" (ZMP tracking) or "source" (COM_replan.m's COM terms)
+    w2: float = 0.1  # eq36: on ZMP tracking; source: on the COM position (COM_replan.m's w2)
+    w3: float = 0.1  # source only: on the COM velocity (COM_replan.m's w3)
+    w_goal: float = 10.0  # weight on the soft COM goal
+    terminal_constraints: bool = False  # COM position and velocity equalities at the horizon end
+    discretization: str = "exact"  # "exact" or "euler" (eq. 26)
+
+    def mpc_config(self, com_height: float, solver: str | None = None) -> MpcConfig:
+        """The MpcConfig of these settings for a LIPM of COM height z0 = com_height [m]
+        (`solver`: the MPC's own, when it solves alone; MpcConfig's default otherwise)."""
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(LipmConfig)}
+        if solver is not None:
+            fields["solver"] = solver
+        return MpcConfig(com_height=com_height, **fields)
+
+
+@dataclasses.dataclass
+class PlannerConfig(LipmConfig):
+    """The separate LIPM-MPC planner (LipmMpcPlanner): the problem, its solver and period."""
+
+    solver: str = "clarabel"  # "clarabel" or "osqp"
+    replan_period: float = 0.1  # [s]
+
+    def mpc_config(self, com_height: float, solver: str | None = None) -> MpcConfig:
+        return super().mpc_config(com_height, solver or self.solver)
+
+
+@dataclasses.dataclass
+class ZmpWalking:
+    """Walk with the separate LIPM-MPC planner and the CLF-QP (tasks/zmp_tracking.py)."""
+
+    gait: GaitConfig = dataclasses.field(default_factory=GaitConfig)
+    planner: PlannerConfig = dataclasses.field(default_factory=PlannerConfig)
+    switching: ContactSwitchConfig = dataclasses.field(default_factory=ContactSwitchConfig)
 
 
 def swing_tracked_name(output_name: str) -> str:

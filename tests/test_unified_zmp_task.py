@@ -1,4 +1,5 @@
-"""UnifiedQpController: ports, one tick on fixed inputs, failure handling, a 2-step walk."""
+"""The QP controller with the unified ZMP task (eq. 37): ports, one tick on fixed inputs, failure
+handling, a 2-step walk."""
 
 import dataclasses
 from pathlib import Path
@@ -6,12 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_biped.clf_qp import ClfQpConfig
-from drake_biped.controller_io import DIAGNOSTICS, MODES, TRACKED
-from drake_biped.diagram import build_diagram, make_mpc_config
+from drake_biped.controller_io import DIAGNOSTICS, MODES
+from drake_biped.diagram import build_diagram
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
-from drake_biped.systems.unified_qp_controller import MEMORY, UnifiedQpController
+from drake_biped.systems.qp_controller import QpController
+from drake_biped.tasks.unified_zmp import UnifiedZmpTask
+from drake_biped.tasks.zmp_tracking import ZMP_TRACKED as TRACKED
 
 DIAGRAMS = Path(__file__).parent.parent / "diagrams"
 K = len(TRACKED)
@@ -20,8 +22,9 @@ COM_X = TRACKED.index("com_x")
 
 def _scenario(num_steps: int, duration: float, name: str = "unified_qp.yaml"):
     scenario = load_scenario(DIAGRAMS / name)
-    gait = dataclasses.replace(scenario.gait, num_steps=num_steps)
-    return dataclasses.replace(scenario, gait=gait, duration=duration)
+    gait = dataclasses.replace(scenario.task.gait, num_steps=num_steps)
+    task = dataclasses.replace(scenario.task, gait=gait)
+    return dataclasses.replace(scenario, task=task, duration=duration)
 
 
 @pytest.fixture(scope="module")
@@ -29,16 +32,11 @@ def built():
     return build_diagram(_scenario(1, 7.0))
 
 
-def _controller(built, **qp_changes) -> UnifiedQpController:
+def _controller(built, **qp_changes) -> QpController:
     scenario = built.scenario
-    q0 = built.initial_positions
-    return UnifiedQpController(
-        scenario.model,
-        dataclasses.replace(scenario.controller.qp, **qp_changes),
-        make_mpc_config(built.plant, q0, scenario),
-        built.schedule,
-        scenario.controller.period,
-    )
+    task = UnifiedZmpTask(built.schedule, built.controller.task.mpc_config)
+    qp = dataclasses.replace(scenario.controller.qp, **qp_changes)
+    return QpController(scenario.model, task, qp, scenario.controller.period)
 
 
 def _fixed_context(controller, built, t: float):
@@ -51,7 +49,7 @@ def _fixed_context(controller, built, t: float):
 
 def test_ports(built):
     controller = built.controller
-    assert isinstance(controller, UnifiedQpController)
+    assert isinstance(controller.task, UnifiedZmpTask)
     names = [controller.get_input_port(i).get_name() for i in range(controller.num_input_ports())]
     assert names == ["robot_state", "foot_wrench"]
     assert controller.GetInputPort("robot_state").size() == 18
@@ -81,7 +79,7 @@ def test_one_tick_on_fixed_inputs(built, t, stance):
     controller = built.controller
     context, snap = _fixed_context(controller, built, t)
     if len(stance) == 1:  # mid-swing of the right foot, the left one carries the weight
-        controller.get_foot_wrench_input_port().FixValue(context, [0, 270, 0, 0, 0, 0])
+        controller.GetInputPort("foot_wrench").FixValue(context, [0, 270, 0, 0, 0, 0])
     values = controller.EvalUniquePeriodicDiscreteUpdate(context)
     u = values.get_vector(0).value()
     diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
@@ -93,21 +91,19 @@ def test_one_tick_on_fixed_inputs(built, t, stance):
     assert set(sol.clf.wrenches) == set(stance)
     assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-8)
 
-    # Discrete state groups in declaration order: u, diagnostics, warm start, memory,
-    # tracking, zmp_reference, com_reference.
-    memory = dict(zip(MEMORY, values.get_vector(3).value(), strict=True))
+    memory = controller.memory(values)
     # The LIPM's ZMP, time-stamped: at the COM now (at rest), moving at U_0.
     assert memory["lipm_zmp"] == snap.com[0] and memory["lipm_time"] == t
     assert memory["lipm_rate"] == sol.U[0]
     assert sol.next_zmp_state == pytest.approx(snap.com[0] + controller.period * sol.U[0])
     assert memory["com0_z"] == snap.com[1]
-    zmp_ref = values.get_vector(5).value()
+    zmp_ref = controller.output_value(values, "zmp_reference")
     lo, hi = built.schedule.zmp_bounds(t)
     np.testing.assert_allclose(zmp_ref, [sol.zmp, lo, hi], atol=1e-12)
     assert lo <= zmp_ref[0] <= hi
-    com_ref = values.get_vector(6).value()
+    com_ref = controller.output_value(values, "com_reference")
     np.testing.assert_allclose(com_ref, [snap.com[0], 0.0, sol.lipm_accel], atol=1e-9)
-    tracking = values.get_vector(4).value()
+    tracking = controller.output_value(values, "output_tracking")
     assert tracking[2 * K + COM_X] == 0.0  # COM x is planned, not tracked
     active = tracking[2 * K :] > 0.5
     assert active.sum() == (2 if len(stance) == 2 else 5)
@@ -128,17 +124,10 @@ def test_failed_tick_holds_torques_and_counts(built):
     diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
     assert diag["qp_ok"] == 0.0 and diag["num_failures"] == 1.0
     np.testing.assert_array_equal(values.get_vector(0).value(), np.zeros(6))
-    memory = dict(zip(MEMORY, values.get_vector(3).value(), strict=True))
+    memory = controller.memory(values)
     assert memory["lipm_zmp"] == pytest.approx(snap.com[0])  # the LIPM at rest
     for i in range(values.num_groups()):
         assert np.all(np.isfinite(values.get_vector(i).value())), i
-
-
-def test_bad_period(built):
-    scenario = built.scenario
-    mpc = make_mpc_config(built.plant, built.initial_positions, scenario)
-    with pytest.raises(ValueError, match="period must be positive"):
-        UnifiedQpController(scenario.model, ClfQpConfig(), mpc, built.schedule, period=0.0)
 
 
 @pytest.fixture(scope="module")
@@ -157,7 +146,7 @@ def test_two_step_unified_walk(walk):
     assert abs(m["com_final_minus_final_midpoint_m"]) < 0.01
     assert m["zmp_excursion_max_m"] < 0.005  # the plant's ZMP inside the support polygon
     assert m["stance_slip_max_m"] < 0.005
-    limit = walk.built.scenario.controller.qp.torque_limit
+    limit = walk.built.controller.torque_limits.max()
     assert np.all(np.abs(walk.log.u) <= limit + 1e-6)
     # The synthesis ZMP the full model was asked for stayed inside the schedule's support.
     zmp, lo, hi = walk.log.extra["zmp_reference"][1:].T
@@ -172,7 +161,7 @@ def test_lipm_zmp_follows_time_not_tick_count(built):
     for _ in range(2):
         values = controller.EvalUniquePeriodicDiscreteUpdate(context)
         context.SetDiscreteState(values)
-    memory = dict(zip(MEMORY, values.get_vector(3).value(), strict=True))
+    memory = controller.memory(values)
     assert memory["lipm_zmp"] == snap.com[0] and memory["lipm_time"] == 0.5
     context.SetTime(0.501)
     sol = controller.solve_for(context)

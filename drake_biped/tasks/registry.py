@@ -1,0 +1,192 @@
+"""The one place that says what each task variant of a scenario builds and wires.
+
+Like Drake's hardware_sim (`ApplyDriverConfigs` over the tagged `!IiwaDriver` variants), a
+scenario's `task:` is a tagged variant (scenario.py); `TASKS` maps each variant to how it is
+checked, which Task it makes, which systems it adds beside the controller (the separate
+planner) and where its phase is for a push triggered by phase. The diagram builder wires the
+rest generically from the task's declared ports (foot_wrench, extra outputs).
+
+Adding a task: its module in tasks/, its variant in scenario.py, one entry here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from collections.abc import Callable
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_biped.contact_mode import ContactSwitchConfig
+from drake_biped.gait import GaitSchedule
+from drake_biped.lipm_mpc import LipmMpc
+from drake_biped.lipm_mpc_problem import MpcConfig
+from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
+from drake_biped.tasks.base import Task
+from drake_biped.tasks.stand import Stand, StandTask
+from drake_biped.tasks.unified_zmp import UnifiedZmpTask, UnifiedZmpWalking
+from drake_biped.tasks.zmp_tracking import ZmpTrackingTask, ZmpWalking
+from drake_biped.unified_qp import SYNTHESIS_ZMP
+
+
+@dataclasses.dataclass
+class TaskContext:
+    """What a task's builder may use: the simulation plant, the initial pose, the walk."""
+
+    scenario: object  # scenario.Scenario
+    plant: MultibodyPlant
+    q0: np.ndarray
+    schedule: GaitSchedule | None
+
+
+@dataclasses.dataclass
+class Wiring:
+    """What a task's wiring may connect to (all added by name to `builder`)."""
+
+    builder: DiagramBuilder
+    controller: object  # the QpController
+    com_sensor: object  # CenterOfMassSensor
+    context: TaskContext
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskEntry:
+    """How one task variant is checked, made and wired.
+
+    Attributes:
+        make: the Task of a scenario.
+        walks: whether it walks the scenario's gait (the builder makes the schedule).
+        check: raises ValueError naming the field that is wrong or does not apply.
+        wire: adds systems beside the controller; returns (systems by name, logged output
+            ports by log name).
+        phase_output: the controller's output port carrying the task's phase tau (for a push
+            triggered by phase), or None.
+    """
+
+    make: Callable[[object, TaskContext], Task]
+    walks: bool = False
+    check: Callable[[object, object], None] = lambda task, scenario: None
+    wire: Callable[[object, Wiring], tuple[dict, dict]] = lambda task, wiring: ({}, {})
+    phase_output: str | None = None
+
+
+def com_height(plant: MultibodyPlant, q0: np.ndarray) -> float:
+    """The robot's COM height in the initial pose [m] (the LIPM's z0)."""
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q0)
+    return float(plant.CalcCenterOfMassPositionInWorld(context)[2])
+
+
+def mpc_config(lipm, ctx: TaskContext, solver: str | None = None) -> MpcConfig:
+    """The LIPM-MPC's parameters of a task's `planner`/`mpc` section for this robot."""
+    return lipm.mpc_config(com_height(ctx.plant, ctx.q0), solver)
+
+
+def _check_lipm(lipm, gait, section: str, scenario) -> None:
+    """The MPC's settings (checked by building its config) and one rule across sections: the
+    MPC plans the ZMP inside bounds the CLF-QP also allows."""
+    try:
+        lipm.mpc_config(com_height=0.6)  # any plausible z0: the robot's is unknown yet
+    except ValueError as e:
+        raise ValueError(f"{section}: {e}") from e
+    qp = scenario.controller.qp
+    if gait.zmp_back < qp.zmp_back or gait.zmp_front > qp.zmp_front:
+        raise ValueError(
+            f"the MPC's ZMP bounds task.gait.zmp_back/zmp_front ({gait.zmp_back}, "
+            f"{gait.zmp_front}) must lie within the CLF-QP's controller.qp.zmp_back/zmp_front "
+            f"({qp.zmp_back}, {qp.zmp_front})"
+        )
+
+
+def _check_zmp_walking(task: ZmpWalking, scenario) -> None:
+    _check_lipm(task.planner, task.gait, "task.planner", scenario)
+    if not task.planner.replan_period > 0:
+        raise ValueError("task.planner.replan_period must be positive")
+
+
+def _check_unified(task: UnifiedZmpWalking, scenario) -> None:
+    _check_lipm(task.mpc, task.gait, "task.mpc", scenario)
+    if task.synthesis_zmp not in SYNTHESIS_ZMP:
+        raise ValueError(
+            f"task.synthesis_zmp {task.synthesis_zmp!r} is not one of {', '.join(SYNTHESIS_ZMP)}"
+        )
+
+
+def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
+    """The separate LIPM-MPC: COM sensor -> planner -> controller.com_reference."""
+    ctx, builder = wiring.context, wiring.builder
+    mpc = LipmMpc(mpc_config(task.planner, ctx), ctx.schedule)
+    planner = builder.AddNamedSystem(
+        "planner", LipmMpcPlanner(mpc, replan_period=task.planner.replan_period)
+    )
+    builder.Connect(
+        wiring.com_sensor.GetOutputPort("com_x_state"), planner.GetInputPort("com_state")
+    )
+    builder.Connect(
+        planner.GetOutputPort("com_reference"),
+        wiring.controller.GetInputPort("com_reference"),
+    )
+    logged = {
+        name: planner.GetOutputPort(name)
+        for name in ("zmp_reference", "com_reference", "num_failures")
+    }
+    logged["mpc_failures"] = logged.pop("num_failures")
+    return {"planner": planner}, logged
+
+
+TASKS: dict[type, TaskEntry] = {
+    Stand: TaskEntry(make=lambda task, ctx: StandTask()),
+    ZmpWalking: TaskEntry(
+        make=lambda task, ctx: ZmpTrackingTask(ctx.schedule, task.switching),
+        walks=True,
+        check=_check_zmp_walking,
+        wire=_wire_planner,
+    ),
+    UnifiedZmpWalking: TaskEntry(
+        make=lambda task, ctx: UnifiedZmpTask(
+            ctx.schedule, mpc_config(task.mpc, ctx), task.switching, task.synthesis_zmp
+        ),
+        walks=True,
+        check=_check_unified,
+    ),
+}
+
+
+# The scenario's `task:` field: one tagged variant per entry (`!Stand`, `!ZmpWalking`, ...).
+TaskConfig = typing.Union[tuple(TASKS)]  # noqa: UP007 (built from the table)
+
+
+def task_entry(task) -> TaskEntry:
+    """The registry's entry of a scenario's task variant."""
+    try:
+        return TASKS[type(task)]
+    except KeyError:
+        known = ", ".join(f"!{t.__name__}" for t in TASKS)
+        raise ValueError(f"task {type(task).__name__} is not registered (known: {known})") from None
+
+
+def task_name(task) -> str:
+    """The variant's tag, e.g. "ZmpWalking" (summaries, benches)."""
+    return type(task).__name__
+
+
+def contact_threshold(scenario) -> float:
+    """The normal force above which a sole carries weight [N]: the task's switching threshold
+    (walking), else the default (metrics judge the run by it)."""
+    switching = getattr(scenario.task, "switching", None)
+    return switching.contact_force if switching is not None else ContactSwitchConfig().contact_force
+
+
+def check_task(scenario) -> None:
+    """The task's own checks, and the push trigger's: a phase needs a task with a phase."""
+    entry = task_entry(scenario.task)
+    entry.check(scenario.task, scenario)
+    push = scenario.push
+    by_phase = hasattr(push.trigger, "tau")  # scenario.AtPhase
+    if push.force != 0.0 and by_phase and entry.phase_output is None:
+        raise ValueError(
+            f"push.trigger: !AtPhase needs a task with a phase; !{task_name(scenario.task)} "
+            "has none (use !AtTime)"
+        )
