@@ -14,6 +14,7 @@ from drake_biped import metrics  # noqa: E402
 from drake_biped.desired_joints import desired_configurations  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
 from drake_biped.records import LogKinematics, RunLog  # noqa: E402
+from drake_biped.robot_model import RobotModel  # noqa: E402
 
 
 def _save(fig, path: Path) -> None:
@@ -157,8 +158,9 @@ def save_all(built, log: RunLog, kinematics: LogKinematics, output_dir: Path) ->
     desired = None
     if "output_tracking" in log.extra:
         modes = log.diagnostic("mode")
+        robot = RobotModel(log.model_file)  # the controller's model, from the record alone
         desired = desired_configurations(
-            built.controller.robot, log.q, log.extra["output_tracking"], log.tracked, modes
+            robot, log.q, log.extra["output_tracking"], log.tracked, modes
         )
     plot_joint_angles(log, output_dir / "joint_angles.png", desired)
     plot_ticks(log, output_dir / "tick_times.png")

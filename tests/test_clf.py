@@ -39,3 +39,41 @@ def test_bad_arguments():
         ResClf(2, 0.0)
     with pytest.raises(ValueError, match="at least one output"):
         ResClf(0, 1.0)
+
+
+def test_mixed_relative_degree_one_plus_one_care_by_hand():
+    """eta = [y1; y2; y2_dot] (eq. 7 for eq. 5): F = [[0,0,0],[0,0,1],[0,0,0]],
+    G = [[1,0],[0,0],[0,1]]. With Q = I, R = I the CARE F'P + PF - PGG'P + I = 0 decouples:
+    for y1, -p^2 + 1 = 0, p = 1; for (y2, y2_dot), the double integrator's
+    [[sqrt 3, 1], [1, sqrt 3]]. So P = blkdiag(1, [[sqrt 3, 1], [1, sqrt 3]]), and
+    c3 = 1 / lambda_max(P) = 1 / (sqrt 3 + 1)."""
+    clf = ResClf(1, 1.0, num_rd1=1)
+    np.testing.assert_array_equal(clf.F, [[0, 0, 0], [0, 0, 1], [0, 0, 0]])
+    np.testing.assert_array_equal(clf.G, [[1, 0], [0, 0], [0, 1]])
+    r3 = np.sqrt(3.0)
+    np.testing.assert_allclose(clf.P, [[1, 0, 0], [0, r3, 1], [0, 1, r3]], atol=1e-9)
+    assert clf.rate == pytest.approx(1.0 / (r3 + 1.0))
+    assert clf.num_coordinates == 3
+
+
+@pytest.mark.parametrize("epsilon", [5.0, 50.0])
+def test_mixed_relative_degree_scaling_and_law(epsilon):
+    """I_eps = diag(1, epsilon, 1): y1 unscaled. The law mu = -K eta (P on y1 with gain
+    epsilon, PD on y2) meets V_dot <= -rate V, and the row's multiplier bound holds."""
+    clf = ResClf(2, epsilon, num_rd1=1)
+    r3 = np.sqrt(3.0)
+    assert clf.P[0, 0] == pytest.approx(1.0)  # y1: not scaled
+    assert clf.P[1, 1] == pytest.approx(r3 * epsilon**2)  # y2: scaled by epsilon twice
+    assert clf.P[1, 3] == pytest.approx(epsilon)
+    K = clf.gains()
+    assert K[0, 0] == pytest.approx(epsilon)  # mu1 = -epsilon y1
+    assert clf.pd_gains() == pytest.approx((epsilon**2, r3 * epsilon))
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        eta = rng.normal(size=clf.num_coordinates)
+        V, LfV, LgV = clf.evaluate(eta)
+        assert LfV + LgV @ (-K @ eta) <= -clf.rate * V + 1e-9
+        # The multiplier of the CLF row for free mu, 2 (rate V + LfV) / |LgV|^2, stays below
+        # max_multiplier (the exact penalty's bound).
+        assert 2 * (clf.rate * V + LfV) / (LgV @ LgV) <= clf.max_multiplier * (1 + 1e-9)
+    assert clf.max_multiplier == pytest.approx(max(epsilon / 2, clf.rate / 2), rel=1e-6)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_biped.gait import GaitConfig, GaitSchedule, SupportPhase
+from drake_biped.gait import GaitConfig, GaitSchedule
 from drake_biped.lipm import lipm_state_at
 from drake_biped.lipm_mpc import LipmMpc, MpcConfig
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
@@ -30,10 +30,12 @@ def test_ports(mpc):
     planner = LipmMpcPlanner(mpc)
     assert planner.num_input_ports() == 1
     assert planner.GetInputPort("com_state").size() == 2
-    sizes = {"com_reference": 3, "zmp_reference": 3, "horizon": 4 * (N + 1), "num_failures": 1}
+    sizes = {"com_reference": 3, "zmp_reference": 3, "num_failures": 1}
+    assert {
+        planner.get_output_port(i).get_name() for i in range(planner.num_output_ports())
+    } == set(sizes)
     for name, size in sizes.items():
         assert planner.GetOutputPort(name).size() == size
-    assert planner.HasOutputPort("support_phase")
     # Outputs follow state and time only: no algebraic loop through the robot.
     assert not planner.HasAnyDirectFeedthrough()
 
@@ -49,16 +51,14 @@ def test_fix_value_and_eval(mpc):
     np.testing.assert_allclose(
         planner.GetOutputPort("zmp_reference").Eval(context), [0.01, -0.05, 0.15]
     )
-    horizon = planner.GetOutputPort("horizon").Eval(context).reshape(N + 1, 4)
-    np.testing.assert_allclose(horizon[:, 0], 0.1 * np.arange(N + 1))
-    np.testing.assert_allclose(horizon[0, 1:], [0.01, 0.0, 0.01])
+    samples = planner.plan_samples(context)
+    assert samples.shape == (N + 1, 3) and planner.plan_start_time(context) == 0.0
+    np.testing.assert_allclose(samples[0], [0.01, 0.0, 0.01])
     assert planner.GetOutputPort("num_failures").Eval(context)[0] == 0
-    phase = planner.GetOutputPort("support_phase").Eval(context)
-    assert isinstance(phase, SupportPhase) and phase.kind == "double"
 
     # The same plan from the plain API; between samples the outputs follow the exact LIPM.
     plan = mpc.plan(0.0, np.array([0.01, 0.0, 0.01]))
-    np.testing.assert_allclose(horizon[:, 1:], plan.X, atol=1e-6)
+    np.testing.assert_allclose(samples, plan.X, atol=1e-6)
     context.SetTime(0.137)  # no event: the stored plan, read later
     xc, vc, xz = lipm_state_at(plan.X[1], plan.U[1], 0.037, mpc.config.omega)
     np.testing.assert_allclose(
@@ -66,7 +66,6 @@ def test_fix_value_and_eval(mpc):
         [xc, vc, mpc.config.omega**2 * (xc - xz)],
         atol=1e-6,
     )
-    assert planner.GetOutputPort("support_phase").Eval(context).index == 0
 
 
 @pytest.mark.parametrize(
@@ -82,7 +81,7 @@ def test_simulated_replan_cadence_and_no_nan(mpc, period, t_final, plans, t_last
     seen = []
     for t in np.linspace(0.0, t_final, 12)[1:]:
         simulator.AdvanceTo(t)
-        for name in ("com_reference", "zmp_reference", "horizon"):
+        for name in ("com_reference", "zmp_reference"):
             value = planner.GetOutputPort(name).Eval(context)
             assert np.all(np.isfinite(value)), name
         seen.append(planner.plan_start_time(context))
@@ -103,7 +102,7 @@ def test_infeasible_plans_are_counted_and_the_outputs_stay_finite(mpc):
     # The initialization, then t = 0 (again), 0.1, 0.2, 0.3.
     assert planner.GetOutputPort("num_failures").Eval(context)[0] == 5
     assert planner.num_plans(context) == 0
-    for name in ("com_reference", "zmp_reference", "horizon"):
+    for name in ("com_reference", "zmp_reference"):
         assert np.all(np.isfinite(planner.GetOutputPort(name).Eval(context)))
     # It plans again as soon as the COM can be caught; the failures stay counted.
     planner.GetInputPort("com_state").FixValue(context, [0.0, 0.0])
@@ -118,3 +117,14 @@ def test_constructor_validation(mpc):
         LipmMpcPlanner(mpc, replan_period=0.0)
     with pytest.raises(ValueError, match="initial_zmp"):
         LipmMpcPlanner(mpc, initial_zmp=float("nan"))
+
+
+def test_a_non_finite_com_is_a_counted_failure(mpc):
+    """A blown-up robot (NaN COM) keeps the last plan and counts; nothing raises."""
+    planner = LipmMpcPlanner(mpc)
+    context = _initialized(planner, np.array([0.01, 0.0]))
+    before = planner.plan_samples(context)
+    planner.GetInputPort("com_state").FixValue(context, [np.nan, 0.0])
+    context.SetDiscreteState(planner.EvalUniquePeriodicDiscreteUpdate(context))
+    assert planner.GetOutputPort("num_failures").Eval(context)[0] == 1
+    np.testing.assert_array_equal(planner.plan_samples(context), before)

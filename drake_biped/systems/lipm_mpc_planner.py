@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
     BasicVector,
     Context,
@@ -14,7 +13,6 @@ from pydrake.systems.framework import (
     LeafSystem,
 )
 
-from drake_biped.gait import SupportPhase
 from drake_biped.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
 
 
@@ -28,9 +26,7 @@ class LipmMpcPlanner(LeafSystem):
         output_ports:
         - com_reference
         - zmp_reference
-        - horizon
         - num_failures
-        - support_phase
 
     Plans the COM of a walk with the LIPM-MPC (chapter eqs. 25-28, 36) in closed loop.
 
@@ -39,9 +35,8 @@ class LipmMpcPlanner(LeafSystem):
     - com_reference: the plan at the current time, [x_c [m], xdot_c [m/s], xddot_c [m/s^2]],
       xddot_c = omega^2 (x_c - x_z) (eq. 25).
     - zmp_reference: [x_z, lo, hi] [m], the planned ZMP and the schedule's support interval now.
-    - horizon: the last plan's N+1 samples [t_k [s], x_c [m], xdot_c [m/s], x_z [m]], row-major.
-    - num_failures: how many re-plans failed (InfeasiblePlanError); the last good plan was kept.
-    - support_phase: the schedule's SupportPhase now (AbstractValue).
+    - num_failures: how many re-plans failed (InfeasiblePlanError, or a non-finite COM input:
+      the robot has blown up); the last good plan was kept.
 
     Every `replan_period` (and at initialization) it solves the MPC from the COM input and its own
     predicted ZMP, and stores the plan (start time, samples, inputs) and counters in discrete
@@ -94,19 +89,10 @@ class LipmMpcPlanner(LeafSystem):
             "zmp_reference", 3, self._calc_zmp, prerequisites_of_calc=state_deps
         )
         self.DeclareVectorOutputPort(
-            "horizon", 4 * (n + 1), self._calc_horizon, prerequisites_of_calc=state_deps
-        )
-        self.DeclareVectorOutputPort(
             "num_failures",
             1,
             self._calc_failures,
             prerequisites_of_calc={self.discrete_state_ticket(self._counts)},
-        )
-        self.DeclareAbstractOutputPort(
-            "support_phase",
-            lambda: AbstractValue.Make(mpc.schedule.phases[0]),
-            self._calc_phase,
-            prerequisites_of_calc={self.time_ticket()},
         )
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         # On the plant's grid (offset 0): an offset of one period lands a rounding error off it
@@ -124,6 +110,10 @@ class LipmMpcPlanner(LeafSystem):
     def _now(self, context: Context) -> np.ndarray:
         t_plan, X, U = self._plan_of(context)
         return interpolate_plan(X, U, context.get_time() - t_plan, self._dt, self._omega)
+
+    def plan_samples(self, context: Context) -> np.ndarray:
+        """The plan held in `context`: its N+1 samples [x_c, xdot_c, x_z], one per row."""
+        return self._plan_of(context)[1].copy()
 
     def plan_start_time(self, context: Context) -> float:
         """The start time of the plan held in `context` [s]."""
@@ -161,9 +151,12 @@ class LipmMpcPlanner(LeafSystem):
         self, t: float, x0: np.ndarray, guess: np.ndarray | None, state: DiscreteValues
     ) -> None:
         counts = state.get_mutable_vector(self._counts)
+        if not np.isfinite(x0).all():  # the robot has blown up: keep the last plan
+            counts.SetAtIndex(1, counts.GetAtIndex(1) + 1)
+            return
         try:
             plan = self.mpc.plan(t, x0, guess)
-        except (InfeasiblePlanError, ValueError):  # ValueError: a non-finite state (a fall)
+        except InfeasiblePlanError:
             counts.SetAtIndex(1, counts.GetAtIndex(1) + 1)
             return
         state.get_mutable_vector(self._t_plan).SetAtIndex(0, t)
@@ -180,14 +173,5 @@ class LipmMpcPlanner(LeafSystem):
         lo, hi = self.mpc.schedule.zmp_bounds(context.get_time())
         output.SetFromVector([self._now(context)[2], lo, hi])
 
-    def _calc_horizon(self, context: Context, output: BasicVector) -> None:
-        t_plan, X, _ = self._plan_of(context)
-        times = t_plan + self._dt * np.arange(self._n + 1)
-        output.SetFromVector(np.column_stack([times, X]).reshape(-1))
-
     def _calc_failures(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, context.get_discrete_state(self._counts).GetAtIndex(1))
-
-    def _calc_phase(self, context: Context, output: AbstractValue) -> None:
-        phase: SupportPhase = self.mpc.schedule.phase(context.get_time())
-        output.set_value(phase)
