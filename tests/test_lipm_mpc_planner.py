@@ -128,3 +128,20 @@ def test_a_non_finite_com_is_a_counted_failure(mpc):
     context.SetDiscreteState(planner.EvalUniquePeriodicDiscreteUpdate(context))
     assert planner.GetOutputPort("num_failures").Eval(context)[0] == 1
     np.testing.assert_array_equal(planner.plan_samples(context), before)
+
+
+def test_replans_start_from_the_plans_own_zmp_not_the_com(mpc):
+    """The chapter's third change: a re-plan takes the COM position and velocity measured now
+    and the ZMP of the running plan (no ZMP feedback), never the COM as the ZMP."""
+    planner = LipmMpcPlanner(mpc)
+    context = planner.CreateDefaultContext()
+    planner.GetInputPort("com_state").FixValue(context, np.array([0.03, 0.05]))
+    simulator = Simulator(planner, context)
+    simulator.Initialize()  # the first plan starts with the ZMP under the COM
+    first = planner.plan_samples(context)
+    simulator.AdvanceTo(0.15)
+    samples = planner.plan_samples(context)
+    assert planner.plan_start_time(context) == pytest.approx(0.1)
+    np.testing.assert_allclose(samples[0, :2], [0.03, 0.05])
+    assert samples[0, 2] == pytest.approx(first[1, 2], abs=1e-9)  # the plan's ZMP at 0.1 s
+    assert abs(samples[0, 2] - 0.03) > 1e-3

@@ -136,6 +136,25 @@ def test_default_torque_limits_are_the_models(stance_state):
     np.testing.assert_array_equal(controller.task.qp.torque_limits, 71.5)
 
 
+def test_standing_target_is_captured_once(stance_state):
+    """The COM target is the COM of the first tick: after the robot drifts 1 cm the target stays
+    where it was, so the controller pulls the COM back."""
+    controller = QpController(DEFAULT_MODEL, StandTask(), _config())
+    context = controller.CreateDefaultContext()
+    port = controller.get_robot_state_input_port()
+    port.FixValue(context, stance_state)
+    context.SetDiscreteState(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    com0 = controller.robot.evaluate(stance_state).com.copy()
+    moved = stance_state.copy()
+    moved[0] += 0.01  # the base (and the COM) 1 cm forward
+    port.FixValue(context, moved)
+    context.SetDiscreteState(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    tracking = controller.GetOutputPort("output_tracking").Eval(context)
+    k, i = len(STAND_TRACKED), STAND_TRACKED.index("com_x")
+    assert tracking[k + i] == pytest.approx(com0[0], abs=1e-12)  # desired: the first COM
+    assert tracking[i] == pytest.approx(com0[0] + 0.01, abs=1e-9)  # actual: moved
+
+
 def test_bad_period():
     with pytest.raises(ValueError, match="period must be positive"):
         QpController(DEFAULT_MODEL, StandTask(), _config(), period=0.0)
