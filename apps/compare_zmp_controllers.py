@@ -16,7 +16,7 @@ from drake_biped.bench_controllers import UNIFIED_BENCH
 from drake_biped.compare import comparison_row, load_run, markdown_table, write_tables
 from drake_biped.compare_figures import save_comparison_figures
 from drake_biped.plant import make_control_plant
-from drake_biped.run import simulate
+from drake_biped.run import run_scenario
 from drake_biped.scenario import load_scenario
 
 RUNS = UNIFIED_BENCH  # (label, scenario file): the separate controller first
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
         folder = args.output / scenario.name
         if not args.reuse:
             print(f"{label}: {path} for {scenario.duration} s -> {folder}", file=sys.stderr)
-            simulate(scenario, folder)
+            run_scenario(scenario, folder)
         runs.append(load_run(folder, label))
     rows = [comparison_row(run) for run in runs]
     md, csv_path = write_tables(rows, args.output)

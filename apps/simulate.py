@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from drake_biped.diagram import VISUALIZE_CHOICES
-from drake_biped.run import simulate
+from drake_biped.run import run_scenario
 from drake_biped.scenario import ScenarioError, load_scenario
 
 
@@ -39,7 +39,7 @@ def main(argv=None) -> int:
         print("Publishing LCM: run `python -m pydrake.visualization.meldis` to watch.", flush=True)
 
     print(f"Simulating {scenario.name} for {scenario.duration} s ...", file=sys.stderr)
-    result = simulate(scenario, output, visualize=args.visualize, meshcat=meshcat)
+    result = run_scenario(scenario, output, visualize=args.visualize, meshcat=meshcat)
     s = result.summary
     print(
         f"{scenario.name}: fell={s['fell']} sim {s['sim_time_s']:.2f} s "

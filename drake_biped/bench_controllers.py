@@ -10,7 +10,7 @@ import dataclasses
 from pathlib import Path
 
 from drake_biped.qp import QP_SOLVERS
-from drake_biped.run import simulate
+from drake_biped.run import run_scenario
 from drake_biped.scenario import Scenario, load_scenario
 from drake_biped.tasks.registry import task_name
 
@@ -27,7 +27,7 @@ UNIFIED_BENCH = (
 def timing_row(label: str, scenario: Scenario, duration: float, folder: Path) -> dict:
     """Simulates the first `duration` s of `scenario` and returns its timing row."""
     scenario = dataclasses.replace(scenario, duration=min(duration, scenario.duration))
-    s = simulate(scenario, folder, progress=False, save_figures=False).summary
+    s = run_scenario(scenario, folder, progress=False, save_figures=False).summary
     return {
         "controller": label,
         "scenario": scenario.name,

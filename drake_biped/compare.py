@@ -193,7 +193,7 @@ def run_study(
     """Simulates each scenario into output/<scenario name>/ (or reads the runs saved there with
     `reuse`), writes comparison.md and comparison.csv into `output` and returns the rows: the
     comparison table of any set of scenarios (diagrams/studies/)."""
-    from drake_biped.run import simulate  # the simulation stack only when a study runs
+    from drake_biped.run import run_scenario  # the simulation stack only when a study runs
     from drake_biped.scenario import load_scenario
 
     rows = []
@@ -203,7 +203,7 @@ def run_study(
             scenario = dataclasses.replace(scenario, duration=duration)
         folder = Path(output) / scenario.name
         if not reuse:
-            simulate(scenario, folder, save_figures=False)
+            run_scenario(scenario, folder, save_figures=False)
         rows.append(comparison_row(load_run(folder, scenario.name)))
     write_tables(rows, Path(output))
     return rows

@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 from drake_biped import metrics  # noqa: E402
 from drake_biped.desired_joints import desired_configurations  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
-from drake_biped.records import LogKinematics, RunLog  # noqa: E402
+from drake_biped.records import RunLog, log_kinematics  # noqa: E402
 from drake_biped.robot_model import RobotModel  # noqa: E402
 
 
@@ -94,9 +94,16 @@ def plot_joint_angles(log: RunLog, path: Path, desired=None) -> None:
     _save(fig, path)
 
 
-def plot_zmp(log: RunLog, soles: np.ndarray, com: np.ndarray, support, path: Path) -> None:
+def plot_zmp(
+    log: RunLog,
+    soles: np.ndarray,
+    com: np.ndarray,
+    support,
+    path: Path,
+    contact_force: float = metrics.CONTACT_FORCE,
+) -> None:
     """Chapter Fig. 1 (left): the ZMP of the plant's contact wrenches against the plan."""
-    zmp, in_contact = metrics.measured_zmp(log, soles)
+    zmp, in_contact = metrics.measured_zmp(log, soles, contact_force)
     lo, hi = metrics.support_polygon(soles, in_contact, support)
     lo = np.where(np.isfinite(lo), lo, np.nan)
     hi = np.where(np.isfinite(hi), hi, np.nan)
@@ -145,25 +152,43 @@ def plot_output_tracking(log: RunLog, path: Path) -> None:
     _save(fig, path)
 
 
-def save_all(built, log: RunLog, kinematics: LogKinematics, output_dir: Path) -> None:
-    """Every figure of a run: COM, torques, ground reaction, joints, timing; walking adds the
-    ZMP (Fig. 1 left) and the output tracking."""
+def save_all(scenario, log: RunLog, output_dir: Path, geometry=None, kinematics=None) -> None:
+    """Every figure of a run, from its log and scenario alone: COM, torques, ground reaction,
+    joints, timing, the output tracking; walking adds the ZMP (Fig. 1 left).
+
+    Args:
+        scenario: the scenario the log ran.
+        log: the run's log (RunLog, or records.load_log of a saved log.npz).
+        output_dir: where the PNGs go.
+        geometry, kinematics: judge.run_geometry(scenario) and records.log_kinematics of the
+            log, if already at hand.
+    """
+    from drake_biped.judge import run_geometry  # judge imports the diagram builder
+
     if len(log.t) < 2:
         return
-    scenario = built.scenario
+    output_dir = Path(output_dir)
+    geometry = geometry or run_geometry(scenario)
+    kinematics = kinematics or log_kinematics(geometry.plant, log.q)
     com = kinematics.com
     plot_com(log.t, com, output_dir / "com.png", f"COM of {scenario.name}")
     plot_torques(log, output_dir / "torques.png", scenario.controller.qp.torque_limit)
     plot_ground_reaction(log, output_dir / "ground_reaction.png")
     desired = None
     if "output_tracking" in log.extra:
-        modes = log.diagnostic("mode")
         robot = RobotModel(log.model_file)  # the controller's model, from the record alone
         desired = desired_configurations(
-            robot, log.q, log.extra["output_tracking"], log.tracked, modes
+            robot, log.q, log.extra["output_tracking"], log.tracked, log.diagnostic("mode")
         )
     plot_joint_angles(log, output_dir / "joint_angles.png", desired)
     plot_ticks(log, output_dir / "tick_times.png")
     plot_output_tracking(log, output_dir / "output_tracking.png")
-    if built.schedule is not None:
-        plot_zmp(log, kinematics.soles, com, built.support, output_dir / "zmp.png")
+    if geometry.schedule is not None:
+        plot_zmp(
+            log,
+            kinematics.soles,
+            com,
+            geometry.support,
+            output_dir / "zmp.png",
+            geometry.contact_force,
+        )

@@ -1,4 +1,6 @@
-"""Runs a scenario: build, simulate with progress and fall detection, save the record."""
+"""Runs a scenario: `simulate` builds and simulates (progress, fall detection) and returns the
+log; `save_record` writes the record, judges it (judge.py) and plots it (figures.py) from the
+log and the scenario; `run_scenario` does both."""
 
 from __future__ import annotations
 
@@ -13,20 +15,25 @@ from pydrake.geometry import Meshcat, MeshcatVisualizer
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
-from drake_biped import figures, metrics
+from drake_biped import figures
 from drake_biped.diagram import BuiltDiagram, Visualize, build_diagram
 from drake_biped.diagram_picture import save_diagram_png
-from drake_biped.records import (
-    RunLog,
-    collect_log,
-    log_kinematics,
-    tick_statistics,
-    write_summary,
-)
+from drake_biped.judge import judge, run_geometry, summarize
+from drake_biped.records import RunLog, collect_log, write_summary
 from drake_biped.scenario import Scenario
-from drake_biped.tasks.registry import contact_threshold, task_name
 
 PROGRESS_EVERY = 1.0  # [s] of simulated time between progress lines
+
+
+@dataclasses.dataclass
+class Simulation:
+    """A simulated scenario: its diagram, its log, and how the run went (`run`: sim_time_s,
+    wall_time_s, fell, fall, stopped_early); the static Meshcat page when visualized."""
+
+    built: BuiltDiagram
+    log: RunLog
+    run: dict
+    meshcat_html: str | None = None
 
 
 @dataclasses.dataclass
@@ -90,18 +97,12 @@ def save_diagram_picture(built: BuiltDiagram, output_dir: Path) -> None:
 
 def simulate(
     scenario: Scenario,
-    output_dir: Path,
     visualize: Visualize = "none",
     meshcat: Meshcat | None = None,
     progress: bool = True,
-    save_figures: bool = True,
-) -> RunResult:
-    """Builds the scenario's diagram, simulates `scenario.duration` s and writes the record."""
-    output_dir = Path(output_dir)
-    output_dir.mkdir(parents=True, exist_ok=True)
+) -> Simulation:
+    """Builds the scenario's diagram and simulates `scenario.duration` s (or up to a fall)."""
     built = build_diagram(scenario, visualize=visualize, meshcat=meshcat)
-    save_diagram_picture(built, output_dir)
-
     simulator = Simulator(built.diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     context = simulator.get_mutable_context()
@@ -127,36 +128,50 @@ def simulate(
     for visualizer in recorders:
         visualizer.StopRecording()
         visualizer.PublishRecording()
-    if recorders and meshcat is not None:
-        (output_dir / "meshcat.html").write_text(meshcat.StaticHtml())
-
+    html = meshcat.StaticHtml() if recorders and meshcat is not None else None
     log = collect_log(
         built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
     )
-    log.save(output_dir / "log.npz")
-    failures = int(log.diagnostic("num_failures")[-1]) if len(log.t) else 0
-    kinematics = log_kinematics(built.plant, log.q)
-    summary = {
-        "scenario": scenario.name,
-        "model": scenario.model,
-        "task": task_name(scenario.task),
-        "solver": scenario.controller.qp.solver,
+    run = {
         "sim_time_s": sim_time,
         "wall_time_s": wall_time,
-        "real_time_factor": sim_time / wall_time if wall_time > 0 else float("nan"),
-        **tick_statistics(log),
-        "qp_failures": failures,
-        # The separate LIPM-MPC's failed re-plans (it keeps its last plan); the unified QP's MPC
-        # is inside its QP, counted in qp_failures.
-        "mpc_failures": int(log.extra["mpc_failures"][-1, 0]) if "mpc_failures" in log.extra else 0,
         "fell": monitor.fall is not None,
         "fall": monitor.fall,
         "stopped_early": sim_time < end_time - 1e-9,
-        "metrics": metrics.evaluate(
-            log, kinematics, built.schedule, built.support, contact_threshold(scenario)
-        ),
     }
+    return Simulation(built, log, run, html)
+
+
+def save_record(
+    scenario: Scenario, simulation: Simulation, output_dir: Path, save_figures: bool = True
+) -> dict:
+    """Writes the record of a simulation into `output_dir` (log.npz, summary.json, the diagram,
+    meshcat.html, the figures) and returns the summary."""
+    output_dir = Path(output_dir)
+    output_dir.mkdir(parents=True, exist_ok=True)
+    save_diagram_picture(simulation.built, output_dir)
+    if simulation.meshcat_html is not None:
+        (output_dir / "meshcat.html").write_text(simulation.meshcat_html)
+    log = simulation.log
+    log.save(output_dir / "log.npz")
+    geometry = run_geometry(scenario)
+    found, kinematics = judge(log, geometry)
+    summary = summarize(scenario, log, simulation.run, found)
     write_summary(output_dir / "summary.json", summary)
     if save_figures:
-        figures.save_all(built, log, kinematics, output_dir)
-    return RunResult(output_dir=output_dir, log=log, summary=summary, built=built)
+        figures.save_all(scenario, log, output_dir, geometry, kinematics)
+    return summary
+
+
+def run_scenario(
+    scenario: Scenario,
+    output_dir: Path,
+    visualize: Visualize = "none",
+    meshcat: Meshcat | None = None,
+    progress: bool = True,
+    save_figures: bool = True,
+) -> RunResult:
+    """Simulates `scenario` and writes its record into `output_dir`."""
+    simulation = simulate(scenario, visualize, meshcat, progress)
+    summary = save_record(scenario, simulation, output_dir, save_figures)
+    return RunResult(Path(output_dir), simulation.log, summary, simulation.built)

@@ -48,10 +48,10 @@ def test_bad_visualize_choice():
 @pytest.mark.slow
 @pytest.mark.parametrize("path", DIAGRAMS, ids=lambda p: p.stem)
 def test_every_scenario_runs_a_moment(path, tmp_path):
-    from drake_biped.run import simulate
+    from drake_biped.run import run_scenario
 
     scenario = dataclasses.replace(load_scenario(path), duration=0.05)
-    result = simulate(scenario, tmp_path, progress=False, save_figures=False)
+    result = run_scenario(scenario, tmp_path, progress=False, save_figures=False)
     assert not result.summary["fell"]
     assert result.summary["qp_failures"] == 0
     assert np.all(np.isfinite(result.log.u))

@@ -214,14 +214,14 @@ def lean_registered(monkeypatch):
 
 @pytest.mark.slow
 def test_a_fourth_task_plugs_in_through_the_registry(lean_registered, tmp_path):
-    from drake_biped.run import simulate
+    from drake_biped.run import run_scenario
 
     text = (
         "name: lean\nduration: 1.0\ntask: !Lean {pitch: 0.05}\n"
         "controller: {qp: {torque_limit: 30.0}}"
     )
     scenario = lean_registered.load_scenario_string(text)
-    result = simulate(scenario, tmp_path, progress=False, save_figures=False)
+    result = run_scenario(scenario, tmp_path, progress=False, save_figures=False)
     assert not result.summary["fell"] and result.summary["qp_failures"] == 0
     assert result.log.tracked == ("com_z", "torso_pitch")
     actual, desired, active = result.log.tracking()["torso_pitch"]

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_biped.run import simulate
+from drake_biped.run import run_scenario
 from drake_biped.scenario import AtTime, PushConfig, load_scenario
 
 STAND = Path(__file__).parent.parent / "diagrams" / "stand.yaml"
@@ -16,7 +16,7 @@ STAND = Path(__file__).parent.parent / "diagrams" / "stand.yaml"
 @pytest.fixture(scope="module")
 def stand_run(tmp_path_factory):
     scenario = dataclasses.replace(load_scenario(STAND), duration=2.0)
-    return simulate(scenario, tmp_path_factory.mktemp("stand"), progress=False)
+    return run_scenario(scenario, tmp_path_factory.mktemp("stand"), progress=False)
 
 
 @pytest.mark.slow
@@ -71,7 +71,7 @@ def test_a_shove_makes_a_fall_and_the_record_says_so(tmp_path):
     scenario = load_scenario(STAND)
     shove = PushConfig(force=2000.0, trigger=AtTime(time=0.2), duration=0.2)
     scenario = dataclasses.replace(scenario, duration=3.0, push=shove)
-    result = simulate(scenario, tmp_path, progress=False)
+    result = run_scenario(scenario, tmp_path, progress=False)
     assert result.summary["fell"]
     assert result.summary["stopped_early"]
     assert result.summary["fall"]["time"] < 3.0
@@ -84,7 +84,25 @@ def test_meshcat_run_writes_the_static_recording(tmp_path):
 
     scenario = dataclasses.replace(load_scenario(STAND), duration=0.2)
     meshcat = StartMeshcat()
-    result = simulate(scenario, tmp_path, visualize="meshcat", meshcat=meshcat, progress=False)
+    result = run_scenario(scenario, tmp_path, visualize="meshcat", meshcat=meshcat, progress=False)
     html = (tmp_path / "meshcat.html").read_text()
     assert "<html" in html.lower() and len(html) > 10_000
     assert not result.summary["fell"]
+
+
+@pytest.mark.slow
+def test_a_saved_record_is_judged_and_drawn_again_alike(stand_run, tmp_path):
+    """Records apart from runs: the log read back from log.npz and the scenario alone give the
+    same metrics and every figure again."""
+    from drake_biped import figures
+    from drake_biped.judge import judge, run_geometry
+    from drake_biped.records import load_log
+
+    scenario = stand_run.built.scenario
+    log = load_log(stand_run.output_dir / "log.npz")
+    assert log.tracked == ("com_x", "com_z", "torso_pitch")
+    found, _ = judge(log, run_geometry(scenario))
+    assert found == json.loads((stand_run.output_dir / "summary.json").read_text())["metrics"]
+    figures.save_all(scenario, log, tmp_path)
+    for name in ("com", "torques", "joint_angles", "output_tracking", "tick_times"):
+        assert (tmp_path / f"{name}.png").is_file(), name

@@ -9,7 +9,7 @@ import pytest
 
 from drake_biped.controller_io import DIAGNOSTICS, MODES
 from drake_biped.diagram import build_diagram
-from drake_biped.run import simulate
+from drake_biped.run import run_scenario
 from drake_biped.scenario import load_scenario
 from drake_biped.systems.qp_controller import QpController
 from drake_biped.tasks.unified_zmp import UnifiedZmpTask
@@ -133,7 +133,7 @@ def test_failed_tick_holds_torques_and_counts(built):
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory):
     # Two forward steps and the closing one: 1 + 3 x 3 + 1 s.
-    return simulate(_scenario(2, 11.0), tmp_path_factory.mktemp("unified"), progress=False)
+    return run_scenario(_scenario(2, 11.0), tmp_path_factory.mktemp("unified"), progress=False)
 
 
 @pytest.mark.slow

@@ -9,7 +9,7 @@ import pytest
 
 from drake_biped.controller_io import DIAGNOSTICS, MODES
 from drake_biped.diagram import build_diagram
-from drake_biped.run import simulate
+from drake_biped.run import run_scenario
 from drake_biped.scenario import load_scenario
 
 WALK = Path(__file__).parent.parent / "diagrams" / "zmp_walking.yaml"
@@ -51,7 +51,7 @@ def test_single_support_tick_binds_the_zmp_when_the_com_is_pushed(robot):
 
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory):
-    return simulate(_two_steps(), tmp_path_factory.mktemp("walk"), progress=False)
+    return run_scenario(_two_steps(), tmp_path_factory.mktemp("walk"), progress=False)
 
 
 @pytest.mark.slow
