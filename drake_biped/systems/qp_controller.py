@@ -57,8 +57,9 @@ class QpController(LeafSystem):
         num_vars = task.build(self.robot, config, period)
         nx = self.robot.indices.nq + self.robot.indices.nv
         self._state_port = self.DeclareVectorInputPort("robot_state", nx)
-        for name, size in task.inputs:
-            self.DeclareVectorInputPort(name, size)
+        self._task_ports = {
+            name: self.DeclareVectorInputPort(name, size) for name, size in task.inputs
+        }
         self._u = self.DeclareDiscreteState(self.robot.indices.nu)
         self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
         self._warm = self.DeclareDiscreteState(num_vars)  # the last solution (OSQP's warm start)
@@ -105,7 +106,7 @@ class QpController(LeafSystem):
             return None
         memory = context.get_discrete_state(self._memory).value().copy()
         extra = {n: context.get_discrete_state(i).value().copy() for n, i in self._extra.items()}
-        return Tick(self, context, self.robot.evaluate(state), memory, extra)
+        return Tick(self._task_ports, context, self.robot.evaluate(state), memory, extra)
 
     def _solve(self, context: Context):
         tick = self._prepare(context)

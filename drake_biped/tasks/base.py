@@ -44,8 +44,8 @@ class Tick:
         outputs: the task's extra outputs by name (copies; stored back after `update`).
     """
 
-    def __init__(self, system, context, snap: RobotSnapshot, memory: np.ndarray, outputs: dict):
-        self._system, self._context = system, context
+    def __init__(self, ports: dict, context, snap: RobotSnapshot, memory: np.ndarray, outputs):
+        self._ports, self._context = ports, context
         self.t = context.get_time()
         self.snap = snap
         self.memory = memory
@@ -53,7 +53,7 @@ class Tick:
 
     def input(self, name: str) -> np.ndarray | None:
         """The value at the task's input port `name`, or None when it is not connected."""
-        port = self._system.GetInputPort(name)
+        port = self._ports[name]
         return port.Eval(self._context) if port.HasValue(self._context) else None
 
 

@@ -1,0 +1,143 @@
+"""Tick times of two versions of the code, run back to back in alternation (a shared machine
+is noisy: alternating puts both versions in the same time windows).
+
+python apps/bench_versions.py OLD_ROOT NEW_ROOT [--rounds 3] [--duration 3]
+    [--scenarios stand zmp_walking unified_qp] [--output results/bench_versions]
+
+OLD_ROOT, NEW_ROOT: source trees of the two versions (e.g. `git archive <commit> | tar -x -C
+OLD_ROOT`), each with drake_biped/ and diagrams/. Each round runs every scenario's first
+`duration` s with each version (drake_biped.bench_controllers.timing_row, figures off) in a
+fresh interpreter; prints each run and the median over rounds of the controller's tick median
+and QP-solve median per version [us].
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+_RUN = """
+import json, sys
+from pathlib import Path
+from drake_biped.bench_controllers import timing_row
+from drake_biped.scenario import load_scenario
+root, name, duration, folder = sys.argv[1], sys.argv[2], float(sys.argv[3]), Path(sys.argv[4])
+row = timing_row(name, load_scenario(Path(root) / "diagrams" / f"{name}.yaml"), duration, folder)
+print("ROW " + json.dumps(row))
+"""
+
+# The tick alone in a tight loop on fixed inputs (both versions' port names): the controller's
+# own cost without the contact solver in between (README "Timing": 2-4 times less than in the
+# closed loop), at t = 0.5 s (double support) and 2.0 s (single support, left stance).
+_LOOP = """
+import json, sys, time
+import numpy as np
+from pathlib import Path
+from drake_biped.diagram import build_diagram
+from drake_biped.scenario import load_scenario
+root, name, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
+built = build_diagram(load_scenario(Path(root) / "diagrams" / f"{name}.yaml"))
+c = built.controller
+x = np.concatenate([built.initial_positions, np.zeros(c.robot.nv)])
+out = {}
+for t in (0.5, 2.0):
+    ctx = c.CreateDefaultContext()
+    ctx.SetTime(t)
+    c.GetInputPort("robot_state").FixValue(ctx, x)
+    if c.HasInputPort("foot_wrench"):
+        c.GetInputPort("foot_wrench").FixValue(ctx, [0, 270, 0, 0, 0, 0])
+    if c.HasInputPort("com_reference"):
+        c.GetInputPort("com_reference").FixValue(ctx, [built.initial_positions[0], 0, 0])
+    times = []
+    for _ in range(n):
+        start = time.perf_counter()
+        c.EvalUniquePeriodicDiscreteUpdate(ctx)
+        times.append(time.perf_counter() - start)
+    out[str(t)] = 1e6 * float(np.median(times))
+print("ROW " + json.dumps(out))
+"""
+
+
+def run_loop(root: Path, name: str, n: int) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    args = [sys.executable, "-c", _LOOP, str(root), name, str(n)]
+    out = subprocess.run(args, env=env, capture_output=True, text=True, check=True).stdout
+    return json.loads(next(line[4:] for line in out.splitlines() if line.startswith("ROW ")))
+
+
+def run_one(root: Path, name: str, duration: float, folder: Path) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    args = [sys.executable, "-c", _RUN, str(root), name, str(duration), str(folder)]
+    out = subprocess.run(args, env=env, capture_output=True, text=True, check=True).stdout
+    return json.loads(next(line[4:] for line in out.splitlines() if line.startswith("ROW ")))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("old", type=Path)
+    parser.add_argument("new", type=Path)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--duration", type=float, default=3.0)
+    parser.add_argument("--scenarios", nargs="+", default=["stand", "zmp_walking", "unified_qp"])
+    parser.add_argument("--output", type=Path, default=Path("results/bench_versions"))
+    parser.add_argument("--loop", type=int, help="instead: N ticks in a tight loop, fixed inputs")
+    args = parser.parse_args(argv)
+    if args.loop:
+        return loop_bench(args)
+    rows = {(v, s): [] for v in ("old", "new") for s in args.scenarios}
+    for k in range(args.rounds):
+        for name in args.scenarios:
+            # Alternate which version goes first, so neither always runs after the other.
+            order = ("old", "new") if k % 2 == 0 else ("new", "old")
+            for version in order:
+                root = args.old if version == "old" else args.new
+                folder = args.output / f"{version}_{name}_{k}"
+                row = run_one(root.resolve(), name, args.duration, folder)
+                rows[(version, name)].append(row)
+                print(
+                    f"round {k} {name:>12} {version}: tick median {row['tick_median_us']:6.0f}"
+                    f" us, QP {row['qp_solve_median_us']:5.0f} us, failures {row['qp_failures']}",
+                    flush=True,
+                )
+    print(
+        "\n| scenario | old tick median [us] | new tick median [us] | old QP [us] | new QP [us] |"
+    )
+    print("|---|---|---|---|---|")
+    for name in args.scenarios:
+        med = {
+            (v, key): float(np.median([r[key] for r in rows[(v, name)]]))
+            for v in ("old", "new")
+            for key in ("tick_median_us", "qp_solve_median_us")
+        }
+        print(
+            f"| {name} | {med['old', 'tick_median_us']:.0f} | {med['new', 'tick_median_us']:.0f}"
+            f" | {med['old', 'qp_solve_median_us']:.0f} | {med['new', 'qp_solve_median_us']:.0f} |"
+        )
+    return 0
+
+
+def loop_bench(args) -> int:
+    """Median tick [us] on fixed inputs, per version, scenario and support phase."""
+    found = {}
+    for k in range(args.rounds):
+        for name in args.scenarios:
+            order = ("old", "new") if k % 2 == 0 else ("new", "old")
+            for version in order:
+                root = args.old if version == "old" else args.new
+                row = run_loop(root.resolve(), name, args.loop)
+                found.setdefault((version, name), []).append(row)
+                print(f"round {k} {name:>12} {version}: {row}", flush=True)
+    print("\n| scenario | t [s] | old tick [us] | new tick [us] |\n|---|---|---|---|")
+    for name in args.scenarios:
+        for t in ("0.5", "2.0"):
+            old, new = (float(np.median([r[t] for r in found[(v, name)]])) for v in ("old", "new"))
+            print(f"| {name} | {t} | {old:.0f} | {new:.0f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
