@@ -65,14 +65,16 @@ print("ROW " + json.dumps(out))
 def run_loop(root: Path, name: str, n: int) -> dict:
     env = {**os.environ, "PYTHONPATH": str(root)}
     args = [sys.executable, "-c", _LOOP, str(root), name, str(n)]
-    out = subprocess.run(args, env=env, capture_output=True, text=True, check=True).stdout
+    # cwd = root: `python -c` puts the working directory first on sys.path.
+    out = subprocess.run(args, env=env, cwd=root, capture_output=True, text=True, check=True).stdout
     return json.loads(next(line[4:] for line in out.splitlines() if line.startswith("ROW ")))
 
 
 def run_one(root: Path, name: str, duration: float, folder: Path) -> dict:
     env = {**os.environ, "PYTHONPATH": str(root)}
     args = [sys.executable, "-c", _RUN, str(root), name, str(duration), str(folder)]
-    out = subprocess.run(args, env=env, capture_output=True, text=True, check=True).stdout
+    # cwd = root: `python -c` puts the working directory first on sys.path.
+    out = subprocess.run(args, env=env, cwd=root, capture_output=True, text=True, check=True).stdout
     return json.loads(next(line[4:] for line in out.splitlines() if line.startswith("ROW ")))
 
 
@@ -95,7 +97,7 @@ def main(argv=None) -> int:
             order = ("old", "new") if k % 2 == 0 else ("new", "old")
             for version in order:
                 root = args.old if version == "old" else args.new
-                folder = args.output / f"{version}_{name}_{k}"
+                folder = (args.output / f"{version}_{name}_{k}").resolve()
                 row = run_one(root.resolve(), name, args.duration, folder)
                 rows[(version, name)].append(row)
                 print(
