@@ -32,7 +32,9 @@ print("ROW " + json.dumps(row))
 
 # The tick alone in a tight loop on fixed inputs (both versions' port names): the controller's
 # own cost without the contact solver in between (README "Timing": 2-4 times less than in the
-# closed loop), at t = 0.5 s (double support) and 2.0 s (single support, left stance).
+# closed loop), at t = 0.5 s (double support) and 2.0 s (single support, left stance). It is
+# the thread's CPU time (mean; the clock ticks too coarsely for a median of single ticks), which
+# other processes on a loaded machine disturb less than the wall time.
 _LOOP = """
 import json, sys, time
 import numpy as np
@@ -54,10 +56,11 @@ for t in (0.5, 2.0):
         c.GetInputPort("com_reference").FixValue(ctx, [built.initial_positions[0], 0, 0])
     times = []
     for _ in range(n):
-        start = time.perf_counter()
+        ctx.SetTime(t)  # invalidates the cached update: every Eval recomputes the tick
+        start = time.thread_time()
         c.EvalUniquePeriodicDiscreteUpdate(ctx)
-        times.append(time.perf_counter() - start)
-    out[str(t)] = 1e6 * float(np.median(times))
+        times.append(time.thread_time() - start)
+    out[str(t)] = 1e6 * float(np.mean(times))
 print("ROW " + json.dumps(out))
 """
 

@@ -85,7 +85,8 @@ class OutputBuilder:
         self._y = np.empty((2, MAX_OUTPUTS))
         self._y_d = np.empty((2, MAX_OUTPUTS))
         self._e = np.empty((2, MAX_OUTPUTS))  # e1, or e2
-        self._e_dot = np.empty(MAX_OUTPUTS)  # e2_dot
+        # e2_dot = J_e v - rate: the targets' rates (0 for a phase target, J_e holds it)
+        self._rate = np.empty(MAX_OUTPUTS)
         self._J = np.empty((2, MAX_OUTPUTS, nv))
         self._bias = np.empty((2, MAX_OUTPUTS))
 
@@ -100,7 +101,7 @@ class OutputBuilder:
         i, d = self._row(2, name), 1
         self._y[d, i], self._y_d[d, i] = y, target[0]
         self._e[d, i] = y - target[0]
-        self._e_dot[i] = J @ self._snap.v - target[1]
+        self._rate[i] = target[1]
         self._J[d, i] = J
         self._bias[d, i] = Jdot_v - target[2]
         return self
@@ -109,9 +110,9 @@ class OutputBuilder:
         """A relative-degree-two output y(q) with a target in the phase, y_d(tau(q)):
         target = (y_d, dy_d/dtau, d2y_d/dtau2) at phase.tau (phase_error)."""
         i, d = self._row(2, name), 1
-        e, e_dot, J_e, bias = phase_error(y, J, Jdot_v, self._snap.v, phase, target)
+        e, _, J_e, bias = phase_error(y, J, Jdot_v, self._snap.v, phase, target)
         self._y[d, i], self._y_d[d, i] = y, target[0]
-        self._e[d, i], self._e_dot[i] = e, e_dot
+        self._e[d, i], self._rate[i] = e, 0.0
         self._J[d, i], self._bias[d, i] = J_e, bias
         return self
 
@@ -155,13 +156,14 @@ class OutputBuilder:
 
     def build(self) -> OutputStack:
         k1, k2 = len(self._names[0]), len(self._names[1])
+        e_dot = self._J[1, :k2] @ self._snap.v - self._rate[:k2]  # one product for all
         if k1 == 0:  # the ZMP half: views, no copies
             return OutputStack(
                 names=self._names[1],
                 num_rd1=0,
                 y=self._y[1, :k2],
                 y_d=self._y_d[1, :k2],
-                eta=np.concatenate([self._e[1, :k2], self._e_dot[:k2]]),
+                eta=np.concatenate([self._e[1, :k2], e_dot]),
                 J=self._J[1, :k2],
                 bias=self._bias[1, :k2],
             )
@@ -170,7 +172,7 @@ class OutputBuilder:
             num_rd1=k1,
             y=np.concatenate([self._y[0, :k1], self._y[1, :k2]]),
             y_d=np.concatenate([self._y_d[0, :k1], self._y_d[1, :k2]]),
-            eta=np.concatenate([self._e[0, :k1], self._e[1, :k2], self._e_dot[:k2]]),
+            eta=np.concatenate([self._e[0, :k1], self._e[1, :k2], e_dot]),
             J=np.concatenate([self._J[0, :k1], self._J[1, :k2]]),
             bias=np.concatenate([self._bias[0, :k1], self._bias[1, :k2]]),
         )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -101,24 +102,25 @@ class QpController(LeafSystem):
 
     # ---- one tick ---------------------------------------------------------------------------
     def _prepare(self, context: Context) -> Tick | None:
+        """The tick's view, or None for a non-finite robot state."""
         state = self._state_port.Eval(context)
-        if not np.isfinite(state).all():
+        if not math.isfinite(state.sum()):  # NaN or inf anywhere (cheaper than isfinite.all)
             return None
         memory = context.get_discrete_state(self._memory).value().copy()
         extra = {n: context.get_discrete_state(i).value().copy() for n, i in self._extra.items()}
         return Tick(self._task_ports, context, self.robot.evaluate(state), memory, extra)
 
-    def _solve(self, context: Context):
-        tick = self._prepare(context)
-        if tick is None:
-            raise ValueError(f"the robot state at t = {context.get_time()} s is not finite")
+    def _solve(self, context: Context, tick: Tick):
         plan = self.task.plan(tick)
         warm = context.get_discrete_state(self._warm).value()
-        return tick, plan, self.task.solve(tick, plan, warm)
+        return plan, self.task.solve(tick, plan, warm)
 
     def solve_for(self, context: Context):
         """The task's QP solution for `context` (what the next tick computes)."""
-        return self._solve(context)[-1]
+        tick = self._prepare(context)
+        if tick is None:
+            raise ValueError(f"the robot state at t = {context.get_time()} s is not finite")
+        return self._solve(context, tick)[-1]
 
     def _tracking_vector(self, plan: Plan) -> np.ndarray:
         outputs, tracked = plan.problem.outputs, self.task.tracked
@@ -135,13 +137,14 @@ class QpController(LeafSystem):
     def _tick(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
         start = time.perf_counter()
         diag = context.get_discrete_state(self._diag).value().copy()
-        if not np.isfinite(self._state_port.Eval(context)).all():
+        tick = self._prepare(context)
+        if tick is None:
             # The robot has blown up: no QP to solve. Hold the torques, count the failure.
             diag[DIAG["num_failures"]] += 1
             diag[DIAG["qp_ok"]] = 0.0
             discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
             return EventStatus.Succeeded()
-        tick, plan, sol = self._solve(context)
+        plan, sol = self._solve(context, tick)
         ok = sol.ok  # solved, every entry finite (and whatever the task's QP checks)
         if ok:
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
