@@ -399,6 +399,8 @@ class ClfQp:
         self._slack_cols = [self.layout.index(name) for name in slacks]
         self._qps: dict[tuple[str, ...], ParametricQp] = {}
         self._row_layouts: dict[tuple[str, ...], QpLayout] = {}
+        self._row_indices: dict[tuple[str, ...], tuple[list[int], slice]] = {}
+        self._u = self.layout["u"]
         self._wrench = wrench_rows(
             config.friction, config.min_normal_force, config.zmp_back, config.zmp_front
         )
@@ -414,6 +416,9 @@ class ClfQp:
                 + [("torque", self.nu), ("wrench", len(self._wrench[1]) * len(stance))]
             )
             self._row_layouts[stance] = rows
+            # (each term's CLF row, the wrench rows): looked up once, not every tick
+            clf_rows = [rows.index(f"clf_{name}") for name in slacks]
+            self._row_indices[stance] = (clf_rows, rows["wrench"])
             # Clarabel ignores the initial guess (Drake passes none to it): the warm start
             # kept by the controller serves OSQP only.
             self._qps[stance] = ParametricQp(
@@ -475,28 +480,26 @@ class ClfQp:
         if stance not in self._qps:
             raise ValueError(f"unknown contact mode {stance}: choose one of {list(self._qps)}")
         dyn = contact_constrained_dynamics(snap, self.B, stance, cfg.contact_damping)
-        n, u = self.layout.size, self.layout["u"]
+        n, u = self.layout.size, self._u
         H = np.zeros((n, n))
         f = np.zeros(n)
         H[u, u] = self._torque_regularization
         A_in, lb, ub = self._templates[stance]
-        rows = self._row_layouts[stance]
+        clf_rows, w = self._row_indices[stance]
         values, scales = {}, {}
-        for term, col in zip(self.terms, self._slack_cols, strict=True):
+        for term, col, r in zip(self.terms, self._slack_cols, clf_rows, strict=True):
             row = term.row(snap, dyn, problem)
             values[term.slack], scales[term.slack] = row.V, row.slack_scale
             if row.H_u is not None:
                 H[u, u] += row.H_u
                 f[u] += row.f_u
             H[col, col], f[col] = row.slack_hessian, row.slack_linear
-            r = rows.index(f"clf_{term.slack}")
             A_in[r, u] = row.a
             ub[r] = row.ub
         # Wrench rows of each sole, F_i = F_u,i u + F_0,i (eq. 21, friction, normal force).
         # One product for all soles: the wrench rows' block diagonal times F_u and F_0.
         Aw, lbw, ubw = self._stacked_wrench[len(stance)]
         offset = Aw @ dyn.F_0
-        w = rows["wrench"]
         A_in[w, u] = Aw @ dyn.F_u
         lb[w], ub[w] = lbw - offset, ubw - offset
         if problem.fz_max:

@@ -90,15 +90,12 @@ class OutputBuilder:
         self._J = np.empty((2, MAX_OUTPUTS, nv))
         self._bias = np.empty((2, MAX_OUTPUTS))
 
-    def _row(self, degree: int, name: str) -> int:
-        names = self._names[degree - 1]
-        names.append(name)
-        return len(names) - 1
-
     def add(self, name, y, J, Jdot_v, target) -> OutputBuilder:
         """A relative-degree-two output y(q) (y_dot = J v) with a target in time
         (y_d, y_d_dot, y_d_ddot)."""
-        i, d = self._row(2, name), 1
+        names, d = self._names[1], 1
+        i = len(names)
+        names.append(name)
         self._y[d, i], self._y_d[d, i] = y, target[0]
         self._e[d, i] = y - target[0]
         self._rate[i] = target[1]
@@ -109,7 +106,9 @@ class OutputBuilder:
     def add_phase(self, name, y, J, Jdot_v, phase: Phase, target) -> OutputBuilder:
         """A relative-degree-two output y(q) with a target in the phase, y_d(tau(q)):
         target = (y_d, dy_d/dtau, d2y_d/dtau2) at phase.tau (phase_error)."""
-        i, d = self._row(2, name), 1
+        names, d = self._names[1], 1
+        i = len(names)
+        names.append(name)
         e, _, J_e, bias = phase_error(y, J, Jdot_v, self._snap.v, phase, target)
         self._y[d, i], self._y_d[d, i] = y, target[0]
         self._e[d, i], self._rate[i] = e, 0.0
@@ -119,7 +118,9 @@ class OutputBuilder:
     def add_rate(self, name, y, J, Jdot_v, target) -> OutputBuilder:
         """A relative-degree-one output y = J v (e.g. the hip velocity of eq. 50), y_dot =
         J v_dot + Jdot_v, with target (y_d, y_d_dot)."""
-        i, d = self._row(1, name), 0
+        names, d = self._names[0], 0
+        i = len(names)
+        names.append(name)
         self._y[d, i], self._y_d[d, i] = y, target[0]
         self._e[d, i] = y - target[0]
         self._J[d, i] = J
