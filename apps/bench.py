@@ -10,7 +10,7 @@ import json
 import sys
 from pathlib import Path
 
-from drake_biped.bench_controllers import bench_solvers, bench_unified_qp
+from drake_biped.bench.controllers import bench_solvers, bench_unified_qp
 
 
 def print_table(title: str, rows: list[dict]) -> None:
@@ -38,7 +38,7 @@ def main(argv=None) -> int:
         report["unified"] = bench_unified_qp(args.duration, args.output)
         print_table("Unified QP against the separate MPC + CLF-QP (Clarabel)", report["unified"])
     if not args.skip_mpc:
-        from drake_biped.bench_lipm import bench_lipm_mpc
+        from drake_biped.bench.lipm import bench_lipm_mpc
 
         report["lipm_mpc"] = bench_lipm_mpc()
         print_table("LIPM-MPC solve times", report["lipm_mpc"])

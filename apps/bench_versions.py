@@ -6,7 +6,7 @@ python apps/bench_versions.py OLD_ROOT NEW_ROOT [--rounds 3] [--duration 3]
 
 OLD_ROOT, NEW_ROOT: source trees of the two versions (e.g. `git archive <commit> | tar -x -C
 OLD_ROOT`), each with drake_biped/ and diagrams/. Each round runs every scenario's first
-`duration` s with each version (drake_biped.bench_controllers.timing_row, figures off) in a
+`duration` s with each version (drake_biped.bench.controllers.timing_row, figures off) in a
 fresh interpreter; prints each run and the median over rounds of the controller's tick median
 and QP-solve median per version [us].
 """
@@ -23,7 +23,10 @@ import numpy as np
 _RUN = """
 import json, sys
 from pathlib import Path
-from drake_biped.bench_controllers import timing_row
+try:
+    from drake_biped.bench.controllers import timing_row
+except ImportError:  # a version before the package layout of issue 9
+    from drake_biped.bench_controllers import timing_row
 from drake_biped.scenario import load_scenario
 root, name, duration, folder = sys.argv[1], sys.argv[2], float(sys.argv[3]), Path(sys.argv[4])
 row = timing_row(name, load_scenario(Path(root) / "diagrams" / f"{name}.yaml"), duration, folder)

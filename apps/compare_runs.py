@@ -9,7 +9,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from drake_biped.run_agreement import DEFAULT_RTOL, agreement_table, compare_walks, load_summary
+from drake_biped.analysis.run_agreement import (
+    DEFAULT_RTOL,
+    agreement_table,
+    compare_walks,
+    load_summary,
+)
 
 
 def main(argv=None) -> int:

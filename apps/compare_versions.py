@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_biped.compare import steady_samples, torque_chatter_rms
+from drake_biped.analysis.compare import steady_samples, torque_chatter_rms
 
 SCENARIOS = ("stand", "zmp_walking", "unified_qp", "unified_qp_terminal")
 METRICS = (  # (key in summary["metrics"], label)

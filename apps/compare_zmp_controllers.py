@@ -12,9 +12,9 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from drake_biped.bench_controllers import UNIFIED_BENCH
-from drake_biped.compare import comparison_row, load_run, markdown_table, write_tables
-from drake_biped.compare_figures import save_comparison_figures
+from drake_biped.analysis.compare import comparison_row, load_run, markdown_table, write_tables
+from drake_biped.analysis.compare_figures import save_comparison_figures
+from drake_biped.bench.controllers import UNIFIED_BENCH
 from drake_biped.plant import make_control_plant
 from drake_biped.run import run_scenario
 from drake_biped.scenario import load_scenario

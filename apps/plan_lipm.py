@@ -19,11 +19,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from drake_biped.gait import GaitConfig, GaitSchedule  # noqa: E402
-from drake_biped.lipm import DISCRETIZATIONS  # noqa: E402
-from drake_biped.lipm_mpc import LipmMpc, MpcConfig, simulate_closed_loop  # noqa: E402
-from drake_biped.qp import QP_SOLVERS  # noqa: E402
-from drake_biped.zmp_planner_check import compare_with_zmp_planner  # noqa: E402
+from drake_biped.control.qp import QP_SOLVERS  # noqa: E402
+from drake_biped.planning.gait import GaitConfig, GaitSchedule  # noqa: E402
+from drake_biped.planning.lipm import DISCRETIZATIONS  # noqa: E402
+from drake_biped.planning.lipm_mpc import LipmMpc, MpcConfig, simulate_closed_loop  # noqa: E402
+from drake_biped.planning.zmp_planner_check import compare_with_zmp_planner  # noqa: E402
 
 SNAPSHOT_TIMES = (0.5, 4.5, 12.0, 25.0)  # [s] plans drawn in the figure (those within the walk)
 

@@ -12,9 +12,9 @@ import json
 import sys
 from pathlib import Path
 
-from drake_biped import figures
-from drake_biped.judge import judge, run_geometry
-from drake_biped.records import load_log
+from drake_biped.analysis import figures
+from drake_biped.analysis.judge import judge, run_geometry
+from drake_biped.analysis.records import load_log
 from drake_biped.scenario import load_scenario
 
 

@@ -24,8 +24,8 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 from pydrake.visualization import ApplyVisualizationConfig
 
-from drake_biped.gait import GaitConfig, GaitSchedule
-from drake_biped.metrics import SupportGeometry
+from drake_biped.analysis.metrics import SupportGeometry
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.plant import SOLE_FRAMES, add_simulation_plant, sole_extent
 from drake_biped.pose import standing_pose
 from drake_biped.scenario import Scenario

@@ -15,11 +15,11 @@ from pydrake.geometry import Meshcat, MeshcatVisualizer
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
-from drake_biped import figures
+from drake_biped.analysis import figures
+from drake_biped.analysis.diagram_picture import save_diagram_png
+from drake_biped.analysis.judge import judge, run_geometry, summarize
+from drake_biped.analysis.records import RunLog, collect_log, write_summary
 from drake_biped.diagram import BuiltDiagram, Visualize, build_diagram
-from drake_biped.diagram_picture import save_diagram_png
-from drake_biped.judge import judge, run_geometry, summarize
-from drake_biped.records import RunLog, collect_log, write_summary
 from drake_biped.scenario import Scenario
 
 PROGRESS_EVERY = 1.0  # [s] of simulated time between progress lines

@@ -15,9 +15,9 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 from pydrake.visualization import VisualizationConfig
 
-from drake_biped.clf_qp import ClfQpConfig
+from drake_biped.control.clf_qp import ClfQpConfig
+from drake_biped.control.qp import QP_SOLVERS
 from drake_biped.plant import DEFAULT_MODEL, ModelFileError, resolve_model
-from drake_biped.qp import QP_SOLVERS
 from drake_biped.tasks.registry import TaskConfig, check_task
 from drake_biped.tasks.stand import Stand
 

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from drake_biped.control.robot_model import RobotModel
 from drake_biped.plant import DEFAULT_MODEL
 from drake_biped.pose import standing_pose
-from drake_biped.robot_model import RobotModel
 
 
 @pytest.fixture(scope="session")

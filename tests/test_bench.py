@@ -1,6 +1,6 @@
 """The benchmark plumbing (rows and keys); never timing assertions."""
 
-from drake_biped.bench_controllers import SOLVER_BENCH, timing_row
+from drake_biped.bench.controllers import SOLVER_BENCH, timing_row
 from drake_biped.scenario import load_scenario
 
 

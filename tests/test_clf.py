@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_biped.clf import ResClf
+from drake_biped.control.clf import ResClf
 
 EPS = 50.0
 

@@ -6,10 +6,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_biped.clf import ResClf
-from drake_biped.clf_qp import ClfProblem, ClfQp, ClfQpConfig, contact_constrained_dynamics
-from drake_biped.contact_mode import BOTH
-from drake_biped.outputs import OutputBuilder
+from drake_biped.control.clf import ResClf
+from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig, contact_constrained_dynamics
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.outputs import OutputBuilder
 
 EPS = 50.0
 

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from drake_biped.compare import (
+from drake_biped.analysis.compare import (
     OUTPUT_COLUMNS,
     ComparedRun,
     comparison_row,
@@ -17,10 +17,10 @@ from drake_biped.compare import (
     torque_rate_rms,
     write_tables,
 )
-from drake_biped.compare_figures import save_comparison_figures, zoom_window
-from drake_biped.controller_io import DIAGNOSTICS
+from drake_biped.analysis.compare_figures import save_comparison_figures, zoom_window
+from drake_biped.analysis.records import RunLog
+from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.pose import standing_pose
-from drake_biped.records import RunLog
 from drake_biped.tasks.zmp_tracking import ZMP_TRACKED as TRACKED
 
 DT = 0.001  # [s]

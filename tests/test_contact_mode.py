@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 
-from drake_biped.contact_mode import (
+from drake_biped.control.contact_mode import (
     BOTH,
     NO_CONFIRMED_STEP,
     ContactSwitchConfig,
     decide,
     swing_target,
 )
-from drake_biped.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
 
 WEIGHT, F_MIN = 276.0, 5.0
 CFG = ContactSwitchConfig()
@@ -98,7 +98,7 @@ def test_bad_switching_config(field, value):
 
 
 def test_on_ground_reads_the_normal_forces():
-    from drake_biped.contact_mode import on_ground
+    from drake_biped.control.contact_mode import on_ground
 
     assert on_ground(None, CFG) is None
     wrench = np.array([0.0, CFG.contact_force + 1, 0.0, 5.0, CFG.contact_force - 1, 3.0])

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from drake_biped.controller_io import MODES
-from drake_biped.desired_joints import desired_configurations
+from drake_biped.analysis.desired_joints import desired_configurations
+from drake_biped.control.controller_io import MODES
 from drake_biped.tasks.zmp_tracking import ZMP_TRACKED as TRACKED
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_biped.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
 
 L = 0.10  # step length [m]
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
+from drake_biped.control.robot_model import RobotModel
 from drake_biped.human_inspired.geometry import read_geometry
 from drake_biped.human_inspired.impact import impact_map, plastic_impact, relabel
 from drake_biped.human_inspired.outputs import HumanOutputs, PhaseParams
-from drake_biped.robot_model import RobotModel
 
 MODEL = "package://drake_biped/amber3_human.urdf"
 

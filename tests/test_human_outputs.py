@@ -4,11 +4,11 @@ differences at random moving states, and the inverse output map."""
 import numpy as np
 import pytest
 
+from drake_biped.control.robot_model import RobotModel
 from drake_biped.human_inspired.cwf import cwf, cwf_ddot, cwf_dot, cwf_param_jacobian
 from drake_biped.human_inspired.geometry import read_geometry
 from drake_biped.human_inspired.outputs import NUM_OUTPUTS, HumanOutputs, PhaseParams
 from drake_biped.model_params import LEGS
-from drake_biped.robot_model import RobotModel
 
 MODEL = "package://drake_biped/amber3_human.urdf"
 RNG = np.random.default_rng(7)

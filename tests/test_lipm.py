@@ -5,7 +5,7 @@ import pytest
 from pydrake.systems.analysis import DiscreteTimeApproximation
 from pydrake.systems.primitives import LinearSystem
 
-from drake_biped.lipm import (
+from drake_biped.planning.lipm import (
     continuous_lipm,
     discrete_lipm,
     lipm_omega,

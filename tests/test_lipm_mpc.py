@@ -3,17 +3,17 @@
 import numpy as np
 import pytest
 
-from drake_biped.bench_lipm import bench_lipm_mpc
-from drake_biped.gait import GaitConfig, GaitSchedule
-from drake_biped.lipm import lipm_state_at
-from drake_biped.lipm_mpc import (
+from drake_biped.bench.lipm import bench_lipm_mpc
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.lipm import lipm_state_at
+from drake_biped.planning.lipm_mpc import (
     InfeasiblePlanError,
     LipmMpc,
     MpcConfig,
     interpolate_plan,
     simulate_closed_loop,
 )
-from drake_biped.zmp_planner_check import compare_with_zmp_planner
+from drake_biped.planning.zmp_planner_check import compare_with_zmp_planner
 
 Z0 = 0.8  # COM height [m]
 L = 0.10  # step length [m]

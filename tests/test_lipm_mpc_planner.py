@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_biped.gait import GaitConfig, GaitSchedule
-from drake_biped.lipm import lipm_state_at
-from drake_biped.lipm_mpc import LipmMpc, MpcConfig
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.lipm import lipm_state_at
+from drake_biped.planning.lipm_mpc import LipmMpc, MpcConfig
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 
 Z0 = 0.8

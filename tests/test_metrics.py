@@ -5,14 +5,14 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from drake_biped.gait import GaitConfig, GaitSchedule
-from drake_biped.metrics import (
+from drake_biped.analysis.metrics import (
     SupportGeometry,
     measured_zmp,
     stance_slip,
     steps_completed,
     support_polygon,
 )
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
 
 GEOMETRY = SupportGeometry(heel=0.05, toe=0.15)
 

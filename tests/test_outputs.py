@@ -6,7 +6,7 @@ and the stack's layout."""
 import numpy as np
 import pytest
 
-from drake_biped.outputs import OutputBuilder, Phase, phase_error
+from drake_biped.control.outputs import OutputBuilder, Phase, phase_error
 from drake_biped.pose import standing_pose
 
 

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from drake_biped.qp import ParametricQp, QpDimensionError
+from drake_biped.control.qp import ParametricQp, QpDimensionError
 
 
 @pytest.mark.parametrize("solver", ["osqp", "clarabel"])

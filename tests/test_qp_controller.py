@@ -7,10 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_biped.clf_qp import ClfProblem, ClfQp, ClfQpConfig
-from drake_biped.contact_mode import BOTH
-from drake_biped.controller_io import DIAGNOSTICS
-from drake_biped.outputs import OutputBuilder
+from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.controller_io import DIAGNOSTICS
+from drake_biped.control.outputs import OutputBuilder
 from drake_biped.plant import DEFAULT_MODEL
 from drake_biped.systems.qp_controller import QpController
 from drake_biped.tasks.base import Plan, Task

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from drake_biped.clf_qp import ClfProblem, ClfQp, ClfQpConfig, ClfRow, ClfTerm
-from drake_biped.contact_mode import BOTH
-from drake_biped.outputs import OutputBuilder
-from drake_biped.qp_layout import QpLayout
+from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig, ClfRow, ClfTerm
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.qp_layout import QpLayout
 
 
 def test_blocks_and_embedding():

@@ -2,7 +2,7 @@ import json
 
 import pytest
 
-from drake_biped.run_agreement import agreement_table, compare_walks, load_summary
+from drake_biped.analysis.run_agreement import agreement_table, compare_walks, load_summary
 
 
 def summary(fell=False, steps=11, distance=1.0, excursion=0.0, slip=5e-6) -> dict:

@@ -87,7 +87,7 @@ def test_lipm_settings_mirror_the_mpc_config():
     MPC's numbers: mpc_config passes every field on by name)."""
     import dataclasses
 
-    from drake_biped.lipm_mpc_problem import MpcConfig
+    from drake_biped.planning.lipm_mpc_problem import MpcConfig
     from drake_biped.tasks.zmp_tracking import LipmConfig
 
     mpc = {f.name: f.default for f in dataclasses.fields(MpcConfig)}

@@ -8,8 +8,8 @@ These tests run on whichever Drake is installed: CI runs them on the oldest and 
 import numpy as np
 import pytest
 
-from drake_biped.clf_qp import ClfQpConfig, solver_options
-from drake_biped.qp import QP_SOLVERS, SOLVER_DEFAULTS, ParametricQp, make_solver
+from drake_biped.control.clf_qp import ClfQpConfig, solver_options
+from drake_biped.control.qp import QP_SOLVERS, SOLVER_DEFAULTS, ParametricQp, make_solver
 
 # Every option set the project's QPs use: the solver defaults alone (the LIPM-MPC) and the
 # CLF-QP's and unified QP's, with and without Clarabel's iterative refinement.

@@ -94,9 +94,9 @@ def test_meshcat_run_writes_the_static_recording(tmp_path):
 def test_a_saved_record_is_judged_and_drawn_again_alike(stand_run, tmp_path):
     """Records apart from runs: the log read back from log.npz and the scenario alone give the
     same metrics and every figure again."""
-    from drake_biped import figures
-    from drake_biped.judge import judge, run_geometry
-    from drake_biped.records import load_log
+    from drake_biped.analysis import figures
+    from drake_biped.analysis.judge import judge, run_geometry
+    from drake_biped.analysis.records import load_log
 
     scenario = stand_run.built.scenario
     log = load_log(stand_run.output_dir / "log.npz")

@@ -5,14 +5,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_biped.clf_qp import ClfProblem, ClfQpConfig
-from drake_biped.contact_mode import BOTH
-from drake_biped.gait import GaitConfig, GaitSchedule
-from drake_biped.lipm_mpc import LipmMpc
-from drake_biped.lipm_mpc_problem import MpcConfig
-from drake_biped.outputs import OutputBuilder
+from drake_biped.control.clf_qp import ClfProblem, ClfQpConfig
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.unified_qp import SYNTHESIS_ZMP, UnifiedQp
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.lipm_mpc import LipmMpc
+from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.pose import standing_pose
-from drake_biped.unified_qp import SYNTHESIS_ZMP, UnifiedQp
 
 H = 0.001  # control period [s]
 T_DS = 0.5  # mid initial double support [s]

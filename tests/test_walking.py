@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_biped.controller_io import DIAGNOSTICS, MODES
+from drake_biped.control.controller_io import DIAGNOSTICS, MODES
 from drake_biped.diagram import build_diagram
 from drake_biped.run import run_scenario
 from drake_biped.scenario import load_scenario

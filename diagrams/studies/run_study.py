@@ -1,4 +1,4 @@
-"""Runs study scenarios and prints their comparison table (drake_biped.compare.run_study).
+"""Runs study scenarios and prints their comparison table (drake_biped.analysis.compare.run_study).
 
     python diagrams/studies/run_study.py SCENARIO.yaml ... [--output DIR] [--reuse] [--duration S]
 
@@ -9,7 +9,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from drake_biped.compare import markdown_table, run_study
+from drake_biped.analysis.compare import markdown_table, run_study
 
 
 def main(argv=None) -> int:

@@ -21,8 +21,8 @@ import dataclasses
 
 import numpy as np
 
+from drake_biped.control.robot_model import RobotModel
 from drake_biped.plant import RobotIndices
-from drake_biped.robot_model import RobotModel
 
 IMPACT_ROWS = {"flat": slice(0, 3), "point": slice(0, 2)}  # of (vx, vz, wy)
 

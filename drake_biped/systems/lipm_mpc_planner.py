@@ -13,7 +13,7 @@ from pydrake.systems.framework import (
     LeafSystem,
 )
 
-from drake_biped.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
+from drake_biped.planning.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
 
 
 class LipmMpcPlanner(LeafSystem):

@@ -8,9 +8,9 @@ import time
 import numpy as np
 from pydrake.systems.framework import Context, DiscreteValues, EventStatus, LeafSystem
 
-from drake_biped.clf_qp import ClfQpConfig
-from drake_biped.controller_io import DIAG, DIAGNOSTICS, relaxed_at_limit, write_diagnostics
-from drake_biped.robot_model import RobotModel
+from drake_biped.control.clf_qp import ClfQpConfig
+from drake_biped.control.controller_io import DIAG, DIAGNOSTICS, relaxed_at_limit, write_diagnostics
+from drake_biped.control.robot_model import RobotModel
 from drake_biped.tasks.base import Plan, Task, Tick
 
 

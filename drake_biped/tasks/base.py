@@ -15,8 +15,8 @@ import functools
 
 import numpy as np
 
-from drake_biped.clf_qp import ClfProblem, ClfQpConfig
-from drake_biped.robot_model import RobotModel, RobotSnapshot
+from drake_biped.control.clf_qp import ClfProblem, ClfQpConfig
+from drake_biped.control.robot_model import RobotModel, RobotSnapshot
 
 
 @dataclasses.dataclass

@@ -19,16 +19,16 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_biped.contact_mode import ContactSwitchConfig
-from drake_biped.gait import GaitSchedule
-from drake_biped.lipm_mpc import LipmMpc
-from drake_biped.lipm_mpc_problem import MpcConfig
+from drake_biped.control.contact_mode import ContactSwitchConfig
+from drake_biped.control.unified_qp import SYNTHESIS_ZMP
+from drake_biped.planning.gait import GaitSchedule
+from drake_biped.planning.lipm_mpc import LipmMpc
+from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 from drake_biped.tasks.base import Task
 from drake_biped.tasks.stand import Stand, StandTask
 from drake_biped.tasks.unified_zmp import UnifiedZmpTask, UnifiedZmpWalking
 from drake_biped.tasks.zmp_tracking import ZmpTrackingTask, ZmpWalking
-from drake_biped.unified_qp import SYNTHESIS_ZMP
 
 
 @dataclasses.dataclass

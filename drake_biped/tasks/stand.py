@@ -4,10 +4,10 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.clf_qp import ClfProblem, ClfQp, ClfQpConfig
-from drake_biped.contact_mode import BOTH
-from drake_biped.outputs import OutputBuilder
-from drake_biped.robot_model import RobotModel
+from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.robot_model import RobotModel
 from drake_biped.tasks.base import Plan, Task, Tick
 
 STAND_TRACKED = ("com_x", "com_z", "torso_pitch")

@@ -4,12 +4,13 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.clf_qp import ClfProblem, ClfQpConfig
-from drake_biped.contact_mode import ContactSwitchConfig
-from drake_biped.gait import GaitConfig, GaitSchedule
-from drake_biped.lipm_mpc_problem import MpcConfig
-from drake_biped.outputs import OutputBuilder
-from drake_biped.robot_model import RobotModel
+from drake_biped.control.clf_qp import ClfProblem, ClfQpConfig
+from drake_biped.control.contact_mode import ContactSwitchConfig
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.robot_model import RobotModel
+from drake_biped.control.unified_qp import UnifiedQp
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.tasks.base import Plan, Task, Tick
 from drake_biped.tasks.stand import StandTask
 from drake_biped.tasks.zmp_tracking import (
@@ -20,7 +21,6 @@ from drake_biped.tasks.zmp_tracking import (
     ScheduledContact,
     swing_tracked_name,
 )
-from drake_biped.unified_qp import UnifiedQp
 
 _COM_X = ZMP_TRACKED.index("com_x")
 

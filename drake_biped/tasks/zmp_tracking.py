@@ -8,8 +8,8 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.clf_qp import ClfProblem, ClfQp, ClfQpConfig
-from drake_biped.contact_mode import (
+from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
+from drake_biped.control.contact_mode import (
     BOTH,
     NO_CONFIRMED_STEP,
     ContactDecision,
@@ -18,11 +18,11 @@ from drake_biped.contact_mode import (
     on_ground,
     swing_target,
 )
-from drake_biped.gait import GaitConfig, GaitSchedule
-from drake_biped.lipm_mpc_problem import MpcConfig
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.robot_model import RobotModel
 from drake_biped.model_params import LEGS
-from drake_biped.outputs import OutputBuilder
-from drake_biped.robot_model import RobotModel
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.tasks.base import Plan, Task, Tick
 from drake_biped.tasks.stand import StandTask
 

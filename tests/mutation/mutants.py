@@ -12,7 +12,7 @@ MUTANTS = [
     # ---- clf.py -------------------------------------------------------------------------------
     (
         "clf_rate_c3",
-        D + "clf.py",
+        D + "control/clf.py",
         [
             ('"theory": c3 * epsilon', '"theory": c3'),
             ("self.rate = c3 * epsilon", "self.rate = c3"),
@@ -21,19 +21,19 @@ MUTANTS = [
     ),
     (
         "clf_LfV_PFt",
-        D + "clf.py",
+        D + "control/clf.py",
         [("self._PF = F.T @ self.P + self.P @ F", "self._PF = F @ self.P + self.P @ F.T")],
         "L_f V built from P F' instead of P F",
     ),
     (
         "clf_LgV_half",
-        D + "clf.py",
+        D + "control/clf.py",
         [("self._PG2 = 2.0 * self.P @ G", "self._PG2 = self.P @ G")],
         "L_g V without its factor 2",
     ),
     (
         "clf_eps_swapped",
-        D + "clf.py",
+        D + "control/clf.py",
         [
             (
                 "np.concatenate([np.full(k, epsilon), np.ones(k)])",
@@ -44,7 +44,7 @@ MUTANTS = [
     ),
     (
         "clf_norm_min_eig",
-        D + "clf.py",
+        D + "control/clf.py",
         [
             (
                 "lambda_max = float(np.max(np.linalg.eigvalsh(self.P)))",
@@ -60,7 +60,7 @@ MUTANTS = [
     # ---- clf_qp.py ----------------------------------------------------------------------------
     (
         "qp_damping_sign",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [
             (
                 "rhs[nv:, nu] = -(Jdv + contact_damping * (J @ snap.v))",
@@ -71,37 +71,37 @@ MUTANTS = [
     ),
     (
         "qp_torque_rows_off_by_one",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("A_in[2 : 2 + nu, :nu] = np.eye(nu)", "A_in[2 : 1 + nu, : nu - 1] = np.eye(nu - 1)")],
         "the torque rows off by one (the last actuator unbounded)",
     ),
     (
         "qp_ignores_fz_max",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("        if fz_max:\n", "        if False:\n")],
         "the QP ignores the normal-force cap",
     ),
     (
         "qp_no_delta_nonneg",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("A_in[1, -1], lb[1] = 1.0, 0.0", "A_in[1, -1], lb[1] = 1.0, -np.inf")],
         "the delta >= 0 row dropped",
     ),
     (
         "qp_delta_sign",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("A_in[0, -1] = -1.0", "A_in[0, -1] = 1.0")],
         "the relaxation tightens the CLF row instead of relaxing it",
     ),
     (
         "qp_no_rate",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("ub[0] = -c * (clf.rate * V + LfV + LgV @ L_f)", "ub[0] = -c * (LfV + LgV @ L_f)")],
         "the CLF row without the decay rate",
     ),
     (
         "qp_Lf_no_Jdot_v",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [
             (
                 "L_f = outputs.J @ dyn.V_0 + outputs.Jdot_v - outputs.y_d_ddot",
@@ -112,7 +112,7 @@ MUTANTS = [
     ),
     (
         "qp_yd_ddot_sign",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [
             (
                 "L_f = outputs.J @ dyn.V_0 + outputs.Jdot_v - outputs.y_d_ddot",
@@ -123,37 +123,37 @@ MUTANTS = [
     ),
     (
         "qp_linear_cost_sign",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("f[:nu] = 2.0 * (A.T @ L_f)", "f[:nu] = -2.0 * (A.T @ L_f)")],
         "the tracking cost's linear term with the wrong sign",
     ),
     (
         "qp_zmp_back_row",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("[0.0, zmp_back, 1.0],", "[0.0, zmp_front, 1.0],")],
         "the back ZMP row uses the front bound",
     ),
     (
         "qp_zmp_front_row",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("[0.0, -zmp_front, -1.0],", "[0.0, -zmp_back, -1.0],")],
         "the front ZMP row uses the back bound",
     ),
     (
         "qp_friction_sign",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("[1.0, -friction, 0.0],", "[1.0, friction, 0.0],")],
         "the forward friction row with the wrong sign",
     ),
     (
         "qp_no_min_normal_force",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("lb = np.array([-np.inf, min_normal_force,", "lb = np.array([-np.inf, -np.inf,")],
         "no minimum normal force",
     ),
     (
         "qp_fz_cap_loose",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [
             (
                 "cap = max(fz_max.get(leg, np.inf), cfg.min_normal_force)",
@@ -164,7 +164,7 @@ MUTANTS = [
     ),
     (
         "qp_no_exact_penalty",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [
             ("config.exact_penalty * clf.max_multiplier / c", "0.0 * clf.max_multiplier / c"),
             ("f[-1] = cfg.relaxation_linear_weight", "f[-1] = 0.0"),
@@ -173,14 +173,14 @@ MUTANTS = [
     ),
     (
         "qp_kkt_sign",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("kkt[:nv, nv:] = -J.T", "kkt[:nv, nv:] = J.T")],
         "the contact wrenches enter the dynamics with the wrong sign",
     ),
     # ---- lipm.py ------------------------------------------------------------------------------
     (
         "lipm_exact_B",
-        D + "lipm.py",
+        D + "planning/lipm.py",
         [
             (
                 "B = np.array([dt - sh / omega, 1.0 - ch, dt])",
@@ -191,20 +191,20 @@ MUTANTS = [
     ),
     (
         "lipm_state_at_vel",
-        D + "lipm.py",
+        D + "planning/lipm.py",
         [("vel = u + e0 * omega * sh + de0 * ch", "vel = u + e0 * omega * sh - de0 * ch")],
         "the continuous LIPM's velocity wrong",
     ),
     (
         "lipm_euler_sign",
-        D + "lipm.py",
+        D + "planning/lipm.py",
         [("[w2dt, 1.0, -w2dt]", "[-w2dt, 1.0, w2dt]")],
         "Euler's LIPM with the pendulum upside down",
     ),
     # ---- lipm_mpc_problem.py ------------------------------------------------------------------
     (
         "mpc_capture_prev_duration",
-        D + "lipm_mpc_problem.py",
+        D + "planning/lipm_mpc_problem.py",
         [
             (
                 "e = math.exp(-omega * phases[i].duration)",
@@ -215,13 +215,13 @@ MUTANTS = [
     ),
     (
         "mpc_dcm_sign",
-        D + "lipm_mpc_problem.py",
+        D + "planning/lipm_mpc_problem.py",
         [("c_xi = np.array([1.0, 1.0 / omega, 0.0])", "c_xi = np.array([1.0, -1.0 / omega, 0.0])")],
         "the terminal condition on the convergent mode instead of the capture point",
     ),
     (
         "mpc_bounds_forward_window",
-        D + "lipm_mpc_problem.py",
+        D + "planning/lipm_mpc_problem.py",
         [
             (
                 "t_k - cfg.dt + _WINDOW_EPS, t_k + cfg.dt - _WINDOW_EPS",
@@ -232,63 +232,63 @@ MUTANTS = [
     ),
     (
         "mpc_terminal_goal",
-        D + "lipm_mpc_problem.py",
+        D + "planning/lipm_mpc_problem.py",
         [("com_goal - zeta_offset])", "-zeta_offset])")],
         "the terminal COM goal dropped",
     ),
     (
         "mpc_tracking_sign",
-        D + "lipm_mpc_problem.py",
+        D + "planning/lipm_mpc_problem.py",
         [("(zmp_offset - zmp_goal)", "(zmp_goal - zmp_offset)")],
         "the ZMP tracking term with the wrong sign",
     ),
     (
         "mpc_goal_first_sample",
-        D + "lipm_mpc_problem.py",
+        D + "planning/lipm_mpc_problem.py",
         [("com_goal = float(zmp_goal[-1])", "com_goal = float(zmp_goal[0])")],
         "the COM goal at the first sample instead of the horizon's end",
     ),
     # ---- lipm_mpc.py --------------------------------------------------------------------------
     (
         "plan_no_bound_check",
-        D + "lipm_mpc.py",
+        D + "planning/lipm_mpc.py",
         [("if violation > cfg.bound_tolerance:", "if False:")],
         "the post-solve ZMP-bound check removed",
     ),
     (
         "plan_no_capture_check",
-        D + "lipm_mpc.py",
+        D + "planning/lipm_mpc.py",
         [("if outside > cfg.capture_tolerance:", "if False:")],
         "the capture-region check removed",
     ),
     (
         "plan_nearest_sample",
-        D + "lipm_mpc.py",
+        D + "planning/lipm_mpc.py",
         [("k = int(t_rel / dt)", "k = int(round(t_rel / dt))")],
         "plan interpolation from the nearest instead of the previous sample",
     ),
     (
         "plan_no_terminal_check",
-        D + "lipm_mpc.py",
+        D + "planning/lipm_mpc.py",
         [("if terminal > cfg.terminal_tolerance:", "if False:")],
         "the terminal-residual check removed",
     ),
     (
         "closed_loop_second_input",
-        D + "lipm_mpc.py",
+        D + "planning/lipm_mpc.py",
         [("inputs[i] = plan.U[0]", "inputs[i] = plan.U[1]")],
         "the closed loop applies the plan's second input",
     ),
     # ---- unified_qp.py ------------------------------------------------------------------------
     (
         "unified_no_com_bias",
-        D + "unified_qp.py",
+        D + "control/unified_qp.py",
         [("(J_x @ dyn.V_0 + snap.com_Jdot_v[0]) / self.omega2", "(J_x @ dyn.V_0) / self.omega2")],
         "the synthesis equality without the COM bias acceleration Jdot v",
     ),
     (
         "unified_lead_is_h",
-        D + "unified_qp.py",
+        D + "control/unified_qp.py",
         [
             (
                 "A_eq[-1, y] = self.zmp_lead * self._T_inv[0]",
@@ -299,7 +299,7 @@ MUTANTS = [
     ),
     (
         "unified_no_bound_check",
-        D + "unified_qp.py",
+        D + "control/unified_qp.py",
         [
             (
                 "ok = bool(np.all(X_z >= mpc.zmp_lo - tol) and np.all(X_z <= mpc.zmp_hi + tol))",
@@ -310,7 +310,7 @@ MUTANTS = [
     ),
     (
         "unified_next_state_lead",
-        D + "unified_qp.py",
+        D + "control/unified_qp.py",
         [
             (
                 "next_zmp_state=float(zmp_state + self.control_period * U[0])",
@@ -321,7 +321,7 @@ MUTANTS = [
     ),
     (
         "unified_x0_no_velocity",
-        D + "unified_qp.py",
+        D + "control/unified_qp.py",
         [
             (
                 "x0 = np.array([snap.com[0], J_x @ snap.v, zmp_state])",
@@ -333,7 +333,7 @@ MUTANTS = [
     # ---- robot_model.py, outputs.py -----------------------------------------------------------
     (
         "sole_pitch_no_torso",
-        D + "robot_model.py",
+        D + "control/robot_model.py",
         [
             (
                 "pitch = q[self._torso_pitch_q] + q[hip] + q[knee] + q[ankle]",
@@ -344,14 +344,14 @@ MUTANTS = [
     ),
     (
         "swing_pitch_rate_sign",
-        D + "outputs.py",
+        D + "control/outputs.py",
         [("signs = (1.0, 1.0, -1.0)", "signs = (1.0, 1.0, 1.0)")],
         "the swing-sole pitch rate with the wrong sign",
     ),
     # ---- metrics.py ---------------------------------------------------------------------------
     (
         "metrics_steps_anywhere",
-        D + "metrics.py",
+        D + "analysis/metrics.py",
         [
             (
                 "(np.abs(soles[:, i, 0] - step.x) < LANDING_TOLERANCE)",
@@ -362,7 +362,7 @@ MUTANTS = [
     ),
     (
         "metrics_zmp_my_sign",
-        D + "metrics.py",
+        D + "analysis/metrics.py",
         [
             (
                 "zmp = (soles[:, :, 0] * fz - my).sum(axis=1) / total",
@@ -373,7 +373,7 @@ MUTANTS = [
     ),
     (
         "metrics_polygon_heel",
-        D + "metrics.py",
+        D + "analysis/metrics.py",
         [
             (
                 "lo = np.where(in_contact, x - geometry.heel, np.inf).min(axis=1)",
@@ -384,7 +384,7 @@ MUTANTS = [
     ),
     (
         "metrics_no_slip",
-        D + "metrics.py",
+        D + "analysis/metrics.py",
         [("slip = max(slip, float(x.max() - x.min()))", "slip = max(slip, 0.0)")],
         "stance slip never measured",
     ),
@@ -403,7 +403,7 @@ MUTANTS = [
     # ---- contact_mode.py ----------------------------------------------------------------------
     (
         "contact_early_reads_stance",
-        D + "contact_mode.py",
+        D + "control/contact_mode.py",
         [
             (
                 "on_ground is not None and on_ground[f] and progress",
@@ -414,13 +414,13 @@ MUTANTS = [
     ),
     (
         "contact_early_any_time",
-        D + "contact_mode.py",
+        D + "control/contact_mode.py",
         [("and progress > config.early_fraction", "and progress > 0.0")],
         "an early touchdown accepted at any point of the swing",
     ),
     (
         "contact_no_unload",
-        D + "contact_mode.py",
+        D + "control/contact_mode.py",
         [
             (
                 "cap = _ramp((phase.t_end - t) / config.unload_time, min_normal_force, weight)",
@@ -431,7 +431,7 @@ MUTANTS = [
     ),
     (
         "contact_reads_my",
-        D + "contact_mode.py",
+        D + "control/contact_mode.py",
         [
             (
                 "foot_wrench[3 * k + 1] > config.contact_force",
@@ -442,7 +442,7 @@ MUTANTS = [
     ),
     (
         "contact_no_late_timeout",
-        D + "contact_mode.py",
+        D + "control/contact_mode.py",
         [("if waiting and t - phase.t_start < config.late_timeout:", "if waiting:")],
         "a late touchdown is waited for forever",
     ),
@@ -473,13 +473,13 @@ MUTANTS = [
     # ---- compare.py ---------------------------------------------------------------------------
     (
         "chatter_no_mean_removed",
-        D + "compare.py",
+        D + "analysis/compare.py",
         [("residual = u[half : len(u) - half] - smooth", "residual = u[half : len(u) - half]")],
         "chatter measured on the torques, not on their deviation from the moving average",
     ),
     (
         "chatter_steady_all",
-        D + "compare.py",
+        D + "analysis/compare.py",
         [("return near == 0", "return near >= 0")],
         "per-phase chatter keeps the windows across a contact switch",
     ),

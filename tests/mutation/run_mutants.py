@@ -23,7 +23,7 @@ REPO = Path(__file__).resolve().parents[2]
 # The tests to try first, by the mutated file's name.
 FIRST = {
     "clf.py": ["tests/test_clf.py", "tests/test_clf_qp.py"],
-    "clf_qp.py": ["tests/test_clf_qp.py", "tests/test_clf_qp_controller.py"],
+    "clf_qp.py": ["tests/test_clf_qp.py", "tests/test_qp_controller.py"],
     "lipm.py": ["tests/test_lipm.py"],
     "lipm_mpc_problem.py": ["tests/test_lipm_mpc.py"],
     "lipm_mpc.py": ["tests/test_lipm_mpc.py"],

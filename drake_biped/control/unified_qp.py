@@ -63,7 +63,7 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.clf_qp import (
+from drake_biped.control.clf_qp import (
     ClfProblem,
     ClfQp,
     ClfQpBlocks,
@@ -72,13 +72,18 @@ from drake_biped.clf_qp import (
     ClfTerm,
     solver_options,
 )
-from drake_biped.contact_mode import BOTH
-from drake_biped.gait import GaitSchedule
-from drake_biped.lipm_mpc_problem import MpcConfig, MpcProblem, MpcStructure, build_mpc_problem
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.qp import ParametricQp, QpResult
+from drake_biped.control.qp_layout import QpLayout
+from drake_biped.control.robot_model import RobotSnapshot
 from drake_biped.model_params import LEGS
-from drake_biped.qp import ParametricQp, QpResult
-from drake_biped.qp_layout import QpLayout
-from drake_biped.robot_model import RobotSnapshot
+from drake_biped.planning.gait import GaitSchedule
+from drake_biped.planning.lipm_mpc_problem import (
+    MpcConfig,
+    MpcProblem,
+    MpcStructure,
+    build_mpc_problem,
+)
 
 SYNTHESIS_ZMP = ("next_tick", "current", "first_sample", "source")
 # tau of x_z = x_z0 + tau U_0 for the "source" reading [s]: U_0 [m/s] stands in the ZMP's slot.

@@ -22,8 +22,8 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.gait import GaitSchedule, SupportPhase
 from drake_biped.model_params import LEGS
+from drake_biped.planning.gait import GaitSchedule, SupportPhase
 
 BOTH = ("left", "right")
 NO_CONFIRMED_STEP = -1

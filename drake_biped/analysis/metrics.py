@@ -7,10 +7,10 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.contact_mode import ContactSwitchConfig
-from drake_biped.gait import GaitSchedule
+from drake_biped.analysis.records import LogKinematics, RunLog
+from drake_biped.control.contact_mode import ContactSwitchConfig
 from drake_biped.model_params import LEGS
-from drake_biped.records import LogKinematics, RunLog
+from drake_biped.planning.gait import GaitSchedule
 
 # A sole carries weight above this normal force [N]: the controllers' default contact threshold
 # (a walking scenario's own, task.switching.contact_force, is passed in).

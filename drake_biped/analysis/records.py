@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_biped.controller_io import DIAGNOSTICS
+from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.model_params import LEGS
 from drake_biped.plant import SOLE_FRAMES
 from drake_biped.systems.foot_wrench_sensor import WRENCH_FIELDS

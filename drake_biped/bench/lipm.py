@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_biped.gait import GaitConfig, GaitSchedule
-from drake_biped.lipm_mpc import LipmMpc, MpcConfig, simulate_closed_loop
-from drake_biped.qp import QP_SOLVERS
+from drake_biped.control.qp import QP_SOLVERS
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.lipm_mpc import LipmMpc, MpcConfig, simulate_closed_loop
 
 # z0 [m]: a round height above AMBER 3's 0.63-0.65 m COM (the solve time barely depends on it).
 BENCH_COM_HEIGHT = 0.8

@@ -9,12 +9,12 @@ here and in apps/bench.py, never in tests.
 import dataclasses
 from pathlib import Path
 
-from drake_biped.qp import QP_SOLVERS
+from drake_biped.control.qp import QP_SOLVERS
 from drake_biped.run import run_scenario
 from drake_biped.scenario import Scenario, load_scenario
 from drake_biped.tasks.registry import task_name
 
-DIAGRAMS = Path(__file__).resolve().parent.parent / "diagrams"
+DIAGRAMS = Path(__file__).resolve().parents[2] / "diagrams"
 SOLVER_BENCH = (DIAGRAMS / "stand.yaml", DIAGRAMS / "zmp_walking.yaml")
 # (label, scenario file): the separate controller first, the reference of the comparison.
 UNIFIED_BENCH = (

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_biped.controller_io import MODES
+from drake_biped.control.controller_io import MODES
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.robot_model import RobotModel
 from drake_biped.model_params import LEGS
-from drake_biped.outputs import OutputBuilder
-from drake_biped.robot_model import RobotModel
 
 _STANCE_OF_MODE = {code: stance for stance, code in MODES.items()}
 

@@ -12,12 +12,12 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_biped import metrics
+from drake_biped.analysis import metrics
+from drake_biped.analysis.metrics import SupportGeometry
+from drake_biped.analysis.records import LogKinematics, RunLog, log_kinematics, tick_statistics
 from drake_biped.diagram import initial_pose, make_schedule
-from drake_biped.gait import GaitSchedule
-from drake_biped.metrics import SupportGeometry
+from drake_biped.planning.gait import GaitSchedule
 from drake_biped.plant import add_simulation_plant, sole_extent
-from drake_biped.records import LogKinematics, RunLog, log_kinematics, tick_statistics
 from drake_biped.scenario import Scenario
 from drake_biped.tasks.registry import contact_threshold, task_entry, task_name
 

@@ -10,11 +10,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from drake_biped import metrics  # noqa: E402
-from drake_biped.desired_joints import desired_configurations  # noqa: E402
+from drake_biped.analysis import metrics  # noqa: E402
+from drake_biped.analysis.desired_joints import desired_configurations  # noqa: E402
+from drake_biped.analysis.records import RunLog, log_kinematics  # noqa: E402
+from drake_biped.control.robot_model import RobotModel  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
-from drake_biped.records import RunLog, log_kinematics  # noqa: E402
-from drake_biped.robot_model import RobotModel  # noqa: E402
 
 
 def _save(fig, path: Path) -> None:
@@ -163,7 +163,7 @@ def save_all(scenario, log: RunLog, output_dir: Path, geometry=None, kinematics=
         geometry, kinematics: judge.run_geometry(scenario) and records.log_kinematics of the
             log, if already at hand.
     """
-    from drake_biped.judge import run_geometry  # judge imports the diagram builder
+    from drake_biped.analysis.judge import run_geometry  # judge imports the diagram builder
 
     if len(log.t) < 2:
         return

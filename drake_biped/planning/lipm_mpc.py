@@ -14,16 +14,16 @@ import time
 
 import numpy as np
 
-from drake_biped.gait import GaitSchedule
-from drake_biped.lipm import LipmPrediction, lipm_state_at
-from drake_biped.lipm_mpc_problem import (
+from drake_biped.control.qp import ParametricQp
+from drake_biped.planning.gait import GaitSchedule
+from drake_biped.planning.lipm import LipmPrediction, lipm_state_at
+from drake_biped.planning.lipm_mpc_problem import (
     CaptureRegion,
     MpcConfig,
     MpcProblem,
     MpcStructure,
     build_mpc_problem,
 )
-from drake_biped.qp import ParametricQp
 
 __all__ = [
     "CaptureRegion",

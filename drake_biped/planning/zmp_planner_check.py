@@ -28,8 +28,8 @@ import numpy as np
 from pydrake.planning import ZmpPlanner
 from pydrake.trajectories import PiecewisePolynomial
 
-from drake_biped.gait import GaitSchedule
-from drake_biped.lipm_mpc import ClosedLoopResult
+from drake_biped.planning.gait import GaitSchedule
+from drake_biped.planning.lipm_mpc import ClosedLoopResult
 
 
 def desired_zmp_trajectory(schedule: GaitSchedule, hold: float = 1.0) -> PiecewisePolynomial:

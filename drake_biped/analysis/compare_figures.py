@@ -17,11 +17,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from pydrake.multibody.plant import MultibodyPlant  # noqa: E402
 
-from drake_biped import metrics  # noqa: E402
-from drake_biped.compare import ComparedRun  # noqa: E402
-from drake_biped.controller_io import DIAGNOSTICS  # noqa: E402
+from drake_biped.analysis import metrics  # noqa: E402
+from drake_biped.analysis.compare import ComparedRun  # noqa: E402
+from drake_biped.analysis.records import sole_trajectories  # noqa: E402
+from drake_biped.control.controller_io import DIAGNOSTICS  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
-from drake_biped.records import sole_trajectories  # noqa: E402
 
 ZOOM_LENGTH = 1.5  # [s] of the torque zoom, around a lift-off in the middle of the walk
 

@@ -23,7 +23,7 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.robot_model import RobotModel, RobotSnapshot
+from drake_biped.control.robot_model import RobotModel, RobotSnapshot
 
 
 @dataclasses.dataclass

@@ -16,7 +16,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_biped.model_params import LEGS
-from drake_biped.plant import SOLE_FRAMES, make_control_plant, robot_indices
+from drake_biped.plant import SOLE_FRAMES, effort_limits, make_control_plant, robot_indices
 
 # Rows of Drake's 6-row spatial Jacobians / accelerations that the plane keeps: (vx, vz, wy).
 PLANAR_ROWS = np.array([3, 5, 1])
@@ -85,10 +85,7 @@ class RobotModel:
         """|u| bounds per actuator [N m]: `limit` for all, or (None) the model's effort limits."""
         if limit is not None:
             return np.full(self.indices.nu, float(limit))
-        plant = self.plant
-        return np.array(
-            [plant.get_joint_actuator(i).effort_limit() for i in plant.GetJointActuatorIndices()]
-        )
+        return effort_limits(self.plant)
 
     def evaluate(self, state: np.ndarray) -> RobotSnapshot:
         plant, ctx, world, kV = self.plant, self.context, self._world, JacobianWrtVariable.kV

@@ -38,11 +38,11 @@ import dataclasses
 
 import numpy as np
 
-from drake_biped.clf import RATE_CONVENTIONS, ResClf
-from drake_biped.outputs import OutputStack
-from drake_biped.qp import ParametricQp, QpResult
-from drake_biped.qp_layout import QpLayout
-from drake_biped.robot_model import RobotSnapshot
+from drake_biped.control.clf import RATE_CONVENTIONS, ResClf
+from drake_biped.control.outputs import OutputStack
+from drake_biped.control.qp import ParametricQp, QpResult
+from drake_biped.control.qp_layout import QpLayout
+from drake_biped.control.robot_model import RobotSnapshot
 
 WRENCH_SIZE = 3  # (Fx, Fz, My) in the plane
 

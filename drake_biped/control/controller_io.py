@@ -4,8 +4,8 @@ controller (which writes it) and the records, metrics and figures (which read it
 
 import numpy as np
 
-from drake_biped.contact_mode import BOTH
-from drake_biped.qp import QpResult
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.qp import QpResult
 
 MODES = {BOTH: 0, ("left",): 1, ("right",): 2}
 # The `diagnostics` output, one entry per name.

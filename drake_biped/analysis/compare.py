@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_biped.controller_io import DIAGNOSTICS
-from drake_biped.records import RunLog, load_log
+from drake_biped.analysis.records import RunLog, load_log
+from drake_biped.control.controller_io import DIAGNOSTICS
 
 CHATTER_WINDOW = 0.02  # [s] centred moving average that torque_chatter_rms removes
 # Output RMS columns: (tracked output's name, column, scale to the column's unit).

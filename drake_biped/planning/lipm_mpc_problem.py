@@ -62,9 +62,9 @@ import math
 
 import numpy as np
 
-from drake_biped.gait import GaitSchedule
-from drake_biped.lipm import DISCRETIZATIONS, lipm_omega, lipm_prediction
-from drake_biped.qp import QP_SOLVERS
+from drake_biped.control.qp import QP_SOLVERS
+from drake_biped.planning.gait import GaitSchedule
+from drake_biped.planning.lipm import DISCRETIZATIONS, lipm_omega, lipm_prediction
 
 MPC_COSTS = ("eq36", "source")
 # Tail of the DCM integral: sampled until e^{-omega s} < 1e-6, then the last value is held.
