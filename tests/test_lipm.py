@@ -6,7 +6,6 @@ from pydrake.systems.analysis import DiscreteTimeApproximation
 from pydrake.systems.primitives import LinearSystem
 
 from drake_biped.planning.lipm import (
-    continuous_lipm,
     discrete_lipm,
     lipm_omega,
     lipm_prediction,
@@ -35,7 +34,10 @@ def test_euler_is_eq_26_literally():
 
 
 def test_exact_matches_drakes_zero_order_hold():
-    A_c, B_c = continuous_lipm(OMEGA)
+    # Eq. 25 in continuous time, xddot_c = omega^2 (x_c - x_z), xdot_z = u: Drake discretizes it.
+    w2 = OMEGA**2
+    A_c = np.array([[0.0, 1.0, 0.0], [w2, 0.0, -w2], [0.0, 0.0, 0.0]])
+    B_c = np.array([0.0, 0.0, 1.0])
     system = LinearSystem(A_c, B_c[:, None], np.eye(3), np.zeros((3, 1)))
     drake = DiscreteTimeApproximation(system, DT)
     A, B = discrete_lipm(OMEGA, DT, "exact")

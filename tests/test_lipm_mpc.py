@@ -61,12 +61,9 @@ def test_problem_matrices(schedule):
     for k in range(n):
         x = lipm_state_at(x, U[k], 0.1, mpc.config.omega)
         np.testing.assert_allclose(X[k + 1], x, rtol=1e-9, atol=1e-12)
-    # Eq. 28 in its one-sided form is the same set as the two-sided rows.
-    C, d = prob.one_sided()
-    assert C.shape == (2 * n, n)
-    np.testing.assert_allclose(
-        C @ U - d, np.concatenate([X[1:, 2] - prob.zmp_hi, -X[1:, 2] + prob.zmp_lo])
-    )
+    # Eq. 28's rows are the predicted ZMP: lb <= A_ineq U <= ub is zmp_lo <= X_z <= zmp_hi.
+    np.testing.assert_allclose(prob.A_ineq @ U - prob.ub, X[1:, 2] - prob.zmp_hi, atol=1e-12)
+    np.testing.assert_allclose(prob.A_ineq @ U - prob.lb, X[1:, 2] - prob.zmp_lo, atol=1e-12)
     # The cost is eq. 36 plus the COM-goal term, in the 1/2 U'HU + f'U convention.
     cfg = mpc.config
     zeta_n = X[-1, 0] - X[-1, 1] / cfg.omega

@@ -32,14 +32,6 @@ def lipm_omega(com_height: float, g: float = 9.81) -> float:
     return math.sqrt(g / com_height)
 
 
-def continuous_lipm(omega: float) -> tuple[np.ndarray, np.ndarray]:
-    """(A, B) of xdot = A x + B u: eq. 25, xddot_c = omega^2 (x_c - x_z), with xdot_z = u."""
-    w2 = omega * omega
-    A = np.array([[0.0, 1.0, 0.0], [w2, 0.0, -w2], [0.0, 0.0, 0.0]])
-    B = np.array([0.0, 0.0, 1.0])
-    return A, B
-
-
 def lipm_state_at(x: np.ndarray, u: float, tau, omega: float) -> np.ndarray:
     """The exact LIPM state a time tau [s] after state x with the input u held constant.
 

@@ -287,10 +287,6 @@ class MpcProblem:
     def num_vars(self) -> int:
         return self.H.shape[0]
 
-    def one_sided(self) -> tuple[np.ndarray, np.ndarray]:
-        """(C, d) with the ZMP bounds as C U <= d, the stacked form of eq. 28."""
-        return np.vstack([self.A_ineq, -self.A_ineq]), np.concatenate([self.ub, -self.lb])
-
     def predict(self, U: np.ndarray) -> np.ndarray:
         """The predicted states x_0 .. x_N, (N+1, 3)."""
         X = np.empty((len(U) + 1, 3))
