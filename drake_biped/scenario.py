@@ -180,9 +180,10 @@ def validate(scenario: Scenario, source: str) -> Scenario:
     # yaml_load_typed assigns fields after construction: rebuild the configs that check
     # themselves in __post_init__ so that their checks see the loaded values.
     checked = [("controller.qp", scenario.controller.qp)]
-    for name in ("gait", "switching"):
-        if hasattr(scenario.task, name):
-            checked.append((f"task.{name}", getattr(scenario.task, name)))
+    for f in dataclasses.fields(scenario.task):  # whatever configs the task variant holds
+        value = getattr(scenario.task, f.name)
+        if dataclasses.is_dataclass(value):
+            checked.append((f"task.{f.name}", value))
     for key, value in checked:
         try:
             dataclasses.replace(value)
