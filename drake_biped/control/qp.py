@@ -17,7 +17,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Literal
 
 import numpy as np
 from pydrake.solvers import (
@@ -28,7 +27,6 @@ from pydrake.solvers import (
     SolverOptions,
 )
 
-QpSolverName = Literal["osqp", "clarabel"]
 QP_SOLVERS: tuple[str, ...] = ("osqp", "clarabel")
 
 

@@ -18,11 +18,9 @@ in one call).
 import bisect
 import dataclasses
 import math
-from typing import Literal
 
 import numpy as np
 
-FootName = Literal["left", "right"]
 FEET: tuple[str, str] = ("left", "right")
 
 

@@ -15,11 +15,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Literal
 
 import numpy as np
 
-Discretization = Literal["exact", "euler"]
 DISCRETIZATIONS: tuple[str, ...] = ("exact", "euler")
 
 
