@@ -18,12 +18,23 @@ class Stand:
     """Stand in double support, the COM held where it started (tasks/stand.py)."""
 
 
+COM_MEMORY = (("com0_x", np.nan), ("com0_z", np.nan))  # the COM at the first tick [m]
+
+
+def capture_com(task: Task, tick: Tick) -> tuple[float, float]:
+    """The COM at the first tick, kept in the task's memory (COM_MEMORY), (x, z) [m]."""
+    if np.isnan(task.mem(tick, "com0_x")):
+        task.set_mem(tick, "com0_x", tick.snap.com[0])
+        task.set_mem(tick, "com0_z", tick.snap.com[1])
+    return task.mem(tick, "com0_x"), task.mem(tick, "com0_z")
+
+
 class StandTask(Task):
     """Tracks COM x and z (held at their values at the first tick) and the torso's pitch (0)
     with both soles supporting: the RES-CLF-QP of eqs. 31-35 in double support."""
 
     tracked = STAND_TRACKED
-    memory = (("com0_x", np.nan), ("com0_z", np.nan))  # the COM at the first tick [m]
+    memory = COM_MEMORY
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
@@ -32,15 +43,8 @@ class StandTask(Task):
         )
         return self.qp.layout.size
 
-    def capture_com(self, tick: Tick) -> tuple[float, float]:
-        """The COM at the first tick, kept in memory (x, z) [m]."""
-        if np.isnan(self.mem(tick, "com0_x")):
-            self.set_mem(tick, "com0_x", tick.snap.com[0])
-            self.set_mem(tick, "com0_z", tick.snap.com[1])
-        return self.mem(tick, "com0_x"), self.mem(tick, "com0_z")
-
     def plan(self, tick: Tick) -> Plan:
-        x0, z0 = self.capture_com(tick)
+        x0, z0 = capture_com(self, tick)
         outputs = (
             OutputBuilder(self.robot, tick.snap)
             .com_x((x0, 0.0, 0.0))

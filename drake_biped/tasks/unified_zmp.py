@@ -12,7 +12,7 @@ from drake_biped.control.unified_qp import UnifiedQp
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.tasks.base import Plan, Task, Tick
-from drake_biped.tasks.stand import StandTask
+from drake_biped.tasks.stand import COM_MEMORY, capture_com
 from drake_biped.tasks.zmp_tracking import (
     CONTACT_MEMORY,
     WRENCH_INPUT,
@@ -67,7 +67,7 @@ class UnifiedZmpTask(Task):
     tracked = ZMP_TRACKED
     inputs = (WRENCH_INPUT,)
     memory = (
-        *StandTask.memory,
+        *COM_MEMORY,
         # The LIPM's ZMP, the MPC's own state: x_z [m] at time lipm_time [s], moving at U_0
         # [m/s] since (the last solution's), so x_z0 = lipm_zmp + (t - lipm_time) lipm_rate at
         # any tick; NaN until the first tick.
@@ -89,8 +89,6 @@ class UnifiedZmpTask(Task):
         self.switching = switching or ContactSwitchConfig()
         self.synthesis_zmp = synthesis_zmp
 
-    capture_com = StandTask.capture_com
-
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
         self.contact = ScheduledContact(self.schedule, self.switching, robot, config)
@@ -111,7 +109,7 @@ class UnifiedZmpTask(Task):
         return float(zmp + (tick.t - t0) * rate)
 
     def plan(self, tick: Tick) -> Plan:
-        _, z0 = self.capture_com(tick)
+        _, z0 = capture_com(self, tick)
         if np.isnan(self.mem(tick, "lipm_zmp")):  # the LIPM starts at rest under the COM
             self.set_mem(tick, "lipm_zmp", tick.snap.com[0])
             self.set_mem(tick, "lipm_time", tick.t)

@@ -24,7 +24,7 @@ from drake_biped.model_params import LEGS
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.tasks.base import Plan, Task, Tick
-from drake_biped.tasks.stand import StandTask
+from drake_biped.tasks.stand import COM_MEMORY, capture_com
 
 ZMP_TRACKED = ("com_x", "com_z", "torso_pitch", "swing_x", "swing_z", "swing_pitch")
 CONTACT_MEMORY = (
@@ -121,7 +121,7 @@ class ScheduledContact:
             builder.sole(decision.swing, p, v, a)
 
 
-class ZmpTrackingTask(StandTask):
+class ZmpTrackingTask(Task):
     """Tracks COM x (the LIPM-MPC's plan at `com_reference`, else held where it started),
     COM z (held at its initial height), the torso's pitch (0) and, in single support, the
     swing sole's x, z and pitch (the gait schedule's polynomials), on the schedule's contacts.
@@ -137,7 +137,7 @@ class ZmpTrackingTask(StandTask):
 
     tracked = ZMP_TRACKED
     inputs = (("com_reference", 3), WRENCH_INPUT)
-    memory = StandTask.memory + CONTACT_MEMORY
+    memory = COM_MEMORY + CONTACT_MEMORY
 
     def __init__(self, schedule: GaitSchedule, switching: ContactSwitchConfig | None = None):
         self.schedule = schedule
@@ -152,7 +152,7 @@ class ZmpTrackingTask(StandTask):
         return self.qp.layout.size
 
     def plan(self, tick: Tick) -> Plan:
-        x0, z0 = self.capture_com(tick)
+        x0, z0 = capture_com(self, tick)
         decision = self.contact.decide(self, tick)
         com_x = tick.input("com_reference")
         builder = (
@@ -164,6 +164,9 @@ class ZmpTrackingTask(StandTask):
         self.contact.add_swing(builder, tick.t, decision)
         problem = ClfProblem(decision.stance, builder.build(), decision.fz_max)
         return Plan(problem, late=decision.late, data={"decision": decision})
+
+    def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
+        return self.qp.solve(tick.snap, plan.problem, warm)
 
     def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:
         self.contact.remember(self, tick, plan.data["decision"])
