@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from drake_biped.run import run_scenario
-from drake_biped.scenario import AtTime, PushConfig, load_scenario
+from drake_biped.scenario import AtTime, PushConfig, load_scenario, load_scenario_string
 
 STAND = Path(__file__).parent.parent / "diagrams" / "stand.yaml"
 
@@ -106,3 +106,20 @@ def test_a_saved_record_is_judged_and_drawn_again_alike(stand_run, tmp_path):
     figures.save_all(scenario, log, tmp_path)
     for name in ("com", "torques", "joint_angles", "output_tracking", "tick_times"):
         assert (tmp_path / f"{name}.png").is_file(), name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("limit", [None, 30.0], ids=["model_limits", "30Nm"])
+def test_the_heavy_model_stands_on_its_own_torque_limits(tmp_path, limit):
+    """amber3_human.urdf (79.8 kg): with the default torque limits (the model's, 300 N m) it
+    stands; with the source's 30 N m it falls with no QP failure at all, and the diagnostics
+    flag the ticks where the CLF was relaxed with torques at their limit."""
+    qp = "" if limit is None else f"controller: {{qp: {{torque_limit: {limit}}}}}\n"
+    text = f"model: package://drake_biped/amber3_human.urdf\nduration: 1.0\ntask: !Stand {{}}\n{qp}"
+    summary = run_scenario(load_scenario_string(text), tmp_path, progress=False).summary
+    assert summary["qp_failures"] == 0
+    if limit is None:
+        assert not summary["fell"] and summary["relaxed_at_torque_limit_ticks"] == 0
+        assert summary["metrics"]["com_drift_max_m"] < 2e-4
+    else:
+        assert summary["fell"] and summary["relaxed_at_torque_limit_ticks"] > 100
