@@ -391,7 +391,7 @@ MUTANTS = [
     # ---- scenario.py --------------------------------------------------------------------------
     (
         "scenario_front_bound_unchecked",
-        D + "scenario.py",
+        D + "tasks/registry.py",
         [
             (
                 "if gait.zmp_back < qp.zmp_back or gait.zmp_front > qp.zmp_front:",
@@ -449,8 +449,8 @@ MUTANTS = [
     # ---- systems (controllers, planner, sensor) -----------------------------------------------
     (
         "controller_recaptures_com",
-        D + "systems/clf_qp_controller.py",
-        [("return snap.com.copy() if np.isnan(com0[0]) else com0", "return snap.com.copy()")],
+        D + "tasks/stand.py",
+        [('    if np.isnan(task.mem(tick, "com0_x")):', "    if True:")],
         "the standing COM target re-captured every tick (drift never corrected)",
     ),
     (
@@ -582,11 +582,11 @@ NEW_MUTANTS = [
     ),
     (
         "scenario_replan_unchecked",
-        D + "scenario.py",
+        D + "tasks/registry.py",
         [
             (
-                "and not scenario.planner.replan_period > 0:",
-                "and False:",
+                "if not task.planner.replan_period > 0:",
+                "if False:",
             )
         ],
         "a non-positive re-plan period accepted",

@@ -33,6 +33,8 @@ FIRST = {
     "scenario.py": ["tests/test_scenario.py"],
     "contact_mode.py": ["tests/test_contact_mode.py"],
     "compare.py": ["tests/test_compare.py"],
+    "registry.py": ["tests/test_scenario.py"],
+    "stand.py": ["tests/test_qp_controller.py"],
 }
 
 
