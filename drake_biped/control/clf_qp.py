@@ -298,6 +298,7 @@ class ClfQpBlocks:
     values: dict[str, float]  # each term's V, by its slack's name
     layout: QpLayout
     slack_scales: dict[str, float]  # each slack's raw value per unit of the solver's
+    slack_cols: dict[str, int]  # each slack's column (layout.index, looked up once)
 
     @property
     def V(self) -> float:
@@ -306,12 +307,10 @@ class ClfQpBlocks:
     def solution(self, result: QpResult, x: np.ndarray | None = None) -> ClfQpSolution:
         """The ClfQpSolution of `result`, or of x (this QP's columns) picked from a larger QP."""
         x = result.x if x is None else x
-        layout = self.layout
-        slacks = {
-            name: float(x[layout.index(name)]) * scale for name, scale in self.slack_scales.items()
-        }
+        scales = self.slack_scales
+        slacks = {name: float(x[col]) * scales[name] for name, col in self.slack_cols.items()}
         return ClfQpSolution(
-            u=x[layout["u"]].copy(),
+            u=x[self.layout["u"]].copy(),
             delta=slacks["delta"],
             V=self.values["delta"],
             result=result,
@@ -397,6 +396,7 @@ class ClfQp:
         slacks = [t.slack for t in self.terms]
         self.layout = QpLayout([("u", self.nu)] + [(name, 1) for name in slacks])
         self._slack_cols = [self.layout.index(name) for name in slacks]
+        self._slack_col_of = dict(zip(slacks, self._slack_cols, strict=True))
         self._qps: dict[tuple[str, ...], ParametricQp] = {}
         self._row_layouts: dict[tuple[str, ...], QpLayout] = {}
         self._row_indices: dict[tuple[str, ...], tuple[list[int], slice]] = {}
@@ -508,4 +508,6 @@ class ClfQp:
                 cap = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force)
                 ub[w0 + m * i] = cap - offset[m * i]
 
-        return ClfQpBlocks(H, f, A_in, lb, ub, dyn, stance, values, self.layout, scales)
+        return ClfQpBlocks(
+            H, f, A_in, lb, ub, dyn, stance, values, self.layout, scales, self._slack_col_of
+        )

@@ -9,7 +9,13 @@ import numpy as np
 from pydrake.systems.framework import Context, DiscreteValues, EventStatus, LeafSystem
 
 from drake_biped.control.clf_qp import ClfQpConfig
-from drake_biped.control.controller_io import DIAG, DIAGNOSTICS, relaxed_at_limit, write_diagnostics
+from drake_biped.control.controller_io import (
+    DIAG,
+    DIAGNOSTICS,
+    RELAXED,
+    relaxed_at_limit,
+    write_diagnostics,
+)
 from drake_biped.control.robot_model import RobotModel
 from drake_biped.tasks.base import Plan, Task, Tick
 
@@ -156,7 +162,9 @@ class QpController(LeafSystem):
         for name, index in self._extra.items():
             discrete_state.get_mutable_vector(index).SetFromVector(tick.outputs[name])
         discrete_state.get_mutable_vector(self._tracking).SetFromVector(tracking)
-        at_limit = ok and relaxed_at_limit(sol.delta, sol.u, self.torque_limits)
+        at_limit = (
+            ok and sol.delta > RELAXED and relaxed_at_limit(sol.delta, sol.u, self.torque_limits)
+        )
         write_diagnostics(
             diag,
             ok,
