@@ -15,6 +15,7 @@ passed as the initial guess, which warm-starts OSQP's primal iterate.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 
@@ -101,6 +102,11 @@ def make_solver(name: str, extra_options: dict | None = None):
     for key, value in {**SOLVER_DEFAULTS[name], **(extra_options or {})}.items():
         options.SetOption(solver.solver_id(), key, option_value(value))
     return solver, options
+
+
+@functools.cache
+def _status_name(status: SolutionResult) -> str:
+    return status.name  # a pybind enum's name costs a microsecond: once per status
 
 
 class ParametricQp:
@@ -196,7 +202,7 @@ class ParametricQp:
         result = self._solver.Solve(self.prog, guess, self._options)
         wall = time.perf_counter() - start
         status = result.get_solution_result()
-        x = result.GetSolution(self.x)
+        x = result.get_x_val()  # the program's only variables are self.x, in order
         # A NaN or inf anywhere makes the sum non-finite (cheaper than np.all(np.isfinite)).
         ok = status == SolutionResult.kSolutionFound and math.isfinite(float(x.sum()))
         details = result.get_solver_details()
@@ -206,7 +212,7 @@ class ParametricQp:
         return QpResult(
             x=x,
             ok=ok,
-            status=status.name,
+            status=_status_name(status),
             solve_time=float(details.solve_time),
             wall_time=wall,
             iterations=iterations,
