@@ -107,13 +107,24 @@ class QpController(LeafSystem):
         return _group(state, groups[name]).copy()
 
     # ---- one tick ---------------------------------------------------------------------------
-    def _prepare(self, context: Context) -> Tick | None:
-        """The tick's view, or None for a non-finite robot state."""
+    def _prepare(self, context: Context, discrete_state=None) -> Tick | None:
+        """The tick's view, or None for a non-finite robot state. The task's memory and extra
+        outputs are the update's own vectors (which start as the current state) when given,
+        else copies of the Context's."""
         state = self._state_port.Eval(context)
         if not math.isfinite(state.sum()):  # NaN or inf anywhere (cheaper than isfinite.all)
             return None
-        memory = context.get_discrete_state(self._memory).value().copy()
-        extra = {n: context.get_discrete_state(i).value().copy() for n, i in self._extra.items()}
+        if discrete_state is None:
+            memory = context.get_discrete_state(self._memory).value().copy()
+            extra = {
+                n: context.get_discrete_state(i).value().copy() for n, i in self._extra.items()
+            }
+        else:
+            memory = discrete_state.get_mutable_vector(self._memory).get_mutable_value()
+            extra = {
+                n: discrete_state.get_mutable_vector(i).get_mutable_value()
+                for n, i in self._extra.items()
+            }
         return Tick(self._task_ports, context, self.robot.evaluate(state), memory, extra)
 
     def _solve(self, context: Context, tick: Tick):
@@ -128,7 +139,8 @@ class QpController(LeafSystem):
             raise ValueError(f"the robot state at t = {context.get_time()} s is not finite")
         return self._solve(context, tick)[-1]
 
-    def _tracking_vector(self, plan: Plan) -> np.ndarray:
+    def _fill_tracking(self, plan: Plan, values: np.ndarray) -> None:
+        """[actual, desired, active] of the task's `tracked` outputs into `values`."""
         outputs, tracked = plan.problem.outputs, self.task.tracked
         names = tuple(outputs.names)
         j = self._tracked_indices.get(names)
@@ -136,19 +148,18 @@ class QpController(LeafSystem):
             j = np.array([tracked.index(self.task.tracked_name(n)) for n in names], dtype=int)
             self._tracked_indices[names] = j
         k = len(tracked)
-        values = np.zeros(3 * k)
+        values[:] = 0.0
         values[j], values[k + j], values[2 * k + j] = outputs.y, outputs.y_d, 1.0
-        return values
 
     def _tick(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
         start = time.perf_counter()
-        diag = context.get_discrete_state(self._diag).value().copy()
-        tick = self._prepare(context)
+        # The update's vectors start as the current state (Drake copies it in): written in place.
+        diag = discrete_state.get_mutable_vector(self._diag).get_mutable_value()
+        tick = self._prepare(context, discrete_state)
         if tick is None:
             # The robot has blown up: no QP to solve. Hold the torques, count the failure.
             diag[DIAG["num_failures"]] += 1
             diag[DIAG["qp_ok"]] = 0.0
-            discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
             return EventStatus.Succeeded()
         plan, sol = self._solve(context, tick)
         ok = sol.ok  # solved, every entry finite (and whatever the task's QP checks)
@@ -156,12 +167,9 @@ class QpController(LeafSystem):
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
             discrete_state.get_mutable_vector(self._warm).SetFromVector(sol.result.x)
         # else: hold the last good torques (already in the state); the failure is counted.
-        tracking = self._tracking_vector(plan)
-        self.task.update(tick, plan, sol, tracking)
-        discrete_state.get_mutable_vector(self._memory).SetFromVector(tick.memory)
-        for name, index in self._extra.items():
-            discrete_state.get_mutable_vector(index).SetFromVector(tick.outputs[name])
-        discrete_state.get_mutable_vector(self._tracking).SetFromVector(tracking)
+        tracking = discrete_state.get_mutable_vector(self._tracking).get_mutable_value()
+        self._fill_tracking(plan, tracking)
+        self.task.update(tick, plan, sol, tracking)  # memory and extra outputs: in place
         at_limit = (
             ok and sol.delta > RELAXED and relaxed_at_limit(sol.delta, sol.u, self.torque_limits)
         )
@@ -176,7 +184,6 @@ class QpController(LeafSystem):
             time.perf_counter() - start,
             at_limit,
         )
-        discrete_state.get_mutable_vector(self._diag).SetFromVector(diag)
         return EventStatus.Succeeded()
 
 
