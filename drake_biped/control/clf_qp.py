@@ -317,7 +317,7 @@ class ClfQpBlocks:
             dynamics=self.dynamics,
             stance=self.stance,
             slacks=slacks,
-            values=dict(self.values),
+            values=self.values,  # a new dict every assemble
         )
 
 

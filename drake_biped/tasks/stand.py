@@ -23,10 +23,13 @@ COM_MEMORY = (("com0_x", np.nan), ("com0_z", np.nan))  # the COM at the first ti
 
 def capture_com(task: Task, tick: Tick) -> tuple[float, float]:
     """The COM at the first tick, kept in the task's memory (COM_MEMORY), (x, z) [m]."""
-    if np.isnan(task.mem(tick, "com0_x")):
-        task.set_mem(tick, "com0_x", tick.snap.com[0])
-        task.set_mem(tick, "com0_z", tick.snap.com[1])
-    return task.mem(tick, "com0_x"), task.mem(tick, "com0_z")
+    x0 = task.mem(tick, "com0_x")
+    if np.isnan(x0):
+        x0, z0 = tick.snap.com
+        task.set_mem(tick, "com0_x", x0)
+        task.set_mem(tick, "com0_z", z0)
+        return float(x0), float(z0)
+    return x0, task.mem(tick, "com0_z")
 
 
 class StandTask(Task):
