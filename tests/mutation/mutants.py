@@ -450,7 +450,7 @@ MUTANTS = [
     (
         "controller_recaptures_com",
         D + "tasks/stand.py",
-        [('    if np.isnan(task.mem(tick, "com0_x")):', "    if True:")],
+        [("    if np.isnan(x0):", "    if True:")],
         "the standing COM target re-captured every tick (drift never corrected)",
     ),
     (
