@@ -82,15 +82,17 @@ def test_far_target_saturates_within_limits(controller, stance_state):
     context = _context(controller, stance_state, com0=(snap.com[0] + 0.2, snap.com[1]))
     u, diag, sol, _ = _tick(controller, context)
     cfg = controller.config
+    back, front = controller.task.qp.zmp_bounds  # standing: the source's (-0.05, 0.15)
+    assert (back, front) == (-0.05, 0.15)
     assert diag["qp_ok"] == 1.0
     assert np.all(np.abs(u) <= cfg.torque_limit + 1e-4)
     binding = []
     for fx, fz, my in sol.wrenches.values():
         zmp = -my / fz
-        assert cfg.zmp_back - 1e-4 <= zmp <= cfg.zmp_front + 1e-4
+        assert back - 1e-4 <= zmp <= front + 1e-4
         assert abs(fx) <= cfg.friction * fz + 1e-3
         assert fz >= cfg.min_normal_force - 1e-4
-        binding.append(min(abs(zmp - cfg.zmp_back), abs(zmp - cfg.zmp_front)))
+        binding.append(min(abs(zmp - back), abs(zmp - front)))
     torque_binds = np.max(np.abs(u)) > cfg.torque_limit - 1e-3
     assert torque_binds or min(binding) < 1e-4, "a limit must bind for so far a target"
     assert diag["clf_relaxation"] > 0.0  # the CLF condition had to be relaxed

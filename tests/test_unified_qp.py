@@ -86,7 +86,8 @@ def test_full_model_com_acceleration_equals_the_lipms(robot, setup, solver, synt
     assert np.all(np.abs(sol.u) <= cfg.torque_limit + 1e-5)
     for _fx, fz, my in sol.clf.wrenches.values():
         assert fz >= cfg.min_normal_force - 1e-4
-        assert cfg.zmp_back - 1e-5 <= -my / fz <= cfg.zmp_front + 1e-5
+        back, front = qp.clf.zmp_bounds
+        assert back - 1e-5 <= -my / fz <= front + 1e-5
 
 
 @pytest.mark.parametrize("solver", ["clarabel", "osqp"])

@@ -32,6 +32,9 @@ def test_single_support_tick_binds_the_zmp_when_the_com_is_pushed(robot):
     controller.GetInputPort("foot_wrench").FixValue(context, [0, 270, 0, 0, 0, 0])
     snap = controller.robot.evaluate(state)
     cfg = controller.config
+    # The CLF-QP's ZMP rows take the walk's bounds (controller.qp leaves them to the gait).
+    back, front = controller.task.qp.zmp_bounds
+    assert (back, front) == (built.schedule.config.zmp_back, built.schedule.config.zmp_front)
     for push, must_bind in ((0.0, False), (0.3, True)):
         controller.GetInputPort("com_reference").FixValue(context, [snap.com[0] + push, 0, 0])
         values = controller.EvalUniquePeriodicDiscreteUpdate(context)
@@ -43,9 +46,9 @@ def test_single_support_tick_binds_the_zmp_when_the_com_is_pushed(robot):
         assert set(sol.wrenches) == {"left"}
         fx, fz, my = sol.wrenches["left"]
         zmp = -my / fz
-        assert cfg.zmp_back - 1e-6 <= zmp <= cfg.zmp_front + 1e-6
+        assert back - 1e-6 <= zmp <= front + 1e-6
         assert np.all(np.abs(sol.u) <= cfg.torque_limit + 1e-6)
-        binds = min(abs(zmp - cfg.zmp_back), abs(zmp - cfg.zmp_front)) < 1e-5
+        binds = min(abs(zmp - back), abs(zmp - front)) < 1e-5
         assert binds == must_bind, (push, zmp)
 
 

@@ -35,8 +35,6 @@ controller:
     torque_limit: 30.0
     min_normal_force: 5.0
     friction: 0.7
-    zmp_back: -0.035
-    zmp_front: 0.135
 visualization:
   publish_period: 0.04  # 25 frames a second keeps meshcat.html near 25 MB for the 38 s walk
 metrics:

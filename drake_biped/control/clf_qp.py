@@ -45,6 +45,7 @@ from drake_biped.control.qp_layout import QpLayout
 from drake_biped.control.robot_model import RobotSnapshot
 
 WRENCH_SIZE = 3  # (Fx, Fz, My) in the plane
+SOURCE_ZMP_BOUNDS = (-0.05, 0.15)  # the source's ZMP bounds about the sole point [m]
 
 
 @dataclasses.dataclass
@@ -68,8 +69,11 @@ class ClfQpConfig:
     torque_limit: float | None = None
     min_normal_force: float = 5.0  # F_z lower bound per supporting sole [N] (source)
     friction: float = 0.7  # mu of the friction rows, below the model's 1.0 for margin
-    zmp_back: float = -0.05  # ZMP bound behind the sole point, along x [m] (source: -0.05)
-    zmp_front: float = 0.15  # ZMP bound in front of the sole point [m] (source: +0.15)
+    # Each sole's ZMP bounds of eq. 21 along x about the sole point [m]. None: the walk's own
+    # (task.gait.zmp_back / zmp_front, what the MPC plans within), or SOURCE_ZMP_BOUNDS standing;
+    # given, a walk's must lie within them.
+    zmp_back: float | None = None
+    zmp_front: float | None = None
     contact_damping: float = 20.0  # k_d of the contact rows [1/s]: pulls sole velocity to 0
     torque_regularization: float = 1e-6  # r_u [(m/s^2)^2 / (N m)^2]
     solver: str = "clarabel"  # "osqp" or "clarabel"
@@ -94,7 +98,7 @@ class ClfQpConfig:
                 f"ClfQpConfig.clf_rate must be one of {', '.join(RATE_CONVENTIONS)}, "
                 f"got {self.clf_rate!r}"
             )
-        if not self.zmp_back < self.zmp_front:
+        if None not in (self.zmp_back, self.zmp_front) and not self.zmp_back < self.zmp_front:
             raise ValueError(
                 f"ClfQpConfig: zmp_back ({self.zmp_back}) must be below zmp_front "
                 f"({self.zmp_front})"
@@ -373,6 +377,8 @@ class ClfQp:
         terms: further CLF terms beside the output CLF (each with its own slack).
         torque_limits: |u| bounds per actuator [N m] (RobotModel.torque_limits); default
             config.torque_limit for all.
+        zmp_bounds: (back, front) [m] for the config's None bounds: the walk's; default
+            SOURCE_ZMP_BOUNDS.
     """
 
     def __init__(
@@ -382,9 +388,16 @@ class ClfQp:
         modes: dict[tuple[str, ...], int],
         terms: tuple[ClfTerm, ...] = (),
         torque_limits: np.ndarray | None = None,
+        zmp_bounds: tuple[float, float] | None = None,
     ):
         self.config = config
         self.B = B
+        fallback = zmp_bounds or SOURCE_ZMP_BOUNDS
+        back = config.zmp_back if config.zmp_back is not None else fallback[0]
+        front = config.zmp_front if config.zmp_front is not None else fallback[1]
+        if not back < front:
+            raise ValueError(f"ClfQp: the ZMP bound back ({back}) must be below front ({front})")
+        self.zmp_bounds = (back, front)
         self.nv, self.nu = B.shape
         if torque_limits is None:
             if config.torque_limit is None:
@@ -401,9 +414,7 @@ class ClfQp:
         self._row_layouts: dict[tuple[str, ...], QpLayout] = {}
         self._row_indices: dict[tuple[str, ...], tuple[list[int], slice]] = {}
         self._u = self.layout["u"]
-        self._wrench = wrench_rows(
-            config.friction, config.min_normal_force, config.zmp_back, config.zmp_front
-        )
+        self._wrench = wrench_rows(config.friction, config.min_normal_force, *self.zmp_bounds)
         self._templates: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._torque_regularization = 2.0 * config.torque_regularization * np.eye(self.nu)
         Aw, lbw, ubw = self._wrench

@@ -183,7 +183,8 @@ class UnifiedQp:
             "source": SOURCE_ZMP_LEAD,
         }
         self.zmp_lead = leads[synthesis_zmp]  # tau of x_z = x_z0 + tau U_0 [s]
-        self.clf = ClfQp(clf_config, B, UNIFIED_MODES, terms, torque_limits)
+        walk_zmp = (schedule.config.zmp_back, schedule.config.zmp_front)
+        self.clf = ClfQp(clf_config, B, UNIFIED_MODES, terms, torque_limits, walk_zmp)
         self.structure = s = MpcStructure(mpc_config)
         self.nu, self.N = B.shape[1], mpc_config.horizon_steps
         self.omega2 = mpc_config.omega**2

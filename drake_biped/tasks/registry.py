@@ -92,11 +92,13 @@ def _check_lipm(lipm, gait, section: str, scenario) -> None:
     except ValueError as e:
         raise ValueError(f"{section}: {e}") from e
     qp = scenario.controller.qp
-    if gait.zmp_back < qp.zmp_back or gait.zmp_front > qp.zmp_front:
+    back = gait.zmp_back if qp.zmp_back is None else qp.zmp_back  # None: the gait's
+    front = gait.zmp_front if qp.zmp_front is None else qp.zmp_front
+    if gait.zmp_back < back or gait.zmp_front > front:
         raise ValueError(
             f"the MPC's ZMP bounds task.gait.zmp_back/zmp_front ({gait.zmp_back}, "
             f"{gait.zmp_front}) must lie within the CLF-QP's controller.qp.zmp_back/zmp_front "
-            f"({qp.zmp_back}, {qp.zmp_front})"
+            f"({back}, {front})"
         )
 
 

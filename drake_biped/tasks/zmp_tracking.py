@@ -148,7 +148,8 @@ class ZmpTrackingTask(Task):
         self.contact = ScheduledContact(self.schedule, self.switching, robot, config)
         modes = {BOTH: 3, **{(leg,): 6 for leg in LEGS}}
         limits = robot.torque_limits(config.torque_limit)
-        self.qp = ClfQp(config, robot.B, modes, torque_limits=limits)
+        walk_zmp = (self.schedule.config.zmp_back, self.schedule.config.zmp_front)
+        self.qp = ClfQp(config, robot.B, modes, torque_limits=limits, zmp_bounds=walk_zmp)
         return self.qp.layout.size
 
     def plan(self, tick: Tick) -> Plan:

@@ -394,8 +394,8 @@ MUTANTS = [
         D + "tasks/registry.py",
         [
             (
-                "if gait.zmp_back < qp.zmp_back or gait.zmp_front > qp.zmp_front:",
-                "if gait.zmp_back < qp.zmp_back:",
+                "if gait.zmp_back < back or gait.zmp_front > front:",
+                "if gait.zmp_back < back:",
             )
         ],
         "the front ZMP bound not cross-checked",
