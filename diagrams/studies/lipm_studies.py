@@ -15,7 +15,6 @@ prints when the MPC first becomes infeasible, if it does (about 20 s of CPU per 
 import sys
 
 import numpy as np
-from drake_biped.zmp_planner_check import compare_with_zmp_planner
 
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm import lipm_state_at
@@ -25,6 +24,7 @@ from drake_biped.planning.lipm_mpc import (
     MpcConfig,
     simulate_closed_loop,
 )
+from drake_biped.planning.zmp_planner_check import compare_with_zmp_planner
 
 Z0 = 0.653  # the walking robot's COM height [m] (apps/plan_lipm.py)
 
