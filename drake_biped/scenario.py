@@ -1,9 +1,10 @@
 """Typed scenarios: YAML files in diagrams/ loaded into dataclasses with yaml_load_typed.
 
 Like Drake's hardware_sim scenarios, a scenario nests Drake's own configs (MultibodyPlantConfig,
-SimulatorConfig, VisualizationConfig) beside the project's. A key the schema does not know, a
-value of the wrong type or a missing model file fails with `ScenarioError` naming the key path or
-the file.
+SimulatorConfig, VisualizationConfig) beside the project's. The task is a tagged variant
+(`task: !ZmpWalking {...}`, the variants of tasks/registry.py), the push trigger too (`!AtTime`,
+`!AtPhase`). A key the schema (or the chosen variant) does not know, a value of the wrong type or
+a missing model file fails with `ScenarioError` naming the key path or the file.
 """
 
 import dataclasses

@@ -6,7 +6,8 @@ checked, which Task it makes, which systems it adds beside the controller (the s
 planner) and where its phase is for a push triggered by phase. The diagram builder wires the
 rest generically from the task's declared ports (foot_wrench, extra outputs).
 
-Adding a task: its module in tasks/, its variant in scenario.py, one entry here.
+Adding a task: its module in tasks/ (the Task and its scenario variant, a dataclass), one entry
+here (the scenario's `TaskConfig` union is built from this table), a scenario that uses it.
 """
 
 from __future__ import annotations
