@@ -198,6 +198,8 @@ class ParametricQp:
                 Without it, the last good solution of this program is used.
         """
         guess = self._guess if initial_guess is None else initial_guess
+        if self.solver_name == "clarabel":
+            guess = None  # Drake's Clarabel ignores an initial guess: not even converted
         start = time.perf_counter()
         result = self._solver.Solve(self.prog, guess, self._options)
         wall = time.perf_counter() - start
