@@ -36,8 +36,8 @@ print("ROW " + json.dumps(row))
 # The tick alone in a tight loop on fixed inputs (both versions' port names): the controller's
 # own cost without the contact solver in between (README "Timing": 2-4 times less than in the
 # closed loop), at t = 0.5 s (double support) and 2.0 s (single support, left stance). It is
-# the thread's CPU time (mean; the clock ticks too coarsely for a median of single ticks), which
-# other processes on a loaded machine disturb less than the wall time.
+# the 10th percentile of the ticks' wall times (the first tenth left out as warm-up): on a
+# shared machine other processes only ever add time, so a low percentile is the stable one.
 _LOOP = """
 import json, sys, time
 import numpy as np
@@ -60,10 +60,10 @@ for t in (0.5, 2.0):
     times = []
     for _ in range(n):
         ctx.SetTime(t)  # invalidates the cached update: every Eval recomputes the tick
-        start = time.thread_time()
+        start = time.perf_counter()
         c.EvalUniquePeriodicDiscreteUpdate(ctx)
-        times.append(time.thread_time() - start)
-    out[str(t)] = 1e6 * float(np.mean(times))
+        times.append(time.perf_counter() - start)
+    out[str(t)] = 1e6 * float(np.percentile(times[n // 10 :], 10))
 print("ROW " + json.dumps(out))
 """
 
