@@ -129,7 +129,7 @@ def main(argv=None) -> int:
 
 
 def loop_bench(args) -> int:
-    """Median tick [us] on fixed inputs, per version, scenario and support phase."""
+    """The 10th-percentile tick [us] on fixed inputs, per version, scenario and support phase."""
     found = {}
     for k in range(args.rounds):
         for name in args.scenarios:
