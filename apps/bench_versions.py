@@ -76,6 +76,16 @@ def run_loop(root: Path, name: str, n: int) -> dict:
     return json.loads(next(line[4:] for line in out.splitlines() if line.startswith("ROW ")))
 
 
+def tick_p10(folder: Path) -> float:
+    """The 10th percentile of a run's controller ticks [us], from its log (both log formats):
+    other processes only ever add time, so a low percentile compares versions more steadily
+    than the median on a shared machine."""
+    with np.load(folder / "log.npz") as log:
+        names = [str(n) for n in log["diagnostics_names"]]
+        ticks = log["diagnostics"][1:, names.index("tick_time")]
+    return 1e6 * float(np.percentile(ticks, 10))
+
+
 def run_one(root: Path, name: str, duration: float, folder: Path) -> dict:
     env = {**os.environ, "PYTHONPATH": str(root)}
     args = [sys.executable, "-c", _RUN, str(root), name, str(duration), str(folder)]
@@ -105,10 +115,12 @@ def main(argv=None) -> int:
                 root = args.old if version == "old" else args.new
                 folder = (args.output / f"{version}_{name}_{k}").resolve()
                 row = run_one(root.resolve(), name, args.duration, folder)
+                row["tick_p10_us"] = tick_p10(folder)
                 rows[(version, name)].append(row)
                 print(
                     f"round {k} {name:>12} {version}: tick median {row['tick_median_us']:6.0f}"
-                    f" us, QP {row['qp_solve_median_us']:5.0f} us, failures {row['qp_failures']}",
+                    f" us, p10 {row['tick_p10_us']:6.0f} us, QP {row['qp_solve_median_us']:5.0f}"
+                    f" us, failures {row['qp_failures']}",
                     flush=True,
                 )
     print(
