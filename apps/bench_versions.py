@@ -7,8 +7,8 @@ python apps/bench_versions.py OLD_ROOT NEW_ROOT [--rounds 3] [--duration 3]
 OLD_ROOT, NEW_ROOT: source trees of the two versions (e.g. `git archive <commit> | tar -x -C
 OLD_ROOT`), each with drake_biped/ and diagrams/. Each round runs every scenario's first
 `duration` s with each version (drake_biped.bench.controllers.timing_row, figures off) in a
-fresh interpreter; prints each run and the median over rounds of the controller's tick median
-and QP-solve median per version [us].
+fresh interpreter; prints each run and the median over rounds of the controller's tick median,
+tick 10th percentile and QP-solve median per version [us].
 """
 
 import argparse
@@ -124,19 +124,18 @@ def main(argv=None) -> int:
                     flush=True,
                 )
     print(
-        "\n| scenario | old tick median [us] | new tick median [us] | old QP [us] | new QP [us] |"
+        "\n| scenario | tick median old / new [us] | tick p10 old / new [us] "
+        "| QP solve median old / new [us] |\n|---|---|---|---|"
     )
-    print("|---|---|---|---|---|")
+    keys = ("tick_median_us", "tick_p10_us", "qp_solve_median_us")
     for name in args.scenarios:
         med = {
             (v, key): float(np.median([r[key] for r in rows[(v, name)]]))
             for v in ("old", "new")
-            for key in ("tick_median_us", "qp_solve_median_us")
+            for key in keys
         }
-        print(
-            f"| {name} | {med['old', 'tick_median_us']:.0f} | {med['new', 'tick_median_us']:.0f}"
-            f" | {med['old', 'qp_solve_median_us']:.0f} | {med['new', 'qp_solve_median_us']:.0f} |"
-        )
+        cells = [f"{med['old', key]:.0f} / {med['new', key]:.0f}" for key in keys]
+        print(f"| {name} | " + " | ".join(cells) + " |")
     return 0
 
 
