@@ -144,3 +144,25 @@ def test_every_study_scenario_loads(path):
 def test_the_separate_planner_needs_a_positive_replan_period():
     with pytest.raises(ScenarioError, match="replan_period must be positive"):
         load_scenario_string("task: !ZmpWalking {planner: {replan_period: 0.0}}")
+
+
+def test_a_scenario_of_the_former_schema_migrates_to_task_variants():
+    """apps/migrate_scenario.py: controller.kind and the top-level gait/planner become the
+    task variant; the unified QP's mpc drops the planner-only fields."""
+    import importlib.util
+
+    path = Path(__file__).parent.parent / "apps" / "migrate_scenario.py"
+    spec = importlib.util.spec_from_file_location("migrate_scenario", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    old = (
+        "gait:\n  num_steps: 2\n  zmp_back: -0.035\nplanner:\n  horizon_steps: 20\n"
+        "  replan_period: 0.1\ncontroller:\n  kind: unified_qp\n  synthesis_zmp: current\n"
+        "  qp:\n    zmp_back: -0.035\n    epsilon: 40.0\n"
+    )
+    scenario = load_scenario_string(module.migrate(old))
+    assert type(scenario.task).__name__ == "UnifiedZmpWalking"
+    assert scenario.task.gait.num_steps == 2 and scenario.task.mpc.horizon_steps == 20
+    assert scenario.task.synthesis_zmp == "current" and scenario.controller.qp.epsilon == 40.0
+    assert scenario.controller.qp.zmp_back is None  # the gait's, no longer repeated
+    assert module.migrate(module.migrate(old)) == module.migrate(old)  # migrated: left alone
