@@ -10,24 +10,24 @@ plant_config:
 initial_pose:
   hip_height: 0.83
   com_ahead_of_ankle: 0.0
-gait:
-  t_ss: 2.0
-  t_ds: 1.0
-  initial_ds: 1.0
-  step_length: 0.10
-  stride_height: 0.05
-  num_steps: 10
-  first_swing: right
-  zmp_back: -0.035
-  zmp_front: 0.135
-  zmp_goal_offset: 0.05
-planner:
-  dt: 0.1
-  horizon_steps: 30
-  terminal_constraints: false
-  replan_period: 0.1
+task: !ZmpWalking
+  gait:
+    t_ss: 2.0
+    t_ds: 1.0
+    initial_ds: 1.0
+    step_length: 0.10
+    stride_height: 0.05
+    num_steps: 10
+    first_swing: right
+    zmp_back: -0.035
+    zmp_front: 0.135
+    zmp_goal_offset: 0.05
+  planner:
+    dt: 0.1
+    horizon_steps: 30
+    terminal_constraints: false
+    replan_period: 0.1
 controller:
-  kind: zmp_walking
   period: 0.001
   qp:
     solver: clarabel
@@ -36,8 +36,6 @@ controller:
     torque_limit: 30.0
     min_normal_force: 5.0
     friction: 0.7
-    zmp_back: -0.035
-    zmp_front: 0.135
 visualization:
   publish_contacts: false  # the default arrow scale dwarfs the robot
   publish_period: 0.04  # 25 frames a second keeps meshcat.html near 25 MB for the 38 s walk
