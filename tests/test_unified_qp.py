@@ -215,3 +215,24 @@ def test_a_solution_whose_plan_leaves_the_zmp_bounds_is_not_ok(robot, setup):
     solver.solve = solve
     sol = qp.solve(snap, ClfProblem(BOTH, outputs), T_DS, float(snap.com[0]))
     assert sol.result.ok and not sol.ok
+
+
+def test_a_further_clf_term_is_embedded_by_name(robot, setup):
+    """The unified QP takes the CLF-QP's columns by name: a second CLF term's slack (eq. 59's
+    delta_k) gets its own column between the MPC block and the lifted goal, and the solution
+    holds its row."""
+    from test_qp_layout import _TorsoRateClf
+
+    snap, schedule, mpc, clf = setup
+    term = _TorsoRateClf(robot)
+    qp = UnifiedQp(clf, robot.B, mpc, schedule, H, terms=(term,))
+    assert qp.layout.names == ("u", "y", "delta", "delta_k", "g")
+    np.testing.assert_array_equal(
+        qp.clf.layout.indices_in(qp.layout), [0, 1, 2, 3, 4, 5, qp.nu + qp.N, qp.nu + qp.N + 1]
+    )
+    problem = ClfProblem(BOTH, _outputs(robot, snap, BOTH), targets={"delta_k": 1.0})
+    sol = qp.solve(snap, problem, T_DS, float(snap.com[0]))
+    assert sol.ok, sol.result.status
+    w_ddot = float(term.J @ sol.clf.v_dot)
+    assert -2 * w_ddot <= -10 + sol.clf.slacks["delta_k"] + 1e-6  # its row, with its slack
+    assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-8)  # the synthesis still holds
