@@ -58,7 +58,8 @@ class TaskEntry:
 
     Attributes:
         make: the Task of a scenario.
-        walks: whether it walks the scenario's gait (the builder makes the schedule).
+        walks: whether it walks a gait schedule (the variant then has a `gait` field, which the
+            builder makes the schedule of).
         check: raises ValueError naming the field that is wrong or does not apply.
         wire: adds systems beside the controller; returns (systems by name, logged output
             ports by log name).
