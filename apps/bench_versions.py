@@ -3,6 +3,7 @@ is noisy: alternating puts both versions in the same time windows).
 
 python apps/bench_versions.py OLD_ROOT NEW_ROOT [--rounds 3] [--duration 3]
     [--scenarios stand zmp_walking unified_qp] [--output results/bench_versions]
+    [--loop N | --same N]
 
 OLD_ROOT, NEW_ROOT: source trees of the two versions (e.g. `git archive <commit> | tar -x -C
 OLD_ROOT`), each with drake_biped/ and diagrams/. Each round runs every scenario's first
@@ -68,6 +69,86 @@ print("ROW " + json.dumps(out))
 """
 
 
+# Both versions in one interpreter, their ticks interleaved on fixed inputs: the steadiest
+# comparison on a shared machine (no process-to-process differences). The old tree's package
+# is imported under another name (a renamed copy, drake_biped_old).
+_SAME = """
+import json, sys, time
+import numpy as np
+old_copy, new_root, name, n = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+sys.path.insert(0, old_copy)
+from drake_biped_old.diagram import build_diagram as build_old
+from drake_biped_old.scenario import load_scenario as load_old
+from drake_biped.diagram import build_diagram as build_new
+from drake_biped.scenario import load_scenario as load_new
+out = {}
+for t in (0.5, 2.0):
+    pairs = []
+    for build, load, root in ((build_old, load_old, old_copy), (build_new, load_new, new_root)):
+        built = build(load(f"{root}/diagrams/{name}.yaml"))
+        c = built.controller
+        ctx = c.CreateDefaultContext()
+        c.GetInputPort("robot_state").FixValue(
+            ctx, np.concatenate([built.initial_positions, np.zeros(c.robot.nv)])
+        )
+        if c.HasInputPort("foot_wrench"):
+            c.GetInputPort("foot_wrench").FixValue(ctx, [0, 270, 0, 0, 0, 0])
+        if c.HasInputPort("com_reference"):
+            c.GetInputPort("com_reference").FixValue(ctx, [built.initial_positions[0], 0, 0])
+        pairs.append((c, ctx, []))
+    for k in range(n):
+        for c, ctx, times in pairs if k % 2 else pairs[::-1]:
+            ctx.SetTime(t)
+            start = time.perf_counter()
+            c.EvalUniquePeriodicDiscreteUpdate(ctx)
+            times.append(time.perf_counter() - start)
+    out[str(t)] = [1e6 * float(np.percentile(p[2][n // 10 :], 10)) for p in pairs]
+print("ROW " + json.dumps(out))
+"""
+
+
+def renamed_copy(root: Path, folder: Path) -> Path:
+    """A copy of `root` whose package is drake_biped_old (imports rewritten), models and
+    diagrams beside it; returns the folder for sys.path."""
+    import re
+    import shutil
+
+    if folder.exists():
+        shutil.rmtree(folder)
+    shutil.copytree(root / "drake_biped", folder / "drake_biped_old")
+    for sub in ("models", "diagrams"):
+        shutil.copytree(root / sub, folder / sub)
+    for path in (folder / "drake_biped_old").rglob("*.py"):
+        text = path.read_text()
+        text = re.sub(r"\bdrake_biped\.", "drake_biped_old.", text)
+        path.write_text(text.replace("from drake_biped import", "from drake_biped_old import"))
+    return folder
+
+
+def same_process_bench(args) -> int:
+    """The 10th-percentile tick [us] of both versions, interleaved in one interpreter."""
+    copy = renamed_copy(args.old.resolve(), (args.output / "old_renamed").resolve())
+    env = {**os.environ, "PYTHONPATH": str(args.new.resolve())}
+    print("| scenario | t [s] | old tick [us] | new tick [us] |\n|---|---|---|---|")
+    for name in args.scenarios:
+        cmd = [
+            sys.executable,
+            "-c",
+            _SAME,
+            str(copy),
+            str(args.new.resolve()),
+            name,
+            str(args.same),
+        ]
+        out = subprocess.run(
+            cmd, env=env, cwd=args.new.resolve(), capture_output=True, text=True, check=True
+        ).stdout
+        row = json.loads(next(line[4:] for line in out.splitlines() if line.startswith("ROW ")))
+        for t, (old, new) in row.items():
+            print(f"| {name} | {t} | {old:.0f} | {new:.0f} |", flush=True)
+    return 0
+
+
 def run_loop(root: Path, name: str, n: int) -> dict:
     env = {**os.environ, "PYTHONPATH": str(root)}
     args = [sys.executable, "-c", _LOOP, str(root), name, str(n)]
@@ -103,9 +184,14 @@ def main(argv=None) -> int:
     parser.add_argument("--scenarios", nargs="+", default=["stand", "zmp_walking", "unified_qp"])
     parser.add_argument("--output", type=Path, default=Path("results/bench_versions"))
     parser.add_argument("--loop", type=int, help="instead: N ticks in a tight loop, fixed inputs")
+    parser.add_argument(
+        "--same", type=int, help="instead: N ticks of each version interleaved in one interpreter"
+    )
     args = parser.parse_args(argv)
     if args.loop:
         return loop_bench(args)
+    if args.same:
+        return same_process_bench(args)
     rows = {(v, s): [] for v in ("old", "new") for s in args.scenarios}
     for k in range(args.rounds):
         for name in args.scenarios:
