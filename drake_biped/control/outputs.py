@@ -76,13 +76,9 @@ MAX_OUTPUTS = 12  # room for the outputs and the soles' rows (desired_joints.py)
 
 
 class OutputBuilder:
-    """Collects outputs of one snapshot, with their targets, into an OutputStack.
+    """Collects outputs of one snapshot, with their targets, into an OutputStack."""
 
-    A controller keeps one builder and `restart`s it every tick: its arrays are then reused, and
-    the OutputStack of a tick is valid until the next restart (as ClfQp's arrays).
-    """
-
-    def __init__(self, model: RobotModel, snapshot: RobotSnapshot | None = None):
+    def __init__(self, model: RobotModel, snapshot: RobotSnapshot):
         self._model, self._snap = model, snapshot
         nv = model.nv
         self._names: list[list[str]] = [[], []]  # relative degree one, two
@@ -93,12 +89,6 @@ class OutputBuilder:
         self._rate = np.empty(MAX_OUTPUTS)
         self._J = np.empty((2, MAX_OUTPUTS, nv))
         self._bias = np.empty((2, MAX_OUTPUTS))
-
-    def restart(self, snapshot: RobotSnapshot) -> OutputBuilder:
-        """Empties the builder for the outputs of `snapshot` (the arrays are reused)."""
-        self._snap = snapshot
-        self._names = [[], []]
-        return self
 
     def add(self, name, y, J, Jdot_v, target) -> OutputBuilder:
         """A relative-degree-two output y(q) (y_dot = J v) with a target in time

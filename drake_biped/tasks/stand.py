@@ -41,7 +41,6 @@ class StandTask(Task):
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
-        self.builder = OutputBuilder(robot)  # restarted every tick, its arrays reused
         self.qp = ClfQp(
             config, robot.B, {BOTH: 3}, torque_limits=robot.torque_limits(config.torque_limit)
         )
@@ -50,7 +49,7 @@ class StandTask(Task):
     def plan(self, tick: Tick) -> Plan:
         x0, z0 = capture_com(self, tick)
         outputs = (
-            self.builder.restart(tick.snap)
+            OutputBuilder(self.robot, tick.snap)
             .com_x((x0, 0.0, 0.0))
             .com_z((z0, 0.0, 0.0))
             .torso_pitch((0.0, 0.0, 0.0))

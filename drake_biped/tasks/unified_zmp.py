@@ -91,7 +91,6 @@ class UnifiedZmpTask(Task):
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
-        self.builder = OutputBuilder(robot)  # restarted every tick, its arrays reused
         self.contact = ScheduledContact(self.schedule, self.switching, robot, config)
         self.qp = UnifiedQp(
             config,
@@ -115,7 +114,7 @@ class UnifiedZmpTask(Task):
             self.set_mem(tick, "lipm_zmp", tick.snap.com[0])
             self.set_mem(tick, "lipm_time", tick.t)
         decision = self.contact.decide(self, tick)
-        builder = self.builder.restart(tick.snap).com_z((z0, 0.0, 0.0))
+        builder = OutputBuilder(self.robot, tick.snap).com_z((z0, 0.0, 0.0))
         builder.torso_pitch((0.0, 0.0, 0.0))
         self.contact.add_swing(builder, tick.t, decision)
         problem = ClfProblem(decision.stance, builder.build(), decision.fz_max)

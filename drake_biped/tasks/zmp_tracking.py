@@ -145,7 +145,6 @@ class ZmpTrackingTask(Task):
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
-        self.builder = OutputBuilder(robot)  # restarted every tick, its arrays reused
         self.contact = ScheduledContact(self.schedule, self.switching, robot, config)
         modes = {BOTH: 3, **{(leg,): 6 for leg in LEGS}}
         limits = robot.torque_limits(config.torque_limit)
@@ -158,7 +157,7 @@ class ZmpTrackingTask(Task):
         decision = self.contact.decide(self, tick)
         com_x = tick.input("com_reference")
         builder = (
-            self.builder.restart(tick.snap)
+            OutputBuilder(self.robot, tick.snap)
             .com_x(com_x if com_x is not None else (x0, 0.0, 0.0))
             .com_z((z0, 0.0, 0.0))
             .torso_pitch((0.0, 0.0, 0.0))
