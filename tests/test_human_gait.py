@@ -6,8 +6,10 @@ import dataclasses
 
 import numpy as np
 import pytest
+from pydrake.autodiffutils import ExtractGradient, InitializeAutoDiff
 from pydrake.multibody.tree import MultibodyForces
 
+from drake_biped.human_inspired.autodiff import with_gradients
 from drake_biped.human_inspired.gait_file import (
     GAITS_DIR,
     GaitFileError,
@@ -99,6 +101,27 @@ def _vdot_at(problem, gait, q):
     return problem.outputs.surface_state(tau, gait.v_hip, gait.stance, gait.params).vdot
 
 
+@pytest.mark.parametrize("where", ["committed", "cold_start"])
+def test_exact_gradients_match_central_differences(committed, where):
+    """The solvers' gradients (AutoDiffXd through the plant) against central differences of
+    the float evaluation, at the gait and at the human fit the cold start begins from."""
+    gait, problem = committed
+    z = design_of(gait).pack() if where == "committed" else problem.initial_guess().pack()
+    for f in (problem.constraint_values, problem.cost):
+        exact = with_gradients(f)(InitializeAutoDiff(z).ravel())
+        J = ExtractGradient(np.atleast_1d(exact))
+        np.testing.assert_allclose([x.value() for x in np.atleast_1d(exact)], f(z), atol=1e-12)
+        central = np.empty_like(J)
+        for i in range(z.size):
+            step = np.zeros(z.size)
+            step[i] = 1e-6 * max(1.0, abs(z[i]))
+            central[:, i] = (np.atleast_1d(f(z + step)) - np.atleast_1d(f(z - step))) / (
+                2 * step[i]
+            )
+        # Central differences are good to ~1e-9 of the largest entry here (measured).
+        np.testing.assert_allclose(J, central, atol=1e-7 * max(1.0, np.abs(J).max()))
+
+
 def test_loading_a_gait_for_another_model_is_an_error(tmp_path):
     with pytest.raises(GaitModelError, match="optimized for"):
         load_gait(GAITS_DIR / "amber3_human.yaml", MODELS["amber3"])
@@ -126,11 +149,16 @@ def test_infeasible_design_reports_the_violated_constraints():
 
 @pytest.mark.slow
 def test_rerunning_the_optimization_reproduces_the_committed_gait():
+    """From the cold start, every stage feasible to 1e-6 and the same local optimum: the CI
+    environments' re-runs differ from the committed gait by 5e-9 at most (README); the other
+    optima the measurements reached differ from it by more than 1 in some parameter."""
     gait = load_gait(GAITS_DIR / "amber3.yaml", MODELS["amber3"])
     human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
     results = optimize_staged(PhzdProblem(MODELS["amber3"], human, gait.design))
-    assert results[-1].success
+    assert len(results) == 1 + len(gait.design.min_hip_velocity_ratio)
+    assert all(r.success and r.max_residual <= TOLERANCE for r in results)
     np.testing.assert_allclose(results[-1].design.pack(), design_of(gait).pack(), atol=1e-6)
+    assert results[-1].cost == pytest.approx(gait.cost, rel=1e-9)
 
 
 def test_malformed_gait_files_and_designs_are_clear_errors(tmp_path):
