@@ -12,11 +12,11 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from drake_biped.bench_controllers import UNIFIED_BENCH
-from drake_biped.compare import comparison_row, load_run, markdown_table, write_tables
-from drake_biped.compare_figures import save_comparison_figures
+from drake_biped.analysis.compare import comparison_row, load_run, markdown_table, write_tables
+from drake_biped.analysis.compare_figures import save_comparison_figures
+from drake_biped.bench.controllers import UNIFIED_BENCH
 from drake_biped.plant import make_control_plant
-from drake_biped.run import simulate
+from drake_biped.run import run_scenario
 from drake_biped.scenario import load_scenario
 
 RUNS = UNIFIED_BENCH  # (label, scenario file): the separate controller first
@@ -34,14 +34,18 @@ def main(argv=None) -> int:
         scenario = load_scenario(path)
         if args.steps is not None:
             scenario = dataclasses.replace(
-                scenario, gait=dataclasses.replace(scenario.gait, num_steps=args.steps)
+                scenario,
+                task=dataclasses.replace(
+                    scenario.task,
+                    gait=dataclasses.replace(scenario.task.gait, num_steps=args.steps),
+                ),
             )
         if args.duration is not None:
             scenario = dataclasses.replace(scenario, duration=args.duration)
         folder = args.output / scenario.name
         if not args.reuse:
             print(f"{label}: {path} for {scenario.duration} s -> {folder}", file=sys.stderr)
-            simulate(scenario, folder)
+            run_scenario(scenario, folder)
         runs.append(load_run(folder, label))
     rows = [comparison_row(run) for run in runs]
     md, csv_path = write_tables(rows, args.output)

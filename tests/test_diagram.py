@@ -8,7 +8,7 @@ import pytest
 from pydrake.lcm import DrakeLcm
 
 from drake_biped.diagram import build_diagram
-from drake_biped.scenario import load_scenario
+from drake_biped.scenario import AtTime, PushConfig, load_scenario
 
 DIAGRAMS = sorted((Path(__file__).parent.parent / "diagrams").glob("*.yaml"))
 
@@ -28,7 +28,7 @@ def test_diagram_builds_with_named_ports(path):
 def test_push_injector_is_wired_when_a_push_is_set():
     scenario = load_scenario(DIAGRAMS[0])
     pushed = dataclasses.replace(
-        scenario, push=dataclasses.replace(scenario.push, force=100.0, start=0.1, duration=0.05)
+        scenario, push=PushConfig(force=100.0, trigger=AtTime(time=0.1), duration=0.05)
     )
     assert build_diagram(pushed).diagram.HasSubsystemNamed("push_injector")
     assert not build_diagram(scenario).diagram.HasSubsystemNamed("push_injector")
@@ -48,10 +48,10 @@ def test_bad_visualize_choice():
 @pytest.mark.slow
 @pytest.mark.parametrize("path", DIAGRAMS, ids=lambda p: p.stem)
 def test_every_scenario_runs_a_moment(path, tmp_path):
-    from drake_biped.run import simulate
+    from drake_biped.run import run_scenario
 
     scenario = dataclasses.replace(load_scenario(path), duration=0.05)
-    result = simulate(scenario, tmp_path, progress=False, save_figures=False)
+    result = run_scenario(scenario, tmp_path, progress=False, save_figures=False)
     assert not result.summary["fell"]
     assert result.summary["qp_failures"] == 0
     assert np.all(np.isfinite(result.log.u))

@@ -24,23 +24,49 @@ def test_every_scenario_loads(path):
         ("durration: 3", "unknown key 'durration'"),
         ("duration: abc", "'duration' must be a float"),
         ("controller: {qp: {epsilon: [1, 2]}}", "'controller.qp.epsilon' must be a float"),
-        ("seed: 1.5", "'seed' must be a int"),
+        ("seed: 1", "unknown key 'seed'"),  # nothing random: no seed
+        (
+            "task: !ZmpWalking {planner: {horizon_steps: 1.5}}",
+            "'task.planner.horizon_steps' must be a int",
+        ),
         ("model: models/nope.urdf", "model file 'models/nope.urdf' not found"),
         ("model: package://other/x.urdf", "unknown package 'other'"),
-        ("controller: {kind: fly}", "controller.kind 'fly' is not one of"),
+        ("task: !Fly {}", "'task': unknown variant !Fly; choose one of !Stand, !ZmpWalking"),
+        ("controller: {kind: stand}", "unknown key 'controller.kind'"),
+        # Fields that do not apply to a task are errors naming them.
+        (
+            "task: !Stand {gait: {num_steps: 2}}",
+            "unknown key 'task.gait'; task .!Stand. takes: no keys",
+        ),
+        (
+            "task: !UnifiedZmpWalking {mpc: {replan_period: 0.1}}",
+            "unknown key 'task.mpc.replan_period'",
+        ),
+        ("task: !UnifiedZmpWalking {mpc: {solver: osqp}}", "unknown key 'task.mpc.solver'"),
+        ("task: !ZmpWalking {synthesis_zmp: current}", "unknown key 'task.synthesis_zmp'"),
+        ("task: !UnifiedZmpWalking {synthesis_zmp: later}", "synthesis_zmp 'later' is not one of"),
+        (
+            "push: {force: 10.0, trigger: !AtPhase {tau: 0.2}}",
+            "!AtPhase needs a task with a phase; !Stand has none",
+        ),
+        ("push: {trigger: !AtTime {tau: 0.2}}", "unknown key 'push.trigger.tau'"),
         ("controller: {qp: {solver: gurobi}}", "solver 'gurobi' is not one of"),
         ("duration: -1", "duration must be positive"),
         ("controller: {period: 0.0015}", "must be a multiple of plant_config.time_step"),
         ("simulator_config: {start_time: 5.0}", "start_time must be 0"),
         ("controller: {qp: {torque_regularization: -1.0}}", "torque_regularization must be >= 0"),
-        ("controller: {switching: {load_time: 0.0}}", "controller.switching: .*load_time"),
+        ("task: !ZmpWalking {switching: {load_time: 0.0}}", "task.switching: .*load_time"),
         ("metrics: {fall_hip_height: -5.0}", "fall_hip_height must be positive"),
         (
-            "controller: {kind: zmp_walking}\nplanner: {horizon_steps: 1}",
-            "planner: MpcConfig.horizon_steps must be >= 2",
+            "task: !ZmpWalking {planner: {horizon_steps: 1}}",
+            "task.planner: MpcConfig.horizon_steps must be >= 2",
         ),
         (
-            "controller: {kind: zmp_walking, qp: {zmp_back: -0.03}}\ngait: {zmp_back: -0.05}",
+            "task: !ZmpWalking {planner: {replan_period: 0.0}}",
+            "task.planner.replan_period must be positive",
+        ),
+        (
+            "controller: {qp: {zmp_back: -0.03}}\ntask: !ZmpWalking {gait: {zmp_back: -0.05}}",
             "must lie within the CLF-QP's",
         ),
     ],
@@ -56,6 +82,26 @@ def test_missing_scenario_file():
         load_scenario("nowhere.yaml")
 
 
+def test_lipm_settings_mirror_the_mpc_config():
+    """LipmConfig lists MpcConfig's problem fields, with the same defaults (one source of the
+    MPC's numbers: mpc_config passes every field on by name)."""
+    import dataclasses
+
+    from drake_biped.planning.lipm_mpc_problem import MpcConfig
+    from drake_biped.tasks.zmp_tracking import LipmConfig
+
+    mpc = {f.name: f.default for f in dataclasses.fields(MpcConfig)}
+    for f in dataclasses.fields(LipmConfig):
+        assert mpc[f.name] == f.default, f.name
+    config = LipmConfig(horizon_steps=12, w2=0.3).mpc_config(0.7, "osqp")
+    assert (config.horizon_steps, config.w2, config.com_height, config.solver) == (
+        12,
+        0.3,
+        0.7,
+        "osqp",
+    )
+
+
 def test_loading_does_not_share_mutable_defaults():
     a = load_scenario_string("duration: 1")
     b = load_scenario_string("duration: 2")
@@ -68,21 +114,21 @@ def test_loading_does_not_share_mutable_defaults():
     ids=["back", "front"],
 )
 def test_both_mpc_zmp_bounds_must_lie_within_the_qps(qp, gait):
-    text = f"controller: {{kind: zmp_walking, qp: {qp}}}\ngait: {gait}"
+    text = f"controller: {{qp: {qp}}}\ntask: !ZmpWalking {{gait: {gait}}}"
     with pytest.raises(ScenarioError, match="must lie within the CLF-QP's"):
         load_scenario_string(text, source="test.yaml")
 
 
 def test_new_options_load_and_bad_values_name_the_key():
     text = (
-        "controller: {kind: unified_qp, synthesis_zmp: source, qp: {clf_rate: eq33}}\n"
-        "planner: {cost: source, w3: 0.2}"
+        "controller: {qp: {clf_rate: eq33}}\n"
+        "task: !UnifiedZmpWalking {synthesis_zmp: source, mpc: {cost: source, w3: 0.2}}"
     )
     s = load_scenario_string(text)
-    assert s.controller.synthesis_zmp == "source" and s.controller.qp.clf_rate == "eq33"
-    assert s.planner.mpc_config(0.6).cost == "source" and s.planner.mpc_config(0.6).w3 == 0.2
+    assert s.task.synthesis_zmp == "source" and s.controller.qp.clf_rate == "eq33"
+    assert s.task.mpc.mpc_config(0.6).cost == "source" and s.task.mpc.mpc_config(0.6).w3 == 0.2
     with pytest.raises(ScenarioError, match="MpcConfig.cost"):
-        load_scenario_string("controller: {kind: zmp_walking}\nplanner: {cost: zmp}")
+        load_scenario_string("task: !ZmpWalking {planner: {cost: zmp}}")
     with pytest.raises(ScenarioError, match="clf_rate"):
         load_scenario_string("controller: {qp: {clf_rate: fast}}")
 
@@ -97,4 +143,26 @@ def test_every_study_scenario_loads(path):
 
 def test_the_separate_planner_needs_a_positive_replan_period():
     with pytest.raises(ScenarioError, match="replan_period must be positive"):
-        load_scenario_string("controller: {kind: zmp_walking}\nplanner: {replan_period: 0.0}")
+        load_scenario_string("task: !ZmpWalking {planner: {replan_period: 0.0}}")
+
+
+def test_a_scenario_of_the_former_schema_migrates_to_task_variants():
+    """apps/migrate_scenario.py: controller.kind and the top-level gait/planner become the
+    task variant; the unified QP's mpc drops the planner-only fields."""
+    import importlib.util
+
+    path = Path(__file__).parent.parent / "apps" / "migrate_scenario.py"
+    spec = importlib.util.spec_from_file_location("migrate_scenario", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    old = (
+        "gait:\n  num_steps: 2\n  zmp_back: -0.035\nplanner:\n  horizon_steps: 20\n"
+        "  replan_period: 0.1\ncontroller:\n  kind: unified_qp\n  synthesis_zmp: current\n"
+        "  qp:\n    zmp_back: -0.035\n    epsilon: 40.0\n"
+    )
+    scenario = load_scenario_string(module.migrate(old))
+    assert type(scenario.task).__name__ == "UnifiedZmpWalking"
+    assert scenario.task.gait.num_steps == 2 and scenario.task.mpc.horizon_steps == 20
+    assert scenario.task.synthesis_zmp == "current" and scenario.controller.qp.epsilon == 40.0
+    assert scenario.controller.qp.zmp_back is None  # the gait's, no longer repeated
+    assert module.migrate(module.migrate(old)) == module.migrate(old)  # migrated: left alone

@@ -11,13 +11,13 @@ penalty of the defaults, and p alone.
 
 import numpy as np
 
-from drake_biped.clf import ResClf
-from drake_biped.clf_qp import ClfQp, ClfQpConfig
-from drake_biped.contact_mode import BOTH
-from drake_biped.outputs import OutputBuilder
+from drake_biped.control.clf import ResClf
+from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.robot_model import RobotModel
 from drake_biped.plant import DEFAULT_MODEL
 from drake_biped.pose import standing_pose
-from drake_biped.robot_model import RobotModel
 
 EPS, ERROR = 50.0, 2e-4
 
@@ -41,9 +41,10 @@ print(
     f"{clf.max_multiplier / c:.4g} (normalized)"
 )
 for label, kwargs in cases.items():
-    sol = ClfQp(ClfQpConfig(**kwargs), robot.B, {BOTH: 3}).solve(snap, BOTH, outputs)
-    V, LfV, LgV = clf.evaluate(outputs.eta(snap.v))
-    V_dot = LfV + LgV @ (outputs.J @ sol.v_dot + outputs.Jdot_v - outputs.y_d_ddot)
+    config = ClfQpConfig(torque_limit=30.0, **kwargs)  # the source's 30 N m (no row binds)
+    sol = ClfQp(config, robot.B, {BOTH: 3}).solve(snap, ClfProblem(BOTH, outputs))
+    V, LfV, LgV = clf.evaluate(outputs.eta)
+    V_dot = LfV + LgV @ (outputs.J @ sol.v_dot + outputs.bias)
     print(
         f"{label}: V_dot / V = {V_dot / V:.1f} /s, delta = {sol.delta:.3g} V/s, "
         f"max |u| = {np.max(np.abs(sol.u)):.1f} N m"

@@ -16,10 +16,15 @@ import sys
 
 import numpy as np
 
-from drake_biped.gait import GaitConfig, GaitSchedule
-from drake_biped.lipm import lipm_state_at
-from drake_biped.lipm_mpc import InfeasiblePlanError, LipmMpc, MpcConfig, simulate_closed_loop
-from drake_biped.zmp_planner_check import compare_with_zmp_planner
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.lipm import lipm_state_at
+from drake_biped.planning.lipm_mpc import (
+    InfeasiblePlanError,
+    LipmMpc,
+    MpcConfig,
+    simulate_closed_loop,
+)
+from drake_biped.planning.zmp_planner_check import compare_with_zmp_planner
 
 Z0 = 0.653  # the walking robot's COM height [m] (apps/plan_lipm.py)
 

@@ -51,6 +51,7 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
+from drake_biped.control.robot_model import PLANAR_ROWS, RobotModel
 from drake_biped.human_inspired.autodiff import solve, with_gradients
 from drake_biped.human_inspired.cwf import cwf
 from drake_biped.human_inspired.gait_file import Gait, GaitDesignConfig
@@ -66,7 +67,6 @@ from drake_biped.human_inspired.outputs import (
 )
 from drake_biped.model_params import LEGS
 from drake_biped.plant import JOINT_NAMES, SOLE_FRAMES
-from drake_biped.robot_model import PLANAR_ROWS, RobotModel
 
 GRAVITY = 9.81  # [m/s^2]
 NUM_ALPHA = NUM_OUTPUTS * 5

@@ -24,7 +24,7 @@ REPO = Path(__file__).resolve().parents[2]
 # The tests to try first, by the mutated file's name.
 FIRST = {
     "clf.py": ["tests/test_clf.py", "tests/test_clf_qp.py"],
-    "clf_qp.py": ["tests/test_clf_qp.py", "tests/test_clf_qp_controller.py"],
+    "clf_qp.py": ["tests/test_clf_qp.py", "tests/test_qp_controller.py"],
     "lipm.py": ["tests/test_lipm.py"],
     "lipm_mpc_problem.py": ["tests/test_lipm_mpc.py"],
     "lipm_mpc.py": ["tests/test_lipm_mpc.py"],
@@ -33,6 +33,8 @@ FIRST = {
     "scenario.py": ["tests/test_scenario.py"],
     "contact_mode.py": ["tests/test_contact_mode.py"],
     "compare.py": ["tests/test_compare.py"],
+    "registry.py": ["tests/test_scenario.py"],
+    "stand.py": ["tests/test_qp_controller.py"],
 }
 
 

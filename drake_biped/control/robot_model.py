@@ -1,0 +1,134 @@
+"""The controller's view of the robot: dynamics and kinematics of one state, in the plane.
+
+`RobotModel.evaluate(x)` fills a `RobotSnapshot` from the controller's own plant and context:
+the terms of eq. (1) (D = M, H = bias, B) and the planar kinematics every output and contact
+constraint needs. Planar quantities keep Drake's world components: translations (x, z) and the
+angular component about +y (`wy`); planar angles (pitch) turn about -y like every joint of the
+model, so a pitch rate is -wy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from drake_biped.model_params import LEGS
+from drake_biped.plant import SOLE_FRAMES, effort_limits, make_control_plant, robot_indices
+
+# Rows of Drake's 6-row spatial Jacobians / accelerations that the plane keeps: (vx, vz, wy).
+PLANAR_ROWS = np.array([3, 5, 1])
+
+
+@dataclasses.dataclass
+class SoleKinematics:
+    """A sole frame's pose, Jacobian and bias acceleration in the plane."""
+
+    pose: np.ndarray  # (x [m], z [m], pitch [rad] about -y)
+    J: np.ndarray  # (3, nv): rows vx, vz, wy of the sole frame origin
+    Jdot_v: np.ndarray  # (3,): bias acceleration (vx, vz, wy)
+
+
+@dataclasses.dataclass
+class RobotSnapshot:
+    """Everything a controller tick needs about one state x = (q, v)."""
+
+    q: np.ndarray
+    v: np.ndarray
+    M: np.ndarray  # (nv, nv) mass matrix D(q) of eq. (1)
+    bias: np.ndarray  # (nv,) H(q, v) of eq. (1): Coriolis minus gravity generalized forces
+    com: np.ndarray  # (x, z) [m]
+    J_com: np.ndarray  # (2, nv)
+    com_Jdot_v: np.ndarray  # (2,)
+    torso_pitch: float  # [rad] about -y
+    torso_pitch_rate: float  # [rad/s]
+    soles: dict[str, SoleKinematics]
+    J_soles: np.ndarray  # (6, nv): the soles' J rows, left then right (soles[...].J are views)
+    Jdot_v_soles: np.ndarray  # (6,)
+
+    def contact_rows(self, stance: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """(J, Jdot_v) of the supporting soles, stacked in `stance` order."""
+        if stance == LEGS:
+            return self.J_soles, self.Jdot_v_soles
+        J = np.vstack([self.soles[leg].J for leg in stance])
+        return J, np.concatenate([self.soles[leg].Jdot_v for leg in stance])
+
+
+class RobotModel:
+    """Evaluates `RobotSnapshot`s with a private plant and context built from `model`.
+
+    Args:
+        model: the model file (package URL or path) the simulation uses.
+    """
+
+    def __init__(self, model: str):
+        self.plant: MultibodyPlant = make_control_plant(model)
+        self.context = self.plant.CreateDefaultContext()
+        self.indices = robot_indices(self.plant)
+        self.B = self.plant.MakeActuationMatrix()
+        self._world = self.plant.world_frame()
+        self._soles = {leg: self.plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in LEGS}
+        self._torso_pitch_q = self.indices.base_pitch
+        self._torso_pitch_v = self.plant.GetJointByName("base").velocity_start() + 2
+        self._origin = np.zeros(3)
+        self._torso_pitch_row = np.zeros(self.indices.nv)
+        self._torso_pitch_row[self._torso_pitch_v] = 1.0
+        self._leg_q = {leg: self.indices.joint_q[3 * k : 3 * k + 3] for k, leg in enumerate(LEGS)}
+
+    @property
+    def nv(self) -> int:
+        return self.indices.nv
+
+    def torque_limits(self, limit: float | None = None) -> np.ndarray:
+        """|u| bounds per actuator [N m]: `limit` for all, or (None) the model's effort limits."""
+        if limit is not None:
+            return np.full(self.indices.nu, float(limit))
+        return effort_limits(self.plant)
+
+    def evaluate(self, state: np.ndarray) -> RobotSnapshot:
+        plant, ctx, world, kV = self.plant, self.context, self._world, JacobianWrtVariable.kV
+        nq = self.indices.nq
+        q, v = state[:nq], state[nq:]
+        plant.SetPositionsAndVelocities(ctx, state)
+        M = plant.CalcMassMatrix(ctx)
+        bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+        com = plant.CalcCenterOfMassPositionInWorld(ctx)
+        J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)
+        com_bias = plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)
+        soles = {}
+        # Both soles' rows in one array ([left; right]), so double support needs no stacking.
+        J_soles = np.empty((3 * len(LEGS), self.indices.nv))
+        Jdv_soles = np.empty(3 * len(LEGS))
+        for k, (leg, frame) in enumerate(self._soles.items()):
+            rows = slice(3 * k, 3 * k + 3)
+            J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._origin, world, world)
+            Ab = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._origin, world, world)
+            p = plant.CalcPointsPositions(ctx, frame, self._origin, world)
+            J_soles[rows] = J[PLANAR_ROWS]
+            Jdv_soles[rows] = Ab.get_coeffs()[PLANAR_ROWS]
+            # Every joint turns about -y: a sole's pitch is the sum of the angles above it.
+            hip, knee, ankle = self._leg_q[leg]
+            pitch = q[self._torso_pitch_q] + q[hip] + q[knee] + q[ankle]
+            soles[leg] = SoleKinematics(
+                pose=np.array([p[0, 0], p[2, 0], pitch]), J=J_soles[rows], Jdot_v=Jdv_soles[rows]
+            )
+        return RobotSnapshot(
+            q=q,
+            v=v,
+            M=M,
+            bias=bias,
+            com=com[::2],
+            J_com=J_com[::2],
+            com_Jdot_v=com_bias[::2],
+            torso_pitch=float(q[self._torso_pitch_q]),
+            torso_pitch_rate=float(v[self._torso_pitch_v]),
+            soles=soles,
+            J_soles=J_soles,
+            Jdot_v_soles=Jdv_soles,
+        )
+
+    def torso_pitch_jacobian(self) -> np.ndarray:
+        """The (constant) Jacobian row of the torso's pitch; do not modify."""
+        return self._torso_pitch_row

@@ -1,0 +1,355 @@
+"""The unified QP of eq. 37: LIPM-MPC pattern generation and the RES-CLF-QP in one QP.
+
+Decision variables [u; U; delta]: the joint torques u [N m] (nu), the MPC's ZMP rates U [m/s]
+over its N samples and the CLF relaxation delta (the solver works in other coordinates of U:
+see Conditioning). The blocks are the two problems the project already builds, embedded as they
+are:
+
+    min  1/2 z' diag(H_CLF, H_p, p) z + [f_CLF; f_p; p_1]' z                 (eq. 37, cost)
+    s.t. CLF-QP rows over [u; delta]   (ClfQp.assemble: eq. 33, torque, wrench rows, eq. 21)
+         MPC rows over U               (build_mpc_problem: ZMP bounds eq. 28, r = 0 or the
+                                        terminal equalities)
+         (z0/g)(L_f^2 x_c + L_f L_g x_c u) - x_c = -x_z                       (synthesis, eq. 25)
+
+H_CLF, f_CLF and p come from `ClfQp.assemble` with COM x dropped from the CLF outputs (the
+chapter's first change: COM x is planned, not tracked); H_p, f_p from `build_mpc_problem`. The
+MPC's initial state is [x_c, xdot_c] of the full model (measured) and the LIPM's own ZMP x_z0 (the
+chapter's third change: no ZMP feedback), which the caller keeps and advances by one control tick
+with U_0 after each solve (`UnifiedQpSolution.next_zmp_state`).
+
+Which x_z enters the synthesis equality (`SYNTHESIS_ZMP`). The LIPM's acceleration at t0,
+omega^2 (x_c - x_z0), does not depend on U under zero-order hold, so eq. 37 read with the current
+ZMP state decouples into two QPs; the chapter says the equality lets "the pattern generation plan
+the COM with the acceleration feedback from full dynamics", which needs U in it. We take the
+LIPM's ZMP one control tick h ahead,
+
+    x_z = x_z0 + h U_0     ("next_tick", default),
+
+the value the LIPM's ZMP state takes at the next tick, when the held torques act: the full model
+is asked for the acceleration the LIPM has over that tick, time-consistently, and U_0 is coupled
+to u (weakly, with weight h). The alternatives are options for comparison: "current" (x_z0, no
+coupling) and "first_sample" (x_z1 = x_z0 + dT U_0, the first predicted sample of eq. 27, the
+literal reading of X_z). The last asks the full model now for the acceleration of a ZMP dT = 0.1 s
+ahead of the LIPM's own state: on the LIPM alone, re-planned every 1 ms, that loop leaves the
+MPC's feasible set within 7-10 s of walking, and AMBER 3 falls at 7.9 s; "next_tick" and
+"current" walk to the end, alike (README, "Unified QP vs separate MPC + CLF-QP").
+
+"source" is the authors' MATLAB (calcEOM_Case8_1_bc.m, case 'QP-OCLF'): its synthesis row
+[0, LgLf_xcomA, 9.81/y0(2), 0 ...] = -LfLf_xcomA + 9.81/y0(2) x_c puts the first ZMP rate U_1
+[m/s] where the ZMP [m] belongs, xddot_c = omega^2 (x_c - U_1), and its MPC starts from
+plan_IC = [x_c; xdot_c; x_c], the ZMP state set to the COM every tick. Here: x_z0 = x_c (the
+caller's ZMP state is ignored) and x_z = x_z0 + (1 s) U_0, a lead of SOURCE_ZMP_LEAD = 1 s
+(against h = 1 ms for next_tick and dT = 0.1 s for first_sample), so xddot_c = -omega^2 (1 s) U_0.
+(The source's x_c is measured from an output offset y0(1) and its slot holds U_1 alone; keeping
+x_z0 makes the reading independent of that origin.)
+
+Conditioning. The solver sees the MPC block in ZMP coordinates y = B_z U (the predicted ZMP
+samples less their free response, X_z = zmp_offset + y), an invertible change of variables
+(B_z = dT x lower-triangular ones, so U = B_z^-1 y is a difference of neighbours) that leaves the
+optimum unchanged: the ZMP bounds of eq. 28 become bounds on y, the equalities A_eq B_z^-1, and
+H_p becomes B_z^-T H_p B_z^-1 = tridiagonal + the rank-one soft COM-goal term
+2 w_goal (zeta_row B_z^-1)' (zeta_row B_z^-1) of lipm_mpc_problem.py, which is lifted into one
+more variable g = zeta_row U with cost w_goal g^2 (checked at construction; the dense block is
+kept if the MPC's cost ever stops having this form). The dense lower-triangular ZMP rows and the
+dense Hessian are what made the interior-point factorization fill in: Clarabel takes ~1.1 ms a
+solve in U, ~0.4 ms in these coordinates; a warm-started OSQP converges in tens of iterations
+instead of thousands. The synthesis row is kept in the chapter's form (units of m, like the ZMP
+rows); the cost blocks keep the chapter's relative weight 1. Warm starts are kept in the
+solver's coordinates [u; y; delta; g] (`layout`); they serve OSQP only (Drake's Clarabel
+ignores the initial guess).
+"""
+
+import dataclasses
+
+import numpy as np
+
+from drake_biped.control.clf_qp import (
+    ClfProblem,
+    ClfQp,
+    ClfQpBlocks,
+    ClfQpConfig,
+    ClfQpSolution,
+    ClfTerm,
+    solver_options,
+)
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.qp import ParametricQp, QpResult
+from drake_biped.control.qp_layout import QpLayout
+from drake_biped.control.robot_model import RobotSnapshot
+from drake_biped.model_params import LEGS
+from drake_biped.planning.gait import GaitSchedule
+from drake_biped.planning.lipm_mpc_problem import (
+    MpcConfig,
+    MpcProblem,
+    MpcStructure,
+    build_mpc_problem,
+)
+
+SYNTHESIS_ZMP = ("next_tick", "current", "first_sample", "source")
+# tau of x_z = x_z0 + tau U_0 for the "source" reading [s]: U_0 [m/s] stands in the ZMP's slot.
+SOURCE_ZMP_LEAD = 1.0
+# CLF outputs per contact mode with COM x removed: COM z and torso pitch, plus the swing sole's
+# x, z and pitch in single support.
+UNIFIED_MODES: dict[tuple[str, ...], int] = {BOTH: 2, **{(leg,): 5 for leg in LEGS}}
+
+
+@dataclasses.dataclass
+class UnifiedQpBlocks:
+    """The unified QP of one tick: min 1/2 z'Hz + f'z, lb <= A z <= ub, A_eq z = b_eq."""
+
+    H: np.ndarray
+    f: np.ndarray
+    A: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    A_eq: np.ndarray
+    b_eq: np.ndarray
+    clf: ClfQpBlocks  # the CLF-QP's blocks (arrays reused by the next tick)
+    mpc: MpcProblem
+    zmp_lead: float  # tau of x_z = x_z0 + tau U_0 [s]
+
+
+@dataclasses.dataclass
+class UnifiedQpSolution:
+    """A solved tick.
+
+    Attributes:
+        u: torques [N m]; U: the MPC's ZMP rates [m/s]; delta: the CLF relaxation.
+        clf: the CLF part as a ClfQpSolution (wrenches, V, v_dot).
+        zmp: the synthesis x_z [m], the ZMP the full model is asked to realize.
+        com_accel: the full model's planned COM x acceleration [m/s^2].
+        lipm_accel: omega^2 (x_c - x_z) [m/s^2] (equal to com_accel at a solution).
+        next_zmp_state: the LIPM's ZMP at the next tick, x_z0 + h U_0 [m].
+        mpc: the MPC problem of this tick (its predict(U) gives the plan).
+        result: the solver's result; ok: solved, finite and inside the ZMP bounds.
+    """
+
+    u: np.ndarray
+    U: np.ndarray
+    delta: float
+    clf: ClfQpSolution
+    zmp: float
+    com_accel: float
+    lipm_accel: float
+    next_zmp_state: float
+    mpc: MpcProblem
+    result: QpResult
+    ok: bool
+
+    @property
+    def V(self) -> float:
+        """The output CLF's value."""
+        return self.clf.V
+
+
+class UnifiedQp:
+    """Eq. 37 for one robot: one ParametricQp per contact mode, built once, updated every tick.
+
+    Args:
+        clf_config: the CLF-QP's gains and limits (its solver solves the unified QP).
+        B: the actuation matrix (nv, nu).
+        mpc_config: the LIPM-MPC's parameters (z0, dT, N, weights, terminal constraints).
+        schedule: the walk (ZMP bounds and references of the MPC).
+        control_period: h, the control tick [s] (the LIPM's ZMP advances by h U_0 per tick).
+        synthesis_zmp: which x_z enters the synthesis equality, one of SYNTHESIS_ZMP.
+        terms: further CLF terms of the embedded CLF-QP (each brings its slack column).
+        torque_limits: |u| bounds per actuator [N m] (default clf_config.torque_limit).
+    """
+
+    def __init__(
+        self,
+        clf_config: ClfQpConfig,
+        B: np.ndarray,
+        mpc_config: MpcConfig,
+        schedule: GaitSchedule,
+        control_period: float,
+        synthesis_zmp: str = "next_tick",
+        terms: tuple[ClfTerm, ...] = (),
+        torque_limits: np.ndarray | None = None,
+    ):
+        if not control_period > 0:
+            raise ValueError(f"control_period must be positive [s], got {control_period}")
+        if synthesis_zmp not in SYNTHESIS_ZMP:
+            raise ValueError(
+                f"synthesis_zmp must be one of {', '.join(SYNTHESIS_ZMP)}, got {synthesis_zmp!r}"
+            )
+        self.clf_config, self.mpc_config, self.schedule = clf_config, mpc_config, schedule
+        self.control_period = control_period
+        self.synthesis_zmp = synthesis_zmp
+        leads = {
+            "next_tick": control_period,
+            "current": 0.0,
+            "first_sample": mpc_config.dt,
+            "source": SOURCE_ZMP_LEAD,
+        }
+        self.zmp_lead = leads[synthesis_zmp]  # tau of x_z = x_z0 + tau U_0 [s]
+        walk_zmp = (schedule.config.zmp_back, schedule.config.zmp_front)
+        self.clf = ClfQp(clf_config, B, UNIFIED_MODES, terms, torque_limits, walk_zmp)
+        self.structure = s = MpcStructure(mpc_config)
+        self.nu, self.N = B.shape[1], mpc_config.horizon_steps
+        self.omega2 = mpc_config.omega**2
+        self._T_inv, H_y, lift_row = _zmp_coordinates(s, mpc_config.w_goal)
+        self._T_inv_t = np.ascontiguousarray(self._T_inv.T)  # f_y = B_z^-T f_p each tick
+        self.lifted = lift_row is not None
+        # Solver columns [u; y; the CLF terms' slacks; g], g only when lifted. The CLF-QP's
+        # blocks are embedded by name (`_clf_cols`: its columns in this layout).
+        slacks = [(name, 1) for name in self.clf.layout.names if name != "u"]
+        self.layout = QpLayout([("u", self.nu), ("y", self.N), *slacks, ("g", int(self.lifted))])
+        self.num_vars = self.layout.size
+        self._clf_cols = self.clf.layout.indices_in(self.layout)
+        self._clf_ix = np.ix_(self._clf_cols, self._clf_cols)
+
+        self._num_clf_rows: dict[tuple[str, ...], int] = {}
+        self._qps: dict[tuple[str, ...], ParametricQp] = {}
+        self._arrays: dict[tuple[str, ...], UnifiedQpBlocks] = {}
+        n, y = self.num_vars, self.layout["y"]
+        for stance in UNIFIED_MODES:
+            num_clf = self._num_clf_rows[stance] = self.clf.num_rows(stance)
+            num_ineq = num_clf + self.N
+            num_eq = s.num_eq + int(self.lifted) + 1
+            self._qps[stance] = ParametricQp(
+                n, num_ineq, num_eq, clf_config.solver, "z", solver_options(clf_config)
+            )
+            H = np.zeros((n, n))
+            H[y, y] = H_y  # constant
+            A = np.zeros((num_ineq, n))
+            A[num_clf:, y] = np.eye(self.N)  # the ZMP rows (eq. 28): bounds on y
+            A_eq = np.zeros((num_eq, n))
+            A_eq[: s.num_eq, y] = s.A_eq @ self._T_inv  # r = 0 or the terminal rows, constant
+            if self.lifted:
+                g = self.layout.index("g")
+                H[g, g] = 2.0 * mpc_config.w_goal
+                A_eq[s.num_eq, y], A_eq[s.num_eq, g] = lift_row, -1.0  # g = zeta_row U
+            # The synthesis row's y columns: tau U_0 = tau (B_z^-1 y)_0 (its u columns vary).
+            A_eq[-1, y] = self.zmp_lead * self._T_inv[0]
+            self._arrays[stance] = UnifiedQpBlocks(
+                H=H,
+                f=np.zeros(n),
+                A=A,
+                lb=np.zeros(num_ineq),
+                ub=np.zeros(num_ineq),
+                A_eq=A_eq,
+                b_eq=np.zeros(num_eq),
+                clf=None,
+                mpc=None,
+                zmp_lead=self.zmp_lead,
+            )
+
+    def assemble(
+        self, snap: RobotSnapshot, problem: ClfProblem, t: float, zmp_state: float
+    ) -> UnifiedQpBlocks:
+        """The coefficients of eq. 37 at time t [s], in the solver's coordinates (arrays reused
+        by the next call).
+
+        Args:
+            snap: the robot's state, evaluated.
+            problem: the CLF-QP's stance, outputs (without COM x) and caps.
+            t: the time [s], the MPC's t0.
+            zmp_state: the LIPM's ZMP x_z0 at t [m] (the MPC's own state; replaced by the COM
+                for the "source" reading, `initial_zmp`).
+        """
+        stance = problem.stance
+        if stance not in self._arrays:
+            raise ValueError(f"unknown contact mode {stance}: choose one of {list(UNIFIED_MODES)}")
+        blocks = self._arrays[stance]
+        nu, y, c = self.nu, self.layout["y"], self._clf_cols
+        clf = self.clf.assemble(snap, problem)
+        m = self._num_clf_rows[stance]  # the CLF-QP's rows come first
+        zmp_state = self.initial_zmp(snap, zmp_state)
+        J_x = snap.J_com[0]
+        x0 = np.array([snap.com[0], J_x @ snap.v, zmp_state])
+        mpc = build_mpc_problem(self.structure, self.schedule, t, x0)
+        if mpc.A_ineq is not self.structure.B_z:
+            raise RuntimeError("build_mpc_problem's ZMP rows are no longer B_z: update UnifiedQp")
+
+        H, f = blocks.H, blocks.f
+        H[self._clf_ix] = clf.H
+        f[c], f[y] = clf.f, self._T_inv_t @ mpc.f
+
+        A, lb, ub = blocks.A, blocks.lb, blocks.ub
+        A[:m, c] = clf.A
+        lb[:m], ub[:m] = clf.lb, clf.ub
+        lb[m:], ub[m:] = mpc.lb, mpc.ub  # lb <= B_z U = y <= ub
+
+        # Synthesis (eq. 37, last row; eq. 25): the full model's COM x acceleration,
+        # J_x v_dot + Jdot_v_x = J_x V_u u + J_x V_0 + Jdot_v_x, equals omega^2 (x_c - x_z),
+        # x_z = x_z0 + tau U_0; in the chapter's units (m), divided by omega^2:
+        #   (1/omega^2) J_x V_u u + tau U_0 = x_c - x_z0 - (1/omega^2)(J_x V_0 + Jdot_v_x).
+        dyn = clf.dynamics
+        blocks.A_eq[-1, :nu] = (J_x @ dyn.V_u) / self.omega2
+        n_mpc = self.structure.num_eq
+        blocks.b_eq[:n_mpc] = mpc.b_eq
+        blocks.b_eq[-1] = (
+            snap.com[0] - zmp_state - (J_x @ dyn.V_0 + snap.com_Jdot_v[0]) / self.omega2
+        )
+        blocks.clf, blocks.mpc = clf, mpc
+        return blocks
+
+    def solve(
+        self,
+        snap: RobotSnapshot,
+        problem: ClfProblem,
+        t: float,
+        zmp_state: float,
+        initial_guess: np.ndarray | None = None,
+    ) -> UnifiedQpSolution:
+        """One tick of eq. 37 (arguments as in `assemble`; initial_guess: the last solution's
+        `result.x`, in the solver's coordinates; used by OSQP only, Clarabel ignores it)."""
+        blocks = self.assemble(snap, problem, t, zmp_state)
+        qp = self._qps[problem.stance]
+        qp.update(blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub, blocks.A_eq, blocks.b_eq)
+        result = qp.solve(initial_guess)
+        return self.solution(blocks, result, snap, self.initial_zmp(snap, zmp_state))
+
+    def initial_zmp(self, snap: RobotSnapshot, zmp_state: float) -> float:
+        """The MPC's initial ZMP x_z0: the LIPM's own (`zmp_state`), or the COM for "source"."""
+        return float(snap.com[0]) if self.synthesis_zmp == "source" else zmp_state
+
+    def solution(
+        self, blocks: UnifiedQpBlocks, result: QpResult, snap: RobotSnapshot, zmp_state: float
+    ) -> UnifiedQpSolution:
+        """Splits `result` into its parts and checks it (finite, MPC's ZMP inside its bounds)."""
+        x = result.x
+        y = x[self.layout["y"]]
+        U = self._T_inv @ y
+        clf = blocks.clf.solution(result, x[self._clf_cols])
+        mpc = blocks.mpc
+        zmp = zmp_state + blocks.zmp_lead * U[0]
+        ok = result.ok and bool(np.all(np.isfinite(x)))
+        if ok:  # the predicted ZMP X_z = zmp_offset + y inside its bounds (eq. 28)
+            X_z = mpc.zmp_offset + y
+            tol = self.mpc_config.bound_tolerance
+            ok = bool(np.all(X_z >= mpc.zmp_lo - tol) and np.all(X_z <= mpc.zmp_hi + tol))
+        return UnifiedQpSolution(
+            u=clf.u,
+            U=U,
+            delta=clf.delta,
+            clf=clf,
+            zmp=float(zmp),
+            com_accel=float(snap.J_com[0] @ clf.v_dot + snap.com_Jdot_v[0]),
+            lipm_accel=self.omega2 * (float(snap.com[0]) - float(zmp)),
+            next_zmp_state=float(zmp_state + self.control_period * U[0]),
+            mpc=mpc,
+            result=result,
+            ok=ok,
+        )
+
+
+def _zmp_coordinates(
+    structure: MpcStructure, w_goal: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """(B_z^-1, H_y, lift_row) of the MPC block in y = B_z U (see Conditioning).
+
+    H_y is B_z^-T (H_p - 2 w_goal zeta' zeta) B_z^-1 with the rank-one COM-goal term lifted out
+    (lift_row = zeta_row B_z^-1, g = lift_row y), when what is left is tridiagonal; otherwise the
+    dense B_z^-T H_p B_z^-1 and lift_row None.
+    """
+    T_inv = np.linalg.inv(structure.B_z)
+    dense = T_inv.T @ structure.H @ T_inv
+    goal = 2.0 * w_goal * np.outer(structure.zeta_row, structure.zeta_row)
+    rest = T_inv.T @ (structure.H - goal) @ T_inv
+    band = np.abs(np.subtract.outer(np.arange(len(rest)), np.arange(len(rest)))) <= 1
+    if w_goal > 0 and np.max(np.abs(rest[~band])) <= 1e-9 * np.max(np.abs(rest)):
+        rest = np.where(band, rest, 0.0)
+        return T_inv, 0.5 * (rest + rest.T), structure.zeta_row @ T_inv
+    return T_inv, 0.5 * (dense + dense.T), None

@@ -1,0 +1,61 @@
+"""Standing in double support: the COM held where it started, the torso upright."""
+
+import dataclasses
+
+import numpy as np
+
+from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.robot_model import RobotModel
+from drake_biped.tasks.base import Plan, Task, Tick
+
+STAND_TRACKED = ("com_x", "com_z", "torso_pitch")
+
+
+@dataclasses.dataclass
+class Stand:
+    """Stand in double support, the COM held where it started (tasks/stand.py)."""
+
+
+COM_MEMORY = (("com0_x", np.nan), ("com0_z", np.nan))  # the COM at the first tick [m]
+
+
+def capture_com(task: Task, tick: Tick) -> tuple[float, float]:
+    """The COM at the first tick, kept in the task's memory (COM_MEMORY), (x, z) [m]."""
+    x0 = task.mem(tick, "com0_x")
+    if np.isnan(x0):
+        x0, z0 = tick.snap.com
+        task.set_mem(tick, "com0_x", x0)
+        task.set_mem(tick, "com0_z", z0)
+        return float(x0), float(z0)
+    return x0, task.mem(tick, "com0_z")
+
+
+class StandTask(Task):
+    """Tracks COM x and z (held at their values at the first tick) and the torso's pitch (0)
+    with both soles supporting: the RES-CLF-QP of eqs. 31-35 in double support."""
+
+    tracked = STAND_TRACKED
+    memory = COM_MEMORY
+
+    def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
+        self.robot = robot
+        self.qp = ClfQp(
+            config, robot.B, {BOTH: 3}, torque_limits=robot.torque_limits(config.torque_limit)
+        )
+        return self.qp.layout.size
+
+    def plan(self, tick: Tick) -> Plan:
+        x0, z0 = capture_com(self, tick)
+        outputs = (
+            OutputBuilder(self.robot, tick.snap)
+            .com_x((x0, 0.0, 0.0))
+            .com_z((z0, 0.0, 0.0))
+            .torso_pitch((0.0, 0.0, 0.0))
+            .build()
+        )
+        return Plan(ClfProblem(BOTH, outputs))
+
+    def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
+        return self.qp.solve(tick.snap, plan.problem, warm)
