@@ -4,29 +4,26 @@ python apps/simulate.py --scenario diagrams/stand.yaml [--output DIR]
     [--visualize meshcat|meldis|none] [--duration S]
 """
 
-import argparse
 import dataclasses
 import sys
 from pathlib import Path
 
+from drake_biped import cli
 from drake_biped.diagram import VISUALIZE_CHOICES
 from drake_biped.run import run_scenario
-from drake_biped.scenario import ScenarioError, load_scenario
+from drake_biped.scenario import load_scenario, validate
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", required=True, help="a scenario YAML file (diagrams/)")
     parser.add_argument("--output", type=Path, help="run directory (default results/<name>/)")
     parser.add_argument("--visualize", choices=VISUALIZE_CHOICES, default="none")
     parser.add_argument("--duration", type=float, help="override the scenario's duration [s]")
     args = parser.parse_args(argv)
-    try:
-        scenario = load_scenario(args.scenario)
-    except ScenarioError as e:
-        parser.exit(2, f"error: {e}\n")
+    scenario = load_scenario(args.scenario)
     if args.duration is not None:
-        scenario = dataclasses.replace(scenario, duration=args.duration)
+        scenario = validate(dataclasses.replace(scenario, duration=args.duration), "--duration")
     output = args.output or Path("results") / scenario.name
 
     meshcat = None
@@ -52,4 +49,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

@@ -23,6 +23,7 @@ from pydrake.multibody.plant import (
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import DiagramBuilder
 
+from drake_biped.cli import UserInputError, one_line
 from drake_biped.model_params import FRICTION, JOINTS, LEGS
 
 PACKAGE_NAME = "drake_biped"
@@ -34,7 +35,7 @@ FOOT_BODIES = {leg: f"{leg}_foot" for leg in LEGS}
 SOLE_FRAMES = {leg: f"{leg}_sole" for leg in LEGS}
 
 
-class ModelFileError(FileNotFoundError):
+class ModelFileError(UserInputError, FileNotFoundError):
     """The model file named by a scenario does not exist or is not an AMBER 3 model."""
 
 
@@ -65,7 +66,13 @@ def _parse_robot(plant: MultibodyPlant, model: str) -> ModelInstanceIndex:
     path = resolve_model(model)
     parser = Parser(plant)
     parser.package_map().AddMap(make_package_map())
-    (instance,) = parser.AddModels(str(path))
+    try:
+        instances = parser.AddModels(str(path))
+    except RuntimeError as e:  # Drake's parser reports a malformed file as a RuntimeError
+        raise ModelFileError(f"model file {str(path)!r} is not a valid model: {one_line(e)}") from e
+    if len(instances) != 1:
+        raise ModelFileError(f"model file {str(path)!r} holds {len(instances)} models, not 1")
+    (instance,) = instances
     missing = [name for name in JOINT_NAMES if not plant.HasJointNamed(name, instance)] + [
         name for name in SOLE_FRAMES.values() if not plant.HasFrameNamed(name, instance)
     ]

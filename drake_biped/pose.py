@@ -7,11 +7,12 @@ import math
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
+from drake_biped.cli import UserInputError
 from drake_biped.model_params import LEGS
 from drake_biped.plant import SOLE_FRAMES, robot_indices
 
 
-class PoseError(ValueError):
+class PoseError(UserInputError):
     """The requested pose cannot be reached by the legs."""
 
 
@@ -88,6 +89,6 @@ def standing_pose(
             break
         x0, x1, e0 = x1, x1 - e1 * (x1 - x0) / (e1 - e0), e1
         e1 = com_error(x1)
-    if abs(e1) > 1e-6:
+    if not abs(e1) <= 1e-6:  # also a NaN input
         raise PoseError(f"no hip position puts the COM {com_ahead_of_ankle} m ahead of the ankles")
     return pose(x1)

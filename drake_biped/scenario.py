@@ -11,19 +11,22 @@ import dataclasses
 import typing
 from pathlib import Path
 
+import yaml
 from pydrake.common.yaml import yaml_load, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 from pydrake.visualization import VisualizationConfig
 
+from drake_biped.cli import UserInputError, one_line
 from drake_biped.control.clf_qp import ClfQpConfig
 from drake_biped.control.qp import QP_SOLVERS
-from drake_biped.plant import DEFAULT_MODEL, ModelFileError, resolve_model
+from drake_biped.plant import DEFAULT_MODEL, ModelFileError, make_control_plant
+from drake_biped.pose import PoseError, standing_pose
 from drake_biped.tasks.registry import TaskConfig, check_task
 from drake_biped.tasks.stand import Stand
 
 
-class ScenarioError(ValueError):
+class ScenarioError(UserInputError):
     """A scenario file is malformed: the message names the file and the key or value at fault."""
 
 
@@ -203,9 +206,14 @@ def validate(scenario: Scenario, source: str) -> Scenario:
     if not scenario.duration > 0:
         raise ScenarioError(f"{source}: duration must be positive, got {scenario.duration}")
     try:
-        resolve_model(scenario.model)
+        plant = make_control_plant(scenario.model)  # parses the file: a bad model fails here
     except ModelFileError as e:
         raise ScenarioError(f"{source}: model: {e}") from e
+    pose = scenario.initial_pose
+    try:
+        standing_pose(plant, pose.hip_height, pose.com_ahead_of_ankle, pose.ankle_x)
+    except PoseError as e:
+        raise ScenarioError(f"{source}: initial_pose: {e}") from e
     return scenario
 
 
@@ -221,8 +229,10 @@ def load_scenario(path: str | Path) -> Scenario:
 def load_scenario_string(text: str, source: str = "<string>", default_name: str = "") -> Scenario:
     try:
         raw = yaml_load(data=text) or {}
-    except RuntimeError as e:
-        raise ScenarioError(f"{source}: not valid YAML: {e}") from e
+    except (RuntimeError, yaml.YAMLError) as e:
+        raise ScenarioError(f"{source}: not valid YAML: {one_line(e)}") from e
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{source}: a scenario is a mapping of keys (name:, task:, ...)")
     try:
         _check_keys(raw, Scenario, "")
     except ScenarioError as e:
