@@ -3,7 +3,7 @@
     plant + scene graph  <-  controller (QpController + the scenario's task; the task's own
                              systems, e.g. the separate LIPM-MPC planner: tasks/registry.py)
                              <-  state
-    push injector -> plant.applied_spatial_force
+    push injector -> plant.applied_spatial_force (its push_request input exported on demand)
     foot wrench sensor, loggers, visualization
 
 Every subsystem is added by name and wired by port name; the diagram exports `robot_state`,
@@ -28,7 +28,7 @@ from drake_biped.analysis.metrics import SupportGeometry
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.plant import SOLE_FRAMES, add_simulation_plant, sole_extent
 from drake_biped.pose import standing_pose
-from drake_biped.scenario import Scenario
+from drake_biped.scenario import OnDemand, Scenario
 from drake_biped.systems.com_sensor import CenterOfMassSensor
 from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
@@ -117,7 +117,8 @@ def build_diagram(
     )
 
     push = scenario.push
-    if push.force != 0.0:
+    injector = None
+    if push.force != 0.0 or isinstance(push.trigger, OnDemand):
         phase = entry.phase_output
         injector = builder.AddNamedSystem(
             "push_injector",
@@ -127,7 +128,7 @@ def build_diagram(
             injector.GetOutputPort("applied_spatial_force"),
             plant.get_applied_spatial_force_input_port(),
         )
-        if phase is not None:
+        if phase is not None and injector.HasInputPort("phase"):
             builder.Connect(controller.GetOutputPort(phase), injector.GetInputPort("phase"))
 
     sensor = builder.AddNamedSystem("foot_wrench_sensor", FootWrenchSensor(plant, cfg.period))
@@ -146,6 +147,8 @@ def build_diagram(
         "output_tracking": controller.GetOutputPort("output_tracking"),
         "com": com_sensor.GetOutputPort("com"),
     }
+    if injector is not None:  # the force applied now, in every pushed run's log
+        sources["push_force"] = injector.GetOutputPort("push_force")
     # The task's own outputs (the unified QP's LIPM references) and its systems' (the planner's).
     for name, _ in task.outputs:
         sources[name] = controller.GetOutputPort(name)
@@ -169,6 +172,8 @@ def build_diagram(
     builder.ExportOutput(state_port, "robot_state")
     builder.ExportOutput(controller.GetOutputPort("actuation"), "actuation")
     builder.ExportOutput(sensor.GetOutputPort("foot_wrench"), "foot_wrench")
+    if injector is not None and injector.HasInputPort("push_request"):
+        builder.ExportInput(injector.GetInputPort("push_request"), "push_request")
     diagram = builder.Build()
     diagram.set_name(f"drake_biped_{scenario.name}")
 

@@ -3,8 +3,8 @@
 Like Drake's hardware_sim scenarios, a scenario nests Drake's own configs (MultibodyPlantConfig,
 SimulatorConfig, VisualizationConfig) beside the project's. The task is a tagged variant
 (`task: !ZmpWalking {...}`, the variants of tasks/registry.py), the push trigger too (`!AtTime`,
-`!AtPhase`). A key the schema (or the chosen variant) does not know, a value of the wrong type or
-a missing model file fails with `ScenarioError` naming the key path or the file.
+`!AtPhase`, `!OnDemand`). A key the schema (or the chosen variant) does not know, a value of the
+wrong type or a missing model file fails with `ScenarioError` naming the key path or the file.
 """
 
 import dataclasses
@@ -64,11 +64,18 @@ class AtPhase:
 
 
 @dataclasses.dataclass
+class OnDemand:
+    """The push starts on request: each increment of the push injector's `push_request` input
+    (a count, e.g. a live app's clicks) starts one push of `force` for `duration`
+    (systems/push_injector.py)."""
+
+
+@dataclasses.dataclass
 class PushConfig:
-    """A horizontal push on the torso; none when force is 0."""
+    """A horizontal push on the torso; none when force is 0 (unless triggered on demand)."""
 
     force: float = 0.0  # [N], along +x
-    trigger: AtTime | AtPhase = dataclasses.field(default_factory=AtTime)
+    trigger: AtTime | AtPhase | OnDemand = dataclasses.field(default_factory=AtTime)
     duration: float = 0.0  # [s]
     height: float = 0.25  # point of application above the hip [m]
 

@@ -1,8 +1,10 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
 from drake_biped.plant import DEFAULT_MODEL, make_control_plant
-from drake_biped.scenario import AtPhase, AtTime
+from drake_biped.scenario import AtPhase, AtTime, OnDemand
 from drake_biped.systems.push_injector import PushInjector
 
 
@@ -43,3 +45,93 @@ def test_a_phase_trigger_starts_the_push_when_the_phase_is_reached(plant):
     context.SetTime(0.25)  # start + duration: over, whatever the phase does
     (push,) = port.Eval(context)
     assert push.F_Bq_W.translational()[0] == 0.0
+
+
+def _step(injector, context, t):
+    context.SetTime(t)
+    context.SetDiscreteState(injector.EvalUniquePeriodicDiscreteUpdate(context))
+    return injector.GetOutputPort("push_force").Eval(context)[0]
+
+
+def test_set_push_changes_only_the_context(plant):
+    """One system, many pushes: the push is the Context's parameter, reset with the context."""
+    injector = PushInjector(plant, 700.0, AtTime(time=1.0), duration=0.05, height=0.25)
+    context = injector.CreateDefaultContext()
+    injector.set_push(context, -120.0, 0.2, time=0.5)
+    force = injector.GetOutputPort("push_force")
+    for t, expected in ((0.49, 0.0), (0.5, -120.0), (0.69, -120.0), (0.7, 0.0), (1.0, 0.0)):
+        context.SetTime(t)
+        assert force.Eval(context)[0] == expected, t
+        (push,) = injector.GetOutputPort("applied_spatial_force").Eval(context)
+        assert push.F_Bq_W.translational()[0] == expected, t
+    injector.SetDefaultContext(context)  # a reset restores the constructor's push
+    context.SetTime(1.0)
+    assert force.Eval(context)[0] == 700.0
+    with pytest.raises(ValueError, match="time trigger takes time="):
+        injector.set_push(context, 1.0, 0.1, tau=0.2)
+    with pytest.raises(ValueError, match="push duration must be >= 0"):
+        injector.set_push(context, 1.0, -0.1, time=0.2)
+
+
+def test_set_push_on_a_phase_trigger_sets_its_tau(plant):
+    injector = PushInjector(plant, 700.0, AtPhase(tau=0.21), duration=0.05, height=0.25)
+    context = injector.CreateDefaultContext()
+    injector.set_push(context, 50.0, 0.1, tau=0.5)
+    injector.GetInputPort("phase").FixValue(context, [0.4])
+    assert _step(injector, context, 0.1) == 0.0
+    injector.GetInputPort("phase").FixValue(context, [0.5])
+    assert _step(injector, context, 0.2) == 50.0
+    assert injector.start_time(context) == 0.2
+
+
+def test_on_demand_pushes_once_per_increment_of_the_request_count(plant):
+    injector = PushInjector(plant, 0.0, OnDemand(), duration=0.0, height=0.25)
+    assert not injector.HasInputPort("phase")
+    context = injector.CreateDefaultContext()
+    dt = 1 / 128  # checks on a grid exact in binary: no rounding at a push's end
+    injector.set_push(context, 80.0, 10 * dt)
+    assert _step(injector, context, 0.0) == 0.0  # unconnected: no request
+    request = injector.GetInputPort("push_request")
+    request.FixValue(context, [0.0])
+    assert _step(injector, context, 0.1) == 0.0
+    request.FixValue(context, [1.0])  # one click
+    pushed = [_step(injector, context, 0.25 + dt * k) for k in range(40)]
+    # one push of the set impulse (80 N for ten checks), never twice
+    assert pushed[:10] == [80.0] * 10 and pushed[10:] == [0.0] * 30
+    assert injector.requests_served(context) == 1 and injector.start_time(context) == 0.25
+    # two clicks, the second during the first push: queued, then back to back
+    request.FixValue(context, [3.0])
+    pushed = [_step(injector, context, 1.0 + dt * k) for k in range(40)]
+    assert pushed[:20] == [80.0] * 20 and pushed[20:] == [0.0] * 20
+    assert injector.requests_served(context) == 3
+    with pytest.raises(ValueError, match="on_demand trigger takes neither"):
+        injector.set_push(context, 1.0, 0.1, time=0.2)
+
+
+def test_the_diagram_logs_the_applied_force_and_exports_push_request():
+    """An on-demand push in the stand scenario: one click, one logged push of the set force."""
+    from pydrake.systems.analysis import Simulator
+
+    from drake_biped.diagram import build_diagram
+    from drake_biped.scenario import PushConfig, load_scenario
+
+    scenario = load_scenario("diagrams/stand.yaml")
+    scenario = dataclasses.replace(scenario, push=PushConfig(trigger=OnDemand()))
+    built = build_diagram(scenario)
+    simulator = Simulator(built.diagram)
+    context = simulator.get_mutable_context()
+    built.set_initial_state(context)
+    injector = built.diagram.GetSubsystemByName("push_injector")
+    injector.set_push(context, 30.0, 0.02)
+    built.diagram.GetInputPort("push_request").FixValue(context, [0.0])
+    simulator.AdvanceTo(0.03)
+    built.diagram.GetInputPort("push_request").FixValue(context, [1.0])
+    simulator.AdvanceTo(0.1)
+    log = built.loggers["push_force"].FindLog(context)
+    pushed = log.data()[0] != 0.0
+    assert set(log.data()[0]) == {0.0, 30.0}
+    # one push (one run of samples) of 0.02 s, to within the logger's 1 ms sample
+    assert np.count_nonzero(np.diff(pushed.astype(int)) == 1) == 1
+    assert abs(pushed.sum() - 20) <= 1
+    start = injector.start_time(injector.GetMyContextFromRoot(context))
+    assert 0.03 <= start <= 0.031 and log.sample_times()[pushed][0] >= start

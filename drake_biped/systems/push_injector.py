@@ -1,10 +1,24 @@
-"""A horizontal push on the torso, triggered at a time or at a phase of the task."""
+"""A horizontal push on the torso, triggered at a time, at a phase of the task, or on demand."""
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+
+# The numeric parameter's layout: [force N, duration s, trigger value (time s, tau, unused)].
+FORCE, DURATION, TRIGGER = range(3)
+# The discrete state's layout: [start of the current push s (NaN: none yet), requests served].
+START, SERVED = range(2)
+
+
+def trigger_kind(trigger) -> str:
+    """ "time", "phase" or "on_demand" for scenario.AtTime, AtPhase or OnDemand."""
+    if hasattr(trigger, "tau"):
+        return "phase"
+    if hasattr(trigger, "time"):
+        return "time"
+    return "on_demand"
 
 
 class PushInjector(LeafSystem):
@@ -15,21 +29,36 @@ class PushInjector(LeafSystem):
         name: PushInjector
         input_ports:
         - phase (with a phase trigger)
+        - push_request (with an on-demand trigger)
         output_ports:
         - applied_spatial_force
+        - push_force
 
     - phase: the task's phase tau (e.g. the human-inspired rho(theta) of eq. 50); the push
-      starts at the first check (every `period`) that finds tau >= trigger.tau.
+      starts at the first check (every `period`) that finds tau >= the trigger's tau.
+    - push_request: a count of requests (size 1; e.g. button clicks of a live app). A push
+      starts at the first check (every `period`) after the count exceeds the requests served,
+      one push per increment: a count that stays put never pushes again. A request that
+      arrives during a push is queued: it starts at the first check after that push ends (a
+      jump of the count by k gives k pushes, back to back). Unconnected or unfixed: no request.
     - applied_spatial_force: a list of ExternallyAppliedSpatialForce for the plant's
       `applied_spatial_force` input (zero force outside the push).
+    - push_force: [fx], the force applied now [N] along world +x (0 outside the push), for
+      the records.
+
+    The push itself lives in the Context, as the numeric parameter [force, duration,
+    trigger value], so one built diagram serves many pushes: reset the context (which also
+    resets the parameter to the constructor's values), then `set_push`, then simulate.
+    The kind of trigger (time, phase, on demand) is fixed at construction: it decides the
+    ports.
 
     Args:
         plant: the simulation plant (for the torso's body index).
-        force: the push [N] along world +x (negative pushes backward).
-        trigger: scenario.AtTime (`time` [s]) or scenario.AtPhase (`tau`).
-        duration: how long it lasts [s] (>= 0).
+        force: the default push [N] along world +x (negative pushes backward).
+        trigger: scenario.AtTime (`time` [s]), scenario.AtPhase (`tau`) or scenario.OnDemand.
+        duration: the default duration [s] (>= 0).
         height: the point of application above the hip, in the torso frame [m].
-        period: how often a phase trigger is checked [s].
+        period: how often a phase or a request is checked [s].
     """
 
     def __init__(
@@ -42,39 +71,106 @@ class PushInjector(LeafSystem):
         period: float = 0.001,
     ):
         super().__init__()
-        if duration < 0:
-            raise ValueError(f"a push duration must be >= 0, got {duration}")
-        self._force, self._duration = force, duration
+        _check_duration(duration)
+        self.kind = trigger_kind(trigger)
+        value = {"time": getattr(trigger, "time", np.nan), "phase": getattr(trigger, "tau", 0)}
+        default = [force, duration, float(value.get(self.kind, np.nan))]
+        self._params = self.DeclareNumericParameter(BasicVector(np.array(default, dtype=float)))
         self._body = plant.GetBodyByName("torso").index()
         self._point = np.array([0.0, 0.0, height])
-        self._tau = getattr(trigger, "tau", None)
-        start = np.nan if self._tau is not None else float(trigger.time)
-        self._start = self.DeclareDiscreteState(np.array([start]))  # NaN until triggered
-        if self._tau is not None:
+        self._state = self.DeclareDiscreteState(np.array([np.nan, 0.0]))
+        if self.kind == "phase":
             self._phase = self.DeclareVectorInputPort("phase", 1)
             self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._check_phase)
+        elif self.kind == "on_demand":
+            self._request = self.DeclareVectorInputPort("push_request", 1)
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._check_request)
+        tickets = {self.time_ticket(), self.xd_ticket(), self.all_parameters_ticket()}
         self.DeclareAbstractOutputPort(
             "applied_spatial_force",
             lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-            self._calc,
-            prerequisites_of_calc={self.time_ticket(), self.xd_ticket()},
+            self._calc_spatial,
+            prerequisites_of_calc=tickets,
+        )
+        self.DeclareVectorOutputPort(
+            "push_force", 1, self._calc_force, prerequisites_of_calc=tickets
         )
 
+    def set_push(
+        self,
+        context,
+        force: float,
+        duration: float,
+        time: float | None = None,
+        tau: float | None = None,
+    ) -> None:
+        """Sets the push in `context` (the root context: the diagram's, or this system's own
+        when it stands alone). A time trigger needs `time` [s], a phase trigger `tau`; an
+        on-demand trigger takes neither (requests start it)."""
+        _check_duration(duration)
+        given = {"time": time, "phase": tau}
+        for kind, value in given.items():
+            if (value is not None) != (kind == self.kind):
+                need = {"time": "time=", "phase": "tau=", "on_demand": "neither time= nor tau="}
+                raise ValueError(f"a {self.kind} trigger takes {need[self.kind]}")
+        own = self.GetMyMutableContextFromRoot(context)
+        trigger = given.get(self.kind)
+        values = [force, duration, np.nan if trigger is None else float(trigger)]
+        own.get_mutable_numeric_parameter(0).SetFromVector(np.array(values, dtype=float))
+
+    def push(self, context) -> tuple[float, float, float]:
+        """(force [N], duration [s], trigger value) of this system's `context`."""
+        p = context.get_numeric_parameter(0).value()
+        return float(p[FORCE]), float(p[DURATION]), float(p[TRIGGER])
+
     def start_time(self, context) -> float:
-        """When the push starts [s] (NaN: not triggered yet)."""
-        return context.get_discrete_state(self._start).GetAtIndex(0)
+        """When the latest push starts [s] (NaN: not triggered yet)."""
+        if self.kind == "time":
+            return self.push(context)[2]
+        return context.get_discrete_state(self._state).GetAtIndex(START)
+
+    def requests_served(self, context) -> int:
+        """How many on-demand requests have started (or queued into) a push."""
+        return int(context.get_discrete_state(self._state).GetAtIndex(SERVED))
 
     def _check_phase(self, context, discrete_state) -> EventStatus:
-        if np.isnan(self.start_time(context)) and self._phase.Eval(context)[0] >= self._tau:
-            discrete_state.get_mutable_vector(self._start).SetAtIndex(0, context.get_time())
+        tau = self.push(context)[2]
+        if np.isnan(self.start_time(context)) and self._phase.Eval(context)[0] >= tau:
+            discrete_state.get_mutable_vector(self._state).SetAtIndex(START, context.get_time())
         return EventStatus.Succeeded()
 
-    def _calc(self, context, output):
+    def _check_request(self, context, discrete_state) -> EventStatus:
+        if not self._request.HasValue(context):
+            return EventStatus.Succeeded()
+        served = self.requests_served(context)
+        if self._request.Eval(context)[0] < served + 1:
+            return EventStatus.Succeeded()
+        t, start = context.get_time(), self.start_time(context)
+        if not np.isnan(start) and t < start + self.push(context)[1]:
+            return EventStatus.Succeeded()  # queued until the active push ends
+        state = discrete_state.get_mutable_vector(self._state)
+        state.SetAtIndex(START, t)
+        state.SetAtIndex(SERVED, served + 1)
+        return EventStatus.Succeeded()
+
+    def force_now(self, context) -> float:
+        force, duration, _ = self.push(context)
+        start = self.start_time(context)
+        active = start <= context.get_time() < start + duration  # False while NaN
+        return force if active else 0.0
+
+    def _calc_force(self, context, output):
+        output.SetAtIndex(0, self.force_now(context))
+
+    def _calc_spatial(self, context, output):
         push = ExternallyAppliedSpatialForce()
         push.body_index = self._body
         push.p_BoBq_B = self._point
-        start = self.start_time(context)
-        active = start <= context.get_time() < start + self._duration  # False while NaN
-        fx = self._force if active else 0.0
+        fx = self.force_now(context)
         push.F_Bq_W = SpatialForce(tau=np.zeros(3), f=np.array([fx, 0.0, 0.0]))
         output.set_value([push])
+
+
+def _check_duration(duration: float) -> None:
+    if not duration >= 0:
+        raise ValueError(f"a push duration must be >= 0, got {duration}")
