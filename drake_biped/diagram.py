@@ -53,11 +53,15 @@ class BuiltDiagram:
     planner: LipmMpcPlanner | None = None
     meshcat: Meshcat | None = None
     lcm: DrakeLcm | None = None  # owned here: the diagram's LCM systems point to it
+    initial_velocities: np.ndarray | None = None  # None: at rest
 
     def set_initial_state(self, context: Context) -> None:
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
         self.plant.SetPositions(plant_context, self.initial_positions)
-        self.plant.SetVelocities(plant_context, np.zeros(self.plant.num_velocities()))
+        v0 = self.initial_velocities
+        self.plant.SetVelocities(
+            plant_context, np.zeros(self.plant.num_velocities()) if v0 is None else v0
+        )
 
 
 def initial_pose(plant: MultibodyPlant, scenario: Scenario) -> np.ndarray:
@@ -98,8 +102,11 @@ def build_diagram(
     builder = DiagramBuilder()
     plant, scene_graph, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
 
-    q0 = initial_pose(plant, scenario)
+    q0, v0 = initial_pose(plant, scenario), None
     entry = task_entry(scenario.task)
+    if entry.initial_state is not None:  # the task's own start (a gait's periodic orbit)
+        x0 = entry.initial_state(scenario.task, scenario, plant)
+        q0, v0 = x0[: plant.num_positions()], x0[plant.num_positions() :]
     schedule = make_schedule(plant, q0, scenario.task.gait) if entry.walks else None
     task_context = TaskContext(scenario, plant, q0, schedule)
     cfg = scenario.controller
@@ -184,6 +191,7 @@ def build_diagram(
         loggers=loggers,
         scenario=scenario,
         initial_positions=q0,
+        initial_velocities=v0,
         support=SupportGeometry(*sole_extent(plant, scene_graph)),
         schedule=schedule,
         planner=systems.get("planner"),

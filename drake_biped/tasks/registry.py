@@ -27,6 +27,7 @@ from drake_biped.planning.lipm_mpc import LipmMpc
 from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 from drake_biped.tasks.base import Task
+from drake_biped.tasks.human_walking import HumanWalking, make_human_walking, orbit_start
 from drake_biped.tasks.stand import Stand, StandTask
 from drake_biped.tasks.unified_zmp import UnifiedZmpTask, UnifiedZmpWalking
 from drake_biped.tasks.zmp_tracking import ZmpTrackingTask, ZmpWalking
@@ -65,6 +66,8 @@ class TaskEntry:
             ports by log name).
         phase_output: the controller's output port carrying the task's phase tau (for a push
             triggered by phase), or None.
+        initial_state: the run's initial state x = (q, v) of (task, scenario, plant), or None
+            for the scenario's standing pose at rest.
     """
 
     make: Callable[[object, TaskContext], Task]
@@ -72,6 +75,7 @@ class TaskEntry:
     check: Callable[[object, object], None] = lambda task, scenario: None
     wire: Callable[[object, Wiring], tuple[dict, dict]] = lambda task, wiring: ({}, {})
     phase_output: str | None = None
+    initial_state: Callable[[object, object, MultibodyPlant], np.ndarray] | None = None
 
 
 def com_height(plant: MultibodyPlant, q0: np.ndarray) -> float:
@@ -154,6 +158,12 @@ TASKS: dict[type, TaskEntry] = {
         ),
         walks=True,
         check=_check_unified,
+    ),
+    HumanWalking: TaskEntry(
+        make=lambda task, ctx: make_human_walking(task, ctx.scenario.model),
+        check=lambda task, scenario: make_human_walking(task, scenario.model),
+        phase_output="phase",
+        initial_state=lambda task, scenario, plant: orbit_start(task, scenario.model, plant),
     ),
 }
 

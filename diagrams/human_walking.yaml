@@ -1,0 +1,28 @@
+# Human-inspired walking of AMBER 3 at human scale (set B, 79.8 kg): the RES-CLF-QP with the
+# mixed-relative-degree CLF tracks the hip velocity and the five CWF outputs of the committed PHZD
+# gait (eqs. 5-7, 49-52), from the gait's post-impact state; 30 steps and more.
+name: human_walking
+model: package://drake_biped/amber3_human.urdf
+duration: 18.0  # about 32 steps of the gait's 0.55 s
+plant_config:
+  time_step: 0.001
+  discrete_contact_approximation: lagged
+  contact_model: point
+task: !HumanWalking
+  gait: models/gaits/amber3_human.yaml
+  switching:
+    contact_force: 50.0
+    early_fraction: 0.5
+  zmp_margin: 0.01
+controller:
+  period: 0.001
+  qp:
+    solver: clarabel
+    epsilon: 50.0
+    min_normal_force: 20.0
+    friction: 0.7
+visualization:
+  publish_contacts: false
+  publish_period: 0.04
+metrics:
+  fall_hip_height: 0.6

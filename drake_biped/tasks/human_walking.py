@@ -1,0 +1,211 @@
+"""Human-inspired walking: the RES-CLF-QP tracks the outputs of eq. (50) on a PHZD gait.
+
+Tracked (human_inspired/outputs.py): y1 = p_hip_dot - v_hip (relative degree one) and the five
+y2 = y2^a(q) - y2^d(tau(q), alpha) (relative degree two) with tau(q) = (p_hip(q) - p_hip^+) /
+v_hip, p_hip the linearized hip over the stance ankle. The mixed-relative-degree RES-CLF of
+eqs. (5-7) (control/clf.py) in the CLF-QP of the ZMP half (torque, friction, normal-force and
+sole-ZMP rows, control/clf_qp.py), one supporting sole: the stance's.
+
+No reset map runs: the plant's contact does the impacts. The stance leg switches when the
+measured normal force on the swing sole (FootWrenchSensor) exceeds `contact_force` after
+`early_fraction` of the gait's step time; tau then restarts from the new stance ankle (it is
+a function of the state and the stance leg). Past the step time the targets hold their guard
+values (a late touchdown waits with the swing foot where the gait lands it).
+"""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
+from drake_biped.control.outputs import OutputBuilder, Phase
+from drake_biped.control.robot_model import RobotModel
+from drake_biped.human_inspired.cwf import cwf, cwf_ddot, cwf_dot
+from drake_biped.human_inspired.gait_file import GAITS_DIR, Gait, load_gait
+from drake_biped.human_inspired.geometry import read_geometry
+from drake_biped.human_inspired.impact import impact_map
+from drake_biped.human_inspired.outputs import OUTPUT_NAMES, HumanOutputs, other_leg
+from drake_biped.model_params import LEGS
+from drake_biped.tasks.base import Plan, Task, Tick
+
+REPO_ROOT = GAITS_DIR.parents[1]
+HUMAN_TRACKED = ("hip_velocity", *OUTPUT_NAMES)
+# walking_state port: the phase, the stance leg (index in LEGS), steps taken, last touchdown
+WALKING_STATE = ("tau", "stance", "steps", "touchdown_time")
+
+
+@dataclasses.dataclass
+class HumanSwitching:
+    """When the swing foot's touchdown is confirmed."""
+
+    contact_force: float = 50.0  # measured swing-sole Fz above which it has landed [N]
+    early_fraction: float = 0.5  # a touchdown counts after this fraction of the step time
+
+    def __post_init__(self):
+        if not self.contact_force > 0:
+            raise ValueError("HumanSwitching.contact_force must be positive")
+        if not 0 < self.early_fraction < 1:
+            raise ValueError("HumanSwitching.early_fraction must be in (0, 1)")
+
+
+@dataclasses.dataclass
+class HumanWalking:
+    """Walk a PHZD gait with the human-inspired RES-CLF-QP (tasks/human_walking.py), from the
+    gait's periodic orbit (its post-impact state)."""
+
+    gait: str = "models/gaits/amber3_human.yaml"  # gait file, relative to the repository
+    switching: HumanSwitching = dataclasses.field(default_factory=HumanSwitching)
+    zmp_margin: float = 0.01  # the QP's sole ZMP stays this far inside heel and toe [m]
+
+
+def gait_path(path: str) -> Path:
+    p = Path(path)
+    return p if p.is_absolute() else REPO_ROOT / p
+
+
+def load_task_gait(task: HumanWalking, model: str) -> Gait:
+    """The task's gait, checked against the model (GaitModelError otherwise)."""
+    return load_gait(gait_path(task.gait), model)
+
+
+def periodic_orbit_state(robot: RobotModel, gait: Gait) -> np.ndarray:
+    """x+ of the gait: its guard state through the flat-foot plastic impact and the relabelling
+    (impact.py), stance `gait.stance` flat at x = 0, on the surface of eq. (51) when the gait's
+    PHZD residual is small."""
+    outputs = HumanOutputs(read_geometry(gait.model), robot.indices)
+    params = gait.params
+    guard = outputs.surface_state(gait.step_time, params.v_hip, gait.stance, params)
+    post, _ = impact_map(robot, np.concatenate([guard.q, guard.v]), other_leg(gait.stance))
+    return _stance_at_origin(robot, post, gait.stance)  # the landed sole, now the stance
+
+
+def _stance_at_origin(robot: RobotModel, state: np.ndarray, stance: str) -> np.ndarray:
+    snap = robot.evaluate(state)
+    state = state.copy()
+    state[robot.indices.base_x] -= snap.soles[stance].pose[0]
+    return state
+
+
+class HumanWalkingTask(Task):
+    """Tracks hip velocity and the five CWF outputs of `gait`, switching the stance on a
+    confirmed touchdown.
+
+    - foot_wrench: measured [Fx, Fz, My] of the left and right soles (FootWrenchSensor).
+    - phase: tau [s] (the push injector's phase; registry `phase_output`).
+    - walking_state: WALKING_STATE.
+    - ideal_state: the state on the surface (eq. 51) at the current tau with the hip at v_hip
+      and the stance sole where it is (outputs.surface_state), (q, v).
+
+    Args:
+        gait: the PHZD gait (gait_file.Gait) of the controller's model.
+        switching: the touchdown thresholds.
+        zmp_margin: how far inside heel and toe the QP keeps each sole's ZMP [m].
+    """
+
+    tracked = HUMAN_TRACKED
+    inputs = (("foot_wrench", 3 * len(LEGS)),)
+    memory = (("stance", 0.0), ("steps", 0.0), ("touchdown_time", 0.0))
+
+    def __init__(self, gait: Gait, switching: "HumanSwitching | None" = None, zmp_margin=0.01):
+        self.gait = gait
+        self.params = gait.params
+        self.switching = switching or HumanSwitching()
+        self.zmp_margin = zmp_margin
+        self.memory = (("stance", float(LEGS.index(gait.stance))), *self.memory[1:])
+
+    def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
+        self.robot = robot
+        nx = robot.indices.nq + robot.indices.nv
+        self.outputs = (("phase", 1), ("walking_state", len(WALKING_STATE)), ("ideal_state", nx))
+        geometry = read_geometry(self.gait.model)
+        self.human = HumanOutputs(geometry, robot.indices)
+        sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
+        modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
+        limits = robot.torque_limits(config.torque_limit)
+        self.qp = ClfQp(config, robot.B, modes, torque_limits=limits, zmp_bounds=sole)
+        return self.qp.layout.size
+
+    def stance(self, tick: Tick) -> str:
+        return LEGS[int(self.mem(tick, "stance"))]
+
+    def touchdown(self, tick: Tick, stance: str, tau: float) -> bool:
+        """Whether the swing sole has landed: its measured Fz, late enough in the step."""
+        wrench = tick.input("foot_wrench")
+        if wrench is None or tau < self.switching.early_fraction * self.gait.step_time:
+            return False
+        swing = LEGS.index(other_leg(stance))
+        return bool(wrench[3 * swing + 1] > self.switching.contact_force)
+
+    def phase(self, snap, stance: str) -> Phase:
+        c_p = self.human.hip_row(stance)
+        return Phase(tau=self.params.tau(float(c_p @ snap.q)), J=c_p / self.params.v_hip, Jdot_v=0)
+
+    def plan(self, tick: Tick) -> Plan:
+        snap, stance = tick.snap, self.stance(tick)
+        phase = self.phase(snap, stance)
+        switched = self.touchdown(tick, stance, phase.tau)
+        if switched:
+            stance = other_leg(stance)
+            phase = self.phase(snap, stance)  # tau restarts from the new stance ankle
+        outputs = self.stack(snap, stance, phase)
+        data = {"stance": stance, "tau": phase.tau, "switched": switched}
+        return Plan(ClfProblem((stance,), outputs), data=data)
+
+    def stack(self, snap, stance: str, phase: Phase):
+        """The outputs of eq. (50) in error coordinates; past the step time the targets hold
+        their guard values."""
+        alpha, T = self.params.alpha, self.gait.step_time
+        if phase.tau > T:
+            d, d1, d2 = cwf(alpha, T), np.zeros(len(OUTPUT_NAMES)), np.zeros(len(OUTPUT_NAMES))
+        else:
+            d, d1, d2 = (f(alpha, phase.tau) for f in (cwf, cwf_dot, cwf_ddot))
+        c_p, C2 = self.human.hip_row(stance), self.human.actual_rows(stance)
+        builder = OutputBuilder(self.robot, snap)
+        builder.add_rate("hip_velocity", float(c_p @ snap.v), c_p, 0.0, (self.params.v_hip, 0.0))
+        for i, name in enumerate(OUTPUT_NAMES):  # linear in q: Jdot_v = 0
+            y = float(C2[i] @ snap.q)
+            builder.add_phase(name, y, C2[i], 0.0, phase, (d[i], d1[i], d2[i]))
+        return builder.build()
+
+    def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
+        return self.qp.solve(tick.snap, plan.problem, warm)
+
+    def ideal_state(self, snap, stance: str, tau: float) -> np.ndarray:
+        tau = min(max(tau, 0.0), self.gait.step_time)
+        x = snap.soles[stance].pose[0]
+        s = self.human.surface_state(tau, self.params.v_hip, stance, self.params, x)
+        return np.concatenate([s.q, s.v])
+
+    def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:
+        stance, tau = plan.data["stance"], plan.data["tau"]
+        if plan.data["switched"]:
+            self.set_mem(tick, "stance", float(LEGS.index(stance)))
+            self.set_mem(tick, "steps", self.mem(tick, "steps") + 1.0)
+            self.set_mem(tick, "touchdown_time", tick.t)
+        tick.outputs["phase"][0] = tau
+        tick.outputs["walking_state"][:] = (
+            tau,
+            float(LEGS.index(stance)),
+            self.mem(tick, "steps"),
+            self.mem(tick, "touchdown_time"),
+        )
+        tick.outputs["ideal_state"][:] = self.ideal_state(tick.snap, stance, tau)
+
+
+def make_human_walking(task: HumanWalking, model: str) -> HumanWalkingTask:
+    """The task of a scenario's variant (raises ValueError for a gait of another model)."""
+    dataclasses.replace(task.switching)  # its checks, on the loaded values
+    if not task.zmp_margin >= 0:
+        raise ValueError("task.zmp_margin must be >= 0")
+    return HumanWalkingTask(load_task_gait(task, model), task.switching, task.zmp_margin)
+
+
+def orbit_start(task: HumanWalking, model: str, plant) -> np.ndarray:
+    """The run's initial state: the gait's post-impact state (periodic_orbit_state), in the
+    simulation plant's coordinates (the same model: the same order)."""
+    robot = RobotModel(model)
+    state = periodic_orbit_state(robot, load_task_gait(task, model))
+    if state.size != plant.num_positions() + plant.num_velocities():
+        raise ValueError("the gait's state does not fit the simulation plant")
+    return state
