@@ -42,7 +42,7 @@ $(VENV)/.installed: pyproject.toml $(CONSTRAINTS)
 	touch $@
 
 $(VENV)/.test-installed: $(VENV)/.installed
-	$(PIP) -e '.[test]'
+	$(PIP) -e '.[test,sweep]'
 	touch $@
 
 install: $(VENV)/.installed
@@ -66,7 +66,7 @@ test: $(VENV)/.test-installed
 test-latest:
 	$(call make_venv,$(LATEST_VENV))
 	$(LATEST_VENV)/bin/python -m pip install --quiet --upgrade pip
-	$(LATEST_VENV)/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager -e '.[test]'
+	$(LATEST_VENV)/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager -e '.[test,sweep]'
 	$(LATEST_VENV)/bin/python -m pytest
 
 # Writes constraints/pyX.Y.txt from $(VENV)-latest (after `make test-latest` passed; CI then
