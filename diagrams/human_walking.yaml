@@ -3,7 +3,7 @@
 # gait (eqs. 5-7, 49-52), from the gait's post-impact state; 30 steps and more.
 name: human_walking
 model: package://drake_biped/amber3_human.urdf
-duration: 18.0  # about 32 steps of the gait's 0.55 s
+duration: 19.0  # about 32 steps of the gait's 0.55 s
 plant_config:
   time_step: 0.001
   discrete_contact_approximation: lagged

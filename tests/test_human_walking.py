@@ -1,0 +1,123 @@
+"""The HumanWalking task (tasks/human_walking.py): its ports, the gait's post-impact start, a
+snapshot QP on the surface of eq. (51), and the stance switch on a measured touchdown."""
+
+import numpy as np
+import pytest
+
+from drake_biped.control.clf_qp import ClfQpConfig
+from drake_biped.control.robot_model import RobotModel
+from drake_biped.human_inspired.outputs import NUM_OUTPUTS
+from drake_biped.model_params import LEGS
+from drake_biped.systems.qp_controller import QpController
+from drake_biped.tasks.human_walking import (
+    WALKING_STATE,
+    HumanSwitching,
+    HumanWalking,
+    HumanWalkingTask,
+    load_task_gait,
+    periodic_orbit_state,
+)
+
+MODEL = "package://drake_biped/amber3_human.urdf"
+CONFIG = ClfQpConfig(min_normal_force=20.0)
+TOUCHDOWN = 100.0  # [N] above the switching threshold (50 N)
+
+
+@pytest.fixture(scope="module")
+def setup():
+    gait = load_task_gait(HumanWalking(), MODEL)
+    controller = QpController(MODEL, HumanWalkingTask(gait, HumanSwitching()), CONFIG)
+    return gait, controller
+
+
+def surface(controller, gait, fraction):
+    """The state on the surface at tau = fraction x step time, hip at v_hip, left stance."""
+    task = controller.task
+    s = task.human.surface_state(fraction * gait.step_time, gait.v_hip, "left", gait.params)
+    return np.concatenate([s.q, s.v]), s.vdot
+
+
+def tick(controller, state, swing_fz=0.0, t=1.0):
+    """One periodic update from a fresh context (stance left): the updated discrete state."""
+    context = controller.CreateDefaultContext()
+    context.SetTime(t)
+    controller.GetInputPort("robot_state").FixValue(context, state)
+    wrench = np.zeros(3 * len(LEGS))
+    wrench[1] = 700.0  # the stance (left) sole carries the robot
+    wrench[3 * 1 + 1] = swing_fz
+    controller.GetInputPort("foot_wrench").FixValue(context, wrench)
+    return context, controller.EvalUniquePeriodicDiscreteUpdate(context)
+
+
+def test_ports(setup):
+    gait, controller = setup
+    nx = controller.robot.indices.nq + controller.robot.indices.nv
+    assert controller.GetInputPort("foot_wrench").size() == 6
+    sizes = {"phase": 1, "walking_state": len(WALKING_STATE), "ideal_state": nx}
+    for name, size in sizes.items():
+        assert controller.GetOutputPort(name).size() == size
+    assert controller.task.tracked[0] == "hip_velocity" and len(controller.task.tracked) == 6
+
+
+def test_start_is_the_post_impact_state_on_the_surface(setup):
+    gait, controller = setup
+    robot, task = controller.robot, controller.task
+    state = periodic_orbit_state(robot, gait)
+    nq = robot.indices.nq
+    values = task.human.evaluate(state[:nq], state[nq:], gait.stance, gait.params)
+    assert abs(values.tau) < 1e-6  # p_hip = p_hip^+
+    np.testing.assert_allclose(values.y2, 0.0, atol=1e-6)  # PHZD: on the surface ...
+    np.testing.assert_allclose(values.J2 @ state[nq:], 0.0, atol=1e-6)  # ... and its rates
+    snap = robot.evaluate(state)
+    assert snap.soles[gait.stance].pose == pytest.approx([0.0, 0.0, 0.0], abs=1e-9)
+    # The impact keeps only part of the hip velocity (the gait's recorded ratio).
+    assert values.y1 + gait.v_hip == pytest.approx(gait.hip_velocity_ratio * gait.v_hip, rel=1e-6)
+
+
+def test_on_the_surface_the_clf_holds_without_relaxation(setup):
+    gait, controller = setup
+    state, vdot = surface(controller, gait, 0.4)
+    context, _ = tick(controller, state)
+    solution = controller.solve_for(context)
+    assert solution.ok
+    # delta = 0 up to the interior point's tolerance (1e-6 V/s raw is ~3e-10 in the solver's
+    # row, normalized by lambda_max(P_eps) ~ 4e3; a relaxed tick has delta ~ V_dot, far above).
+    assert solution.V < 1e-12 and solution.delta < 1e-5
+    # Zero error, zero output accelerations: the gait's own accelerations, within the limits.
+    # (to the torque regularization r_u |u|^2: 1e-4 relative)
+    np.testing.assert_allclose(solution.v_dot, vdot, rtol=1e-3, atol=1e-2)
+    assert np.all(np.abs(solution.u) < controller.torque_limits)
+
+
+def test_stance_switches_on_a_confirmed_touchdown_and_tau_restarts(setup):
+    gait, controller = setup
+    state, _ = surface(controller, gait, 0.95)
+    _, before = tick(controller, state, swing_fz=0.0)
+    assert controller.memory(before)["stance"] == LEGS.index("left")
+    assert controller.output_value(before, "phase")[0] == pytest.approx(0.95 * gait.step_time)
+    _, after = tick(controller, state, swing_fz=TOUCHDOWN, t=2.5)
+    memory = controller.memory(after)
+    assert memory["stance"] == LEGS.index("right")
+    assert memory["steps"] == 1 and memory["touchdown_time"] == 2.5
+    # tau is the hip over the new stance ankle: near the step's start, not its end.
+    tau = controller.output_value(after, "phase")[0]
+    assert tau < 0.2 * gait.step_time
+    walking = controller.output_value(after, "walking_state")
+    assert walking[WALKING_STATE.index("stance")] == LEGS.index("right")
+    assert walking[WALKING_STATE.index("tau")] == tau
+
+
+def test_no_switch_early_in_the_step(setup):
+    gait, controller = setup
+    state, _ = surface(controller, gait, 0.2)  # the swing foot brushes the ground
+    _, after = tick(controller, state, swing_fz=TOUCHDOWN)
+    assert controller.memory(after)["stance"] == LEGS.index("left")
+    assert controller.memory(after)["steps"] == 0
+
+
+def test_ideal_state_follows_the_phase(setup):
+    gait, controller = setup
+    state, _ = surface(controller, gait, 0.4)
+    _, after = tick(controller, state)
+    np.testing.assert_allclose(controller.output_value(after, "ideal_state"), state, atol=1e-9)
+    assert NUM_OUTPUTS == 5
