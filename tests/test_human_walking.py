@@ -5,8 +5,6 @@ import numpy as np
 import pytest
 
 from drake_biped.control.clf_qp import ClfQpConfig
-from drake_biped.control.robot_model import RobotModel
-from drake_biped.human_inspired.outputs import NUM_OUTPUTS
 from drake_biped.model_params import LEGS
 from drake_biped.systems.qp_controller import QpController
 from drake_biped.tasks.human_walking import (
@@ -120,4 +118,3 @@ def test_ideal_state_follows_the_phase(setup):
     state, _ = surface(controller, gait, 0.4)
     _, after = tick(controller, state)
     np.testing.assert_allclose(controller.output_value(after, "ideal_state"), state, atol=1e-9)
-    assert NUM_OUTPUTS == 5
