@@ -109,7 +109,10 @@ def judge_human_walking(log: RunLog, gait, run: dict) -> HumanWalkingRecord:
     # Steady state: from touchdown SETTLE_STEPS on.
     tracking = log.tracking()
     steady = log.t >= t_td[SETTLE_STEPS] if len(td) > SETTLE_STEPS else np.zeros(len(log.t), bool)
-    rms = {n: float(np.sqrt(np.mean((a - d)[steady] ** 2))) for n, (a, d, _) in tracking.items()}
+    rms = {
+        n: float(np.sqrt(np.mean((a - d)[steady] ** 2))) if steady.any() else float("nan")
+        for n, (a, d, _) in tracking.items()
+    }
     if len(td) > SETTLE_STEPS + 1:
         first, last = td[SETTLE_STEPS], td[-1]
         speed = (log.q[last, idx.base_x] - log.q[first, idx.base_x]) / (log.t[last] - log.t[first])
@@ -133,7 +136,11 @@ def judge_human_walking(log: RunLog, gait, run: dict) -> HumanWalkingRecord:
             _max(tick_k1[steady_steps]),
             _max(tick_k2[steady_steps]),
         ],
-        "relaxed_fraction_steady": float(np.mean(log.diagnostic("clf_relaxation")[steady] > 1e-6)),
+        "relaxed_fraction_steady": (
+            float(np.mean(log.diagnostic("clf_relaxation")[steady] > 1e-6))
+            if steady.any()
+            else float("nan")
+        ),
         "relaxed_at_torque_limit_ticks": int(log.diagnostic("relaxed_at_torque_limit").sum()),
         "slip_max": _max(slip),
         "tilt_max": _max(tilt),

@@ -15,7 +15,12 @@ from drake_biped.scenario import Scenario, load_scenario
 from drake_biped.tasks.registry import task_name
 
 DIAGRAMS = Path(__file__).resolve().parents[2] / "diagrams"
-SOLVER_BENCH = (DIAGRAMS / "stand.yaml", DIAGRAMS / "zmp_walking.yaml")
+# the human-inspired RES-CLF-QP (tasks/human_walking.py) beside the ZMP half's
+SOLVER_BENCH = (
+    DIAGRAMS / "stand.yaml",
+    DIAGRAMS / "zmp_walking.yaml",
+    DIAGRAMS / "human_walking.yaml",
+)
 # (label, scenario file): the separate controller first, the reference of the comparison.
 UNIFIED_BENCH = (
     ("separate MPC + CLF-QP", DIAGRAMS / "zmp_walking.yaml"),
