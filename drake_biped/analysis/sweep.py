@@ -1,0 +1,338 @@
+"""Push-robustness sweeps: a typed sweep file, its runs as pure functions of floats, the rows.
+
+A sweep file (diagrams/sweeps/*.yaml, loaded with `yaml_load_typed` into `Sweep`) names a base
+scenario per controller and the pushes to try: a grid or random samples of impulse [N s] x
+duration [s] x phase, for each direction (forward +x, backward -x), step and controller. The
+phase is where in the pushed step the push starts: `!TimeInStep {}` (a fraction of the step's
+single support, for the ZMP walkers) or `!Rho {}` (the human-inspired phase variable rho, the
+push injector's phase trigger, eq. 50).
+
+`SweepRunner` builds a base scenario's diagram and simulator once and then runs many pushes on
+it (reset the context, `PushInjector.set_push`, simulate): the same row for the same floats,
+whatever ran before on that runner (`tests/test_sweep.py`). A run ends at a fall or
+`steps_after_push` steps after the push. Its row (`ROW_FIELDS`) holds the inputs, survived,
+the fall's time and reason, steps walked after the push, peak deviations after the push, QP
+failures and wall time (the one column that is not deterministic).
+
+Rows go to a CSV file, one line appended and flushed per run: a killed sweep loses at most the
+line being written (dropped on resume, `read_rows`), and a resumed sweep skips the keys already
+there. CSV rather than Parquet: appending one row is a plain write (Parquet appends need new row
+groups or files and a further dependency, pyarrow), and a few thousand rows of a dozen numbers
+are small.
+"""
+
+import csv
+import dataclasses
+import math
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+from drake_biped.control.controller_io import DIAGNOSTICS
+from drake_biped.scenario import AtPhase, AtTime, PushConfig, load_scenario
+
+DIRECTIONS = {"forward": 1.0, "backward": -1.0}
+
+
+# ---- the sweep file ----------------------------------------------------------------------------
+@dataclasses.dataclass
+class TimeInStep:
+    """The phase is the fraction of the pushed step's single support elapsed at the push [0, 1]."""
+
+
+@dataclasses.dataclass
+class Rho:
+    """The phase is the task's phase variable (rho, eq. 50) at the push: a phase trigger."""
+
+
+@dataclasses.dataclass
+class SweepController:
+    name: str = ""  # names the rows and the maps
+    scenario: str = ""  # the base scenario file (relative to the repository or absolute)
+    phase: TimeInStep | Rho = dataclasses.field(default_factory=TimeInStep)
+
+
+@dataclasses.dataclass
+class Grid:
+    """Every combination of the lists."""
+
+    impulses: list[float] = dataclasses.field(default_factory=list)  # [N s]
+    durations: list[float] = dataclasses.field(default_factory=list)  # [s]
+    phases: list[float] = dataclasses.field(default_factory=list)
+
+
+@dataclasses.dataclass
+class RandomSamples:
+    """`count` pushes drawn uniformly in the ranges ([low, high]) with the sweep's seed."""
+
+    count: int = 0
+    impulse: list[float] = dataclasses.field(default_factory=lambda: [0.0, 10.0])  # [N s]
+    duration: list[float] = dataclasses.field(default_factory=lambda: [0.05, 0.2])  # [s]
+    phase: list[float] = dataclasses.field(default_factory=lambda: [0.0, 1.0])
+
+
+@dataclasses.dataclass
+class ChapterPush:
+    """The chapter's push, marked on the maps (700 N for 0.05 s at rho = 0.21)."""
+
+    impulse: float = 35.0  # [N s]
+    phase: float = 0.21
+
+
+@dataclasses.dataclass
+class Sweep:
+    name: str = "sweep"
+    controllers: list[SweepController] = dataclasses.field(default_factory=list)
+    samples: Grid | RandomSamples = dataclasses.field(default_factory=Grid)
+    directions: list[str] = dataclasses.field(default_factory=lambda: ["forward", "backward"])
+    steps: list[int] = dataclasses.field(default_factory=lambda: [1])  # the pushed step, from 1
+    steps_after_push: int = 1  # the run ends at the end of the single support this many
+    # steps after the pushed one (0: the pushed step's), plus settle_time
+    settle_time: float = 1.0  # [s]
+    seed: int = 0
+    chapter_push: ChapterPush = dataclasses.field(default_factory=ChapterPush)
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    sweep = yaml_load_typed(schema=Sweep, filename=str(path))
+    for direction in sweep.directions:
+        if direction not in DIRECTIONS:
+            raise ValueError(f"{path}: direction {direction!r} is not one of {list(DIRECTIONS)}")
+    if not sweep.controllers:
+        raise ValueError(f"{path}: no controllers")
+    return sweep
+
+
+@dataclasses.dataclass(frozen=True)
+class RunSpec:
+    """One pushed walk: floats (and names) only, so it crosses processes as it is."""
+
+    controller: str
+    direction: str
+    step: int
+    impulse: float  # [N s]
+    duration: float  # [s]
+    phase: float
+
+    @property
+    def force(self) -> float:
+        return DIRECTIONS[self.direction] * self.impulse / self.duration
+
+    @property
+    def key(self) -> str:
+        return (
+            f"{self.controller}|{self.direction}|{self.step}|{self.impulse!r}|"
+            f"{self.duration!r}|{self.phase!r}"
+        )
+
+
+def sweep_runs(sweep: Sweep) -> list[RunSpec]:
+    """Every run of the sweep, in a fixed order (controller first: runners reuse their build)."""
+    samples = sweep.samples
+    if isinstance(samples, RandomSamples):
+        rng = np.random.default_rng(sweep.seed)
+        draws = [
+            tuple(float(round(rng.uniform(*r), 6)) for r in (s.impulse, s.duration, s.phase))
+            for s in [samples]
+            for _ in range(samples.count)
+        ]
+    else:
+        draws = [
+            (float(i), float(d), float(p))
+            for i in samples.impulses
+            for d in samples.durations
+            for p in samples.phases
+        ]
+    return [
+        RunSpec(c.name, direction, step, impulse, duration, phase)
+        for c in sweep.controllers
+        for direction in sweep.directions
+        for step in sweep.steps
+        for impulse, duration, phase in draws
+    ]
+
+
+# ---- one run -----------------------------------------------------------------------------------
+ROW_FIELDS = (
+    "key",
+    "controller",
+    "direction",
+    "step",
+    "impulse",
+    "duration",
+    "phase",
+    "force",
+    "push_time",  # [s] (NaN: a phase trigger that never fired)
+    "survived",  # 1 or 0
+    "fall_time",  # [s], NaN when it survived
+    "fall_reason",
+    "steps_after_push",  # single supports completed after the push, up to the end or the fall
+    "peak_hip_velocity_deviation",  # max |hip x velocity - its value at the push| after it [m/s]
+    "peak_torso_angle",  # max |torso pitch| after the push [rad]
+    "peak_angular_momentum",  # max |centroidal angular momentum| after the push (NaN: not logged)
+    "qp_failures",
+    "sim_time",  # [s] simulated
+    "wall_time",  # [s] (not deterministic)
+    "error",  # the exception of a run that raised ('' otherwise)
+)
+
+
+class SweepRunner:
+    """A base scenario's diagram and simulator, built once, for many pushed runs.
+
+    Args:
+        scenario_path: the base scenario (a walking task; its own push is replaced).
+        phase: TimeInStep (the push at a time) or Rho (at a phase of the task).
+        steps_after_push, settle_time: a run that does not fall ends at the end of the single
+            support `steps_after_push` steps after the pushed one, plus `settle_time` [s].
+    """
+
+    def __init__(
+        self, scenario_path: str | Path, phase, steps_after_push: int, settle_time: float = 0.0
+    ):
+        from drake_biped.diagram import build_diagram  # pydrake systems: built where they run
+
+        scenario = load_scenario(scenario_path)
+        self.by_rho = isinstance(phase, Rho)
+        trigger = AtPhase(tau=1.0) if self.by_rho else AtTime(time=1.0)
+        # A placeholder push, so that the diagram has its injector; each run sets its own.
+        push = PushConfig(force=1.0, trigger=trigger, duration=0.0, height=scenario.push.height)
+        self.scenario = dataclasses.replace(scenario, push=push)
+        self.steps_after_push, self.settle_time = steps_after_push, settle_time
+        self.built = build_diagram(self.scenario)
+        self.injector = self.built.diagram.GetSubsystemByName("push_injector")
+        self.simulator = Simulator(self.built.diagram)
+        ApplySimulatorConfig(self.scenario.simulator_config, self.simulator)
+        self.schedule = self.built.schedule
+        if self.schedule is None:
+            raise ValueError(f"{scenario_path}: a sweep needs a walking task")
+        self.singles = [p for p in self.schedule.phases if p.kind == "single"]
+        nq = self.built.plant.num_positions()
+        names = self.built.plant.GetPositionNames(add_model_instance_prefix=False)
+        self._vx = nq + names.index("base_x")
+        self._pitch = names.index("base_qz")
+
+    def run(self, spec: RunSpec) -> dict:
+        """The row of one pushed walk; a run that raises gives a row with its error."""
+        wall = time.perf_counter()
+        row = {f: math.nan for f in ROW_FIELDS}
+        row.update(dataclasses.asdict(spec), key=spec.key, force=spec.force, error="")
+        row["fall_reason"] = ""
+        try:
+            row.update(self._simulate(spec))
+        except Exception as e:  # recorded with the row; the sweep goes on
+            row["error"] = f"{type(e).__name__}: {e}".replace("\n", " ")[:500]
+        row["wall_time"] = time.perf_counter() - wall
+        return row
+
+    def _simulate(self, spec: RunSpec) -> dict:
+        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
+
+        if not 1 <= spec.step <= len(self.singles):
+            raise ValueError(f"step {spec.step} is not one of the walk's 1..{len(self.singles)}")
+        pushed = self.singles[spec.step - 1]
+        later = self.singles[spec.step - 1 + self.steps_after_push :][:1]
+        end = (later[0] if later else self.singles[-1]).t_end + self.settle_time
+        context = self.simulator.get_mutable_context()
+        self.built.diagram.SetDefaultContext(context)
+        context.SetTime(0.0)
+        self.built.set_initial_state(context)
+        for logger in self.built.loggers.values():
+            logger.FindMutableLog(context).Clear()
+        if self.by_rho:
+            self.injector.set_push(context, spec.force, spec.duration, tau=spec.phase)
+        else:
+            t_push = pushed.t_start + spec.phase * pushed.duration
+            self.injector.set_push(context, spec.force, spec.duration, time=t_push)
+        monitor = _Monitor(self.built, end, progress=False)
+        self.simulator.set_monitor(monitor)
+        self.simulator.Initialize()
+        self.simulator.AdvanceTo(end)
+        return self._judge(context, monitor.fall)
+
+    def _judge(self, context, fall) -> dict:
+        own = self.injector.GetMyContextFromRoot(context)
+        t_push = self.injector.start_time(own)
+        state = self.built.loggers["state"].FindLog(context)
+        t, x = state.sample_times(), state.data()
+        t_stop = fall["time"] if fall else context.get_time()
+        after = t >= t_push if not np.isnan(t_push) else np.zeros(len(t), bool)
+        peak = {"peak_hip_velocity_deviation": math.nan, "peak_torso_angle": math.nan}
+        if after.any():
+            vx = x[self._vx]
+            v_push = vx[np.argmax(after)]
+            peak["peak_hip_velocity_deviation"] = float(np.max(np.abs(vx[after] - v_push)))
+            peak["peak_torso_angle"] = float(np.max(np.abs(x[self._pitch][after])))
+        momentum = math.nan
+        if "angular_momentum" in self.built.loggers and after.any():
+            k = self.built.loggers["angular_momentum"].FindLog(context).data()[0]
+            momentum = float(np.max(np.abs(k[after[: len(k)]])))
+        diagnostics = self.built.loggers["diagnostics"].FindLog(context).data()
+        failures = diagnostics[DIAGNOSTICS.index("num_failures")]
+        steps = sum(1 for p in self.singles if t_push < p.t_end <= t_stop)
+        return {
+            "push_time": float(t_push),
+            "survived": 0 if fall else 1,
+            "fall_time": float(fall["time"]) if fall else math.nan,
+            "fall_reason": fall["reason"] if fall else "",
+            "steps_after_push": steps,
+            **peak,
+            "peak_angular_momentum": momentum,
+            "qp_failures": int(failures[-1]) if len(failures) else 0,
+            "sim_time": float(context.get_time()),
+        }
+
+
+# ---- the results file --------------------------------------------------------------------------
+def read_rows(path: Path) -> list[dict]:
+    """The complete rows of a results file; a partly written last line (a killed sweep) is cut
+    off the file, so that appending goes on from a whole line."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        with open(path, "r+b") as f:
+            f.truncate(data.rfind(b"\n") + 1)
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+class RowWriter:
+    """Appends rows to the CSV file, each flushed and synced as it arrives."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        new = not self.path.exists() or self.path.stat().st_size == 0
+        self._file = open(self.path, "a", newline="")
+        self._writer = csv.DictWriter(self._file, fieldnames=ROW_FIELDS)
+        if new:
+            self._writer.writeheader()
+            self._file.flush()
+
+    def write(self, row: dict) -> None:
+        self._writer.writerow({f: _cell(row[f]) for f in ROW_FIELDS})
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
+    def close(self) -> None:
+        self._file.close()
+
+
+def _cell(value):
+    return repr(value) if isinstance(value, float) else value
+
+
+def pending_runs(sweep: Sweep, results: Path) -> list[RunSpec]:
+    """The sweep's runs that have no row in `results` yet."""
+    done = {row["key"] for row in read_rows(results)}
+    return [spec for spec in sweep_runs(sweep) if spec.key not in done]
+
+
+def controller_of(sweep: Sweep, name: str) -> SweepController:
+    return next(c for c in sweep.controllers if c.name == name)

@@ -1,0 +1,152 @@
+"""The maps of a sweep's rows: survival over impulse x phase per controller and direction, the
+largest survivable impulse per phase, all controllers' boundaries overlaid, a summary table.
+
+Rows are binned on the sweep's own values (a grid's impulses and phases; random samples into
+`bins` equal bins), so the same code draws a grid and random samples. The boundary at a phase
+is the largest impulse below that phase's smallest impulse that fell (every smaller sampled
+impulse survived); NaN where even the smallest one fell, the largest sampled impulse where
+none fell (shown as "> max" in the table). Rows with an error are left out and counted.
+"""
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from drake_biped.analysis.sweep import Grid, Sweep, sweep_runs  # noqa: E402
+
+
+def _axis(sweep: Sweep, values: np.ndarray, grid_values, bins: int) -> np.ndarray:
+    """Bin centres: the grid's values, or equal bins over the sampled range."""
+    if isinstance(sweep.samples, Grid):
+        return np.array(sorted(set(float(v) for v in grid_values)))
+    lo, hi = float(values.min()), float(values.max())
+    edges = np.linspace(lo, hi, bins + 1)
+    return 0.5 * (edges[:-1] + edges[1:])
+
+
+def survival_grid(sweep: Sweep, rows: list[dict], bins: int = 8):
+    """(impulses, phases, survival fraction [impulse, phase] (NaN: no run), runs [i, p])."""
+    imp = np.array([float(r["impulse"]) for r in rows])
+    ph = np.array([float(r["phase"]) for r in rows])
+    ok = np.array([float(r["survived"]) for r in rows])
+    s = sweep.samples
+    impulses = _axis(sweep, imp, getattr(s, "impulses", ()), bins)
+    phases = _axis(sweep, ph, getattr(s, "phases", ()), bins)
+    i = np.abs(imp[:, None] - impulses[None, :]).argmin(axis=1)
+    p = np.abs(ph[:, None] - phases[None, :]).argmin(axis=1)
+    total = np.zeros((len(impulses), len(phases)))
+    alive = np.zeros_like(total)
+    np.add.at(total, (i, p), 1)
+    np.add.at(alive, (i, p), ok)
+    with np.errstate(invalid="ignore"):
+        return impulses, phases, alive / np.where(total > 0, total, np.nan), total
+
+
+def boundary(impulses: np.ndarray, survival: np.ndarray) -> np.ndarray:
+    """Per phase: the largest impulse with every impulse up to it surviving (all runs)."""
+    out = np.full(survival.shape[1], np.nan)
+    for j in range(survival.shape[1]):
+        for k, frac in enumerate(survival[:, j]):
+            if np.isnan(frac):
+                continue
+            if frac < 1.0:
+                break
+            out[j] = impulses[k]
+    return out
+
+
+def _groups(rows: list[dict]) -> dict:
+    groups = {}
+    for r in rows:
+        if r["error"]:
+            continue
+        groups.setdefault((r["controller"], r["direction"]), []).append(r)
+    return groups
+
+
+def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
+    """Writes map_<controller>_<direction>.png, boundaries.png and summary.md; returns the table."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    keys = {spec.key for spec in sweep_runs(sweep)}
+    rows = [r for r in rows if r["key"] in keys]  # a rows file of an older grid keeps its rows
+    groups = _groups(rows)
+    errors = sum(1 for r in rows if r["error"])
+    chapter = sweep.chapter_push
+    lines = [
+        "| controller | direction | runs | survived | area survived | smallest boundary "
+        "impulse | at phase |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    fig_all, ax_all = plt.subplots(figsize=(6, 4))
+    for (controller, direction), group in sorted(groups.items()):
+        impulses, phases, survival, total = survival_grid(sweep, group)
+        edge = boundary(impulses, survival)
+        fig, ax = plt.subplots(figsize=(6, 4))
+        di = np.diff(impulses).min() if len(impulses) > 1 else 1.0
+        dp = np.diff(phases).min() if len(phases) > 1 else 0.1
+        extent = [phases[0] - dp / 2, phases[-1] + dp / 2, impulses[0] - di / 2]
+        extent.append(impulses[-1] + di / 2)
+        image = ax.imshow(
+            survival, origin="lower", aspect="auto", extent=extent, vmin=0, vmax=1, cmap="RdYlGn"
+        )
+        fig.colorbar(image, ax=ax, label="survived (fraction of runs)")
+        ax.plot(phases, edge, "k-o", label="largest survivable impulse")
+        _mark_chapter(ax, chapter, extent)
+        ax.set_xlabel("phase (fraction of the pushed step's single support)")
+        ax.set_ylabel("push impulse [N s]")
+        ax.set_title(f"{controller}, {direction} pushes ({int(total.sum())} runs)")
+        ax.legend(loc="upper right", fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out_dir / f"map_{controller}_{direction}.png", dpi=110)
+        plt.close(fig)
+        ax_all.plot(phases, edge, "-o", label=f"{controller}, {direction}")
+        ok = np.array([float(r["survived"]) for r in group])
+        # area survived: the fraction of sampled cells survived, times the sampled area
+        area = np.nanmean(survival) * (extent[1] - extent[0]) * (extent[3] - extent[2])
+        finite = np.where(np.isnan(edge), -np.inf, edge)
+        j = int(np.argmin(np.where(np.isnan(edge), np.inf, edge)))
+        if np.isnan(edge).all():
+            smallest, where = f"< {impulses[0]:g} N s", "all"
+        elif np.isnan(edge).any():
+            j = int(np.argmax(np.isnan(edge)))
+            smallest, where = f"< {impulses[0]:g} N s", f"{phases[j]:g}"
+        else:
+            capped = " (none fell)" if finite[j] >= impulses[-1] else ""
+            smallest, where = f"{edge[j]:g} N s{capped}", f"{phases[j]:g}"
+        lines.append(
+            f"| {controller} | {direction} | {len(group)} | {int(ok.sum())} | "
+            f"{area:.2f} N s | {smallest} | {where} |"
+        )
+    ax_all.set_xlabel("phase (fraction of the pushed step's single support)")
+    ax_all.set_ylabel("largest survivable impulse [N s]")
+    ax_all.set_title("boundaries of all controllers")
+    ax_all.legend(fontsize=8)
+    fig_all.tight_layout()
+    fig_all.savefig(out_dir / "boundaries.png", dpi=110)
+    plt.close(fig_all)
+    if errors:
+        lines.append(f"\n{errors} run(s) raised and are left out (their rows name the error).")
+    table = "\n".join(lines) + "\n"
+    (out_dir / "summary.md").write_text(table)
+    return table
+
+
+def _mark_chapter(ax, chapter, extent) -> None:
+    """The chapter's push: a star inside the map, or an arrow at the top when above it."""
+    if chapter.impulse <= extent[3]:
+        ax.plot(chapter.phase, chapter.impulse, "b*", ms=14, label="the chapter's push")
+    else:
+        ax.annotate(
+            f"chapter's push: {chapter.impulse:g} N s (above)",
+            xy=(chapter.phase, extent[3]),
+            xytext=(chapter.phase, extent[3] - 0.2 * (extent[3] - extent[2])),
+            arrowprops={"arrowstyle": "->", "color": "b"},
+            color="b",
+            fontsize=8,
+            ha="center",
+        )
