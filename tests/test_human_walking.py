@@ -117,4 +117,5 @@ def test_ideal_state_follows_the_phase(setup):
     gait, controller = setup
     state, _ = surface(controller, gait, 0.4)
     _, after = tick(controller, state)
-    np.testing.assert_allclose(controller.output_value(after, "ideal_state"), state, atol=1e-9)
+    ideal = controller.output_value(after, "ideal_state")
+    np.testing.assert_allclose(ideal, state, atol=1e-5)  # a table, interpolated

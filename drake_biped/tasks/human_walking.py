@@ -33,6 +33,7 @@ REPO_ROOT = GAITS_DIR.parents[1]
 HUMAN_TRACKED = ("hip_velocity", *OUTPUT_NAMES)
 # walking_state port: the phase, the stance leg (index in LEGS), steps taken, last touchdown
 WALKING_STATE = ("tau", "stance", "steps", "touchdown_time")
+IDEAL_SAMPLES = 2001  # phases of the ideal_state table over one step
 
 
 @dataclasses.dataclass
@@ -124,6 +125,15 @@ class HumanWalkingTask(Task):
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
         limits = robot.torque_limits(config.torque_limit)
         self.qp = ClfQp(config, robot.B, modes, torque_limits=limits, zmp_bounds=sole)
+        # The ideal states over the step, once (interpolated each tick: surface_state per tick
+        # cost more than the QP's solve), stance sole at x = 0.
+        self._ideal_tau = np.linspace(0.0, self.gait.step_time, IDEAL_SAMPLES)
+        self._ideal = {}
+        for leg in LEGS:
+            q, v, _ = self.human.surface_states(
+                self._ideal_tau, self.params.v_hip, leg, self.params
+            )
+            self._ideal[leg] = np.hstack([q, v])
         return self.qp.layout.size
 
     def stance(self, tick: Tick) -> str:
@@ -172,10 +182,15 @@ class HumanWalkingTask(Task):
         return self.qp.solve(tick.snap, plan.problem, warm)
 
     def ideal_state(self, snap, stance: str, tau: float) -> np.ndarray:
-        tau = min(max(tau, 0.0), self.gait.step_time)
-        x = snap.soles[stance].pose[0]
-        s = self.human.surface_state(tau, self.params.v_hip, stance, self.params, x)
-        return np.concatenate([s.q, s.v])
+        """The surface state at tau (clipped to the step) with the hip at v_hip and the stance
+        sole at its x: outputs.surface_state, interpolated linearly between IDEAL_SAMPLES
+        phases (within ~1e-5 of it)."""
+        s = min(max(tau, 0.0), self.gait.step_time) / self._ideal_tau[-1] * (IDEAL_SAMPLES - 1)
+        i = min(int(s), IDEAL_SAMPLES - 2)
+        table = self._ideal[stance]
+        x = table[i] + (s - i) * (table[i + 1] - table[i])
+        x[self.robot.indices.base_x] += snap.soles[stance].pose[0]
+        return x
 
     def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:
         stance, tau = plan.data["stance"], plan.data["tau"]
