@@ -8,13 +8,16 @@ wrong type or a missing model file fails with `ScenarioError` naming the key pat
 """
 
 import dataclasses
+import math
 import typing
 from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_load, yaml_load_typed
-from pydrake.multibody.plant import MultibodyPlantConfig
-from pydrake.systems.analysis import SimulatorConfig
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.visualization import VisualizationConfig
 
 from drake_biped.cli import UserInputError, one_line
@@ -139,8 +142,13 @@ def _variant(data, field_type, path: str):
 def _check_keys(data, schema, path: str) -> None:
     """Raises ScenarioError for the first key that `schema` does not have, with its path."""
     fields = _fields_of(schema)
-    if fields is None or not isinstance(data, dict):
+    if fields is None or data is None:
         return
+    if not isinstance(data, dict):
+        raise ScenarioError(
+            f"{path.rstrip('.') or 'the scenario'!r} must be a mapping of keys "
+            f"({', '.join(fields) or 'none'}), got {data!r}"
+        )
     where = path.rstrip(".") or "the scenario"
     if "_tag" in data:
         where += f" (!{schema.__name__})"
@@ -159,6 +167,8 @@ def _check_keys(data, schema, path: str) -> None:
 def _check_scalar(value, field_type, key: str) -> None:
     if field_type is float:
         ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if ok and not math.isfinite(value):
+            raise ScenarioError(f"{key!r} must be a finite number, got {value!r}")
     elif field_type in (int, str, bool):
         ok = isinstance(value, field_type) and not (field_type is int and isinstance(value, bool))
     else:
@@ -167,6 +177,23 @@ def _check_scalar(value, field_type, key: str) -> None:
         raise ScenarioError(
             f"{key!r} must be a {field_type.__name__}, got {value!r} ({type(value).__name__})"
         )
+
+
+def _check_drake_configs(scenario: Scenario, source: str) -> None:
+    """Drake's own configs, applied to throwaway systems (Drake names the bad value)."""
+    if not scenario.plant_config.time_step > 0:
+        raise ScenarioError(
+            f"{source}: plant_config.time_step must be positive (a discrete plant), "
+            f"got {scenario.plant_config.time_step}"
+        )
+    try:
+        AddMultibodyPlant(scenario.plant_config, DiagramBuilder())
+    except RuntimeError as e:
+        raise ScenarioError(f"{source}: plant_config: {one_line(e)}") from e
+    try:
+        ApplySimulatorConfig(scenario.simulator_config, Simulator(ConstantVectorSource([0.0])))
+    except RuntimeError as e:
+        raise ScenarioError(f"{source}: simulator_config: {one_line(e)}") from e
 
 
 def _check_timing(scenario: Scenario, source: str) -> None:
@@ -200,6 +227,7 @@ def validate(scenario: Scenario, source: str) -> Scenario:
             dataclasses.replace(value)
         except ValueError as e:
             raise ScenarioError(f"{source}: {key}: {e}") from e
+    _check_drake_configs(scenario, source)
     _check_timing(scenario, source)
     try:
         check_task(scenario)
@@ -246,8 +274,8 @@ def load_scenario_string(text: str, source: str = "<string>", default_name: str 
         raise ScenarioError(f"{source}: {e}") from e
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
-    except (RuntimeError, ValueError, TypeError) as e:
-        raise ScenarioError(f"{source}: {e}") from e
+    except (RuntimeError, ValueError, TypeError, AssertionError) as e:  # (a misshapen value)
+        raise ScenarioError(f"{source}: {one_line(e)}") from e
     if "name" not in raw and default_name:
         scenario = dataclasses.replace(scenario, name=default_name)
     return validate(scenario, source)

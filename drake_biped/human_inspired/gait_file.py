@@ -9,8 +9,10 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
+from drake_biped.cli import UserInputError, one_line
 from drake_biped.human_inspired.geometry import read_geometry
 from drake_biped.human_inspired.outputs import NUM_OUTPUTS, OUTPUT_NAMES, PhaseParams
 from drake_biped.plant import ModelFileError, resolve_model
@@ -18,7 +20,7 @@ from drake_biped.plant import ModelFileError, resolve_model
 GAITS_DIR = Path(__file__).resolve().parents[2] / "models" / "gaits"
 
 
-class GaitFileError(ValueError):
+class GaitFileError(UserInputError):
     """A gait file is missing or malformed."""
 
 
@@ -102,8 +104,8 @@ def load_gait(path: str | Path, model: str | None = None) -> Gait:
         raise GaitFileError(f"gait file {str(path)!r} not found")
     try:
         gait = yaml_load_typed(schema=Gait, filename=str(path))
-    except (RuntimeError, ValueError, TypeError) as e:
-        raise GaitFileError(f"{path}: {e}") from e
+    except (RuntimeError, ValueError, TypeError, AssertionError, yaml.YAMLError) as e:
+        raise GaitFileError(f"{path}: {one_line(e)}") from e
     if gait.output_names != list(OUTPUT_NAMES) or np.shape(gait.alpha) != (NUM_OUTPUTS, 5):
         raise GaitFileError(
             f"{path}: expected CWF parameters (5 each) for the outputs {list(OUTPUT_NAMES)}, "

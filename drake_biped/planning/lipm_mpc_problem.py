@@ -73,6 +73,9 @@ _TAIL_DECAY = 14.0
 _WINDOW_EPS = 1e-9
 
 
+MAX_HORIZON_STEPS = 1000  # N beyond this: the condensed QP's dense matrices exhaust memory
+
+
 @dataclasses.dataclass(frozen=True)
 class MpcConfig:
     """The LIPM-MPC parameters (defaults: the chapter's Table 1 and the MATLAB source)."""
@@ -106,6 +109,10 @@ class MpcConfig:
             raise ValueError(f"MpcConfig.horizon_steps must be an int, got {self.horizon_steps!r}")
         if self.horizon_steps < 2:
             raise ValueError(f"MpcConfig.horizon_steps must be >= 2, got {self.horizon_steps}")
+        if self.horizon_steps > MAX_HORIZON_STEPS:  # its matrices are dense in N
+            raise ValueError(
+                f"MpcConfig.horizon_steps must be <= {MAX_HORIZON_STEPS}, got {self.horizon_steps}"
+            )
         if self.cost not in MPC_COSTS:
             raise ValueError(f"MpcConfig.cost must be one of {MPC_COSTS}, got {self.cost!r}")
         for name in ("w1", "w2", "w3", "w_goal"):
