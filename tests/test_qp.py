@@ -4,7 +4,7 @@ import pytest
 from drake_biped.control.qp import ParametricQp, QpDimensionError
 
 
-@pytest.mark.parametrize("solver", ["osqp", "clarabel"])
+@pytest.mark.parametrize("solver", ["daqp", "osqp", "clarabel"])
 def test_solves_and_updates_in_place(solver):
     qp = ParametricQp(2, 1, 1, solver)
     # min 1/2 |x|^2 - x1  s.t.  x0 + x1 <= 0.5,  x0 = x1  ->  x = (0.25, 0.25)
@@ -30,12 +30,13 @@ def test_solves_and_updates_in_place(solver):
         np.array([0.0]),
     )
     np.testing.assert_allclose(qp.solve().x, [0.5, 0.5], atol=1e-5)
-    assert len(qp.prog.GetAllConstraints()) == 2  # updated, not added
+    if solver != "daqp":  # DAQP solves the arrays directly: no program
+        assert len(qp.prog.GetAllConstraints()) == 2  # updated, not added
 
 
-@pytest.mark.parametrize("solver", ["osqp", "clarabel"])
+@pytest.mark.parametrize("solver", ["daqp", "osqp", "clarabel"])
 def test_infeasible_is_reported(solver):
-    qp = ParametricQp(1, 2, 0, solver)
+    qp = ParametricQp(1, 2, 0, solver, fallback=None)
     qp.update(
         np.eye(1),
         np.zeros(1),

@@ -9,12 +9,17 @@ import numpy as np
 import pytest
 
 from drake_biped.control.clf_qp import ClfQpConfig, solver_options
-from drake_biped.control.qp import QP_SOLVERS, SOLVER_DEFAULTS, ParametricQp, make_solver
+from drake_biped.control.qp import (
+    MATHEMATICAL_PROGRAM_SOLVERS,
+    SOLVER_DEFAULTS,
+    ParametricQp,
+    make_solver,
+)
 
 # Every option set the project's QPs use: the solver defaults alone (the LIPM-MPC) and the
 # CLF-QP's and unified QP's, with and without Clarabel's iterative refinement.
 PROJECT_OPTION_SETS = []
-for _solver in QP_SOLVERS:
+for _solver in MATHEMATICAL_PROGRAM_SOLVERS:
     for _refinement in (False, True):
         _options = solver_options(ClfQpConfig(solver=_solver, clarabel_refinement=_refinement))
         for _case in ((_solver, _options), (_solver, {})):
@@ -70,7 +75,7 @@ def test_a_bool_option_is_passed_as_an_int(solver, flag):
     assert small_qp(solver, {flag: False}).solve().ok  # drake 1.58 fails on a double here
 
 
-@pytest.mark.parametrize("solver", QP_SOLVERS)
+@pytest.mark.parametrize("solver", MATHEMATICAL_PROGRAM_SOLVERS)
 def test_options_reach_the_solver(solver):
     result = small_qp(solver, {"max_iter": 2}).solve()
     assert not result.ok
@@ -87,7 +92,7 @@ def test_osqp_runs_with_the_project_tolerances():
     assert qp.solve().iterations > plain.get_solver_details().iter
 
 
-@pytest.mark.parametrize("solver", QP_SOLVERS)
+@pytest.mark.parametrize("solver", MATHEMATICAL_PROGRAM_SOLVERS)
 def test_a_misspelled_option_fails_loudly(solver):
     """Drake rejects unknown names, so a renamed option cannot be silently ignored."""
     with pytest.raises(RuntimeError, match="not recognized"):

@@ -6,10 +6,20 @@ Every controller and planner of the project solves a QP of fixed structure
     s.t.   lb <= A x <= ub
            A_eq x = b_eq
 
-whose numbers change every tick. Building a MathematicalProgram costs more than solving it, so
-`ParametricQp` builds the program once and only calls `UpdateCoefficients` on its three bindings
-(Drake's own advice; see DRAKE_NOTES "QPs through MathematicalProgram"). The last solution is
-passed as the initial guess, which warm-starts OSQP's primal iterate.
+whose numbers change every tick. Two kinds of backend solve it:
+
+- "daqp": DAQP, a dual active-set method for small dense QPs, called directly on the arrays
+  (no MathematicalProgram). The last solution (the controller keeps it in its Context) is its
+  primal start, from which DAQP takes the last tick's active set. DAQP sees the QP scaled
+  (`equilibrate`): the CLF-QP's Hessian spans 2e-6 (torque regularization) to 4e8 (the CLF
+  slack), and unscaled DAQP hit its iteration limit on many of the walks' recorded QPs;
+  scaled, it solves each of them in a few iterations (tests/test_qp_backends.py). A solve that
+  fails is solved again by the fallback (Clarabel through MathematicalProgram), counted in
+  `num_fallbacks` and flagged in the result. The project's default (README "Timing": why).
+- "clarabel", "osqp": MathematicalProgram, built once; every tick only `UpdateCoefficients` on
+  its three bindings (Drake's own advice; see DRAKE_NOTES "QPs through MathematicalProgram").
+  The last solution is passed as the initial guess, which warm-starts OSQP's primal iterate
+  (Drake's Clarabel takes none).
 """
 
 from __future__ import annotations
@@ -19,6 +29,7 @@ import functools
 import math
 import time
 
+import daqp
 import numpy as np
 from pydrake.solvers import (
     ClarabelSolver,
@@ -28,7 +39,11 @@ from pydrake.solvers import (
     SolverOptions,
 )
 
-QP_SOLVERS: tuple[str, ...] = ("osqp", "clarabel")
+QP_SOLVERS: tuple[str, ...] = ("daqp", "osqp", "clarabel")
+MATHEMATICAL_PROGRAM_SOLVERS: tuple[str, ...] = ("osqp", "clarabel")
+DEFAULT_QP_SOLVER = "daqp"
+# DAQP's sense flags: an equality row is active and immutable (1 | 4).
+_DAQP_EQUALITY = 5
 
 
 class QpDimensionError(ValueError):
@@ -46,6 +61,8 @@ class QpResult:
         solve_time: the solver's own time [s] (excludes Drake's setup).
         wall_time: the wall time of the whole `solve` call [s].
         iterations: the solver's iteration count.
+        fallback: True when the primary backend failed and the fallback solved this tick
+            (`ok` is then the fallback's).
     """
 
     x: np.ndarray
@@ -54,6 +71,7 @@ class QpResult:
     solve_time: float
     wall_time: float
     iterations: int
+    fallback: bool = False
 
 
 # The project's options of each solver, over the solver's own defaults. OSQP 1.0 option names
@@ -68,6 +86,7 @@ SOLVER_DEFAULTS: dict[str, dict[str, int | float]] = {
         "adaptive_rho_interval": 25,
     },
     "clarabel": {},
+    "daqp": {},  # DAQP's own settings (daqp.Model().settings)
 }
 
 
@@ -84,24 +103,45 @@ def option_value(value: bool | int | float | str) -> int | float | str:
 
 
 def make_solver(name: str, extra_options: dict | None = None):
-    """Returns (solver, options) for `name` in QP_SOLVERS; raises ValueError naming the choices.
+    """Returns (solver, options) for `name` in MATHEMATICAL_PROGRAM_SOLVERS; raises ValueError
+    naming the choices.
 
     Args:
         name: the solver.
         extra_options: options of that solver (its own names), over SOLVER_DEFAULTS.
     """
+    if name not in MATHEMATICAL_PROGRAM_SOLVERS:
+        raise ValueError(
+            f"unknown QP solver {name!r}: choose one of {', '.join(MATHEMATICAL_PROGRAM_SOLVERS)}"
+        )
     if name == "osqp":
         solver = OsqpSolver()
-    elif name == "clarabel":
-        solver = ClarabelSolver()
     else:
-        raise ValueError(f"unknown QP solver {name!r}: choose one of {', '.join(QP_SOLVERS)}")
+        solver = ClarabelSolver()
     if not solver.available():
         raise RuntimeError(f"the QP solver {name!r} is not available in this build of Drake")
     options = SolverOptions()
     for key, value in {**SOLVER_DEFAULTS[name], **(extra_options or {})}.items():
         options.SetOption(solver.solver_id(), key, option_value(value))
     return solver, options
+
+
+def equilibrate(
+    H: np.ndarray, f: np.ndarray, A: np.ndarray, lb: np.ndarray, ub: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The same QP in x = d * z with unit Hessian diagonal and unit-norm rows.
+
+    Returns (H_z, f_z, A_z, lb_z, ub_z, d) with d = diag(H)^-1/2 (1 where diag(H) <= 0),
+    H_z = D H D, f_z = D f and each row of A D (and its bounds) divided by its norm.
+    """
+    diag = np.diagonal(H)
+    d = np.ones(len(f))
+    np.divide(1.0, np.sqrt(diag, where=diag > 0, out=np.ones(len(f))), out=d, where=diag > 0)
+    A_z = A * d
+    norms = np.sqrt(np.einsum("ij,ij->i", A_z, A_z))
+    norms[norms == 0.0] = 1.0
+    A_z /= norms[:, None]
+    return H * np.outer(d, d), f * d, A_z, lb / norms, ub / norms, d
 
 
 @functools.cache
@@ -116,10 +156,13 @@ class ParametricQp:
         num_vars: the number of decision variables.
         num_ineq: the number of rows of A (two-sided; use +-inf for one-sided rows).
         num_eq: the number of rows of A_eq (0 for none).
-        solver: "osqp" or "clarabel".
+        solver: one of QP_SOLVERS ("daqp", "osqp", "clarabel").
         name: a prefix for the decision variables' names (for debugging).
         solver_options: extra options of that solver (its own names), over SOLVER_DEFAULTS;
-            a True/False is passed as 1/0 (`option_value`).
+            a True/False is passed as 1/0 (`option_value`). DAQP's are its settings
+            (e.g. iter_limit, primal_tol).
+        fallback: for "daqp", the MathematicalProgram solver that re-solves a tick DAQP fails
+            (None: no fallback); built on the first failure.
     """
 
     def __init__(
@@ -127,14 +170,34 @@ class ParametricQp:
         num_vars: int,
         num_ineq: int,
         num_eq: int,
-        solver: str = "clarabel",
+        solver: str = DEFAULT_QP_SOLVER,
         name: str = "x",
         solver_options: dict | None = None,
+        fallback: str | None = "clarabel",
     ):
         if num_vars <= 0:
             raise QpDimensionError(f"a QP needs at least one variable, got num_vars={num_vars}")
+        if solver not in QP_SOLVERS:
+            raise ValueError(f"unknown QP solver {solver!r}: choose one of {', '.join(QP_SOLVERS)}")
         self.num_vars, self.num_ineq, self.num_eq = num_vars, num_ineq, num_eq
         self.solver_name = solver
+        self.num_fallbacks = 0
+        self._guess = np.zeros(num_vars)
+        self._shapes_checked = False
+        self._name = name
+        if solver == "daqp":
+            self._daqp_settings = {**SOLVER_DEFAULTS["daqp"], **(solver_options or {})}
+            self._fallback_name = fallback
+            self._fallback: ParametricQp | None = None
+            # [A; A_eq] and [ub; b_eq], [lb; b_eq] filled in place; equality rows' sense 5.
+            m = num_ineq + num_eq
+            self._A = np.zeros((m, num_vars))
+            self._ub = np.zeros(m)
+            self._lb = np.zeros(m)
+            self._sense = np.zeros(m, dtype=np.int32)
+            self._sense[num_ineq:] = _DAQP_EQUALITY
+            self._H = self._f = self._scaled = None
+            return
         self._solver, self._options = make_solver(solver, solver_options)
         self.prog = MathematicalProgram()
         self.x = self.prog.NewContinuousVariables(num_vars, name)
@@ -154,8 +217,6 @@ class ParametricQp:
             self._eq = self.prog.AddLinearEqualityConstraint(
                 np.zeros((num_eq, num_vars)), np.zeros(num_eq), self.x
             )
-        self._guess = np.zeros(num_vars)
-        self._shapes_checked = False
 
     def _check(self, label: str, value: np.ndarray, shape: tuple[int, ...]) -> None:
         if value.shape != shape:
@@ -176,14 +237,23 @@ class ParametricQp:
         if not self._shapes_checked:  # a caller's shapes do not change from tick to tick
             self._check("H", H, (n, n))
             self._check("f", f, (n,))
-            if self._ineq is not None:
+            if self.num_ineq > 0:
                 self._check("A", A, (self.num_ineq, n))
                 self._check("lb", lb, (self.num_ineq,))
                 self._check("ub", ub, (self.num_ineq,))
-            if self._eq is not None:
+            if self.num_eq > 0:
                 self._check("A_eq", A_eq, (self.num_eq, n))
                 self._check("b_eq", b_eq, (self.num_eq,))
             self._shapes_checked = True
+        if self.solver_name == "daqp":
+            m = self.num_ineq
+            self._H, self._f = H, f
+            if m:
+                self._A[:m], self._lb[:m], self._ub[:m] = A, lb, ub
+            if self.num_eq:
+                self._A[m:], self._lb[m:], self._ub[m:] = A_eq, b_eq, b_eq
+            self._scaled = equilibrate(H, f, self._A, self._lb, self._ub)
+            return
         self._cost.evaluator().UpdateCoefficients(H, f, 0.0, is_convex=True)
         if self._ineq is not None:
             self._ineq.evaluator().UpdateCoefficients(A, lb, ub)
@@ -195,9 +265,12 @@ class ParametricQp:
 
         Args:
             initial_guess: the warm start; a system passes the one it keeps in its Context.
-                Without it, the last good solution of this program is used.
+                Without it, the last good solution of this program is used. DAQP takes its
+                initial active set from it (the rows active there: the last tick's).
         """
         guess = self._guess if initial_guess is None else initial_guess
+        if self.solver_name == "daqp":
+            return self._solve_daqp(guess)
         if self.solver_name == "clarabel":
             guess = None  # Drake's Clarabel ignores an initial guess: not even converted
         start = time.perf_counter()
@@ -219,3 +292,72 @@ class ParametricQp:
             wall_time=wall,
             iterations=iterations,
         )
+
+    def _solve_daqp(self, guess: np.ndarray) -> QpResult:
+        start = time.perf_counter()
+        H, f, A, lb, ub, d = self._scaled
+        primal_start = guess / d if math.isfinite(float(guess.sum())) else None
+        z, _, exitflag, info = daqp.solve(
+            H, f, A, ub, lb, self._sense, primal_start=primal_start, **self._daqp_settings
+        )
+        x = z * d
+        ok = exitflag >= 1 and math.isfinite(float(x.sum()))
+        if not ok:
+            return self._solve_fallback(exitflag, start)
+        self._guess = x
+        return QpResult(
+            x=x,
+            ok=True,
+            status=_DAQP_STATUS.get(exitflag, f"daqp exitflag {exitflag}"),
+            solve_time=float(info["solve_time"]),
+            wall_time=time.perf_counter() - start,
+            iterations=int(info["iterations"]),
+        )
+
+    def _solve_fallback(self, exitflag: int, start: float) -> QpResult:
+        """DAQP failed: the same QP through MathematicalProgram (counted), or the failure."""
+        status = _DAQP_STATUS.get(exitflag, f"daqp exitflag {exitflag}")
+        if self._fallback_name is None:
+            return QpResult(
+                x=np.full(self.num_vars, np.nan),
+                ok=False,
+                status=status,
+                solve_time=math.nan,
+                wall_time=time.perf_counter() - start,
+                iterations=-1,
+            )
+        if self._fallback is None:
+            self._fallback = ParametricQp(
+                self.num_vars, self.num_ineq, self.num_eq, self._fallback_name, self._name
+            )
+        m = self.num_ineq
+        self._fallback.update(
+            self._H,
+            self._f,
+            self._A[:m] if m else None,
+            self._lb[:m] if m else None,
+            self._ub[:m] if m else None,
+            self._A[m:] if self.num_eq else None,
+            self._lb[m:] if self.num_eq else None,
+        )
+        self.num_fallbacks += 1
+        result = self._fallback.solve()
+        if result.ok:
+            self._guess = result.x
+        result.fallback = True
+        result.status = f"{status}; {self._fallback_name}: {result.status}"
+        result.wall_time = time.perf_counter() - start
+        return result
+
+
+# DAQP's exit flags (its documentation's "exitflag").
+_DAQP_STATUS = {
+    2: "kSolutionFound (soft constraints)",
+    1: "kSolutionFound",
+    -1: "kInfeasibleConstraints",
+    -2: "daqp cycling",
+    -3: "kUnbounded",
+    -4: "daqp iteration limit",
+    -5: "daqp nonconvex",
+    -6: "daqp overdetermined initial active set",
+}

@@ -1,0 +1,128 @@
+"""The DAQP backend against MathematicalProgram + Clarabel on QPs recorded from the closed loop
+(tests/data/qp_snapshots.npz: `python -m drake_biped.bench.qp_backends
+tests/data/qp_snapshots.npz`, every 25th QP of the stand, the ZMP walk and the unified QP), its
+warm start and its fallback."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drake_biped.bench.qp_backends import load_qps
+from drake_biped.control import qp as qp_module
+from drake_biped.control.qp import ParametricQp
+
+SNAPSHOTS = load_qps(Path(__file__).parent / "data" / "qp_snapshots.npz")
+
+
+def program(qp, solver, **kwargs) -> ParametricQp:
+    p = ParametricQp(*qp.key(), solver=solver, **kwargs)
+    n_eq = len(qp.b_eq)
+    p.update(qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None)
+    return p
+
+
+def objective(qp, x) -> float:
+    return float(0.5 * x @ qp.H @ x + qp.f @ x)
+
+
+def violation(qp, x) -> float:
+    """The largest constraint violation, relative to max(1, |bound|)."""
+    Ax = qp.A @ x
+    worst = [0.0]
+    with np.errstate(invalid="ignore"):
+        worst.append(np.max(np.maximum(qp.lb - Ax, 0.0) / np.maximum(1.0, abs(qp.lb)), initial=0))
+        worst.append(np.max(np.maximum(Ax - qp.ub, 0.0) / np.maximum(1.0, abs(qp.ub)), initial=0))
+    if len(qp.b_eq):
+        worst.append(np.max(abs(qp.A_eq @ x - qp.b_eq) / np.maximum(1.0, abs(qp.b_eq))))
+    return float(np.nanmax(worst))
+
+
+def test_the_snapshots_cover_every_qp_shape():
+    shapes = {qp.key() for qp in SNAPSHOTS}
+    assert {(7, 14, 0), (7, 20, 0)} <= shapes  # the CLF-QP: single and double support
+    assert any(n > 30 and n_eq > 0 for n, _, n_eq in shapes)  # the unified QP
+
+
+def test_daqp_agrees_with_clarabel_on_the_recorded_qps():
+    """Same optimum (objective to 1e-6, relative) and feasible; the torques themselves may
+    differ along directions the 1e-6 torque regularization barely prices."""
+    for i, qp in enumerate(SNAPSHOTS):
+        daqp = program(qp, "daqp", fallback=None).solve()
+        clarabel = program(qp, "clarabel", solver_options={"iterative_refinement_enable": 1})
+        reference = clarabel.solve()
+        assert daqp.ok and reference.ok, (i, daqp.status, reference.status)
+        J, J_ref = objective(qp, daqp.x), objective(qp, reference.x)
+        assert abs(J - J_ref) <= 1e-6 * max(1.0, abs(J_ref)), (i, J, J_ref)
+        assert violation(qp, daqp.x) <= 1e-7, i
+
+
+def test_daqp_solves_the_scaled_qps_in_few_iterations():
+    """Unscaled, the CLF-QP's Hessian (2e-6 to 4e8 on its diagonal) took DAQP to its iteration
+    limit; `equilibrate` makes each recorded QP a few active-set changes from a cold start."""
+    iterations = [program(qp, "daqp", fallback=None).solve().iterations for qp in SNAPSHOTS]
+    assert max(iterations) <= 20 and np.median(iterations) <= 5
+
+
+def test_daqp_agrees_with_osqp_and_clarabel_on_a_small_qp():
+    """min 1/2 |x|^2 - x1 s.t. x0 + x1 <= 0.5, x0 = x1 -> (0.25, 0.25), all three backends."""
+    for solver in qp_module.QP_SOLVERS:
+        qp = ParametricQp(2, 1, 1, solver)
+        qp.update(
+            np.eye(2), np.array([0.0, -1.0]), np.array([[1.0, 1.0]]), np.array([-np.inf]),
+            np.array([0.5]), np.array([[1.0, -1.0]]), np.array([0.0]),
+        )  # fmt: skip
+        result = qp.solve()
+        assert result.ok and not result.fallback, (solver, result.status)
+        np.testing.assert_allclose(result.x, [0.25, 0.25], atol=1e-5)
+
+
+def test_warm_start_does_not_change_the_solution():
+    """Started from the previous snapshot's solution (the last tick's active set) or cold,
+    DAQP lands on the same point, in fewer or as many iterations."""
+    fewer = 0
+    previous = {}
+    for qp in SNAPSHOTS:
+        cold = program(qp, "daqp", fallback=None)
+        cold_result = cold.solve(np.zeros(qp.key()[0]) * np.nan)  # no primal start
+        warm_start = previous.get(qp.key())
+        if warm_start is not None:
+            warm_result = program(qp, "daqp", fallback=None).solve(warm_start)
+            assert warm_result.ok
+            np.testing.assert_allclose(warm_result.x, cold_result.x, rtol=1e-7, atol=1e-6)
+            fewer += warm_result.iterations <= cold_result.iterations
+        previous[qp.key()] = cold_result.x
+    assert fewer >= 0.8 * (len(SNAPSHOTS) - len(previous))
+
+
+def test_an_iteration_limit_falls_back_to_clarabel_and_is_counted():
+    qp = next(q for q in SNAPSHOTS if q.key() == (7, 20, 0))
+    limited = program(qp, "daqp", solver_options={"iter_limit": 1})
+    result = limited.solve(np.zeros(7) * np.nan)
+    assert result.fallback and result.ok, result.status
+    assert result.status.startswith("daqp iteration limit; clarabel: kSolutionFound")
+    assert limited.num_fallbacks == 1
+    reference = program(qp, "clarabel").solve()
+    np.testing.assert_allclose(result.x, reference.x)
+    # Without a fallback the failure is reported, with NaN for the solution.
+    alone = program(qp, "daqp", solver_options={"iter_limit": 1}, fallback=None).solve(
+        np.zeros(7) * np.nan
+    )
+    assert not alone.ok and not alone.fallback and np.all(np.isnan(alone.x))
+
+
+def test_an_infeasible_qp_fails_after_the_fallback_too():
+    qp = ParametricQp(1, 2, 0, "daqp")
+    qp.update(np.eye(1), np.zeros(1), np.array([[1.0], [1.0]]), np.array([1.0, -np.inf]),
+              np.array([np.inf, 0.0]))  # fmt: skip
+    result = qp.solve()
+    assert not result.ok and result.fallback
+    assert "Infeasible" in result.status
+    assert qp.num_fallbacks == 1
+
+
+def test_a_misspelled_daqp_setting_fails_loudly():
+    qp = ParametricQp(1, 1, 0, "daqp", solver_options={"polish": 1})
+    qp.update(np.eye(1), np.zeros(1), np.eye(1), -np.ones(1), np.ones(1))
+    with pytest.raises(TypeError, match="polish"):
+        qp.solve()
