@@ -131,7 +131,8 @@ class RunSpec:
 
 
 def sweep_runs(sweep: Sweep) -> list[RunSpec]:
-    """Every run of the sweep, in a fixed order (controller first: runners reuse their build)."""
+    """Every run of the sweep, in a fixed order; the controllers alternate, so that a sweep
+    stopped early has rows of each."""
     samples = sweep.samples
     if isinstance(samples, RandomSamples):
         rng = np.random.default_rng(sweep.seed)
@@ -149,10 +150,10 @@ def sweep_runs(sweep: Sweep) -> list[RunSpec]:
         ]
     return [
         RunSpec(c.name, direction, step, impulse, duration, phase)
-        for c in sweep.controllers
         for direction in sweep.directions
         for step in sweep.steps
         for impulse, duration, phase in draws
+        for c in sweep.controllers
     ]
 
 
