@@ -126,3 +126,44 @@ def test_a_misspelled_daqp_setting_fails_loudly():
     qp.update(np.eye(1), np.zeros(1), np.eye(1), -np.ones(1), np.ones(1))
     with pytest.raises(TypeError, match="polish"):
         qp.solve()
+
+
+def controller_context(solver: str):
+    """The standing scenario's controller with `solver`, its inputs fixed at the start pose."""
+    import dataclasses
+
+    from drake_biped.diagram import build_diagram
+    from drake_biped.scenario import load_scenario
+
+    scenario = load_scenario(Path(__file__).parents[1] / "diagrams" / "stand.yaml")
+    qp = dataclasses.replace(scenario.controller.qp, solver=solver)
+    scenario = dataclasses.replace(
+        scenario, controller=dataclasses.replace(scenario.controller, qp=qp)
+    )
+    built = build_diagram(scenario)
+    c = built.controller
+    ctx = c.CreateDefaultContext()
+    c.GetInputPort("robot_state").FixValue(
+        ctx, np.concatenate([built.initial_positions, np.zeros(c.robot.nv)])
+    )
+    return c, ctx
+
+
+def test_the_controller_ticks_on_clarabel_when_daqp_fails(monkeypatch):
+    """The safety path in the loop: DAQP failing every solve leaves the tick solved (by the
+    fallback) with Clarabel's torques (to its tolerance), the fallback counted, the torques
+    applied."""
+    reference_controller, reference_ctx = controller_context("clarabel")
+    reference = reference_controller.solve_for(reference_ctx)
+
+    def failing(H, f, A, bupper, blower, sense, **kwargs):
+        return np.full(len(f), np.nan), np.nan, -4, {"iterations": 1000, "solve_time": 0.0}
+
+    monkeypatch.setattr(qp_module.daqp, "solve", failing)
+    controller, ctx = controller_context("daqp")
+    sol = controller.solve_for(ctx)
+    assert sol.ok and sol.result.fallback
+    np.testing.assert_allclose(sol.u, reference.u, atol=1e-6)
+    assert sum(qp.num_fallbacks for qp in controller.task.qp._qps.values()) == 1
+    update = controller.EvalUniquePeriodicDiscreteUpdate(ctx)
+    np.testing.assert_allclose(update.get_vector(0).value(), reference.u, atol=1e-6)
