@@ -5,11 +5,11 @@
 Prints tables and writes bench.json. Timing lives here, never in tests.
 """
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
+from drake_biped import cli
 from drake_biped.bench.controllers import bench_solvers, bench_unified_qp
 
 
@@ -25,7 +25,7 @@ def print_table(title: str, rows: list[dict]) -> None:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=5.0, help="simulated seconds per run")
     parser.add_argument("--output", type=Path, default=Path("results/bench"))
     parser.add_argument("--skip-mpc", action="store_true", help="skip the LIPM-MPC solve times")
@@ -48,4 +48,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

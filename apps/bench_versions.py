@@ -12,7 +12,6 @@ fresh interpreter; prints each run and the median over rounds of the controller'
 tick 10th percentile and QP-solve median per version [us].
 """
 
-import argparse
 import json
 import os
 import subprocess
@@ -20,6 +19,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+from drake_biped import cli
 
 _RUN = """
 import json, sys
@@ -176,7 +177,7 @@ def run_one(root: Path, name: str, duration: float, folder: Path) -> dict:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old", type=Path)
     parser.add_argument("new", type=Path)
     parser.add_argument("--rounds", type=int, default=3)
@@ -245,4 +246,4 @@ def loop_bench(args) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

@@ -5,10 +5,10 @@ python apps/compare_runs.py RUN_A RUN_B [--rtol 0.01]
 RUN_A, RUN_B: run folders (or their summary.json). Prints the table; exits 1 if they differ.
 """
 
-import argparse
 import sys
 from pathlib import Path
 
+from drake_biped import cli
 from drake_biped.analysis.run_agreement import (
     DEFAULT_RTOL,
     agreement_table,
@@ -18,7 +18,7 @@ from drake_biped.analysis.run_agreement import (
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs=2, type=Path, help="two run folders or summary.json files")
     parser.add_argument("--rtol", type=float, default=DEFAULT_RTOL, help="relative tolerance")
     args = parser.parse_args(argv)
@@ -33,4 +33,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

@@ -11,13 +11,13 @@ and the QP failures. Reads only keys both log formats share, so an older version
 compare too. Prints one table per scenario; exits 1 if any figure differs by more than rtol.
 """
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from drake_biped import cli
 from drake_biped.analysis.compare import steady_samples, torque_chatter_rms
 
 SCENARIOS = ("stand", "zmp_walking", "unified_qp", "unified_qp_terminal")
@@ -53,7 +53,7 @@ def figures(folder: Path) -> dict[str, float]:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old", type=Path)
     parser.add_argument("new", type=Path)
     parser.add_argument("--scenarios", nargs="+", default=list(SCENARIOS))
@@ -75,4 +75,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

@@ -7,11 +7,11 @@ Each scenario runs through drake_biped.run.simulate into DIR/<scenario>/; DIR ge
 comparison.csv and compare_*.png. --reuse tabulates existing run folders without simulating.
 """
 
-import argparse
 import dataclasses
 import sys
 from pathlib import Path
 
+from drake_biped import cli
 from drake_biped.analysis.compare import comparison_row, load_run, markdown_table, write_tables
 from drake_biped.analysis.compare_figures import save_comparison_figures
 from drake_biped.bench.controllers import UNIFIED_BENCH
@@ -23,7 +23,7 @@ RUNS = UNIFIED_BENCH  # (label, scenario file): the separate controller first
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", type=Path, default=Path("results/compare_zmp"))
     parser.add_argument("--steps", type=int, help="override gait.num_steps of every scenario")
     parser.add_argument("--duration", type=float, help="override every scenario's duration [s]")
@@ -59,4 +59,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

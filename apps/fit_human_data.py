@@ -7,9 +7,10 @@ Writes the fitted parameters (source named, fit RMS per output) to a YAML file; 
 itself stays where it is.
 """
 
-import argparse
+import sys
 from pathlib import Path
 
+from drake_biped import cli
 from drake_biped.human_inspired.geometry import read_geometry
 from drake_biped.human_inspired.human_data import (
     WINTER_SOURCE,
@@ -21,7 +22,7 @@ from drake_biped.plant import MODELS_DIR
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", required=True, help="Winter's normal gait CSV")
     parser.add_argument("--model", default="package://drake_biped/amber3_human.urdf")
     parser.add_argument("--output", help="YAML file (default models/gaits/human_fit_<model>.yaml)")
@@ -37,4 +38,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(cli.run(main))

@@ -10,11 +10,11 @@ touchdown-state differences k+1 and k+2 after step 5, stance slip and tilt, stea
 every output, which done-when targets hold) and the figures (analysis/human_walking.py).
 """
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
+from drake_biped import cli
 from drake_biped.analysis.human_walking import human_walking_figures, judge_human_walking
 from drake_biped.analysis.records import load_log
 from drake_biped.run import run_scenario
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", type=Path, default=ROOT / "diagrams" / "human_walking.yaml")
     parser.add_argument("--output", type=Path, help="default: results/<scenario name>")
     parser.add_argument("--record", type=Path, help="a saved run folder (log.npz): no simulation")
@@ -57,4 +57,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

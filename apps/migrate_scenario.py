@@ -14,6 +14,8 @@ import re
 import sys
 from pathlib import Path
 
+from drake_biped import cli
+
 TAGS = {"stand": "!Stand", "zmp_walking": "!ZmpWalking", "unified_qp": "!UnifiedZmpWalking"}
 NOT_UNIFIED = ("replan_period", "solver:", "replan_period and solver", "with controller.qp.solver")
 
@@ -90,4 +92,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))

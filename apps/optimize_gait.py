@@ -15,7 +15,6 @@ foot's heel and toe heights. `--perturb-start REL` scales each variable of the c
 sensitive the solvers' path is.
 """
 
-import argparse
 import dataclasses
 import sys
 import time
@@ -24,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_load_typed
 
+from drake_biped import cli
 from drake_biped.human_inspired.cwf import cwf
 from drake_biped.human_inspired.gait_figure import plot_step
 from drake_biped.human_inspired.gait_file import (
@@ -80,7 +80,7 @@ def check(path: str, figure: str | None) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--model", default="package://drake_biped/amber3_human.urdf")
     parser.add_argument("--design", help="GaitDesignConfig YAML (default: design_<model>.yaml)")
     parser.add_argument("--human-fit", help="default: models/gaits/human_fit_<model>.yaml")
@@ -146,4 +146,4 @@ def compare(problem: PhzdProblem, design: GaitDesign, committed: GaitDesign) -> 
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(cli.run(main))

@@ -8,9 +8,9 @@ and a few predicted horizons against time, with Drake's ZmpPlanner COM for compa
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -19,6 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from drake_biped import cli
 from drake_biped.control.qp import QP_SOLVERS  # noqa: E402
 from drake_biped.planning.gait import GaitConfig, GaitSchedule  # noqa: E402
 from drake_biped.planning.lipm import DISCRETIZATIONS  # noqa: E402
@@ -56,7 +57,7 @@ def plot(result, schedule, comparison, path: Path) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=10, help="forward steps (default 10)")
     parser.add_argument("--output", type=Path, default=Path("results/plan_lipm"))
     parser.add_argument("--terminal", action="store_true", help="terminal COM equalities on")
@@ -104,4 +105,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(cli.run(main))

@@ -7,11 +7,11 @@ summary's scenario name. Writes the figures to --output (default RUN_DIR) and pr
 metrics judged from the log.
 """
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
+from drake_biped import cli
 from drake_biped.analysis import figures
 from drake_biped.analysis.judge import judge, run_geometry
 from drake_biped.analysis.records import load_log
@@ -19,7 +19,7 @@ from drake_biped.scenario import load_scenario
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path, help="a run folder with log.npz")
     parser.add_argument("--scenario", type=Path, help="the scenario the run ran")
     parser.add_argument("--output", type=Path, help="where the figures go (default: the run)")
@@ -40,4 +40,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli.run(main))
