@@ -20,7 +20,7 @@ from drake_biped.scenario import load_scenario
 
 def main(argv=None) -> int:
     parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run", type=Path, help="a run folder with log.npz")
+    parser.add_argument("run", type=cli.run_folder, help="a run folder with log.npz")
     parser.add_argument("--scenario", type=Path, help="the scenario the run ran")
     parser.add_argument("--output", type=Path, help="where the figures go (default: the run)")
     args = parser.parse_args(argv)

@@ -37,6 +37,10 @@ class ArgumentError(UserInputError):
     """A command-line argument is missing, unknown or has a bad value."""
 
 
+class InputFileError(UserInputError, FileNotFoundError):
+    """A file or folder the user named is missing or is not what the app reads."""
+
+
 class ArgumentParser(argparse.ArgumentParser):
     """argparse with a one-line error (`error: <prog>: <what>; see --help`) raised as an
     ArgumentError instead of a usage block and exit(2); --help still prints and exits 0."""
@@ -55,6 +59,17 @@ def existing_file(text: str) -> Path:
     path = Path(text).expanduser()
     if not path.is_file():
         raise argparse.ArgumentTypeError(f"file {text!r} not found")
+    return path
+
+
+def run_folder(text: str) -> Path:
+    """An argparse `type=` for a run folder (summary.json and log.npz, apps/simulate.py)."""
+    path = Path(text).expanduser()
+    for name in ("summary.json", "log.npz"):
+        if not (path / name).is_file():
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is not a run folder (no {name}): run apps/simulate.py first"
+            )
     return path
 
 

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_biped.analysis.records import RunLog, load_log
+from drake_biped.cli import InputFileError
 from drake_biped.control.controller_io import DIAGNOSTICS
 
 CHATTER_WINDOW = 0.02  # [s] centred moving average that torque_chatter_rms removes
@@ -50,11 +51,11 @@ class ComparedRun:
 
 
 def load_run(folder: Path, label: str) -> ComparedRun:
-    """Reads a run folder; raises FileNotFoundError naming the missing file."""
+    """Reads a run folder; raises InputFileError (a FileNotFoundError) naming the missing file."""
     folder = Path(folder)
     for name in ("summary.json", "log.npz"):
         if not (folder / name).is_file():
-            raise FileNotFoundError(f"{folder / name} not found: run the scenario first")
+            raise InputFileError(f"{folder / name} not found: run the scenario first")
     summary = json.loads((folder / "summary.json").read_text())
     return ComparedRun(label, folder, summary, load_log(folder / "log.npz"))
 

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 
+from drake_biped.cli import InputFileError, UserInputError
 from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.model_params import LEGS
 from drake_biped.plant import SOLE_FRAMES
@@ -128,10 +129,12 @@ _SAVED_FIELDS = {
 
 def load_log(path: Path) -> RunLog:
     """The RunLog of a log.npz written by RunLog.save."""
+    if not Path(path).is_file():
+        raise InputFileError(f"{path} not found: run the scenario first (apps/simulate.py)")
     with np.load(path) as data:
         names = [str(n) for n in data["diagnostics_names"]]
         if tuple(names) != DIAGNOSTICS:
-            raise ValueError(
+            raise UserInputError(
                 f"{path}: diagnostics {names} differ from this version's {list(DIAGNOSTICS)}: "
                 "re-run the scenario"
             )

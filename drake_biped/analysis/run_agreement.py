@@ -10,6 +10,8 @@ import dataclasses
 import json
 from pathlib import Path
 
+from drake_biped.cli import InputFileError
+
 DEFAULT_RTOL = 0.01
 # (key in summary["metrics"], label, scale to the label's unit, exact): the figures checked.
 CHECKED_FIGURES = (
@@ -31,7 +33,10 @@ class FigureAgreement:
 def load_summary(path: Path) -> dict:
     """The summary.json of a run, given the file or its run folder."""
     path = Path(path)
-    return json.loads((path / "summary.json" if path.is_dir() else path).read_text())
+    file = path / "summary.json" if path.is_dir() else path
+    if not file.is_file():
+        raise InputFileError(f"{file} not found: give a run folder or its summary.json")
+    return json.loads(file.read_text())
 
 
 def compare_walks(a: dict, b: dict, rtol: float = DEFAULT_RTOL) -> list[FigureAgreement]:
