@@ -5,13 +5,13 @@ forces, touchdown-state convergence).
 
 Touchdowns are the ticks where the task's step count (walking_state) rises. A touchdown state
 is the pre-impact state at the guard: (q, v) interpolated between the two ticks where the swing
-sole's lower corner (heel or toe) comes down through the ground, within 50 ms before the
-detected touchdown. The detection tick itself sits on the 1 ms grid: between steps it moves by
-a tick relative to the impact, which with the swing leg's accelerations near landing changes
-its joint rates by several percent (reported too, "at the detection tick"). States are
-compared with the base x dropped and the legs relabelled to the gait's stance; their
-difference to step k+1 (and k+2: a two-step pattern would hide from k+1) is relative,
-|x_k+j - x_k| / |x_k|.
+sole's lower corner (heel or toe) first comes down through the ground, within 50 ticks before
+the detected touchdown (the foot grazes the ground for some ms before it carries weight). The
+detection tick itself depends on that grazing: between steps it moves by a few ticks relative
+to the first contact, which with the legs' accelerations near landing changes the joint rates
+by several percent (reported too, "at the detection tick"). States are compared with the base
+x dropped and the legs relabelled to the gait's stance; their difference to step k+1 (and k+2:
+a two-step pattern would hide from k+1) is relative, |x_k+j - x_k| / |x_k|.
 """
 
 import dataclasses
@@ -34,6 +34,7 @@ TARGETS = {"torso": 0.005, "other_y2": 0.02, "speed": 0.05, "cycle": 0.01, "slip
 TARGETS["tilt"] = 0.01
 SETTLE_STEPS = 5  # the steady state starts at this touchdown
 IMPACT_WINDOW = 0.05  # [s] after a touchdown, left out of slip and tilt (the landing itself)
+GUARD_WINDOW = 50  # ticks before a detected touchdown searched for the guard crossing
 
 
 @dataclasses.dataclass
@@ -69,14 +70,16 @@ def judge_human_walking(log: RunLog, gait, run: dict) -> HumanWalkingRecord:
         return min(z - geometry.heel * np.sin(pitch), z + geometry.toe * np.sin(pitch))
 
     def guard_state(i):
-        """The pre-impact state where the landing sole's lower corner crosses z = 0."""
+        """The pre-impact state where the landing sole's lower corner first comes down
+        through z = 0 in the GUARD_WINDOW before the detected touchdown (the foot grazes the
+        ground for some ms before it carries weight: the first crossing, not a later one)."""
         leg = LEGS[stance[i]]  # the new stance: the foot that landed
-        k = i
-        while k > i - 50 and k > 0 and corner_z(k, leg) <= 0.0:
-            k -= 1
-        z1, z0 = corner_z(k, leg), corner_z(k + 1, leg)
-        s = z1 / (z1 - z0) if z1 > 0.0 >= z0 else 0.0
-        return x_log[k] + s * (x_log[k + 1] - x_log[k])
+        z = [corner_z(k, leg) for k in range(max(i - GUARD_WINDOW, 0), i + 1)]
+        for j in range(len(z) - 1):
+            if z[j] > 0.0 >= z[j + 1]:
+                k = max(i - GUARD_WINDOW, 0) + j
+                return x_log[k] + z[j] / (z[j] - z[j + 1]) * (x_log[k + 1] - x_log[k])
+        return x_log[i]
 
     def compared(x, i):  # relabelled to the gait's stance (before the landing), no base x
         if LEGS[stance[i - 1]] != gait.stance:
