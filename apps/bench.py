@@ -1,8 +1,11 @@
 """Benchmarks: controller tick and QP solve times, real-time factors, MPC solve times.
 
     python apps/bench.py [--duration S] [--output DIR] [--skip-mpc] [--skip-unified]
+    python apps/bench.py --ticks [--scale F] [--readme README.md]
 
-Prints tables and writes bench.json. Timing lives here, never in tests.
+Prints tables and writes bench.json. Timing lives here, never in tests. --ticks: every
+controller with every QP backend, the tick's breakdown in the closed loop and a tight loop
+(drake_biped/bench/tick.py); --readme writes that table into the README's timing section.
 """
 
 import json
@@ -30,8 +33,26 @@ def main(argv=None) -> int:
     parser.add_argument("--output", type=Path, default=Path("results/bench"))
     parser.add_argument("--skip-mpc", action="store_true", help="skip the LIPM-MPC solve times")
     parser.add_argument("--skip-unified", action="store_true", help="skip the unified QP")
+    parser.add_argument("--ticks", action="store_true", help="the tick breakdown per backend")
+    parser.add_argument("--scale", type=float, default=1.0, help="--ticks: simulated time x F")
+    parser.add_argument("--readme", type=Path, help="--ticks: write the README's timing section")
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
+    if args.ticks:
+        from drake_biped.bench.qp_backends import SNAPSHOT_FILE, compare_backends, load_qps
+        from drake_biped.bench.tick import bench_ticks, replace_section, timing_markdown
+
+        backend_rows = compare_backends(load_qps(SNAPSHOT_FILE))
+        rows = bench_ticks(output=args.output / "ticks", scale=args.scale)
+        report = {"backends": backend_rows, "ticks": rows}
+        (args.output / "ticks.json").write_text(json.dumps(report, indent=2) + "\n")
+        scale = f" --scale {args.scale:g}" if args.scale != 1.0 else ""
+        command = f"python apps/bench.py --ticks{scale} --readme README.md"
+        table = timing_markdown(rows, command, backend_rows)
+        print(table)
+        if args.readme is not None:
+            args.readme.write_text(replace_section(args.readme.read_text(), table))
+        return 0
     report = {"solvers": bench_solvers(duration=args.duration, output=args.output)}
     print_table("Controllers in the contact simulation, per QP solver", report["solvers"])
     if not args.skip_unified:

@@ -214,6 +214,7 @@ def compare_backends(qps: list[RecordedQp], repeats: int = 1) -> list[dict]:
     return rows
 
 
+SNAPSHOT_FILE = Path(__file__).resolve().parents[2] / "tests" / "data" / "qp_snapshots.npz"
 # The snapshots tests/test_qp_backends.py solves: (scenario, simulated seconds), every 25th QP.
 SNAPSHOT_RUNS = (("stand", 0.5), ("zmp_walking", 3.0), ("unified_qp", 2.0))
 

@@ -1,0 +1,274 @@
+"""The controller tick taken apart: per controller and QP backend, in the closed loop and in a
+tight loop, with the plant's share of the loop measured in the same run.
+
+`TickProfiler` times the tick's pieces by wrapping, for the length of a `with` block, the methods
+that do them (class attributes: installed before the diagram is built, so the controller's
+events pick them up):
+
+- evaluate: `RobotModel.evaluate` (M, bias, Jacobians, COM of the state);
+- assemble: the QP's coefficients (`ClfQp.assemble`, or `UnifiedQp.assemble`, which embeds it);
+- update: `ParametricQp.update` (UpdateCoefficients, or DAQP's scaling);
+- solve: `ParametricQp.solve` (the backend's call, the fallback included);
+- bookkeeping: the rest of `QpController._tick` (the task's plan, outputs, state writes,
+  diagnostics).
+
+Only calls inside a controller tick count (the separate LIPM-MPC planner's QP is not the tick's).
+Each wrapper adds about a microsecond. Closed loop: the scenario simulated (figures off); its
+wall time less the ticks' is the rest of the loop, per plant step ("plant step": the contact
+solver, the planner, the sensors: the bare plant's step time, in the same run). Tight loop:
+the tick alone on fixed inputs (the start pose at t = 0.5 s), its working set in cache.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import time
+
+import numpy as np
+
+from drake_biped.control.clf_qp import ClfQp
+from drake_biped.control.qp import ParametricQp
+from drake_biped.control.robot_model import RobotModel
+from drake_biped.control.unified_qp import UnifiedQp
+from drake_biped.systems.qp_controller import QpController
+
+PIECES = ("evaluate", "assemble", "update", "solve")
+
+
+class TickProfiler:
+    """Per-tick times [s] of the tick and its pieces, while active (a context manager)."""
+
+    def __init__(self):
+        self.ticks: list[dict[str, float]] = []
+        self._current: dict[str, float] | None = None
+        self._depth = dict.fromkeys(PIECES, 0)
+        self._patches = [
+            (RobotModel, "evaluate", "evaluate"),
+            (ClfQp, "assemble", "assemble"),
+            (UnifiedQp, "assemble", "assemble"),
+            (ParametricQp, "update", "update"),
+            (ParametricQp, "solve", "solve"),
+        ]
+        self._saved = []
+
+    def _timed(self, piece: str, method):
+        @functools.wraps(method)
+        def wrapper(*args, **kwargs):
+            if self._current is None or self._depth[piece]:  # outside a tick, or nested
+                return method(*args, **kwargs)
+            self._depth[piece] += 1
+            start = time.perf_counter()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                self._current[piece] += time.perf_counter() - start
+                self._depth[piece] -= 1
+
+        return wrapper
+
+    def _tick(self, method):
+        @functools.wraps(method)
+        def wrapper(controller, context, discrete_state):
+            self._current = dict.fromkeys(PIECES, 0.0)
+            start = time.perf_counter()
+            try:
+                return method(controller, context, discrete_state)
+            finally:
+                self._current["tick"] = time.perf_counter() - start
+                self.ticks.append(self._current)
+                self._current = None
+
+        return wrapper
+
+    def __enter__(self):
+        for cls, name, piece in self._patches:
+            method = cls.__dict__[name]
+            self._saved.append((cls, name, method))
+            setattr(cls, name, self._timed(piece, method))
+        method = QpController.__dict__["_tick"]
+        self._saved.append((QpController, "_tick", method))
+        QpController._tick = self._tick(method)
+        return self
+
+    def __exit__(self, *exc):
+        for cls, name, method in reversed(self._saved):
+            setattr(cls, name, method)
+        self._saved.clear()
+
+    def summary(self, skip: int = 1) -> dict[str, float]:
+        """Median and p99 of the tick, and each piece's median [us] (bookkeeping: the rest)."""
+        ticks = self.ticks[skip:] or self.ticks
+        total = np.array([t["tick"] for t in ticks])
+        row = {
+            "tick_median_us": 1e6 * float(np.median(total)),
+            "tick_p99_us": 1e6 * float(np.percentile(total, 99)),
+        }
+        rest = total.copy()
+        for piece in PIECES:
+            values = np.array([t[piece] for t in ticks])
+            row[f"{piece}_us"] = 1e6 * float(np.median(values))
+            rest -= values
+        row["bookkeeping_us"] = 1e6 * float(np.median(rest))
+        return row
+
+
+def with_solver(scenario, solver: str):
+    qp = dataclasses.replace(scenario.controller.qp, solver=solver)
+    return dataclasses.replace(scenario, controller=dataclasses.replace(scenario.controller, qp=qp))
+
+
+def _fallbacks(controller) -> int:
+    qps = getattr(getattr(controller.task, "qp", None), "_qps", {})
+    return int(sum(qp.num_fallbacks for qp in qps.values()))
+
+
+def closed_loop(scenario, duration: float, folder=None) -> dict:
+    """The scenario's first `duration` s simulated with the tick profiled (its record, figures
+    off, written to `folder` when given: apps/compare_runs.py compares two backends' walks)."""
+    from drake_biped.run import save_record, simulate
+
+    scenario = dataclasses.replace(scenario, duration=min(duration, scenario.duration))
+    with TickProfiler() as profiler:
+        simulation = simulate(scenario, progress=False)
+    wall = simulation.run["wall_time_s"]  # the simulation alone, not the diagram's build
+    if folder is not None:
+        save_record(scenario, simulation, folder, save_figures=False)
+    controller = simulation.built.controller
+    log = simulation.log
+    sim_time = float(log.t[-1]) if len(log.t) else scenario.duration
+    steps = max(1, round(sim_time / scenario.plant_config.time_step))
+    tick_total = sum(t["tick"] for t in profiler.ticks)
+    row = profiler.summary()
+    row["plant_step_us"] = 1e6 * (wall - tick_total) / steps
+    row["tick_per_plant_step"] = row["tick_median_us"] / row["plant_step_us"]
+    row["sim_time_s"] = sim_time
+    row["real_time_factor"] = sim_time / wall
+    row["qp_failures"] = int(log.diagnostic("num_failures")[-1])
+    row["fallbacks"] = _fallbacks(controller)
+    row["fell"] = bool(simulation.run["fell"])
+    return row
+
+
+def tight_loop(scenario, ticks: int, t: float = 0.5) -> dict:
+    """The controller's tick alone, `ticks` times on fixed inputs at time `t` [s]."""
+    from drake_biped.diagram import build_diagram
+
+    with TickProfiler() as profiler:
+        built = build_diagram(scenario)
+        c = built.controller
+        ctx = c.CreateDefaultContext()
+        ctx.SetTime(t)
+        c.GetInputPort("robot_state").FixValue(
+            ctx, np.concatenate([built.initial_positions, np.zeros(c.robot.nv)])
+        )
+        if c.HasInputPort("foot_wrench"):
+            c.GetInputPort("foot_wrench").FixValue(ctx, [0, 270, 0, 0, 0, 0])
+        if c.HasInputPort("com_reference"):
+            c.GetInputPort("com_reference").FixValue(ctx, [built.initial_positions[0], 0, 0])
+        for _ in range(ticks):
+            ctx.SetTime(t)  # invalidates the cached update: every Eval recomputes the tick
+            c.EvalUniquePeriodicDiscreteUpdate(ctx)
+    return profiler.summary(skip=ticks // 10)
+
+
+# (controller label, scenario file stem, simulated seconds): the 10 s walks whole.
+TICK_BENCH = (("CLF-QP, standing", "stand", 2.0), ("CLF-QP, ZMP walk", "zmp_walking", 10.0),
+              ("unified QP", "unified_qp", 10.0))  # fmt: skip
+BACKENDS = ("clarabel", "daqp", "osqp")
+
+
+def bench_ticks(
+    runs=TICK_BENCH, backends=BACKENDS, output=None, tight_ticks: int = 2000, scale: float = 1.0
+) -> list[dict]:
+    """Every controller with every backend, closed loop then tight loop, back to back in this
+    one process (the backends of one controller run one after another, so they share the
+    machine's load). `scale` shortens the simulated time (e.g. 0.2 for a quick look)."""
+    import os
+    from pathlib import Path
+
+    from drake_biped.bench.controllers import DIAGRAMS
+    from drake_biped.scenario import load_scenario
+
+    rows = []
+    for label, stem, duration in runs:
+        base = load_scenario(DIAGRAMS / f"{stem}.yaml")
+        for backend in backends:
+            scenario = with_solver(base, backend)
+            folder = None if output is None else Path(output) / f"{stem}_{backend}"
+            load = os.getloadavg()[0]
+            closed = closed_loop(scenario, duration * scale, folder)
+            tight = tight_loop(scenario, tight_ticks)
+            rows.append(
+                {"controller": label, "scenario": stem, "backend": backend, "load_1min": load}
+                | {f"closed_{k}": v for k, v in closed.items()}
+                | {f"tight_{k}": v for k, v in tight.items()}
+            )
+    return rows
+
+
+def backends_markdown(rows: list[dict]) -> str:
+    """The backend comparison on the recorded QPs (bench/qp_backends.compare_backends)."""
+    lines = [
+        "| backend | QPs | failures | median / p99 per solve [us] | largest relative "
+        "difference from Clarabel's x |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['backend']} | {r['qps']} | {r['failures']} | {r['median_us']:.0f} / "
+            f"{r['p99_us']:.0f} | {r['max_rel_diff_vs_clarabel']:.1e} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def timing_markdown(rows: list[dict], command: str, backend_rows=None) -> str:
+    """The README's timing tables from `bench_ticks` rows (and `compare_backends` rows)."""
+    loads = [r["load_1min"] for r in rows]
+    lines = []
+    if backend_rows:
+        lines += [
+            "The controllers' QPs recorded in the closed loop (`tests/data/qp_snapshots.npz`: "
+            "every 25th QP of the stand, the ZMP walk with its planner, the unified QP), each "
+            "solved by every installed backend in order, warm-started from the previous one "
+            "where the backend has a warm start (quadprog and ProxSuite are not dependencies: "
+            "`pip install quadprog proxsuite` to include them; quadprog gets DAQP's scaling):",
+            "",
+            backends_markdown(backend_rows),
+        ]
+    lines += [
+        f"Measured by `{command}` (writes this section) on the 2-core machine under a 1-minute "
+        f"load average of {min(loads):.1f} to {max(loads):.1f} (shared with other jobs: the "
+        "absolute times are inflated and noisy; the backends of one controller ran back to "
+        "back in one process, so compare within a controller). Medians [us]; closed loop "
+        "unless marked tight (the tick alone on fixed inputs).",
+        "",
+        "| controller | backend | tick median / p99 | evaluate | assemble | update | solve | "
+        "bookkeeping | plant step | tick / plant step | real-time factor (sim s) | QP "
+        "failures | fallbacks | tight: tick, evaluate, assemble, update, solve |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['controller']} | {r['backend']} | {r['closed_tick_median_us']:.0f} / "
+            f"{r['closed_tick_p99_us']:.0f} | {r['closed_evaluate_us']:.0f} | "
+            f"{r['closed_assemble_us']:.0f} | {r['closed_update_us']:.0f} | "
+            f"{r['closed_solve_us']:.0f} | {r['closed_bookkeeping_us']:.0f} | "
+            f"{r['closed_plant_step_us']:.0f} | {r['closed_tick_per_plant_step']:.2f} | "
+            f"{r['closed_real_time_factor']:.2f} ({r['closed_sim_time_s']:.1f}) | "
+            f"{r['closed_qp_failures']}{', fell' if r['closed_fell'] else ''} | "
+            f"{r['closed_fallbacks']} | {r['tight_tick_median_us']:.0f}, "
+            f"{r['tight_evaluate_us']:.0f}, {r['tight_assemble_us']:.0f}, "
+            f"{r['tight_update_us']:.0f}, {r['tight_solve_us']:.0f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+TIMING_BEGIN = "<!-- timing: written by apps/bench.py --readme README.md -->"
+TIMING_END = "<!-- end of timing -->"
+
+
+def replace_section(text: str, body: str) -> str:
+    """`text` with what lies between TIMING_BEGIN and TIMING_END replaced by `body`."""
+    start, end = text.index(TIMING_BEGIN) + len(TIMING_BEGIN), text.index(TIMING_END)
+    return text[:start] + "\n" + body + text[end:]
