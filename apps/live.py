@@ -6,17 +6,18 @@ force and duration sliders, pause, reset and a controller choice (drake_biped/li
 Open the printed Meshcat URL; Ctrl-C stops and saves the run's record (results/live_<name>/).
 """
 
-import argparse
+import sys
 from pathlib import Path
 
 from pydrake.geometry import StartMeshcat
 
+from drake_biped import cli
 from drake_biped.live.session import LiveOptions, run_live
 from drake_biped.scenario import load_scenario
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", required=True, help="a walking (or standing) scenario")
     parser.add_argument("--output", type=Path, help="record folder (default results/live_NAME)")
     parser.add_argument("--duration", type=float, help="stop after this simulated time [s]")
@@ -41,4 +42,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(cli.run(main))

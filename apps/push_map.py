@@ -7,7 +7,6 @@ Rows go to results/sweeps/<sweep name>/rows.csv as they arrive; run it again to 
 already there are skipped). The maps and the summary table land beside the rows.
 """
 
-import argparse
 import json
 import signal
 import sys
@@ -16,13 +15,14 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from drake_biped import cli  # noqa: E402
 from drake_biped.analysis.sweep import load_sweep, read_rows  # noqa: E402
 from drake_biped.analysis.sweep_exec import run_sweep  # noqa: E402
 from drake_biped.analysis.sweep_maps import save_maps  # noqa: E402
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sweep", required=True, help="a sweep file (diagrams/sweeps/*.yaml)")
     parser.add_argument("--address", help="a Ray cluster to join (default: start one locally)")
     parser.add_argument("--workers", type=int, help="Ray actors (default: one per CPU)")
@@ -53,4 +53,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(cli.run(main))

@@ -159,9 +159,29 @@ def _check_keys(data, schema, path: str) -> None:
             raise ScenarioError(
                 f"unknown key {path + key!r}; {where} takes: {', '.join(fields) or 'no keys'}"
             )
-        field_type = _variant(value, fields[key], path + key)
-        _check_scalar(value, field_type, path + key)
-        _check_keys(value, field_type, f"{path}{key}.")
+        _check_value(value, fields[key], path + key)
+
+
+def _check_value(value, field_type, key: str) -> None:
+    if value is None and type(None) in typing.get_args(field_type):
+        return  # an optional field left empty
+    if typing.get_origin(field_type) is list:
+        if not isinstance(value, list):
+            raise ScenarioError(f"{key!r} must be a list, got {value!r}")
+        (item_type,) = typing.get_args(field_type)
+        for i, item in enumerate(value):
+            _check_value(item, item_type, f"{key}[{i}]")
+        return
+    field_type = _variant(value, field_type, key)
+    _check_scalar(value, field_type, key)
+    _check_keys(value, field_type, f"{key}.")
+
+
+def check_keys(data, schema) -> None:
+    """Raises ScenarioError for the first unknown key, wrong scalar type, non-finite number or
+    misplaced scalar of `data` (a yaml_load result) against the dataclass `schema`, naming the
+    key's path; for any typed YAML file of the project (a scenario, a sweep)."""
+    _check_keys(data, schema, "")
 
 
 def _check_scalar(value, field_type, key: str) -> None:

@@ -29,11 +29,20 @@ import time
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_load_typed
+import yaml
+from pydrake.common.yaml import yaml_load, yaml_load_typed
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
+from drake_biped.cli import UserInputError, one_line
 from drake_biped.control.controller_io import DIAGNOSTICS
-from drake_biped.scenario import AtPhase, AtTime, PushConfig, load_scenario
+from drake_biped.scenario import (
+    AtPhase,
+    AtTime,
+    PushConfig,
+    ScenarioError,
+    check_keys,
+    load_scenario,
+)
 
 DIRECTIONS = {"forward": 1.0, "backward": -1.0}
 
@@ -97,13 +106,27 @@ class Sweep:
     chapter_push: ChapterPush = dataclasses.field(default_factory=ChapterPush)
 
 
+class SweepFileError(UserInputError):
+    """A sweep file is missing or malformed: the message names the file and the key."""
+
+
 def load_sweep(path: str | Path) -> Sweep:
-    sweep = yaml_load_typed(schema=Sweep, filename=str(path))
+    if not Path(path).is_file():
+        raise SweepFileError(f"sweep file {str(path)!r} not found")
+    try:
+        check_keys(yaml_load(filename=str(path)), Sweep)
+        sweep = yaml_load_typed(schema=Sweep, filename=str(path))
+    except ScenarioError as e:
+        raise SweepFileError(f"{path}: {e}") from e
+    except (RuntimeError, ValueError, TypeError, AssertionError, yaml.YAMLError) as e:
+        raise SweepFileError(f"{path}: {one_line(e)}") from e
     for direction in sweep.directions:
         if direction not in DIRECTIONS:
-            raise ValueError(f"{path}: direction {direction!r} is not one of {list(DIRECTIONS)}")
+            raise SweepFileError(
+                f"{path}: direction {direction!r} is not one of {list(DIRECTIONS)}"
+            )
     if not sweep.controllers:
-        raise ValueError(f"{path}: no controllers")
+        raise SweepFileError(f"{path}: no controllers")
     return sweep
 
 
