@@ -48,7 +48,7 @@ def main(argv=None) -> int:
         result = run_scenario(scenario, folder, args.visualize, meshcat)
         log, run = result.log, result.summary
     folder.mkdir(parents=True, exist_ok=True)
-    record = judge_human_walking(log, gait, run)
+    record = judge_human_walking(log, gait, run, scenario.task.zmp_margin)
     human_walking_figures(log, record, folder, tuple(args.window))
     (folder / "human_walking.json").write_text(json.dumps(record.summary, indent=2))
     print(json.dumps(record.summary, indent=2))

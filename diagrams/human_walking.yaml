@@ -19,6 +19,9 @@ controller:
   qp:
     solver: clarabel
     epsilon: 50.0
+    # V_dot <= -epsilon V as eq. (33) reads (not c3 epsilon): the hip recovers the velocity
+    # each impact takes faster (diagrams/studies/human_walking_rate_theory.yaml)
+    clf_rate: eq33
     min_normal_force: 20.0
     friction: 0.7
 visualization:

@@ -3,7 +3,7 @@
 # gait (eqs. 5-7, 49-52), from the gait's post-impact state; 10 steps and more.
 name: human_walking_amber3
 model: package://drake_biped/amber3.urdf
-duration: 11.0  # about 13 steps of the gait's 0.85 s
+duration: 14.0  # 11 steps: they take 1.2 s, not the gait's 0.85 s (README)
 plant_config:
   time_step: 0.001
   discrete_contact_approximation: lagged
@@ -19,6 +19,9 @@ controller:
   qp:
     solver: clarabel
     epsilon: 50.0
+    # V_dot <= -epsilon V as eq. (33) reads (not c3 epsilon): the hip recovers the velocity
+    # each impact takes faster (diagrams/studies/human_walking_rate_theory.yaml)
+    clf_rate: eq33
     min_normal_force: 5.0
     friction: 0.7
 visualization:

@@ -53,8 +53,11 @@ def _walking(log: RunLog, name: str) -> np.ndarray:
     return log.extra["walking_state"][:, WALKING_STATE.index(name)]
 
 
-def judge_human_walking(log: RunLog, gait, run: dict) -> HumanWalkingRecord:
-    """The measures of the issue's done-when for one run (`gait`: the task's gait_file.Gait)."""
+def judge_human_walking(
+    log: RunLog, gait, run: dict, zmp_margin: float = 0.01
+) -> HumanWalkingRecord:
+    """The measures of the issue's done-when for one run (`gait`: the task's gait_file.Gait;
+    `zmp_margin`: the task's, to tell when the stance CoP sits on the QP's heel bound)."""
     robot = RobotModel(log.model_file)
     human = HumanOutputs(read_geometry(log.model_file), robot.indices)
     idx = robot.indices
@@ -124,6 +127,9 @@ def judge_human_walking(log: RunLog, gait, run: dict) -> HumanWalkingRecord:
     else:
         speed, steady_steps, step_times = float("nan"), slice(0, 0), np.zeros(0)
     failures = float(log.diagnostic("num_failures")[-1])
+    fw = log.foot_wrench[np.arange(len(stance)), stance]  # the stance sole's (Fx, Fz, My)
+    cop = -fw[:, 2] / np.maximum(fw[:, 1], 1e-9)
+    on_heel = np.abs(cop - (zmp_margin - geometry.heel)) < 1e-3
     summary = {
         "steps": int(len(td)),
         "fell": bool(run.get("fell", False)),
@@ -143,6 +149,9 @@ def judge_human_walking(log: RunLog, gait, run: dict) -> HumanWalkingRecord:
             float(np.mean(log.diagnostic("clf_relaxation")[steady] > 1e-6))
             if steady.any()
             else float("nan")
+        ),
+        "stance_cop_on_heel_bound_fraction_steady": (
+            float(np.mean(on_heel[steady])) if steady.any() else float("nan")
         ),
         "relaxed_at_torque_limit_ticks": int(log.diagnostic("relaxed_at_torque_limit").sum()),
         "slip_max": _max(slip),

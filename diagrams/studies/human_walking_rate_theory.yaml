@@ -1,0 +1,30 @@
+# STUDY (issue 10): the CLF's decay rate c3 epsilon (clf_rate theory, 18.3 /s, the project's
+# default) instead of eq. (33)'s epsilon (50 /s): the hip recovers more slowly after each impact
+# (README, "Human-inspired walking: results"). Otherwise human_walking.yaml.
+# Regenerate: python apps/human_walking_figures.py --scenario diagrams/studies/human_walking_rate_theory.yaml
+name: human_walking_rate_theory
+model: package://drake_biped/amber3_human.urdf
+duration: 19.0  # about 32 steps of the gait's 0.55 s
+plant_config:
+  time_step: 0.001
+  discrete_contact_approximation: lagged
+  contact_model: point
+task: !HumanWalking
+  gait: models/gaits/amber3_human.yaml
+  switching:
+    contact_force: 50.0
+    early_fraction: 0.5
+  zmp_margin: 0.01
+controller:
+  period: 0.001
+  qp:
+    solver: clarabel
+    epsilon: 50.0
+    clf_rate: theory
+    min_normal_force: 20.0
+    friction: 0.7
+visualization:
+  publish_contacts: false
+  publish_period: 0.04
+metrics:
+  fall_hip_height: 0.6
