@@ -69,7 +69,9 @@ def _groups(rows: list[dict]) -> dict:
 
 
 def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
-    """Writes map_<controller>_<direction>.png, boundaries.png and summary.md; returns the table."""
+    """Writes map_<controller>_<direction>.png, boundaries.png and summary.md; returns the
+    table. The area survived is the integral of the survived fraction over the sampled
+    impulse x phase cells [N s x phase]."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     keys = {spec.key for spec in sweep_runs(sweep)}
@@ -78,7 +80,7 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
     errors = sum(1 for r in rows if r["error"])
     chapter = sweep.chapter_push
     lines = [
-        "| controller | direction | runs | survived | area survived | smallest boundary "
+        "| controller | direction | runs | survived | area survived [N s] | smallest boundary "
         "impulse | at phase |",
         "|---|---|---|---|---|---|---|",
     ]
@@ -87,13 +89,9 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
         impulses, phases, survival, total = survival_grid(sweep, group)
         edge = boundary(impulses, survival)
         fig, ax = plt.subplots(figsize=(6, 4))
-        di = np.diff(impulses).min() if len(impulses) > 1 else 1.0
-        dp = np.diff(phases).min() if len(phases) > 1 else 0.1
-        extent = [phases[0] - dp / 2, phases[-1] + dp / 2, impulses[0] - di / 2]
-        extent.append(impulses[-1] + di / 2)
-        image = ax.imshow(
-            survival, origin="lower", aspect="auto", extent=extent, vmin=0, vmax=1, cmap="RdYlGn"
-        )
+        i_edges, p_edges = _edges(impulses), _edges(phases)
+        extent = [p_edges[0], p_edges[-1], i_edges[0], i_edges[-1]]
+        image = ax.pcolormesh(p_edges, i_edges, survival, vmin=0, vmax=1, cmap="RdYlGn")
         fig.colorbar(image, ax=ax, label="survived (fraction of runs)")
         ax.plot(phases, edge, "k-o", label="largest survivable impulse")
         _mark_chapter(ax, chapter, extent)
@@ -106,8 +104,9 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
         plt.close(fig)
         ax_all.plot(phases, edge, "-o", label=f"{controller}, {direction}")
         ok = np.array([float(r["survived"]) for r in group])
-        # area survived: the fraction of sampled cells survived, times the sampled area
-        area = np.nanmean(survival) * (extent[1] - extent[0]) * (extent[3] - extent[2])
+        # area survived: each cell's survived fraction times its area (impulse x phase)
+        cells = np.outer(np.diff(i_edges), np.diff(p_edges))
+        area = float(np.nansum(survival * cells))
         finite = np.where(np.isnan(edge), -np.inf, edge)
         j = int(np.argmin(np.where(np.isnan(edge), np.inf, edge)))
         if np.isnan(edge).all():
@@ -120,7 +119,7 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
             smallest, where = f"{edge[j]:g} N s{capped}", f"{phases[j]:g}"
         lines.append(
             f"| {controller} | {direction} | {len(group)} | {int(ok.sum())} | "
-            f"{area:.2f} N s | {smallest} | {where} |"
+            f"{area:.2f} | {smallest} | {where} |"
         )
     ax_all.set_xlabel("phase (fraction of the pushed step's single support)")
     ax_all.set_ylabel("largest survivable impulse [N s]")
@@ -134,6 +133,15 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
     table = "\n".join(lines) + "\n"
     (out_dir / "summary.md").write_text(table)
     return table
+
+
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges halfway between the centres (a grid need not be uniform), clipped at 0."""
+    if len(centres) == 1:
+        return np.array([centres[0] - 0.5, centres[0] + 0.5]).clip(min=0.0)
+    mid = 0.5 * (centres[1:] + centres[:-1])
+    first, last = 2 * centres[0] - mid[0], 2 * centres[-1] - mid[-1]
+    return np.concatenate([[max(first, 0.0)], mid, [last]])
 
 
 def _mark_chapter(ax, chapter, extent) -> None:
