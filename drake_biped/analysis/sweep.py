@@ -102,6 +102,10 @@ class Sweep:
     steps_after_push: int = 1  # the run ends at the end of the single support this many
     # steps after the pushed one (0: the pushed step's), plus settle_time
     settle_time: float = 1.0  # [s]
+    # Beside the simulation's fall rule (hip height, a contact off the soles): a torso pitched
+    # beyond this after the push is a fall too (a robot on its hip with the torso at 2 rad
+    # can stay above the hip threshold for the rest of a short run).
+    fall_torso_angle: float = 0.7854  # [rad] (45 deg)
     seed: int = 0
     chapter_push: ChapterPush = dataclasses.field(default_factory=ChapterPush)
 
@@ -213,10 +217,16 @@ class SweepRunner:
         phase: TimeInStep (the push at a time) or Rho (at a phase of the task).
         steps_after_push, settle_time: a run that does not fall ends at the end of the single
             support `steps_after_push` steps after the pushed one, plus `settle_time` [s].
+        fall_torso_angle: a torso pitch beyond this [rad] after the push counts as a fall.
     """
 
     def __init__(
-        self, scenario_path: str | Path, phase, steps_after_push: int, settle_time: float = 0.0
+        self,
+        scenario_path: str | Path,
+        phase,
+        steps_after_push: int,
+        settle_time: float = 0.0,
+        fall_torso_angle: float = np.inf,
     ):
         from drake_biped.diagram import build_diagram  # pydrake systems: built where they run
 
@@ -227,6 +237,7 @@ class SweepRunner:
         push = PushConfig(force=1.0, trigger=trigger, duration=0.0, height=scenario.push.height)
         self.scenario = dataclasses.replace(scenario, push=push)
         self.steps_after_push, self.settle_time = steps_after_push, settle_time
+        self.fall_torso_angle = fall_torso_angle
         self.built = build_diagram(self.scenario)
         self.injector = self.built.diagram.GetSubsystemByName("push_injector")
         self.simulator = Simulator(self.built.diagram)
@@ -283,18 +294,23 @@ class SweepRunner:
         t_push = self.injector.start_time(own)
         state = self.built.loggers["state"].FindLog(context)
         t, x = state.sample_times(), state.data()
-        t_stop = fall["time"] if fall else context.get_time()
         after = t >= t_push if not np.isnan(t_push) else np.zeros(len(t), bool)
         peak = {"peak_hip_velocity_deviation": math.nan, "peak_torso_angle": math.nan}
         if after.any():
             vx = x[self._vx]
             v_push = vx[np.argmax(after)]
             peak["peak_hip_velocity_deviation"] = float(np.max(np.abs(vx[after] - v_push)))
-            peak["peak_torso_angle"] = float(np.max(np.abs(x[self._pitch][after])))
+            pitch = np.abs(x[self._pitch])
+            peak["peak_torso_angle"] = float(np.max(pitch[after]))
+            tipped = np.flatnonzero(after & (pitch > self.fall_torso_angle))
+            if len(tipped) and (fall is None or t[tipped[0]] < fall["time"]):
+                angle = self.fall_torso_angle
+                fall = {"time": float(t[tipped[0]]), "reason": f"torso pitch beyond {angle} rad"}
         momentum = math.nan
         if "angular_momentum" in self.built.loggers and after.any():
             k = self.built.loggers["angular_momentum"].FindLog(context).data()[0]
             momentum = float(np.max(np.abs(k[after[: len(k)]])))
+        t_stop = fall["time"] if fall else context.get_time()
         diagnostics = self.built.loggers["diagnostics"].FindLog(context).data()
         failures = diagnostics[DIAGNOSTICS.index("num_failures")]
         steps = sum(1 for p in self.singles if t_push < p.t_end <= t_stop)

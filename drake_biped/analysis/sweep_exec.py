@@ -36,7 +36,10 @@ class _Runners:
             c = controller_of(self.sweep, spec.controller)
             scenario = Path(c.scenario)
             path = scenario if scenario.is_absolute() else self.root / scenario
-            runner = SweepRunner(path, c.phase, self.sweep.steps_after_push, self.sweep.settle_time)
+            sweep = self.sweep
+            runner = SweepRunner(
+                path, c.phase, sweep.steps_after_push, sweep.settle_time, sweep.fall_torso_angle
+            )
             self.runners[spec.controller] = runner
         return runner.run(spec)
 

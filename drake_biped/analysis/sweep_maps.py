@@ -59,11 +59,15 @@ def boundary(impulses: np.ndarray, survival: np.ndarray) -> np.ndarray:
     return out
 
 
-def _groups(rows: list[dict]) -> dict:
+def _groups(rows: list[dict], torso_limit: float) -> dict:
+    """Rows by (controller, direction); a run whose torso pitched beyond the sweep's limit is a
+    fall (as SweepRunner judges it now: rows written before that rule are judged alike)."""
     groups = {}
     for r in rows:
         if r["error"]:
             continue
+        if float(r.get("peak_torso_angle") or "nan") > torso_limit:
+            r = r | {"survived": 0}
         groups.setdefault((r["controller"], r["direction"]), []).append(r)
     return groups
 
@@ -76,7 +80,7 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
     out_dir.mkdir(parents=True, exist_ok=True)
     keys = {spec.key for spec in sweep_runs(sweep)}
     rows = [r for r in rows if r["key"] in keys]  # a rows file of an older grid keeps its rows
-    groups = _groups(rows)
+    groups = _groups(rows, sweep.fall_torso_angle)
     errors = sum(1 for r in rows if r["error"])
     chapter = sweep.chapter_push
     lines = [
