@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from drake_biped.bench.lipm import bench_lipm_mpc
+from drake_biped.control.qp import QP_SOLVERS
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm import lipm_state_at
 from drake_biped.planning.lipm_mpc import (
@@ -240,7 +241,7 @@ def test_cross_check_with_drakes_zmp_planner(walks, schedule):
 
 def test_bench_returns_rows_without_timing_assertions():
     rows = bench_lipm_mpc(horizons=(10,), repeats=1, num_steps=1)
-    assert {(r["solver"], r["horizon_steps"]) for r in rows} == {("osqp", 10), ("clarabel", 10)}
+    assert {(r["solver"], r["horizon_steps"]) for r in rows} == {(s, 10) for s in QP_SOLVERS}
     for row in rows:
         assert row["num_solves"] > 0
         assert np.isfinite([row["solve_median_ms"], row["solve_p99_ms"], row["wall_p99_ms"]]).all()
