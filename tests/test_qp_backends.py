@@ -167,3 +167,17 @@ def test_the_controller_ticks_on_clarabel_when_daqp_fails(monkeypatch):
     assert sum(qp.num_fallbacks for qp in controller.task.qp._qps.values()) == 1
     update = controller.EvalUniquePeriodicDiscreteUpdate(ctx)
     np.testing.assert_allclose(update.get_vector(0).value(), reference.u, atol=1e-6)
+
+
+def test_the_kept_arrays_scale_as_equilibrate_does():
+    """The in-place scaling DAQP's update uses gives equilibrate's numbers to 1e-12, tick after
+    tick on the same arrays."""
+    from drake_biped.control.qp import _Equilibrator, equilibrate
+
+    kept = {}
+    for qp in SNAPSHOTS:
+        A = np.vstack([qp.A, qp.A_eq])
+        lb, ub = np.concatenate([qp.lb, qp.b_eq]), np.concatenate([qp.ub, qp.b_eq])
+        scale = kept.setdefault(qp.key(), _Equilibrator(len(qp.f), len(lb)))
+        for got, want in zip(scale(qp.H, qp.f, A, lb, ub), equilibrate(qp.H, qp.f, A, lb, ub)):
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=0)

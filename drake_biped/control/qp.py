@@ -144,6 +144,32 @@ def equilibrate(
     return H * np.outer(d, d), f * d, A_z, lb / norms, ub / norms, d
 
 
+class _Equilibrator:
+    """`equilibrate` into arrays kept from tick to tick (no allocation but numpy's temporaries)."""
+
+    def __init__(self, n: int, m: int):
+        self.H, self.f, self.d = np.zeros((n, n)), np.zeros(n), np.ones(n)
+        self.A, self.lb, self.ub = np.zeros((m, n)), np.zeros(m), np.zeros(m)
+        self._norms = np.zeros(m)
+
+    def __call__(self, H, f, A, lb, ub):
+        d, norms = self.d, self._norms
+        np.sqrt(np.diagonal(H), out=d)
+        d[~(d > 0.0)] = 1.0  # diag(H) <= 0 (or NaN) keeps its column as it is
+        np.divide(1.0, d, out=d)
+        np.multiply(H, d[:, None], out=self.H)
+        self.H *= d
+        np.multiply(f, d, out=self.f)
+        np.multiply(A, d, out=self.A)
+        np.einsum("ij,ij->i", self.A, self.A, out=norms)
+        np.sqrt(norms, out=norms)
+        norms[norms == 0.0] = 1.0
+        self.A /= norms[:, None]
+        np.divide(lb, norms, out=self.lb)
+        np.divide(ub, norms, out=self.ub)
+        return self.H, self.f, self.A, self.lb, self.ub, d
+
+
 @functools.cache
 def _status_name(status: SolutionResult) -> str:
     return status.name  # a pybind enum's name costs a microsecond: once per status
@@ -197,6 +223,7 @@ class ParametricQp:
             self._sense = np.zeros(m, dtype=np.int32)
             self._sense[num_ineq:] = _DAQP_EQUALITY
             self._H = self._f = self._scaled = None
+            self._equilibrate = _Equilibrator(num_vars, m)
             return
         self._solver, self._options = make_solver(solver, solver_options)
         self.prog = MathematicalProgram()
@@ -252,7 +279,7 @@ class ParametricQp:
                 self._A[:m], self._lb[:m], self._ub[:m] = A, lb, ub
             if self.num_eq:
                 self._A[m:], self._lb[m:], self._ub[m:] = A_eq, b_eq, b_eq
-            self._scaled = equilibrate(H, f, self._A, self._lb, self._ub)
+            self._scaled = self._equilibrate(H, f, self._A, self._lb, self._ub)
             return
         self._cost.evaluator().UpdateCoefficients(H, f, 0.0, is_convex=True)
         if self._ineq is not None:
