@@ -106,7 +106,12 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
         fig.tight_layout()
         fig.savefig(out_dir / f"map_{controller}_{direction}.png", dpi=110)
         plt.close(fig)
-        ax_all.plot(phases, edge, "-o", label=f"{controller}, {direction}")
+        n = len(ax_all.lines)  # offset styles: equal boundaries stay visible
+        style = "-" if direction == "forward" else "--"
+        ax_all.plot(
+            phases, edge, style, marker="os^v"[n % 4], ms=9 - 2 * (n % 4), lw=3 - 0.5 * (n % 4)
+        )
+        ax_all.lines[-1].set_label(f"{controller}, {direction}")
         ok = np.array([float(r["survived"]) for r in group])
         # area survived: each cell's survived fraction times its area (impulse x phase)
         cells = np.outer(np.diff(i_edges), np.diff(p_edges))
