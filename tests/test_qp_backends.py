@@ -179,5 +179,6 @@ def test_the_kept_arrays_scale_as_equilibrate_does():
         A = np.vstack([qp.A, qp.A_eq])
         lb, ub = np.concatenate([qp.lb, qp.b_eq]), np.concatenate([qp.ub, qp.b_eq])
         scale = kept.setdefault(qp.key(), _Equilibrator(len(qp.f), len(lb)))
-        for got, want in zip(scale(qp.H, qp.f, A, lb, ub), equilibrate(qp.H, qp.f, A, lb, ub)):
-            np.testing.assert_allclose(got, want, rtol=1e-12, atol=0)
+        want = equilibrate(qp.H, qp.f, A, lb, ub)
+        for got, expected in zip(scale(qp.H, qp.f, A, lb, ub), want, strict=True):
+            np.testing.assert_allclose(got, expected, rtol=1e-12, atol=0)
