@@ -133,3 +133,11 @@ def test_an_app_argument_mistake_in_a_subprocess():
     )
     assert result.returncode == cli.EXIT_USER_ERROR
     assert result.stderr.count("\n") == 1 and "is not a run folder" in result.stderr
+
+
+def test_a_zmp_margin_wider_than_the_sole():
+    """Found by the fuzz test (another seed): the sole's ZMP bounds crossed at build time."""
+    text = (ROOT / "diagrams" / "human_walking_amber3.yaml").read_text()
+    assert "zmp_margin: 0.01" in text
+    with pytest.raises(ScenarioError, match="mine.yaml: task.zmp_margin must be below half"):
+        load_scenario_string(text.replace("zmp_margin: 0.01", "zmp_margin: 3"), source="mine.yaml")

@@ -213,6 +213,13 @@ def make_human_walking(task: HumanWalking, model: str) -> HumanWalkingTask:
     dataclasses.replace(task.switching)  # its checks, on the loaded values
     if not task.zmp_margin >= 0:
         raise ValueError("task.zmp_margin must be >= 0")
+    geometry = read_geometry(model)
+    half_sole = 0.5 * (geometry.heel + geometry.toe)
+    if not task.zmp_margin < half_sole:  # else the sole's ZMP bounds cross
+        raise ValueError(
+            f"task.zmp_margin must be below half the sole ({half_sole:.4f} m), "
+            f"got {task.zmp_margin}"
+        )
     return HumanWalkingTask(load_task_gait(task, model), task.switching, task.zmp_margin)
 
 
