@@ -119,3 +119,28 @@ def test_ideal_state_follows_the_phase(setup):
     _, after = tick(controller, state)
     ideal = controller.output_value(after, "ideal_state")
     np.testing.assert_allclose(ideal, state, atol=1e-5)  # a table, interpolated
+
+
+def test_a_gait_of_another_model_is_refused():
+    from drake_biped.scenario import ScenarioError, load_scenario_string
+
+    text = (
+        "model: package://drake_biped/amber3_human.urdf\n"
+        "task: !HumanWalking {gait: models/gaits/amber3.yaml}\n"
+    )
+    with pytest.raises(ScenarioError, match="amber3"):
+        load_scenario_string(text)
+
+
+def test_the_walk_starts_on_the_orbit_in_the_diagram():
+    from drake_biped.diagram import build_diagram
+    from drake_biped.scenario import load_scenario_string
+
+    text = "model: package://drake_biped/amber3_human.urdf\ntask: !HumanWalking {}\n"
+    built = build_diagram(load_scenario_string(text))
+    gait = load_task_gait(HumanWalking(), MODEL)
+    state = periodic_orbit_state(built.controller.robot, gait)
+    nq = built.plant.num_positions()
+    np.testing.assert_array_equal(built.initial_positions, state[:nq])
+    np.testing.assert_array_equal(built.initial_velocities, state[nq:])
+    assert built.diagram.HasOutputPort("robot_state")
