@@ -96,7 +96,8 @@ class HumanWalkingTask(Task):
     - phase: tau [s] (the push injector's phase; registry `phase_output`).
     - walking_state: WALKING_STATE.
     - ideal_state: the state on the surface (eq. 51) at the current tau with the hip at v_hip
-      and the stance sole where it is (outputs.surface_state), (q, v).
+      and the stance sole where it is (outputs.surface_state, from a table made in build),
+      (q, v).
 
     Args:
         gait: the PHZD gait (gait_file.Gait) of the controller's model.
