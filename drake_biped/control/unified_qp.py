@@ -349,7 +349,8 @@ def _zmp_coordinates(
     goal = 2.0 * w_goal * np.outer(structure.zeta_row, structure.zeta_row)
     rest = T_inv.T @ (structure.H - goal) @ T_inv
     band = np.abs(np.subtract.outer(np.arange(len(rest)), np.arange(len(rest)))) <= 1
-    if w_goal > 0 and np.max(np.abs(rest[~band])) <= 1e-9 * np.max(np.abs(rest)):
+    off_band = np.abs(rest[~band])  # empty for a horizon of one or two samples
+    if w_goal > 0 and np.max(off_band, initial=0.0) <= 1e-9 * np.max(np.abs(rest)):
         rest = np.where(band, rest, 0.0)
         return T_inv, 0.5 * (rest + rest.T), structure.zeta_row @ T_inv
     return T_inv, 0.5 * (dense + dense.T), None
