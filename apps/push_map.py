@@ -8,7 +8,6 @@ already there are skipped). The maps and the summary table land beside the rows.
 """
 
 import json
-import signal
 import sys
 from pathlib import Path
 
@@ -31,8 +30,6 @@ def main() -> None:
     parser.add_argument("--maps-only", action="store_true", help="draw the maps of the rows")
     parser.add_argument("--limit", type=int, help="run at most this many of the pending runs")
     args = parser.parse_args()
-    # SIGTERM exits through Python, so a local Ray instance is shut down with the app.
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
 
     sweep = load_sweep(args.sweep)
     results = args.results or ROOT / "results" / "sweeps" / sweep.name / "rows.csv"
