@@ -25,7 +25,7 @@ def main() -> None:
     parser.add_argument("--force", type=float, help="push force [N] (default: 700 N by mass)")
     parser.add_argument("--push-duration", type=float, help="push duration [s] (default 0.05)")
     parser.add_argument(
-        "--wait-for-browser", action="store_true", help="start once the page is open"
+        "--start-paused", action="store_true", help='start on a click of "Pause / resume"'
     )
     args = parser.parse_args()
     scenario = load_scenario(args.scenario)
@@ -33,7 +33,7 @@ def main() -> None:
         output_dir=args.output or Path("results") / f"live_{scenario.name}",
         duration=args.duration,
         realtime_rate=args.realtime_rate,
-        wait_for_browser=args.wait_for_browser,
+        start_paused=args.start_paused,
         force=args.force,
         push_duration=args.push_duration,
     )

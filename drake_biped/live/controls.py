@@ -89,7 +89,7 @@ class LiveControls:
         for name in self._buttons:
             meshcat.AddButton(name)
         span = max(abs(force), 1.0)
-        meshcat.AddSlider(FORCE_SLIDER, 0.0, round(4.0 * span), 1.0, abs(force))
+        meshcat.AddSlider(FORCE_SLIDER, 0.0, round(4.0 * span), 0.1, abs(force))  # 0.1 N steps
         meshcat.AddSlider(DURATION_SLIDER, 0.01, 0.5, 0.01, duration)
         self._seen = {name: 0 for name in self._buttons}
 

@@ -44,7 +44,7 @@ class LiveOptions:
     output_dir: Path
     duration: float | None = None  # [s] simulated time of one run; None: until Ctrl-C
     realtime_rate: float = 1.0
-    wait_for_browser: bool = False  # start the walk once a browser shows the page
+    start_paused: bool = False  # wait for "Pause / resume" before the walk starts
     force: float | None = None  # [N]; None: default_push
     push_duration: float | None = None  # [s]
 
@@ -66,6 +66,11 @@ class _Run:
         self.monitor = _Monitor(self.built, scenario.duration, progress=False)
         self.simulator.set_monitor(self.monitor)
         self.visualizers = _meshcat_visualizers(self.built)
+        # The side view simulate() takes (run.py), framing the walk.
+        schedule = self.built.schedule
+        x_end = schedule.final_midpoint if schedule is not None else 0.0
+        x_mid = 0.5 * (self.built.initial_positions[0] + x_end)
+        meshcat.SetCameraPose([x_mid, -2.2 - 0.8 * abs(x_end), 0.8], [x_mid, 0.0, 0.45])
         meshcat.DeleteRecording()
         for visualizer in self.visualizers:
             visualizer.StartRecording(set_transforms_while_recording=True)
@@ -126,16 +131,12 @@ def run_live(scenario: Scenario, meshcat: Meshcat, options: LiveOptions) -> list
     controls = LiveControls(meshcat, force, duration, list(choices))
     print(f"live: Meshcat at {meshcat.web_url()}", flush=True)
     print(f"live: {scenario.name}, {mass:.3f} kg, push {force:.1f} N x {duration} s", flush=True)
-    if options.wait_for_browser:
-        print("live: waiting for a browser to open the page", flush=True)
-        while meshcat.GetNumActiveConnections() == 0:
-            time.sleep(0.1)
 
     saved: list[Path] = []
     run = _Run(choices[controller], meshcat, options.realtime_rate)
     telemetry = Telemetry(meshcat, run.built)
     end = scenario.duration
-    paused, rate, last_draw = False, 0.0, 0.0
+    paused, rate, last_draw = options.start_paused, 0.0, 0.0
     window_start, window_sim = time.perf_counter(), 0.0
 
     def save_run(folder: Path) -> None:
@@ -161,6 +162,8 @@ def run_live(scenario: Scenario, meshcat: Meshcat, options: LiveOptions) -> list
             force_now, duration_now = controls.push_setting()
             for sign in events.pushes:
                 run.pushes.request(sign * force_now, duration_now)
+                t = run.context.get_time()
+                print(f"live: push {sign * force_now:+.1f} N x {duration_now} s at t = {t:.3f} s")
             t = run.context.get_time()
             running = not paused and run.fall is None and t < end - 1e-9
             if running:

@@ -3,7 +3,9 @@ and the support polygon (the formulas of analysis/metrics.py, on the current sam
 as an arrow while it acts, and a status line (time, step, real-time rate, QP failures, a fall).
 
 Meshcat has no text object: the status line is the label of a control-panel button, replaced
-when it changes (clicking it does nothing).
+when it changes (clicking it does nothing). Replacing a control redraws the panel, which can
+swallow a click in progress, so the line holds only what changes slowly: the time in whole
+seconds, the step, the rate of the last measurement window, the failures, a pause or a fall.
 """
 
 from __future__ import annotations
@@ -96,18 +98,17 @@ class Telemetry:
 
         failures = int(self._port("controller", "diagnostics", context)[self._failures])
         done, total = scheduled_steps(self.built, context.get_time())
-        parts = [f"t {context.get_time():6.2f} s"]
+        parts = [f"t {int(context.get_time())} s"]
         if total:
             parts.append(f"step {done}/{total}")
-        parts += [f"real-time {rate:4.2f}x", f"QP failures {failures}"]
+        parts += [f"real-time {rate:.2f}x", f"QP failures {failures}"]
         if fall is not None:
             parts.append(f"FELL at {fall['time']:.2f} s ({fall['reason']}): press Reset")
         elif paused:
-            parts.append("paused")
+            parts.append("paused (Pause / resume)")
         if note:
             parts.append(note)
         self.set_status(" | ".join(parts))
-        m.SetRealtimeRate(rate)
         if fall is not None and not self._fell_drawn:  # the COM turns red
             m.SetObject(f"{ROOT}/com", Sphere(0.03), RED)
             self._fell_drawn = True
