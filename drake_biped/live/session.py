@@ -127,7 +127,8 @@ def run_live(scenario: Scenario, meshcat: Meshcat, options: LiveOptions) -> list
     force = options.force if options.force is not None else force
     duration = options.push_duration if options.push_duration is not None else duration
     choices = controller_choices(live_scenario(scenario, force, duration))
-    controller = next(iter(choices))
+    # The scenario's own controller first.
+    controller = next(k for k, c in choices.items() if type(c.task) is type(scenario.task))
     controls = LiveControls(meshcat, force, duration, list(choices))
     print(f"live: Meshcat at {meshcat.web_url()}", flush=True)
     print(f"live: {scenario.name}, {mass:.3f} kg, push {force:.1f} N x {duration} s", flush=True)
