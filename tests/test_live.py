@@ -121,12 +121,6 @@ def test_clicks_back_and_forth_give_one_push_each_never_overlapping():
     assert len(s.pushes.given) == 3
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="PushInjector (systems/push_injector.py) starts an on-demand push at the tick of its "
-    "check, whose plant update does not see it yet: the plant gets 49 of the 50 ticks of a "
-    "50 ms push, or 50 when the end time rounds up",
-)
 def test_every_click_gives_the_set_impulse():
     s = _Session(force=50.0, duration=0.05)
     for _ in range(3):

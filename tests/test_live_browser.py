@@ -158,9 +158,7 @@ def test_push_forward_in_a_real_browser(tmp_path):
     pushed = np.flatnonzero(fx)
     assert np.all(np.diff(pushed) == 1)  # one push, never a second
     period = float(np.median(np.diff(log.t)))
-    # The set impulse, to one control tick: the injector's first tick of an on-demand push is
-    # not seen by the plant (tests/test_live.py::test_every_click_gives_the_set_impulse).
-    assert abs(np.sum(fx) * period - force * duration) <= force * period + 1e-9
+    assert np.sum(fx) * period == pytest.approx(force * duration, rel=1e-6)  # the set impulse
 
     import json
 

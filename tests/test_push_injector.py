@@ -31,26 +31,36 @@ def test_negative_duration_is_rejected(plant):
 
 
 def test_a_phase_trigger_starts_the_push_when_the_phase_is_reached(plant):
-    """The chapter's push at rho(theta) = 0.21: checked every period, latched, then timed."""
+    """The chapter's push at rho(theta) = 0.21: checked every period, latched, then timed.
+
+    The check at t latches the push from the next tick on: the plant's update at t has read
+    this tick's force already, and the push keeps all of its duration (50 ticks of 1 ms)."""
     injector = PushInjector(plant, 700.0, AtPhase(tau=0.21), duration=0.05, height=0.25)
     context = injector.CreateDefaultContext()
     port = injector.GetOutputPort("applied_spatial_force")
-    for t, tau, pushing in ((0.10, 0.20, False), (0.20, 0.21, True), (0.24, 0.30, True)):
+    cases = ((0.10, 0.20, False), (0.20, 0.21, False), (0.201, 0.21, True), (0.24, 0.30, True))
+    for t, tau, pushing in cases:
         context.SetTime(t)
         injector.GetInputPort("phase").FixValue(context, [tau])
         context.SetDiscreteState(injector.EvalUniquePeriodicDiscreteUpdate(context))
         (push,) = port.Eval(context)
         assert push.F_Bq_W.translational()[0] == (700.0 if pushing else 0.0), t
-    assert injector.start_time(context) == 0.20  # latched at the first tick past tau
-    context.SetTime(0.25)  # start + duration: over, whatever the phase does
-    (push,) = port.Eval(context)
-    assert push.F_Bq_W.translational()[0] == 0.0
+    assert injector.start_time(context) == pytest.approx(0.201)  # the tick after tau is reached
+    ticks = 0
+    for k in range(190, 300):  # count the ticks that push, as the plant's updates see them
+        context.SetTime(k * 0.001)
+        (push,) = port.Eval(context)
+        ticks += push.F_Bq_W.translational()[0] == 700.0
+    assert ticks == 50
 
 
 def _step(injector, context, t):
+    """One tick as the diagram runs it: the plant reads the force at t, then the checks at t
+    update the injector's state."""
     context.SetTime(t)
+    force = injector.GetOutputPort("push_force").Eval(context)[0]
     context.SetDiscreteState(injector.EvalUniquePeriodicDiscreteUpdate(context))
-    return injector.GetOutputPort("push_force").Eval(context)[0]
+    return force
 
 
 def test_set_push_changes_only_the_context(plant):
@@ -80,15 +90,16 @@ def test_set_push_on_a_phase_trigger_sets_its_tau(plant):
     injector.GetInputPort("phase").FixValue(context, [0.4])
     assert _step(injector, context, 0.1) == 0.0
     injector.GetInputPort("phase").FixValue(context, [0.5])
-    assert _step(injector, context, 0.2) == 50.0
-    assert injector.start_time(context) == 0.2
+    assert _step(injector, context, 0.2) == 0.0  # latched now, pushing from the next tick
+    assert injector.start_time(context) == pytest.approx(0.201)
+    assert _step(injector, context, 0.201) == 50.0
 
 
 def test_on_demand_pushes_once_per_increment_of_the_request_count(plant):
-    injector = PushInjector(plant, 0.0, OnDemand(), duration=0.0, height=0.25)
+    dt = 1 / 128  # checks on a grid exact in binary: no rounding at a push's end
+    injector = PushInjector(plant, 0.0, OnDemand(), duration=0.0, height=0.25, period=dt)
     assert not injector.HasInputPort("phase")
     context = injector.CreateDefaultContext()
-    dt = 1 / 128  # checks on a grid exact in binary: no rounding at a push's end
     injector.set_push(context, 80.0, 10 * dt)
     assert _step(injector, context, 0.0) == 0.0  # unconnected: no request
     request = injector.GetInputPort("push_request")
@@ -96,13 +107,14 @@ def test_on_demand_pushes_once_per_increment_of_the_request_count(plant):
     assert _step(injector, context, 0.1) == 0.0
     request.FixValue(context, [1.0])  # one click
     pushed = [_step(injector, context, 0.25 + dt * k) for k in range(40)]
-    # one push of the set impulse (80 N for ten checks), never twice
-    assert pushed[:10] == [80.0] * 10 and pushed[10:] == [0.0] * 30
-    assert injector.requests_served(context) == 1 and injector.start_time(context) == 0.25
+    # one push of the set impulse (80 N for ten ticks from the tick after the click's check),
+    # never twice
+    assert pushed[:1] == [0.0] and pushed[1:11] == [80.0] * 10 and pushed[11:] == [0.0] * 29
+    assert injector.requests_served(context) == 1 and injector.start_time(context) == 0.25 + dt
     # two clicks, the second during the first push: queued, then back to back
     request.FixValue(context, [3.0])
     pushed = [_step(injector, context, 1.0 + dt * k) for k in range(40)]
-    assert pushed[:20] == [80.0] * 20 and pushed[20:] == [0.0] * 20
+    assert pushed[:1] == [0.0] and pushed[1:21] == [80.0] * 20 and pushed[21:] == [0.0] * 19
     assert injector.requests_served(context) == 3
     with pytest.raises(ValueError, match="on_demand trigger takes neither"):
         injector.set_push(context, 1.0, 0.1, time=0.2)

@@ -35,11 +35,14 @@ class PushInjector(LeafSystem):
         - push_force
 
     - phase: the task's phase tau (e.g. the human-inspired rho(theta) of eq. 50); the push
-      starts at the first check (every `period`) that finds tau >= the trigger's tau.
+      starts at the tick after the first check (every `period`) that finds tau >= the
+      trigger's tau (the plant has read the check's own tick already, so the push keeps its
+      whole duration).
     - push_request: a count of requests (size 1; e.g. button clicks of a live app). A push
-      starts at the first check (every `period`) after the count exceeds the requests served,
-      one push per increment: a count that stays put never pushes again. A request that
-      arrives during a push is queued: it starts at the first check after that push ends (a
+      starts at the tick after the first check (every `period`) that finds the count above the
+      requests served, one push per increment: a count that stays put never pushes again. A
+      request that
+      arrives during a push is queued: it starts at the first tick after that push ends (a
       jump of the count by k gives k pushes, back to back). Unconnected or unfixed: no request.
     - applied_spatial_force: a list of ExternallyAppliedSpatialForce for the plant's
       `applied_spatial_force` input (zero force outside the push).
@@ -76,6 +79,7 @@ class PushInjector(LeafSystem):
         value = {"time": getattr(trigger, "time", np.nan), "phase": getattr(trigger, "tau", 0)}
         default = [force, duration, float(value.get(self.kind, np.nan))]
         self._params = self.DeclareNumericParameter(BasicVector(np.array(default, dtype=float)))
+        self._period = period
         self._body = plant.GetBodyByName("torso").index()
         self._point = np.array([0.0, 0.0, height])
         self._state = self.DeclareDiscreteState(np.array([np.nan, 0.0]))
@@ -136,7 +140,8 @@ class PushInjector(LeafSystem):
     def _check_phase(self, context, discrete_state) -> EventStatus:
         tau = self.push(context)[2]
         if np.isnan(self.start_time(context)) and self._phase.Eval(context)[0] >= tau:
-            discrete_state.get_mutable_vector(self._state).SetAtIndex(START, context.get_time())
+            start = self._next_tick(context)
+            discrete_state.get_mutable_vector(self._state).SetAtIndex(START, start)
         return EventStatus.Succeeded()
 
     def _check_request(self, context, discrete_state) -> EventStatus:
@@ -145,17 +150,22 @@ class PushInjector(LeafSystem):
         served = self.requests_served(context)
         if self._request.Eval(context)[0] < served + 1:
             return EventStatus.Succeeded()
-        t, start = context.get_time(), self.start_time(context)
-        if not np.isnan(start) and t < start + self.push(context)[1]:
+        start = self.start_time(context)
+        if not np.isnan(start) and self._next_tick(context) < start + self.push(context)[1]:
             return EventStatus.Succeeded()  # queued until the active push ends
         state = discrete_state.get_mutable_vector(self._state)
-        state.SetAtIndex(START, t)
+        state.SetAtIndex(START, self._next_tick(context))
         state.SetAtIndex(SERVED, served + 1)
         return EventStatus.Succeeded()
 
+    def _next_tick(self, context) -> float:
+        # A push found by a check at t starts at the next tick: the plant's update at t has
+        # already read this tick's (zero) force, so starting at t would cost the push a tick.
+        return context.get_time() + self._period
+
     def force_now(self, context) -> float:
         force, duration, _ = self.push(context)
-        start = self.start_time(context)
+        start = self.start_time(context) - 0.5 * self._period  # half a tick: rounding of t
         active = start <= context.get_time() < start + duration  # False while NaN
         return force if active else 0.0
 
