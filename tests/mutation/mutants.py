@@ -490,25 +490,25 @@ MUTANTS = [
 NEW_MUTANTS = [
     (
         "clf_multiplier_half",
-        D + "clf.py",
+        D + "control/clf.py",
         [("return 2.0 * float(eta0 @ M @ eta0", "return 1.0 * float(eta0 @ M @ eta0")],
         "the exact penalty's multiplier halved",
     ),
     (
         "clf_multiplier_line",
-        D + "clf.py",
+        D + "control/clf.py",
         [("w = np.array([-n[1], n[0]])", "w = np.array([n[1], n[0]])")],
         "the multiplier maximized along the wrong line",
     ),
     (
         "qp_bias_sign",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("    rhs[:nv, nu] = -snap.bias\n", "    rhs[:nv, nu] = snap.bias\n")],
         "the bias forces with the wrong sign in the contact dynamics",
     ),
     (
         "qp_no_torque_regularization",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [
             (
                 "H[:nu, :nu] = 2.0 * (A.T @ A) + self._torque_regularization",
@@ -519,25 +519,25 @@ NEW_MUTANTS = [
     ),
     (
         "qp_backward_friction_sign",
-        D + "clf_qp.py",
+        D + "control/clf_qp.py",
         [("[-1.0, -friction, 0.0],", "[-1.0, friction, 0.0],")],
         "the backward friction row with the wrong sign",
     ),
     (
         "mpc_discount_off_by_one",
-        D + "lipm_mpc_problem.py",
+        D + "planning/lipm_mpc_problem.py",
         [("self.discount = lam ** (-n)", "self.discount = lam ** (-(n - 1))")],
         "the capture-point row's discount off by one sample",
     ),
     (
         "mpc_source_w3_is_w2",
-        D + "lipm_mpc_problem.py",
+        D + "planning/lipm_mpc_problem.py",
         [("cfg.w3 * (s.B_v.T @ vel_offset)", "cfg.w2 * (s.B_v.T @ vel_offset)")],
         "the source cost's velocity term weighted by w2 in f",
     ),
     (
         "unified_source_keeps_lipm_zmp",
-        D + "unified_qp.py",
+        D + "control/unified_qp.py",
         [
             (
                 'return float(snap.com[0]) if self.synthesis_zmp == "source" else zmp_state',
@@ -548,19 +548,19 @@ NEW_MUTANTS = [
     ),
     (
         "unified_source_lead_h",
-        D + "unified_qp.py",
+        D + "control/unified_qp.py",
         [('"source": SOURCE_ZMP_LEAD,', '"source": control_period,')],
         "the source reading with a lead of one tick",
     ),
     (
         "metrics_zmp_without_weight",
-        D + "metrics.py",
+        D + "analysis/metrics.py",
         [("zmp[total < CONTACT_FORCE] = np.nan", "zmp[total < 0.0] = np.nan")],
         "a ZMP reported while the robot is in the air",
     ),
     (
         "contact_late_press_up",
-        D + "contact_mode.py",
+        D + "control/contact_mode.py",
         [
             (
                 "p = np.array([phase.landing_x, -config.late_press_depth, 0.0])",
@@ -571,7 +571,7 @@ NEW_MUTANTS = [
     ),
     (
         "lipm_exact_A",
-        D + "lipm.py",
+        D + "planning/lipm.py",
         [
             (
                 "[[ch, sh / omega, 1.0 - ch], [omega * sh, ch, -omega * sh]",
@@ -593,7 +593,7 @@ NEW_MUTANTS = [
     ),
     (
         "compare_no_failure_cut",
-        D + "compare.py",
+        D + "analysis/compare.py",
         [
             (
                 'end = int(failed[0]) if len(failed) and s.get("fell") else len(log.t)',
@@ -603,3 +603,90 @@ NEW_MUTANTS = [
         "torque measures over the held ticks after a failure",
     ),
 ]
+
+# ---- the same bugs after the controller-core refactor (issue 9) -------------------------------
+# The code moved (control/, planning/, tasks/, analysis/) and some lines were rewritten; these
+# anchors express each listed bug again on the new code: (file, [(old, new), ...]) added to the
+# mutant's alternatives (the file replaced when the bug now lives in another module).
+PORTED = {
+    "clf_eps_swapped": (
+        D + "control/clf.py",
+        [
+            (
+                "np.concatenate([np.ones(k1), np.full(k2, epsilon), np.ones(k2)])",
+                "np.concatenate([np.ones(k1), np.ones(k2), np.full(k2, epsilon)])",
+            )
+        ],
+    ),
+    "qp_torque_rows_off_by_one": (
+        D + "control/clf_qp.py",
+        [
+            (
+                'A_in[torque, layout["u"]] = np.eye(nu)',
+                'A_in[torque, layout["u"]] = np.diag(np.r_[np.ones(nu - 1), 0.0])',
+            )
+        ],
+    ),
+    "qp_ignores_fz_max": (
+        D + "control/clf_qp.py",
+        [("        if problem.fz_max:\n", "        if False:\n")],
+    ),
+    "qp_no_delta_nonneg": (
+        D + "control/clf_qp.py",
+        [("A_in[r, col], lb[r] = 1.0, 0.0", "A_in[r, col], lb[r] = 1.0, -np.inf")],
+    ),
+    "qp_delta_sign": (
+        D + "control/clf_qp.py",
+        [("A_in[r, col] = -1.0  # a u - slack", "A_in[r, col] = 1.0  # a u - slack")],
+    ),
+    "qp_no_rate": (
+        D + "control/clf_qp.py",
+        [("ub=-c * (clf.rate * V + LfV + LgV @ L_f),", "ub=-c * (LfV + LgV @ L_f),")],
+    ),
+    # L_f = J V_0 + bias now; the bias of a time-target output is built in outputs.py.
+    "qp_Lf_no_Jdot_v": (
+        D + "control/outputs.py",
+        [("self._bias[d, i] = Jdot_v - target[2]", "self._bias[d, i] = -target[2]")],
+    ),
+    "qp_yd_ddot_sign": (
+        D + "control/outputs.py",
+        [("self._bias[d, i] = Jdot_v - target[2]", "self._bias[d, i] = Jdot_v + target[2]")],
+    ),
+    "qp_linear_cost_sign": (
+        D + "control/clf_qp.py",
+        [("f_u=2.0 * (A.T @ L_f),", "f_u=-2.0 * (A.T @ L_f),")],
+    ),
+    "qp_fz_cap_loose": (
+        D + "control/clf_qp.py",
+        [
+            (
+                "cap = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force)",
+                "cap = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force) + 100.0",
+            )
+        ],
+    ),
+    # The regularization is the Hessian's initial value now; the CLF rows add to it.
+    "qp_no_torque_regularization": (
+        D + "control/clf_qp.py",
+        [("H[u, u] = self._torque_regularization", "H[u, u] = 0.0")],
+    ),
+    "metrics_zmp_without_weight": (
+        D + "analysis/metrics.py",
+        [("zmp[total < contact_force] = np.nan", "zmp[total < 0.0] = np.nan")],
+    ),
+}
+
+
+def _ported(mutants):
+    out = []
+    for mid, file, subs, what in mutants:
+        if mid in PORTED:
+            new_file, new_subs = PORTED[mid]
+            subs = (subs if new_file == file else []) + new_subs
+            file = new_file
+        out.append((mid, file, subs, what))
+    return out
+
+
+MUTANTS = _ported(MUTANTS)
+NEW_MUTANTS = _ported(NEW_MUTANTS)

@@ -35,6 +35,10 @@ FIRST = {
     "compare.py": ["tests/test_compare.py"],
     "registry.py": ["tests/test_scenario.py"],
     "stand.py": ["tests/test_qp_controller.py"],
+    "outputs.py": ["tests/test_outputs.py", "tests/test_clf_qp.py"],
+    "robot_model.py": ["tests/test_outputs.py"],
+    "lipm_mpc_planner.py": ["tests/test_lipm_mpc_planner.py"],
+    "foot_wrench_sensor.py": ["tests/test_diagram.py"],
 }
 
 
