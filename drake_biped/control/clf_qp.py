@@ -76,7 +76,7 @@ class ClfQpConfig:
     zmp_front: float | None = None
     contact_damping: float = 20.0  # k_d of the contact rows [1/s]: pulls sole velocity to 0
     torque_regularization: float = 1e-6  # r_u [(m/s^2)^2 / (N m)^2]
-    solver: str = "daqp"  # "daqp" (README "Timing": why), "clarabel" or "osqp"
+    solver: str = "clarabel"  # "clarabel", "daqp" (faster; README "Timing") or "osqp"
     clarabel_refinement: bool = False  # Clarabel's iterative refinement (see ClfQp)
 
     def __post_init__(self):
