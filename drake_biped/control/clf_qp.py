@@ -35,6 +35,7 @@ epsilon = 50: it grows as epsilon^3 in the solver's units); p_1 = `exact_penalty
 """
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -113,6 +114,67 @@ class ContactDynamics:
     V_0: np.ndarray  # (nv,)
     F_u: np.ndarray  # (3 k, nu), k soles in contact
     F_0: np.ndarray  # (3 k,)
+    # [V_u V_0] (nv, nu + 1) and [F_u F_0] (3 k, nu + 1), the arrays the four fields view:
+    # one product with either gives a map's torque columns and constant at once.
+    V: np.ndarray | None = None
+    F: np.ndarray | None = None
+
+    @classmethod
+    def of(cls, sol: np.ndarray, nv: int) -> "ContactDynamics":
+        """The dynamics of the KKT solution [V_u V_0; F_u F_0] (views, no copies)."""
+        V, F = sol[:nv], sol[nv:]
+        return cls(V_u=V[:, :-1], V_0=V[:, -1], F_u=F[:, :-1], F_0=F[:, -1], V=V, F=F)
+
+
+try:  # the gufunc behind np.linalg.solve, without its per-call checks and wrapping (~6 us)
+    from numpy.linalg._umath_linalg import solve as _lapack_solve
+except ImportError:  # pragma: no cover - a numpy without it: the public function
+    _lapack_solve = np.linalg.solve
+
+
+def solve_kkt(kkt: np.ndarray, rhs: np.ndarray, out=None) -> np.ndarray:
+    """kkt^-1 rhs by one LU factorization (LAPACK gesv, the same call and numbers as
+    np.linalg.solve without its fixed overhead); a singular kkt (a stretched knee makes the
+    contact Jacobian lose rank) gets the least-squares solution."""
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        sol = _lapack_solve(kkt, rhs) if out is None else _lapack_solve(kkt, rhs, out=out)
+    if not math.isfinite(float(sol.sum())):
+        sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+        if out is not None:
+            out[:] = sol
+            sol = out
+    return sol
+
+
+class _KktWorkspace:
+    """The KKT system of eq. (34) for one contact mode, its constant blocks filled once:
+
+    [ M  -J' ] [ V_u  V_0 ]   [ B   -H                  ]
+    [ J   0  ] [ F_u  F_0 ] = [ 0   -(Jdot_v + k_d J v) ]
+    """
+
+    def __init__(self, B: np.ndarray, num_contact_rows: int):
+        nv, nu = B.shape
+        n = nv + num_contact_rows
+        self.nv, self.nu = nv, nu
+        self.kkt = np.zeros((n, n))
+        self.rhs = np.zeros((n, nu + 1))
+        self.rhs[:nv, :nu] = B
+
+    def solve(self, snap: RobotSnapshot, stance: tuple[str, ...], contact_damping: float):
+        """[V_u V_0; F_u F_0] of `snap`, a new array (a solution keeps its dynamics)."""
+        nv, nu, kkt, rhs = self.nv, self.nu, self.kkt, self.rhs
+        kkt[:nv, :nv] = snap.M
+        rhs[:nv, nu] = snap.bias
+        np.negative(rhs[:nv, nu], out=rhs[:nv, nu])
+        if stance:
+            J, Jdv = snap.contact_rows(stance)
+            kkt[nv:, :nv] = J
+            np.negative(J.T, out=kkt[:nv, nv:])
+            rhs[nv:, nu] = J @ snap.v
+            rhs[nv:, nu] *= -contact_damping
+            rhs[nv:, nu] -= Jdv
+        return solve_kkt(kkt, rhs)
 
 
 def contact_constrained_dynamics(
@@ -128,26 +190,8 @@ def contact_constrained_dynamics(
 
     (the same as eq. 34's F = -Xi^-1 (J M^-1 (B u - H) + Jdot_v + k_d J v), Xi = J M^-1 J').
     """
-    nv, nu = B.shape
-    if not stance:
-        sol = np.linalg.solve(snap.M, np.column_stack([B, -snap.bias]))
-        return ContactDynamics(sol[:, :nu], sol[:, nu], np.zeros((0, nu)), np.zeros(0))
-    J, Jdv = snap.contact_rows(stance)
-    nc = J.shape[0]
-    kkt = np.zeros((nv + nc, nv + nc))
-    kkt[:nv, :nv] = snap.M
-    kkt[:nv, nv:] = -J.T
-    kkt[nv:, :nv] = J
-    rhs = np.zeros((nv + nc, nu + 1))
-    rhs[:nv, :nu] = B
-    rhs[:nv, nu] = -snap.bias
-    rhs[nv:, nu] = -(Jdv + contact_damping * (J @ snap.v))
-    try:
-        sol = np.linalg.solve(kkt, rhs)
-    except np.linalg.LinAlgError:
-        # A stretched knee makes the contact Jacobian lose rank: take the least-squares wrench.
-        sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
-    return ContactDynamics(V_u=sol[:nv, :nu], V_0=sol[:nv, nu], F_u=sol[nv:, :nu], F_0=sol[nv:, nu])
+    sol = _KktWorkspace(B, WRENCH_SIZE * len(stance)).solve(snap, stance, contact_damping)
+    return ContactDynamics.of(sol, B.shape[0])
 
 
 @dataclasses.dataclass
@@ -236,8 +280,12 @@ class OutputClf(ClfTerm):
                 f"mode {problem.stance} tracks {clf.num_rd1} + {clf.num_outputs} outputs "
                 f"(relative degree one + two), got {outputs.num_rd1} + {outputs.num_outputs}"
             )
-        A = outputs.J @ dyn.V_u
-        L_f = outputs.J @ dyn.V_0 + outputs.bias
+        # [A L_f] = J_e [V_u V_0] + [0 bias_e]: the torque columns and the constant at once.
+        if dyn.V is not None:
+            AL = outputs.J @ dyn.V
+        else:  # dynamics made by hand
+            AL = np.column_stack([outputs.J @ dyn.V_u, outputs.J @ dyn.V_0])
+        AL[:, -1] += outputs.bias
         V, LfV, LgV = clf.evaluate(outputs.eta)
         # RES-CLF (eq. 33): LgV A u - delta <= -rate V - LfV - LgV L_f.
         # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
@@ -245,15 +293,18 @@ class OutputClf(ClfTerm):
         # feasible QP as infeasible. The solver's delta is a rate of that normalized V.
         c = clf.normalization
         p, p_1 = self._relaxation[problem.stance]
+        g = LgV @ AL  # [LgV A, LgV L_f]
+        G = AL.T @ AL  # [A'A A'L_f; L_f'A L_f'L_f]: the tracking cost's blocks (eq. 35)
+        G *= 2.0
         return ClfRow(
             V=V,
-            a=c * (LgV @ A),
-            ub=-c * (clf.rate * V + LfV + LgV @ L_f),
+            a=c * g[:-1],
+            ub=-c * (clf.rate * V + LfV + g[-1]),
             slack_hessian=p,
             slack_linear=p_1,
             slack_scale=1.0 / c,
-            H_u=2.0 * (A.T @ A),
-            f_u=2.0 * (A.T @ L_f),
+            H_u=G[:-1, :-1],
+            f_u=G[:-1, -1],
         )
 
 
@@ -416,6 +467,9 @@ class ClfQp:
         self._u = self.layout["u"]
         self._wrench = wrench_rows(config.friction, config.min_normal_force, *self.zmp_bounds)
         self._templates: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._kkt: dict[tuple[str, ...], _KktWorkspace] = {}
+        self._cost: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
+        self._blocks: dict[tuple[str, ...], ClfQpBlocks] = {}
         self._torque_regularization = 2.0 * config.torque_regularization * np.eye(self.nu)
         Aw, lbw, ubw = self._wrench
         self._stacked_wrench = {
@@ -441,6 +495,9 @@ class ClfQp:
                 solver_options=solver_options(config),
             )
             self._templates[stance] = self._constant_rows(rows)
+            self._kkt[stance] = _KktWorkspace(B, WRENCH_SIZE * len(stance))
+            n = self.layout.size
+            self._cost[stance] = (np.zeros((n, n)), np.zeros(n))
 
     def _constant_rows(self, rows: QpLayout):
         """Rows that never change (slack >= 0, torque limits), room for the others."""
@@ -486,15 +543,18 @@ class ClfQp:
 
     def assemble(self, snap: RobotSnapshot, problem: ClfProblem) -> ClfQpBlocks:
         """The QP's coefficients over `layout` (eqs. 31-35), for embedding in a larger QP
-        (the unified QP of eq. 37) or solving here. The arrays are reused by the next call."""
+        (the unified QP of eq. 37) or solving here. The blocks object and its arrays are the
+        mode's own, reused by the next call (the dynamics and values are new each call)."""
         cfg, stance = self.config, problem.stance
-        if stance not in self._qps:
+        kkt = self._kkt.get(stance)
+        if kkt is None:
             raise ValueError(f"unknown contact mode {stance}: choose one of {list(self._qps)}")
-        dyn = contact_constrained_dynamics(snap, self.B, stance, cfg.contact_damping)
-        n, u = self.layout.size, self._u
-        H = np.zeros((n, n))
-        f = np.zeros(n)
-        H[u, u] = self._torque_regularization
+        dyn = ContactDynamics.of(kkt.solve(snap, stance, cfg.contact_damping), self.nv)
+        u = self._u
+        H, f = self._cost[stance]
+        H_uu = H[u, u]
+        H_uu[:] = self._torque_regularization
+        f[u] = 0.0
         A_in, lb, ub = self._templates[stance]
         clf_rows, w = self._row_indices[stance]
         values, scales = {}, {}
@@ -502,23 +562,30 @@ class ClfQp:
             row = term.row(snap, dyn, problem)
             values[term.slack], scales[term.slack] = row.V, row.slack_scale
             if row.H_u is not None:
-                H[u, u] += row.H_u
+                H_uu += row.H_u
                 f[u] += row.f_u
             H[col, col], f[col] = row.slack_hessian, row.slack_linear
             A_in[r, u] = row.a
             ub[r] = row.ub
-        # Wrench rows of each sole, F_i = F_u,i u + F_0,i (eq. 21, friction, normal force).
-        # One product for all soles: the wrench rows' block diagonal times F_u and F_0.
+        # Wrench rows of each sole, F_i = F_u,i u + F_0,i (eq. 21, friction, normal force):
+        # one product of the rows' block diagonal with [F_u F_0] gives the rows and offsets.
         Aw, lbw, ubw = self._stacked_wrench[len(stance)]
-        offset = Aw @ dyn.F_0
-        A_in[w, u] = Aw @ dyn.F_u
-        lb[w], ub[w] = lbw - offset, ubw - offset
+        AwF = Aw @ dyn.F
+        offset = AwF[:, -1]
+        A_in[w, u] = AwF[:, :-1]
+        np.subtract(lbw, offset, out=lb[w])
+        np.subtract(ubw, offset, out=ub[w])
         if problem.fz_max:
             m, w0 = len(self._wrench[1]), w.start
             for i, leg in enumerate(stance):  # row 0 of each sole's block: Fz <= F_max
                 cap = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force)
                 ub[w0 + m * i] = cap - offset[m * i]
 
-        return ClfQpBlocks(
-            H, f, A_in, lb, ub, dyn, stance, values, self.layout, scales, self._slack_col_of
-        )
+        blocks = self._blocks.get(stance)
+        if blocks is None:
+            blocks = self._blocks[stance] = ClfQpBlocks(
+                H, f, A_in, lb, ub, dyn, stance, values, self.layout, scales, self._slack_col_of
+            )
+        else:
+            blocks.dynamics, blocks.values, blocks.slack_scales = dyn, values, scales
+        return blocks

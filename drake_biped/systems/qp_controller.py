@@ -94,6 +94,17 @@ class QpController(LeafSystem):
         values = _group(state, self._memory)
         return {name: float(values[i]) for i, (name, _) in enumerate(self.task.memory)}
 
+    def set_memory(self, context: Context, values: dict[str, float]) -> None:
+        """Sets the task's memory in `context` by name (the names `memory` returns)."""
+        current = self.memory(context)
+        unknown = set(values) - set(current)
+        if unknown:
+            raise KeyError(f"no memory {sorted(unknown)} in this task (it has {list(current)})")
+        current |= values
+        vector = context.get_mutable_discrete_state(self._memory).get_mutable_value()
+        for i, (name, _) in enumerate(self.task.memory):
+            vector[i] = current[name]
+
     def output_value(self, state, name: str) -> np.ndarray:
         """One of the task's extra outputs (or actuation, diagnostics, output_tracking, warm)
         from a Context or DiscreteValues."""
