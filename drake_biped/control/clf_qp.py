@@ -35,13 +35,12 @@ epsilon = 50: it grows as epsilon^3 in the solver's units); p_1 = `exact_penalty
 """
 
 import dataclasses
-import math
 
 import numpy as np
 
 from drake_biped.control.clf import RATE_CONVENTIONS, ResClf
 from drake_biped.control.outputs import OutputStack
-from drake_biped.control.qp import ParametricQp, QpResult
+from drake_biped.control.qp import ParametricQp, QpResult, all_finite
 from drake_biped.control.qp_layout import QpLayout
 from drake_biped.control.robot_model import RobotSnapshot
 
@@ -138,7 +137,7 @@ def solve_kkt(kkt: np.ndarray, rhs: np.ndarray, out=None) -> np.ndarray:
     contact Jacobian lose rank) gets the least-squares solution."""
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         sol = _lapack_solve(kkt, rhs) if out is None else _lapack_solve(kkt, rhs, out=out)
-    if not math.isfinite(float(sol.sum())):
+    if not all_finite(sol):
         sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
         if out is not None:
             out[:] = sol

@@ -26,11 +26,13 @@ DIAGNOSTICS = (
 DIAG = {name: i for i, name in enumerate(DIAGNOSTICS)}
 RELAXED = 1e-6  # a relaxation delta above this counts as relaxed
 AT_LIMIT = 1e-3  # a torque within this of its limit counts as at the limit [N m]
+_max = np.maximum.reduce
 
 
 def relaxed_at_limit(delta: float, u: np.ndarray, limits: np.ndarray) -> bool:
     """Whether the CLF was relaxed with some torque at its limit."""
-    return delta > RELAXED and bool(np.any(np.abs(u) >= limits - AT_LIMIT))
+    # max(|u| - (limits - AT_LIMIT)) >= 0: any |u| >= limits - AT_LIMIT, in three ufunc calls
+    return delta > RELAXED and bool(_max(np.subtract(np.abs(u), limits - AT_LIMIT)) >= 0.0)
 
 
 def write_diagnostics(

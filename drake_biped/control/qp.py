@@ -145,20 +145,21 @@ def equilibrate(
 
 
 class _Equilibrator:
-    """`equilibrate` into arrays kept from tick to tick (no allocation but numpy's temporaries)."""
+    """`equilibrate` into arrays kept from tick to tick (no allocation but numpy's temporaries),
+    in as few numpy calls as the arithmetic allows (each costs about a microsecond here)."""
 
     def __init__(self, n: int, m: int):
         self.H, self.f, self.d = np.zeros((n, n)), np.zeros(n), np.ones(n)
         self.A, self.lb, self.ub = np.zeros((m, n)), np.zeros(m), np.zeros(m)
         self._norms = np.zeros(m)
+        self._dd = np.zeros((n, n))
 
     def __call__(self, H, f, A, lb, ub):
         d, norms = self.d, self._norms
         np.sqrt(np.diagonal(H), out=d)
         d[~(d > 0.0)] = 1.0  # diag(H) <= 0 (or NaN) keeps its column as it is
         np.divide(1.0, d, out=d)
-        np.multiply(H, d[:, None], out=self.H)
-        self.H *= d
+        np.multiply(H, np.multiply(d[:, None], d, out=self._dd), out=self.H)  # D H D
         np.multiply(f, d, out=self.f)
         np.multiply(A, d, out=self.A)
         np.einsum("ij,ij->i", self.A, self.A, out=norms)
@@ -168,6 +169,15 @@ class _Equilibrator:
         np.divide(lb, norms, out=self.lb)
         np.divide(ub, norms, out=self.ub)
         return self.H, self.f, self.A, self.lb, self.ub, d
+
+
+_sum = np.add.reduce  # ndarray.sum without its Python-level wrapper
+
+
+def all_finite(x: np.ndarray) -> bool:
+    """Whether every entry of x is finite: a NaN or inf anywhere makes the sum non-finite
+    (a sum that overflows is flagged too: no entry here comes near 1e308)."""
+    return math.isfinite(_sum(x, axis=None))
 
 
 @functools.cache
@@ -275,9 +285,12 @@ class ParametricQp:
         if self.solver_name == "daqp":
             m = self.num_ineq
             self._H, self._f = H, f
-            if m:
-                self._A[:m], self._lb[:m], self._ub[:m] = A, lb, ub
-            if self.num_eq:
+            if not self.num_eq:  # the caller's arrays as they are (kept for a fallback)
+                if m:
+                    self._A, self._lb, self._ub = A, lb, ub
+            else:
+                if m:
+                    self._A[:m], self._lb[:m], self._ub[:m] = A, lb, ub
                 self._A[m:], self._lb[m:], self._ub[m:] = A_eq, b_eq, b_eq
             self._scaled = self._equilibrate(H, f, self._A, self._lb, self._ub)
             return
@@ -306,7 +319,7 @@ class ParametricQp:
         status = result.get_solution_result()
         x = result.get_x_val()  # the program's only variables are self.x, in order
         # A NaN or inf anywhere makes the sum non-finite (cheaper than np.all(np.isfinite)).
-        ok = status == SolutionResult.kSolutionFound and math.isfinite(float(x.sum()))
+        ok = status == SolutionResult.kSolutionFound and all_finite(x)
         details = result.get_solver_details()
         iterations = int(getattr(details, "iter", getattr(details, "iterations", -1)))
         if ok:
@@ -323,12 +336,12 @@ class ParametricQp:
     def _solve_daqp(self, guess: np.ndarray) -> QpResult:
         start = time.perf_counter()
         H, f, A, lb, ub, d = self._scaled
-        primal_start = guess / d if math.isfinite(float(guess.sum())) else None
+        primal_start = guess / d if all_finite(guess) else None
         z, _, exitflag, info = daqp.solve(
             H, f, A, ub, lb, self._sense, primal_start=primal_start, **self._daqp_settings
         )
         x = z * d
-        ok = exitflag >= 1 and math.isfinite(float(x.sum()))
+        ok = exitflag >= 1 and all_finite(x)
         if not ok:
             return self._solve_fallback(exitflag, start)
         self._guess = x

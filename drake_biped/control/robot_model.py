@@ -52,6 +52,9 @@ class RobotSnapshot:
         """(J, Jdot_v) of the supporting soles, stacked in `stance` order."""
         if stance == LEGS:
             return self.J_soles, self.Jdot_v_soles
+        if len(stance) == 1:  # one sole's rows: views, no copies
+            sole = self.soles[stance[0]]
+            return sole.J, sole.Jdot_v
         J = np.vstack([self.soles[leg].J for leg in stance])
         return J, np.concatenate([self.soles[leg].Jdot_v for leg in stance])
 
@@ -106,8 +109,8 @@ class RobotModel:
             J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._origin, world, world)
             Ab = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._origin, world, world)
             p = plant.CalcPointsPositions(ctx, frame, self._origin, world)
-            J_soles[rows] = J[PLANAR_ROWS]
-            Jdv_soles[rows] = Ab.get_coeffs()[PLANAR_ROWS]
+            np.take(J, PLANAR_ROWS, axis=0, out=J_soles[rows], mode="clip")
+            np.take(Ab.get_coeffs(), PLANAR_ROWS, out=Jdv_soles[rows], mode="clip")
             # Every joint turns about -y: a sole's pitch is the sum of the angles above it.
             hip, knee, ankle = self._leg_q[leg]
             pitch = q[self._torso_pitch_q] + q[hip] + q[knee] + q[ankle]

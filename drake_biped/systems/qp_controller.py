@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -16,6 +15,7 @@ from drake_biped.control.controller_io import (
     relaxed_at_limit,
     write_diagnostics,
 )
+from drake_biped.control.qp import all_finite
 from drake_biped.control.robot_model import RobotModel
 from drake_biped.tasks.base import Plan, Task, Tick
 
@@ -123,7 +123,7 @@ class QpController(LeafSystem):
         outputs are the update's own vectors (which start as the current state) when given,
         else copies of the Context's."""
         state = self._state_port.Eval(context)
-        if not math.isfinite(state.sum()):  # NaN or inf anywhere (cheaper than isfinite.all)
+        if not all_finite(state):  # NaN or inf anywhere (cheaper than isfinite.all)
             return None
         if discrete_state is None:
             memory = context.get_discrete_state(self._memory).value().copy()
