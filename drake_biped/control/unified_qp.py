@@ -60,6 +60,8 @@ ignores the initial guess).
 """
 
 import dataclasses
+import functools
+import math
 
 import numpy as np
 
@@ -73,12 +75,13 @@ from drake_biped.control.clf_qp import (
     solver_options,
 )
 from drake_biped.control.contact_mode import BOTH
-from drake_biped.control.qp import ParametricQp, QpResult
+from drake_biped.control.qp import ParametricQp, QpResult, all_finite
 from drake_biped.control.qp_layout import QpLayout
 from drake_biped.control.robot_model import RobotSnapshot
 from drake_biped.model_params import LEGS
 from drake_biped.planning.gait import GaitSchedule
 from drake_biped.planning.lipm_mpc_problem import (
+    _WINDOW_EPS,
     MpcConfig,
     MpcProblem,
     MpcStructure,
@@ -95,7 +98,10 @@ UNIFIED_MODES: dict[tuple[str, ...], int] = {BOTH: 2, **{(leg,): 5 for leg in LE
 
 @dataclasses.dataclass
 class UnifiedQpBlocks:
-    """The unified QP of one tick: min 1/2 z'Hz + f'z, lb <= A z <= ub, A_eq z = b_eq."""
+    """The unified QP of one tick: min 1/2 z'Hz + f'z, lb <= A z <= ub, A_eq z = b_eq.
+
+    The MPC's part is updated in place (`_Horizon`); its whole problem of the tick (`mpc`,
+    build_mpc_problem at t and x0) is built only when asked for."""
 
     H: np.ndarray
     f: np.ndarray
@@ -104,9 +110,20 @@ class UnifiedQpBlocks:
     ub: np.ndarray
     A_eq: np.ndarray
     b_eq: np.ndarray
-    clf: ClfQpBlocks  # the CLF-QP's blocks (arrays reused by the next tick)
-    mpc: MpcProblem
+    clf: ClfQpBlocks | None  # the CLF-QP's blocks (arrays reused by the next tick)
     zmp_lead: float  # tau of x_z = x_z0 + tau U_0 [s]
+    structure: MpcStructure
+    schedule: GaitSchedule
+    t: float = math.nan  # the MPC's t0 [s]
+    x0: np.ndarray | None = None  # the MPC's initial state [x_c, xdot_c, x_z0]
+    zmp_offset: np.ndarray | None = None  # the predicted ZMP's free response, X_z = it + y
+    zmp_lo: np.ndarray | None = None  # the ZMP bounds of the samples (eq. 28)
+    zmp_hi: np.ndarray | None = None
+
+    @property
+    def mpc(self) -> MpcProblem:
+        """The MPC problem of this tick (build_mpc_problem at t, x0)."""
+        return build_mpc_problem(self.structure, self.schedule, self.t, self.x0)
 
 
 @dataclasses.dataclass
@@ -132,9 +149,17 @@ class UnifiedQpSolution:
     com_accel: float
     lipm_accel: float
     next_zmp_state: float
-    mpc: MpcProblem
     result: QpResult
     ok: bool
+    structure: MpcStructure | None = None
+    schedule: GaitSchedule | None = None
+    t: float = math.nan
+    x0: np.ndarray | None = None
+
+    @functools.cached_property
+    def mpc(self) -> MpcProblem:
+        """The MPC problem of this tick (built on demand: the tick needs only its arrays)."""
+        return build_mpc_problem(self.structure, self.schedule, self.t, self.x0)
 
     @property
     def V(self) -> float:
@@ -231,9 +256,24 @@ class UnifiedQp:
                 A_eq=A_eq,
                 b_eq=np.zeros(num_eq),
                 clf=None,
-                mpc=None,
                 zmp_lead=self.zmp_lead,
+                structure=s,
+                schedule=schedule,
             )
+            # The CLF-QP's rows outside its torque columns never change (slack and torque-limit
+            # rows): copied once; each tick copies the torque columns.
+            A[:num_clf, self._clf_cols] = self.clf._templates[stance][0]
+        probe = build_mpc_problem(s, schedule, 0.0, np.zeros(3))
+        if probe.A_ineq is not s.B_z:
+            raise RuntimeError("build_mpc_problem's ZMP rows are no longer B_z: update UnifiedQp")
+        self._horizon = _Horizon(s, schedule)
+        self._gradient = _gradient_map(s, self._T_inv_t)  # f_y = K [x0; zmp goals; COM goal]
+        self._gradient_input = np.zeros(self._gradient.shape[1])
+        self._x0 = np.zeros(3)
+        # The CLF-QP's slack columns here and there (their costs, written every tick).
+        clf_slacks = [self.clf.layout.index(name) for name in self.clf.layout.names if name != "u"]
+        self._slack_here = np.array([self.layout.index(name) for name, _ in slacks], dtype=int)
+        self._slack_there = np.array(clf_slacks, dtype=int)
 
     def assemble(
         self, snap: RobotSnapshot, problem: ClfProblem, t: float, zmp_state: float
@@ -252,37 +292,52 @@ class UnifiedQp:
         if stance not in self._arrays:
             raise ValueError(f"unknown contact mode {stance}: choose one of {list(UNIFIED_MODES)}")
         blocks = self._arrays[stance]
-        nu, y, c = self.nu, self.layout["y"], self._clf_cols
+        nu, y, s = self.nu, self.layout["y"], self.structure
         clf = self.clf.assemble(snap, problem)
         m = self._num_clf_rows[stance]  # the CLF-QP's rows come first
         zmp_state = self.initial_zmp(snap, zmp_state)
         J_x = snap.J_com[0]
         x0 = np.array([snap.com[0], J_x @ snap.v, zmp_state])
-        mpc = build_mpc_problem(self.structure, self.schedule, t, x0)
-        if mpc.A_ineq is not self.structure.B_z:
-            raise RuntimeError("build_mpc_problem's ZMP rows are no longer B_z: update UnifiedQp")
 
-        H, f = blocks.H, blocks.f
-        H[self._clf_ix] = clf.H
-        f[c], f[y] = clf.f, self._T_inv_t @ mpc.f
-
+        # The CLF-QP's blocks: its torque columns and its slacks' costs (the rest is constant).
+        H, f, here, there = blocks.H, blocks.f, self._slack_here, self._slack_there
+        H[:nu, :nu] = clf.H[:nu, :nu]
+        H[here, here] = clf.H[there, there]
+        f[:nu] = clf.f[:nu]
+        f[here] = clf.f[there]
         A, lb, ub = blocks.A, blocks.lb, blocks.ub
-        A[:m, c] = clf.A
+        A[:m, :nu] = clf.A[:, :nu]
         lb[:m], ub[:m] = clf.lb, clf.ub
-        lb[m:], ub[m:] = mpc.lb, mpc.ub  # lb <= B_z U = y <= ub
+
+        # The MPC's blocks (build_mpc_problem's numbers, in the solver's coordinates): the ZMP
+        # bounds change only when a sample's window crosses a phase boundary (`_Horizon`); the
+        # gradient is linear in x0 and the references (`_gradient_map`).
+        refs = self.schedule.desired_zmp(t + s._ref_offsets)
+        n = self.N
+        zmp_goal, com_goal = refs[:n], float(refs[n - 1])
+        zmp_offset = s.A_z @ x0
+        zmp_lo, zmp_hi = self._horizon.bounds(t)
+        np.subtract(zmp_lo, zmp_offset, out=lb[m:])  # lb <= B_z U = y <= ub
+        np.subtract(zmp_hi, zmp_offset, out=ub[m:])
+        g = self._gradient_input
+        g[:3], g[3 : 3 + n], g[-1] = x0, zmp_goal, com_goal
+        np.matmul(self._gradient, g, out=f[y])
+        dcm = float(s.dcm_x0 @ x0)
+        if self.mpc_config.terminal_constraints:
+            blocks.b_eq[0] = s.discount * com_goal - dcm
+            blocks.b_eq[1] = com_goal - float(s.zeta_x0 @ x0)
+        else:  # -dcm_offset
+            blocks.b_eq[0] = -(dcm - s.discount * float(s.tail_weights @ refs[n:]))
 
         # Synthesis (eq. 37, last row; eq. 25): the full model's COM x acceleration,
         # J_x v_dot + Jdot_v_x = J_x V_u u + J_x V_0 + Jdot_v_x, equals omega^2 (x_c - x_z),
         # x_z = x_z0 + tau U_0; in the chapter's units (m), divided by omega^2:
         #   (1/omega^2) J_x V_u u + tau U_0 = x_c - x_z0 - (1/omega^2)(J_x V_0 + Jdot_v_x).
-        dyn = clf.dynamics
-        blocks.A_eq[-1, :nu] = (J_x @ dyn.V_u) / self.omega2
-        n_mpc = self.structure.num_eq
-        blocks.b_eq[:n_mpc] = mpc.b_eq
-        blocks.b_eq[-1] = (
-            snap.com[0] - zmp_state - (J_x @ dyn.V_0 + snap.com_Jdot_v[0]) / self.omega2
-        )
-        blocks.clf, blocks.mpc = clf, mpc
+        JV = J_x @ clf.dynamics.V  # [J_x V_u, J_x V_0]
+        np.divide(JV[:-1], self.omega2, out=blocks.A_eq[-1, :nu])
+        blocks.b_eq[-1] = snap.com[0] - zmp_state - (JV[-1] + snap.com_Jdot_v[0]) / self.omega2
+        blocks.clf, blocks.t, blocks.x0 = clf, t, x0
+        blocks.zmp_offset, blocks.zmp_lo, blocks.zmp_hi = zmp_offset, zmp_lo, zmp_hi
         return blocks
 
     def solve(
@@ -313,13 +368,12 @@ class UnifiedQp:
         y = x[self.layout["y"]]
         U = self._T_inv @ y
         clf = blocks.clf.solution(result, x[self._clf_cols])
-        mpc = blocks.mpc
         zmp = zmp_state + blocks.zmp_lead * U[0]
-        ok = result.ok and bool(np.all(np.isfinite(x)))
+        ok = result.ok and all_finite(x)
         if ok:  # the predicted ZMP X_z = zmp_offset + y inside its bounds (eq. 28)
-            X_z = mpc.zmp_offset + y
+            X_z = blocks.zmp_offset + y
             tol = self.mpc_config.bound_tolerance
-            ok = bool(np.all(X_z >= mpc.zmp_lo - tol) and np.all(X_z <= mpc.zmp_hi + tol))
+            ok = bool(np.all(X_z >= blocks.zmp_lo - tol) and np.all(X_z <= blocks.zmp_hi + tol))
         return UnifiedQpSolution(
             u=clf.u,
             U=U,
@@ -329,10 +383,78 @@ class UnifiedQp:
             com_accel=float(snap.J_com[0] @ clf.v_dot + snap.com_Jdot_v[0]),
             lipm_accel=self.omega2 * (float(snap.com[0]) - float(zmp)),
             next_zmp_state=float(zmp_state + self.control_period * U[0]),
-            mpc=mpc,
             result=result,
             ok=ok,
+            structure=blocks.structure,
+            schedule=blocks.schedule,
+            t=blocks.t,
+            x0=blocks.x0,
         )
+
+
+class _Horizon:
+    """The ZMP bounds of the MPC's samples (build_mpc_problem's zmp_bounds_over), recomputed
+    only when a sample's window may have crossed a phase boundary.
+
+    Sample k's window is [t + o_k - dT + eps, t + o_k + dT - eps] (o_k = k dT); its bounds are
+    those of the phases its two ends fall in. Those phases stay the same while t stays inside
+    [t_from, t_until), the latest a window end entered its phase and the earliest one leaves it
+    (less a margin far above rounding and far below a tick): inside, the cached bounds are the
+    ones zmp_bounds_over would give; outside, they are recomputed by it.
+    """
+
+    MARGIN = 1e-7  # [s]
+
+    def __init__(self, structure: MpcStructure, schedule: GaitSchedule):
+        self._dt = dt = structure.config.dt
+        self._schedule = schedule
+        self._offsets = structure.step_offsets
+        self._lead = structure.step_offsets - dt + _WINDOW_EPS  # window starts less t
+        self._lag = structure.step_offsets + dt - _WINDOW_EPS  # window ends less t
+        starts = [p.t_start for p in schedule.phases]
+        self._starts = np.array(starts)
+        self._ends = np.array(starts[1:] + [math.inf])
+        self._starts[0] = -math.inf  # before the first phase: the first phase's bounds
+        self._valid = (math.inf, -math.inf)  # [t_from, t_until): empty
+        self._bounds: tuple[np.ndarray, np.ndarray] | None = None
+
+    def bounds(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        t_from, t_until = self._valid
+        if not t_from <= t < t_until:
+            t_k = t + self._offsets  # build_mpc_problem's floats, exactly
+            self._bounds = self._schedule.zmp_bounds_over(
+                t_k - self._dt + _WINDOW_EPS, t_k + self._dt - _WINDOW_EPS
+            )
+            self._valid = self._window(t)
+        return self._bounds
+
+    def _window(self, t: float) -> tuple[float, float]:
+        t_from, t_until = -math.inf, math.inf
+        for offsets in (self._lead, self._lag):
+            ends = t + offsets
+            i = np.clip(np.searchsorted(self._starts, ends, side="right") - 1, 0, None)
+            t_from = max(t_from, float(np.max(self._starts[i] - offsets)))
+            t_until = min(t_until, float(np.min(self._ends[i] - offsets)))
+        return t_from + self.MARGIN, t_until - self.MARGIN
+
+
+def _gradient_map(structure: MpcStructure, T_inv_t: np.ndarray) -> np.ndarray:
+    """K with f_y = K [x0; zmp_goal (N); com_goal]: build_mpc_problem's gradient f (eq. 36 or
+    the source's COM terms, and the soft COM goal) in the solver's coordinates, B_z^-T f."""
+    cfg, s = structure.config, structure
+    n = cfg.horizon_steps
+    goal = 2.0 * cfg.w_goal * s.zeta_row
+    if cfg.cost == "eq36":  # 2 w2 B_z'(A_z x0 - zmp_goal)
+        Kx = 2.0 * cfg.w2 * (s.B_z.T @ s.A_z)
+        Kg = -2.0 * cfg.w2 * s.B_z.T
+        kc = np.zeros(n)
+    else:  # 2 w2 B_c'(A_c x0 - com_goal) + 2 w3 B_v' A_v x0
+        Kx = 2.0 * (cfg.w2 * (s.B_c.T @ s.A_c) + cfg.w3 * (s.B_v.T @ s.A_v))
+        Kg = np.zeros((n, n))
+        kc = -2.0 * cfg.w2 * s.B_c.T @ np.ones(n)
+    Kx = Kx + np.outer(goal, s.zeta_x0)  # + 2 w_goal (zeta_x0 x0 - com_goal) zeta_row
+    kc = kc - goal
+    return T_inv_t @ np.column_stack([Kx, Kg, kc])
 
 
 def _zmp_coordinates(
