@@ -166,10 +166,19 @@ def test_bad_period():
 # (below), a scenario (the YAML string). Nothing else in the package changes.
 class LeanTask(Task):
     """Stands and leans the torso forward by `pitch` [rad] (a task with its own input-free
-    target and memory)."""
+    target and memory), the COM held where it started.
 
-    tracked = ("com_z", "torso_pitch")
-    memory = (("com0_z", np.nan),)
+    COM x must be tracked too: without it the QP leaves the COM's horizontal motion to the
+    torque regularization alone (the tracking cost's u-Hessian then has four eigenvalues at
+    2 r_u = 2e-6 and a condition number of 3e7), and the robot, an inverted pendulum, falls
+    backwards (base x -0.025 -> -0.29 m in 1 s with Clarabel, -0.34 m with DAQP) until its
+    legs reach their limit; the two solvers stop at different points of that flat valley
+    (Clarabel at its default tolerance 0.27 N m from the exact minimizer, DAQP within 4e-9
+    N m), so the fall runs at different speeds and the torso, checked at 1 s, was caught off its
+    target with DAQP (0.0622 rad) just as its fall reached the legs' limit (README "Timing")."""
+
+    tracked = ("com_x", "com_z", "torso_pitch")
+    memory = (("com0_x", np.nan), ("com0_z", np.nan))
 
     def __init__(self, pitch: float):
         self.pitch = pitch
@@ -177,13 +186,15 @@ class LeanTask(Task):
     def build(self, robot, config, period):
         self.robot = robot
         limits = robot.torque_limits(config.torque_limit)
-        self.qp = ClfQp(config, robot.B, {BOTH: 2}, torque_limits=limits)
+        self.qp = ClfQp(config, robot.B, {BOTH: 3}, torque_limits=limits)
         return self.qp.layout.size
 
     def plan(self, tick):
         if np.isnan(self.mem(tick, "com0_z")):
+            self.set_mem(tick, "com0_x", tick.snap.com[0])
             self.set_mem(tick, "com0_z", tick.snap.com[1])
-        builder = OutputBuilder(self.robot, tick.snap).com_z((self.mem(tick, "com0_z"), 0, 0))
+        builder = OutputBuilder(self.robot, tick.snap).com_x((self.mem(tick, "com0_x"), 0, 0))
+        builder.com_z((self.mem(tick, "com0_z"), 0, 0))
         outputs = builder.torso_pitch((self.pitch, 0.0, 0.0)).build()
         return Plan(ClfProblem(BOTH, outputs))
 
@@ -215,19 +226,23 @@ def lean_registered(monkeypatch):
 
 
 @pytest.mark.slow
-def test_a_fourth_task_plugs_in_through_the_registry(lean_registered, tmp_path):
+@pytest.mark.parametrize("solver", ["daqp", "clarabel"])
+def test_a_fourth_task_plugs_in_through_the_registry(lean_registered, tmp_path, solver):
     from drake_biped.run import run_scenario
 
     text = (
         "name: lean\nduration: 1.0\ntask: !Lean {pitch: 0.05}\n"
-        "controller: {qp: {torque_limit: 30.0}}"
+        f"controller: {{qp: {{torque_limit: 30.0, solver: {solver}}}}}"
     )
     scenario = lean_registered.load_scenario_string(text)
     result = run_scenario(scenario, tmp_path, progress=False, save_figures=False)
     assert not result.summary["fell"] and result.summary["qp_failures"] == 0
-    assert result.log.tracked == ("com_z", "torso_pitch")
-    actual, desired, active = result.log.tracking()["torso_pitch"]
+    assert result.log.tracked == ("com_x", "com_z", "torso_pitch")
+    tracking = result.log.tracking()
+    actual, desired, active = tracking["torso_pitch"]
     assert np.all(active) and np.all(desired == 0.05)
     assert abs(actual[-1] - 0.05) < 1e-3  # the torso leans as asked
+    com_x, com_x0, _ = tracking["com_x"]
+    assert np.max(np.abs(com_x - com_x0)) < 5e-3  # and the COM stays over the feet
     with pytest.raises(lean_registered.ScenarioError, match="unknown key 'task.gait'"):
         lean_registered.load_scenario_string("task: !Lean {gait: {}}")

@@ -76,7 +76,9 @@ class ClfQpConfig:
     zmp_front: float | None = None
     contact_damping: float = 20.0  # k_d of the contact rows [1/s]: pulls sole velocity to 0
     torque_regularization: float = 1e-6  # r_u [(m/s^2)^2 / (N m)^2]
-    solver: str = "clarabel"  # "clarabel", "daqp" (faster; README "Timing") or "osqp"
+    # "daqp" (the default: no failure on the recorded QPs or the walks, the fastest; README
+    # "Timing"), "clarabel" (the fallback of a failed DAQP tick) or "osqp"
+    solver: str = "daqp"
     clarabel_refinement: bool = False  # Clarabel's iterative refinement (see ClfQp)
 
     def __post_init__(self):
