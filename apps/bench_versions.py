@@ -12,6 +12,7 @@ fresh interpreter; prints each run and the median over rounds of the controller'
 tick 10th percentile and QP-solve median per version [us].
 """
 
+import inspect
 import json
 import os
 import subprocess
@@ -21,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_biped import cli
+from drake_biped.bench.tick import fixed_input_context
 
 _RUN = """
 import json, sys
@@ -48,17 +50,9 @@ from drake_biped.diagram import build_diagram
 from drake_biped.scenario import load_scenario
 root, name, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
 built = build_diagram(load_scenario(Path(root) / "diagrams" / f"{name}.yaml"))
-c = built.controller
-x = np.concatenate([built.initial_positions, np.zeros(c.robot.nv)])
 out = {}
 for t in (0.5, 2.0):
-    ctx = c.CreateDefaultContext()
-    ctx.SetTime(t)
-    c.GetInputPort("robot_state").FixValue(ctx, x)
-    if c.HasInputPort("foot_wrench"):
-        c.GetInputPort("foot_wrench").FixValue(ctx, [0, 270, 0, 0, 0, 0])
-    if c.HasInputPort("com_reference"):
-        c.GetInputPort("com_reference").FixValue(ctx, [built.initial_positions[0], 0, 0])
+    c, ctx = fixed_input_context(built, t)
     times = []
     for _ in range(n):
         ctx.SetTime(t)  # invalidates the cached update: every Eval recomputes the tick
@@ -68,6 +62,9 @@ for t in (0.5, 2.0):
     out[str(t)] = 1e6 * float(np.percentile(times[n // 10 :], 10))
 print("ROW " + json.dumps(out))
 """
+# The one fixed-input context of the bench (drake_biped/bench/tick.py), as source: the snippets
+# run against other versions of the package, which may not have it.
+_LOOP = inspect.getsource(fixed_input_context) + _LOOP
 
 
 # Both versions in one interpreter, their ticks interleaved on fixed inputs: the steadiest
@@ -86,16 +83,7 @@ out = {}
 for t in (0.5, 2.0):
     pairs = []
     for build, load, root in ((build_old, load_old, old_copy), (build_new, load_new, new_root)):
-        built = build(load(f"{root}/diagrams/{name}.yaml"))
-        c = built.controller
-        ctx = c.CreateDefaultContext()
-        c.GetInputPort("robot_state").FixValue(
-            ctx, np.concatenate([built.initial_positions, np.zeros(c.robot.nv)])
-        )
-        if c.HasInputPort("foot_wrench"):
-            c.GetInputPort("foot_wrench").FixValue(ctx, [0, 270, 0, 0, 0, 0])
-        if c.HasInputPort("com_reference"):
-            c.GetInputPort("com_reference").FixValue(ctx, [built.initial_positions[0], 0, 0])
+        c, ctx = fixed_input_context(build(load(f"{root}/diagrams/{name}.yaml")), 0.0)
         pairs.append((c, ctx, []))
     for k in range(n):
         for c, ctx, times in pairs if k % 2 else pairs[::-1]:
@@ -106,6 +94,7 @@ for t in (0.5, 2.0):
     out[str(t)] = [1e6 * float(np.percentile(p[2][n // 10 :], 10)) for p in pairs]
 print("ROW " + json.dumps(out))
 """
+_SAME = inspect.getsource(fixed_input_context) + _SAME
 
 
 def renamed_copy(root: Path, folder: Path) -> Path:

@@ -23,7 +23,7 @@ def test_closed_loop_reports_the_run_and_the_plant_share(tmp_path):
     scenario = tick.with_solver(load_scenario(DIAGRAMS / "zmp_walking.yaml"), "daqp")
     row = tick.closed_loop(scenario, 0.05, tmp_path)
     assert abs(row["sim_time_s"] - 0.05) < 1e-9
-    assert row["plant_step_us"] > 0 and row["real_time_factor"] > 0
+    assert row["plant_step_us"] > 0 and row["rest_of_loop_us"] > 0 and row["real_time_factor"] > 0
     assert row["qp_failures"] == 0 and row["fallbacks"] == 0 and not row["fell"]
     assert (tmp_path / "summary.json").exists()
 

@@ -14,9 +14,11 @@ events pick them up):
 
 Only calls inside a controller tick count (the separate LIPM-MPC planner's QP is not the tick's).
 Each wrapper adds about a microsecond. Closed loop: the scenario simulated (figures off); its
-wall time less the ticks' is the rest of the loop, per plant step ("plant step": the contact
-solver, the planner, the sensors: the bare plant's step time, in the same run). Tight loop:
-the tick alone on fixed inputs (the start pose at t = 0.5 s), its working set in cache.
+wall time less the ticks' is the rest of the loop, per plant step (the contact solver, the
+planner, the sensors, the loggers); right after, in the same process, the bare plant's step
+time (`bare_plant_step`: the plant alone, the run's torques replayed). Tight loop: the tick
+alone on fixed inputs (`fixed_input_context`: the start pose at t = 0.5 s), its working set in
+cache; closed / tight is the cold-cache factor.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from drake_biped.control.unified_qp import UnifiedQp
 from drake_biped.systems.qp_controller import QpController
 
 PIECES = ("evaluate", "assemble", "update", "solve")
+BARE_PLANT_SECONDS = 2.0  # the bare plant's replay (bare_plant_step)
 
 
 class TickProfiler:
@@ -140,7 +143,10 @@ def closed_loop(scenario, duration: float, folder=None) -> dict:
     steps = max(1, round(sim_time / scenario.plant_config.time_step))
     tick_total = sum(t["tick"] for t in profiler.ticks)
     row = profiler.summary()
-    row["plant_step_us"] = 1e6 * (wall - tick_total) / steps
+    # The rest of the loop per plant step (contact solver, planner, sensors, loggers), and the
+    # bare plant's step measured right after, in the same process.
+    row["rest_of_loop_us"] = 1e6 * (wall - tick_total) / steps
+    row["plant_step_us"] = bare_plant_step(scenario, log, min(sim_time, BARE_PLANT_SECONDS))
     row["tick_per_plant_step"] = row["tick_median_us"] / row["plant_step_us"]
     row["sim_time_s"] = sim_time
     row["real_time_factor"] = sim_time / wall
@@ -150,26 +156,75 @@ def closed_loop(scenario, duration: float, folder=None) -> dict:
     return row
 
 
+def fixed_input_context(built, t: float):
+    """The controller of a built diagram and a context of it with its inputs fixed at the start
+    pose at rest at time t [s] (both soles loaded, the COM reference at the start): the tick's
+    input for a tight loop. Self-contained (numpy alone): apps/bench_versions.py runs its
+    source against other versions of the package."""
+    import numpy as np
+
+    c = built.controller
+    ctx = c.CreateDefaultContext()
+    ctx.SetTime(t)
+    c.GetInputPort("robot_state").FixValue(
+        ctx, np.concatenate([built.initial_positions, np.zeros(c.robot.nv)])
+    )
+    if c.HasInputPort("foot_wrench"):
+        c.GetInputPort("foot_wrench").FixValue(ctx, [0, 270, 0, 0, 0, 0])
+    if c.HasInputPort("com_reference"):
+        c.GetInputPort("com_reference").FixValue(ctx, [built.initial_positions[0], 0, 0])
+    return c, ctx
+
+
 def tight_loop(scenario, ticks: int, t: float = 0.5) -> dict:
     """The controller's tick alone, `ticks` times on fixed inputs at time `t` [s]."""
     from drake_biped.diagram import build_diagram
 
     with TickProfiler() as profiler:
-        built = build_diagram(scenario)
-        c = built.controller
-        ctx = c.CreateDefaultContext()
-        ctx.SetTime(t)
-        c.GetInputPort("robot_state").FixValue(
-            ctx, np.concatenate([built.initial_positions, np.zeros(c.robot.nv)])
-        )
-        if c.HasInputPort("foot_wrench"):
-            c.GetInputPort("foot_wrench").FixValue(ctx, [0, 270, 0, 0, 0, 0])
-        if c.HasInputPort("com_reference"):
-            c.GetInputPort("com_reference").FixValue(ctx, [built.initial_positions[0], 0, 0])
+        c, ctx = fixed_input_context(build_diagram(scenario), t)
         for _ in range(ticks):
             ctx.SetTime(t)  # invalidates the cached update: every Eval recomputes the tick
             c.EvalUniquePeriodicDiscreteUpdate(ctx)
     return profiler.summary(skip=ticks // 10)
+
+
+def bare_plant_step(scenario, log, duration: float) -> float:
+    """The simulation plant's step time alone [us]: the scenario's plant (and ground, contact
+    model, time step, integrator settings) with the closed loop's torques replayed from its
+    log (held over each tick, TrajectorySource, no Python in the loop), from the run's initial
+    state, for the first `duration` s. Open loop, the replay drifts from the run (a biped is
+    unstable): the contact solver's work is that of a standing or walking robot only while
+    it stays close, so keep `duration` short (a few seconds)."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
+
+    from drake_biped.plant import add_simulation_plant
+
+    builder = DiagramBuilder()
+    plant, _, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
+    t = np.asarray(log.t, dtype=float)
+    keep = t <= t[0] + duration + 1e-9
+    times, u = t[keep], np.asarray(log.u)[keep]
+    if len(times) < 2:
+        raise ValueError("bare_plant_step: the log has fewer than two ticks")
+    source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, u.T)))
+    builder.Connect(source.get_output_port(), plant.get_actuation_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    context.SetTime(float(times[0]))
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, log.q[0])
+    plant.SetVelocities(plant_context, log.v[0])
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(float(times[-1]))
+    wall = time.perf_counter() - start
+    steps = max(1, round((times[-1] - times[0]) / scenario.plant_config.time_step))
+    return 1e6 * wall / steps
 
 
 # (controller label, scenario file stem, simulated seconds): the 10 s walks whole.
@@ -245,9 +300,10 @@ def timing_markdown(rows: list[dict], command: str, backend_rows=None) -> str:
         "unless marked tight (the tick alone on fixed inputs).",
         "",
         "| controller | backend | tick median / p99 | evaluate | assemble | update | solve | "
-        "bookkeeping | plant step | tick / plant step | real-time factor (sim s) | QP "
-        "failures | fallbacks | tight: tick, evaluate, assemble, update, solve |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "bookkeeping | bare plant step | rest of loop per step | tick / plant step | real-time "
+        "factor (sim s) | QP failures | fallbacks | tight: tick, evaluate, assemble, update, "
+        "solve | cold-cache factor |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
@@ -255,12 +311,14 @@ def timing_markdown(rows: list[dict], command: str, backend_rows=None) -> str:
             f"{r['closed_tick_p99_us']:.0f} | {r['closed_evaluate_us']:.0f} | "
             f"{r['closed_assemble_us']:.0f} | {r['closed_update_us']:.0f} | "
             f"{r['closed_solve_us']:.0f} | {r['closed_bookkeeping_us']:.0f} | "
-            f"{r['closed_plant_step_us']:.0f} | {r['closed_tick_per_plant_step']:.2f} | "
+            f"{r['closed_plant_step_us']:.0f} | {r['closed_rest_of_loop_us']:.0f} | "
+            f"{r['closed_tick_per_plant_step']:.2f} | "
             f"{r['closed_real_time_factor']:.2f} ({r['closed_sim_time_s']:.1f}) | "
             f"{r['closed_qp_failures']}{', fell' if r['closed_fell'] else ''} | "
             f"{r['closed_fallbacks']} | {r['tight_tick_median_us']:.0f}, "
             f"{r['tight_evaluate_us']:.0f}, {r['tight_assemble_us']:.0f}, "
-            f"{r['tight_update_us']:.0f}, {r['tight_solve_us']:.0f} |"
+            f"{r['tight_update_us']:.0f}, {r['tight_solve_us']:.0f} | "
+            f"{r['closed_tick_median_us'] / r['tight_tick_median_us']:.1f} |"
         )
     return "\n".join(lines) + "\n"
 
