@@ -109,8 +109,8 @@ class RobotModel:
             J = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, self._origin, world, world)
             Ab = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, self._origin, world, world)
             p = plant.CalcPointsPositions(ctx, frame, self._origin, world)
-            np.take(J, PLANAR_ROWS, axis=0, out=J_soles[rows], mode="clip")
-            np.take(Ab.get_coeffs(), PLANAR_ROWS, out=Jdv_soles[rows], mode="clip")
+            J.take(PLANAR_ROWS, axis=0, out=J_soles[rows], mode="clip")
+            Ab.get_coeffs().take(PLANAR_ROWS, out=Jdv_soles[rows], mode="clip")
             # Every joint turns about -y: a sole's pitch is the sum of the angles above it.
             hip, knee, ankle = self._leg_q[leg]
             pitch = q[self._torso_pitch_q] + q[hip] + q[knee] + q[ankle]
