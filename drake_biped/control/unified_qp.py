@@ -399,11 +399,11 @@ class _Horizon:
     Sample k's window is [t + o_k - dT + eps, t + o_k + dT - eps] (o_k = k dT); its bounds are
     those of the phases its two ends fall in. Those phases stay the same while t stays inside
     [t_from, t_until), the latest a window end entered its phase and the earliest one leaves it
-    (less a margin far above rounding and far below a tick): inside, the cached bounds are the
-    ones zmp_bounds_over would give; outside, they are recomputed by it.
+    (less a margin far above rounding and far below a tick or eps): inside, the cached bounds
+    are the ones zmp_bounds_over would give; outside, they are recomputed by it.
     """
 
-    MARGIN = 1e-7  # [s]
+    MARGIN = 1e-11  # [s]: 1000 times the rounding of t + o_k at t ~ 40 s, 100 times below eps
 
     def __init__(self, structure: MpcStructure, schedule: GaitSchedule):
         self._dt = dt = structure.config.dt
@@ -432,7 +432,7 @@ class _Horizon:
         t_from, t_until = -math.inf, math.inf
         for offsets in (self._lead, self._lag):
             ends = t + offsets
-            i = np.clip(np.searchsorted(self._starts, ends, side="right") - 1, 0, None)
+            i = np.searchsorted(self._starts, ends, side="right") - 1  # >= 0: starts[0] = -inf
             t_from = max(t_from, float(np.max(self._starts[i] - offsets)))
             t_until = min(t_until, float(np.min(self._ends[i] - offsets)))
         return t_from + self.MARGIN, t_until - self.MARGIN

@@ -219,7 +219,9 @@ class GaitSchedule:
         return 0 if i < 0 else i
 
     def _indices(self, t: np.ndarray) -> np.ndarray:
-        return np.clip(np.searchsorted(self._starts_np, t, side="right") - 1, 0, self._last)
+        i = np.searchsorted(self._starts_np, t, side="right") - 1
+        # np.clip's, without its Python wrapper (a controller tick calls this)
+        return np.minimum(np.maximum(i, 0, out=i), self._last, out=i)
 
     def phase(self, t: float) -> SupportPhase:
         """The support phase at time t [s]; a phase owns its start time, not its end time."""

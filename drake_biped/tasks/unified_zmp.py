@@ -132,7 +132,7 @@ class UnifiedZmpTask(Task):
             self.set_mem(tick, "lipm_rate", solution.U[0])
             lo, hi = self.schedule.zmp_bounds(tick.t)
             tick.outputs["zmp_reference"][:] = (solution.zmp, lo, hi)
-            x0 = solution.mpc.x0
+            x0 = solution.x0  # the MPC's initial state (solution.mpc would build its problem)
             tick.outputs["com_reference"][:] = (x0[0], x0[1], solution.lipm_accel)
         # else: the references hold, the LIPM's ZMP keeps its last rate.
         self.contact.remember(self, tick, plan.data["decision"])
