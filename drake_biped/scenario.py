@@ -61,9 +61,13 @@ class AtTime:
 @dataclasses.dataclass
 class AtPhase:
     """The push starts when the task's phase tau first reaches `tau` (the chapter's push at
-    rho(theta) = 0.21); only for a task with a phase (tasks/registry.py)."""
+    rho(theta) = 0.21); only for a task with a phase (tasks/registry.py). With `step`, only on
+    that step: the task's step count (walking_state `steps`, the touchdowns since the start;
+    the initial step is 0) must equal it, so the push lands on a chosen step after the gait
+    has settled. tau is in the task's units: seconds for the human-inspired walk."""
 
     tau: float = 0.0
+    step: int | None = None  # None: the first step on which tau is reached
 
 
 @dataclasses.dataclass
@@ -80,7 +84,10 @@ class PushConfig:
     force: float = 0.0  # [N], along +x
     trigger: AtTime | AtPhase | OnDemand = dataclasses.field(default_factory=AtTime)
     duration: float = 0.0  # [s]
-    height: float = 0.25  # point of application above the hip [m]
+    # The point of application: this far above the hip along the torso's axis, in the torso
+    # frame (it turns with the torso; the force stays along world +x) [m]. The torso's COM is
+    # 0.24 m above the hip on set B (models/amber3_human.urdf).
+    height: float = 0.25
 
 
 @dataclasses.dataclass
