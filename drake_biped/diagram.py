@@ -3,7 +3,8 @@
     plant + scene graph  <-  controller (QpController + the scenario's task; the task's own
                              systems, e.g. the separate LIPM-MPC planner: tasks/registry.py)
                              <-  state
-    push injector -> plant.applied_spatial_force (its push_request input exported on demand)
+    push injector -> plant.applied_spatial_force (its push_request input exported on demand;
+                     a phase trigger reads the task's phase and its step count)
     foot wrench sensor, loggers, visualization
 
 Every subsystem is added by name and wired by port name; the diagram exports `robot_state`,
@@ -21,7 +22,7 @@ from pydrake.geometry import Meshcat
 from pydrake.lcm import DrakeLcm
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain, VectorLogSink
 from pydrake.visualization import ApplyVisualizationConfig
 
 from drake_biped.analysis.metrics import SupportGeometry
@@ -137,6 +138,14 @@ def build_diagram(
         )
         if phase is not None and injector.HasInputPort("phase"):
             builder.Connect(controller.GetOutputPort(phase), injector.GetInputPort("phase"))
+        if entry.step_output is not None and injector.HasInputPort("step"):
+            port, index = entry.step_output  # one entry of a task port: a 1-row selector
+            source = controller.GetOutputPort(port)
+            select = np.zeros((1, source.size()))
+            select[0, index] = 1.0
+            selector = builder.AddNamedSystem("push_step", MatrixGain(select))
+            builder.Connect(source, selector.get_input_port())
+            builder.Connect(selector.get_output_port(), injector.GetInputPort("step"))
 
     sensor = builder.AddNamedSystem("foot_wrench_sensor", FootWrenchSensor(plant, cfg.period))
     builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))

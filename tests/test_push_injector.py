@@ -147,3 +147,51 @@ def test_the_diagram_logs_the_applied_force_and_exports_push_request():
     assert abs(pushed.sum() - 20) <= 1
     start = injector.start_time(injector.GetMyContextFromRoot(context))
     assert 0.03 <= start <= 0.031 and log.sample_times()[pushed][0] >= start
+
+
+def test_a_phase_trigger_on_a_step_fires_once_on_that_step_at_its_phase(plant):
+    """AtPhase(tau, step): the phase is reached on every step; only the chosen one pushes, once.
+
+    Three steps of 0.5 s of phase, fed as the task's ports would (tau restarting with the step
+    count at each touchdown), then the chosen step's phase reached again on a later step."""
+    dt = 1 / 1024  # ticks exact in binary
+    injector = PushInjector(plant, 700.0, AtPhase(tau=0.21, step=2), 0.05, 0.24, period=dt)
+    context = injector.CreateDefaultContext()
+    assert injector.step(context) == 2
+    pushing = []  # (step, tau) of every tick that pushes
+    t = 0.0
+    for step in range(5):
+        for k in range(512):
+            tau = k * dt
+            injector.GetInputPort("phase").FixValue(context, [tau])
+            injector.GetInputPort("step").FixValue(context, [float(step)])
+            if _step(injector, context, t) != 0.0:
+                pushing.append((step, tau))
+            t += dt
+    assert len(pushing) == round(0.05 / dt)  # one push, its whole duration
+    assert {s for s, _ in pushing} == {2}
+    first_tau = pushing[0][1]
+    # latched at the first tick with tau >= 0.21, pushing from the tick after it
+    assert 0.21 + dt <= first_tau < 0.21 + 2 * dt
+    assert injector.start_time(context) == pytest.approx(2 * 512 * dt + first_tau)
+
+
+def test_a_step_needs_the_step_input_and_set_push_can_change_it(plant):
+    injector = PushInjector(plant, 700.0, AtPhase(tau=0.2, step=1), duration=0.05, height=0.24)
+    context = injector.CreateDefaultContext()
+    injector.GetInputPort("phase").FixValue(context, [0.3])
+    with pytest.raises(RuntimeError, match="needs its `step` input"):
+        injector.EvalUniquePeriodicDiscreteUpdate(context)
+    injector.GetInputPort("step").FixValue(context, [1.0])
+    injector.set_push(context, 10.0, 0.05, tau=0.2, step=3)  # now step 3: step 1 waits
+    assert injector.step(context) == 3
+    assert _step(injector, context, 0.1) == 0.0 and np.isnan(injector.start_time(context))
+    injector.set_push(context, 10.0, 0.05, tau=0.2)  # no step: any step
+    assert injector.step(context) is None
+    _step(injector, context, 0.2)
+    assert injector.start_time(context) == pytest.approx(0.201)
+    with pytest.raises(ValueError, match="integer >= 0"):
+        injector.set_push(context, 10.0, 0.05, tau=0.2, step=-1)
+    with pytest.raises(ValueError, match="takes no step="):
+        timed = PushInjector(plant, 1.0, AtTime(time=1.0), duration=0.05, height=0.24)
+        timed.set_push(timed.CreateDefaultContext(), 1.0, 0.05, time=1.0, step=1)

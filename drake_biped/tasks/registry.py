@@ -27,7 +27,12 @@ from drake_biped.planning.lipm_mpc import LipmMpc
 from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 from drake_biped.tasks.base import Task
-from drake_biped.tasks.human_walking import HumanWalking, make_human_walking, orbit_start
+from drake_biped.tasks.human_walking import (
+    WALKING_STATE,
+    HumanWalking,
+    make_human_walking,
+    orbit_start,
+)
 from drake_biped.tasks.stand import Stand, StandTask
 from drake_biped.tasks.unified_zmp import UnifiedZmpTask, UnifiedZmpWalking
 from drake_biped.tasks.zmp_tracking import ZmpTrackingTask, ZmpWalking
@@ -66,6 +71,8 @@ class TaskEntry:
             ports by log name).
         phase_output: the controller's output port carrying the task's phase tau (for a push
             triggered by phase), or None.
+        step_output: (the controller's output port, index) of the task's step count (for a
+            phase-triggered push on a chosen step, scenario.AtPhase `step`), or None.
         initial_state: the run's initial state x = (q, v) of (task, scenario, plant), or None
             for the scenario's standing pose at rest.
     """
@@ -75,6 +82,7 @@ class TaskEntry:
     check: Callable[[object, object], None] = lambda task, scenario: None
     wire: Callable[[object, Wiring], tuple[dict, dict]] = lambda task, wiring: ({}, {})
     phase_output: str | None = None
+    step_output: tuple[str, int] | None = None
     initial_state: Callable[[object, object, MultibodyPlant], np.ndarray] | None = None
 
 
@@ -163,6 +171,7 @@ TASKS: dict[type, TaskEntry] = {
         make=lambda task, ctx: make_human_walking(task, ctx.scenario.model),
         check=lambda task, scenario: make_human_walking(task, scenario.model),
         phase_output="phase",
+        step_output=("walking_state", WALKING_STATE.index("steps")),
         initial_state=lambda task, scenario, plant: orbit_start(task, scenario.model, plant),
     ),
 }
@@ -204,3 +213,11 @@ def check_task(scenario) -> None:
             f"push.trigger: !AtPhase needs a task with a phase; !{task_name(scenario.task)} "
             "has none (use !AtTime)"
         )
+    step = getattr(push.trigger, "step", None)
+    if push.force != 0.0 and step is not None:
+        if entry.step_output is None:
+            raise ValueError(
+                f"push.trigger.step: !{task_name(scenario.task)} counts no steps (leave it out)"
+            )
+        if not step >= 0:
+            raise ValueError(f"push.trigger.step must be >= 0, got {step}")
