@@ -1,15 +1,38 @@
-"""The centroidal angular momentum in the plane and its CLF term (eqs. 53-56, 59-61).
+"""The centroidal momentum in the plane (eqs. 38-46, 53-54) and its CLF term (eqs. 55-61).
 
-k = A_k v is the angular momentum about the COM along +y (the plane's axis; eq. 54's K x), with
-k_dot = A_k v_dot + bias_k. Summed over the bodies (mass m, COM p, rotational inertia I_W about
-it in world, Jacobians of the COM's translational velocity J_v and of the angular velocity J_w,
-bias accelerations b_v, b_w):
+`CentroidalMomentumMatrix` is the one the controller uses, from the tick's RobotSnapshot alone.
+Eqs. (38-46) sum each body's momentum and shift it to the COM: h^G = A^G v. For this floating
+base (PlanarJoint: x, z and a pitch about -y at the torso's origin o) that sum is already in
+the mass matrix: the generalized momenta of the base coordinates, M_b v (rows x, z, pitch of M),
+are the linear momentum L = (L_x, L_z) and the angular momentum about o along -y (a
+translation of the base moves every body alike, a base rotation turns all of them about o).
+Shifted to the COM, r = p_com - o, along +y:
+
+    A_l = M_x,z                     (linear rows of A^G)
+    A_k = -M_pitch - (r_z M_x - r_x M_z)                                    (eqs. 46, 53-54)
+
+With C v = H + tau_g (the snapshot's H plus gravity, tau_g = m J_com' g), Lagrange's equations
+give d/dt (M_b v) = M_b v_dot + (C v)_b + dT/dq_b. The kinetic energy T does not depend on the
+base's x and z; it does depend on its pitch, since v's base translation stays in world axes
+while the robot turns: dT/dpitch = -a' (o_dot x L) (a = -e_y, the pitch axis), the -o_dot x L
+that the angular momentum about a moving point o gains. Shifting to the COM adds
+-(r_dot x L) = o_dot x L (v_com is parallel to L), which cancels it, so the bias terms
+A-dot^G v are
+
+    bias_l = (C v)_x,z
+    bias_k = -(C v)_pitch - (r_z (C v)_x - r_x (C v)_z)
+
+`CentroidalMomentum` is the per-body sum of eqs. (38-45) with Drake's Jacobians, slow (the
+tests' reference). Summed over the bodies (mass m, COM p, rotational inertia I_W about it in
+world, Jacobians of the COM's translational velocity J_v and of the angular velocity J_w, bias
+accelerations b_v, b_w):
 
     A_k    = sum e_y' (I_W J_w + m [p - p_com]x J_v)
     bias_k = sum e_y' (I_W b_w + w x I_W w + m [p - p_com]x b_v)
 
 (the sum of (v_i - v_com) x m v_i vanishes). `AngularMomentumClf` is the second Lyapunov
-condition of the CLF-K-QP with its own slack delta_k: V_k = (k - R)^2 (eq. 55),
+condition of the CLF-K-QP with its own slack delta_k (the chapter's delta_2): V_k = (k - R)^2
+(eq. 55),
 
     L_f V_k + L_g V_k u <= -(gamma_k / epsilon_k) V_k + delta_k                (eqs. 56, 59)
 
@@ -17,11 +40,55 @@ with k_dot = A_k (V_u u + V_0) + bias_k - R_dot under the contact model of eq. 3
 p_2 delta_k^2 in the cost (eq. 57). Its target (R, R_dot) comes in ClfProblem.targets.
 """
 
+import dataclasses
+
 import numpy as np
 from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
 
 from drake_biped.control.clf_qp import ClfProblem, ClfRow, ClfTerm, ContactDynamics
 from drake_biped.control.robot_model import RobotModel, RobotSnapshot
+
+
+@dataclasses.dataclass
+class Momentum:
+    """The centroidal momentum of one state (eqs. 46, 53-54), planar: h^G = (L_x, L_z, k)."""
+
+    k: float  # angular momentum about the COM along +y [N m s]
+    A_k: np.ndarray  # (nv,) its row of A^G
+    bias_k: float  # A-dot_k v [N m]: k_dot = A_k v_dot + bias_k
+    L: np.ndarray  # (2,) linear momentum (x, z) [N s]
+    A_l: np.ndarray  # (2, nv) the linear rows of A^G (a view of M: do not modify)
+    bias_l: np.ndarray  # (2,) A-dot_l v [N]
+
+
+class CentroidalMomentumMatrix:
+    """A^G, h^G and A-dot^G v from a RobotSnapshot's M, H and COM (module docstring; a few
+    microseconds, no plant call).
+
+    Args:
+        robot: the controller's RobotModel (its base indices, total mass and gravity).
+    """
+
+    def __init__(self, robot: RobotModel):
+        plant, ix = robot.plant, robot.indices
+        if not (ix.base_x, ix.base_z, ix.base_pitch) == (0, 1, 2) or ix.nq != ix.nv:
+            raise ValueError("CentroidalMomentumMatrix: the planar base must lead q and v")
+        self._x, self._z, self._pitch = ix.base_x, ix.base_z, ix.base_pitch
+        mass = plant.CalcTotalMass(robot.context)
+        g = plant.gravity_field().gravity_vector()
+        self._mg = mass * g[::2]  # (x, z) of the weight [N]
+
+    def evaluate(self, snap: RobotSnapshot) -> Momentum:
+        x, z, pitch = self._x, self._z, self._pitch
+        M, v = snap.M, snap.v
+        A_l = M[x : z + 1]
+        L = A_l @ v
+        # C v of the base rows: H = C v - tau_g, tau_g = J_com' m g
+        Cv = snap.bias[: pitch + 1] + self._mg @ snap.J_com[:, : pitch + 1]
+        r_x, r_z = snap.com[0] - snap.q[x], snap.com[1] - snap.q[z]
+        A_k = -M[pitch] - (r_z * M[x] - r_x * M[z])
+        bias_k = -Cv[pitch] - (r_z * Cv[x] - r_x * Cv[z])
+        return Momentum(float(A_k @ v), A_k, float(bias_k), L, A_l, Cv[x : z + 1].copy())
 
 
 class CentroidalMomentum:
@@ -68,33 +135,71 @@ class CentroidalMomentum:
         return float(A @ v), A, float(bias)
 
 
+@dataclasses.dataclass
+class AngularMomentumRegulation:
+    """The CLF-K's gains (eqs. 55-57, 59-61), a scenario section (task.angular_momentum).
+
+    V_k = (k - R)^2 must decay as V_k_dot <= -(gamma / epsilon) V_k + delta_2 (eq. 56 relaxed as
+    eq. 59): gamma_k is a constant, epsilon_k the designer's knob; a smaller epsilon_k asks for
+    faster convergence of the momentum to R (and may make the QP relax more). delta_2 costs
+    p_2 delta_2^2 (eq. 57, `relaxation_weight`); p_1 on the CWF outputs' delta_1 is
+    controller.qp.relaxation_weight.
+    """
+
+    gamma: float = 1.0  # gamma_k of eq. 56
+    epsilon: float = 0.1  # epsilon_k of eq. 56 [s]: V_k's rate is gamma / epsilon [1/s]
+    relaxation_weight: float = 1.0  # p_2 on delta_2^2 [1/((N m s)^2/s)^2]
+
+    def __post_init__(self):
+        for name in ("gamma", "epsilon", "relaxation_weight"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+
+    @property
+    def rate(self) -> float:
+        return self.gamma / self.epsilon
+
+
+@dataclasses.dataclass
+class MomentumTarget:
+    """What the CLF-K term takes in ClfProblem.targets["delta_k"]: R and R_dot [N m s, N m],
+    and the tick's momentum if the task has it already (else the term evaluates it)."""
+
+    R: float
+    R_dot: float
+    momentum: Momentum | None = None
+
+
 class AngularMomentumClf(ClfTerm):
     """The CLF-K term (eqs. 55-61): V_k = (k - R)^2 decays at gamma_k / epsilon_k, relaxed by
-    its own slack delta_k (weight p_2, eq. 57).
+    its own slack delta_k (the chapter's delta_2, weight p_2, eq. 57). Its target is a
+    MomentumTarget (or a pair (R, R_dot)) in ClfProblem.targets["delta_k"].
 
     Args:
-        momentum: the robot's CentroidalMomentum.
+        momentum: the robot's CentroidalMomentumMatrix.
         rate: gamma_k / epsilon_k [1/s].
         relaxation_weight: p_2 on delta_k^2 [1/(V_k/s)^2].
     """
 
     slack = "delta_k"
 
-    def __init__(self, momentum: CentroidalMomentum, rate: float, relaxation_weight: float):
+    def __init__(self, momentum: CentroidalMomentumMatrix, rate: float, relaxation_weight: float):
         if not rate > 0 or not relaxation_weight > 0:
             raise ValueError("AngularMomentumClf: rate and relaxation_weight must be positive")
         self.momentum, self.rate, self.weight = momentum, rate, relaxation_weight
 
     def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
-        R, R_dot = problem.targets[self.slack]
-        k, A_k, bias = self.momentum.evaluate(np.concatenate([snap.q, snap.v]))
-        e = k - R
+        target = problem.targets[self.slack]
+        if not isinstance(target, MomentumTarget):
+            target = MomentumTarget(*target)
+        h = target.momentum or self.momentum.evaluate(snap)
+        e = h.k - target.R
         V = e * e
-        # V_k_dot = 2 e (A_k (V_u u + V_0) + bias - R_dot) <= -rate V + delta_k
+        # V_k_dot = 2 e (A_k (V_u u + V_0) + bias_k - R_dot) <= -rate V + delta_k
         return ClfRow(
             V=V,
-            a=2.0 * e * (A_k @ dyn.V_u),
-            ub=-self.rate * V - 2.0 * e * (A_k @ dyn.V_0 + bias - R_dot),
+            a=2.0 * e * (h.A_k @ dyn.V_u),
+            ub=-self.rate * V - 2.0 * e * (h.A_k @ dyn.V_0 + h.bias_k - target.R_dot),
             slack_hessian=2.0 * self.weight,
             slack_linear=0.0,
         )

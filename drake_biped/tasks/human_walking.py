@@ -11,6 +11,14 @@ measured normal force on the swing sole (FootWrenchSensor) exceeds `contact_forc
 `early_fraction` of the gait's step time; tau then restarts from the new stance ankle (it is
 a function of the state and the stance leg). Past the step time the targets hold their guard
 values (a late touchdown waits with the swing foot where the gait lands it).
+
+CLF-K-QP (eqs. 55-61): with `angular_momentum` set, the same QP gets one more CLF block,
+control/angular_momentum.AngularMomentumClf, that drives the centroidal angular momentum k
+(eqs. 38-46, CentroidalMomentumMatrix) to R, the momentum of the ideal state on the partial zero
+dynamics surface (eq. 51) at the current tau (eq. 46 at that state, the chapter's "ideal
+states from the PHZD surface"), with its own slack delta_2. R(tau) is tabulated once in build
+with the ideal states and interpolated with dR/dtau; R_dot = dR/dtau tau_dot. Both
+variants report k and R (ports centroidal_momentum, desired_momentum).
 """
 
 import dataclasses
@@ -18,6 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_biped.control.angular_momentum import (
+    AngularMomentumClf,
+    AngularMomentumRegulation,
+    CentroidalMomentumMatrix,
+    MomentumTarget,
+)
 from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
 from drake_biped.control.outputs import OutputBuilder, Phase
 from drake_biped.control.robot_model import RobotModel
@@ -58,6 +72,9 @@ class HumanWalking:
     gait: str = "models/gaits/amber3_human.yaml"  # gait file, relative to the repository
     switching: HumanSwitching = dataclasses.field(default_factory=HumanSwitching)
     zmp_margin: float = 0.01  # the QP's sole ZMP stays this far inside heel and toe [m]
+    # CLF-K-QP (eqs. 55-61): regulate the centroidal angular momentum to the ideal state's;
+    # None (absent): the plain human-inspired CLF-QP
+    angular_momentum: AngularMomentumRegulation | None = None
 
 
 def gait_path(path: str) -> Path:
@@ -98,19 +115,30 @@ class HumanWalkingTask(Task):
     - ideal_state: the state on the surface (eq. 51) at the current tau with the hip at v_hip
       and the stance sole where it is (outputs.surface_state, from a table made in build),
       (q, v).
+    - centroidal_momentum: the measured (k [N m s] about the COM along +y, L_x, L_z [N s]),
+      eqs. 46, 53.
+    - desired_momentum: (R [N m s], R_dot [N m]): k of the ideal state at tau and its rate.
 
     Args:
         gait: the PHZD gait (gait_file.Gait) of the controller's model.
         switching: the touchdown thresholds.
         zmp_margin: how far inside heel and toe the QP keeps each sole's ZMP [m].
+        angular_momentum: the CLF-K's gains (CLF-K-QP), or None (CLF-QP).
     """
 
     tracked = HUMAN_TRACKED
     inputs = (("foot_wrench", 3 * len(LEGS)),)
     memory = (("stance", 0.0), ("steps", 0.0), ("touchdown_time", 0.0))
 
-    def __init__(self, gait: Gait, switching: "HumanSwitching | None" = None, zmp_margin=0.01):
+    def __init__(
+        self,
+        gait: Gait,
+        switching: "HumanSwitching | None" = None,
+        zmp_margin=0.01,
+        angular_momentum: AngularMomentumRegulation | None = None,
+    ):
         self.gait = gait
+        self.regulation = angular_momentum
         self.params = gait.params
         self.switching = switching or HumanSwitching()
         self.zmp_margin = zmp_margin
@@ -119,13 +147,24 @@ class HumanWalkingTask(Task):
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
         nx = robot.indices.nq + robot.indices.nv
-        self.outputs = (("phase", 1), ("walking_state", len(WALKING_STATE)), ("ideal_state", nx))
+        self.outputs = (
+            ("phase", 1),
+            ("walking_state", len(WALKING_STATE)),
+            ("ideal_state", nx),
+            ("centroidal_momentum", 3),
+            ("desired_momentum", 2),
+        )
+        self.momentum = CentroidalMomentumMatrix(robot)
+        terms = ()
+        if self.regulation is not None:
+            reg = self.regulation
+            terms = (AngularMomentumClf(self.momentum, reg.rate, reg.relaxation_weight),)
         geometry = read_geometry(self.gait.model)
         self.human = HumanOutputs(geometry, robot.indices)
         sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
         limits = robot.torque_limits(config.torque_limit)
-        self.qp = ClfQp(config, robot.B, modes, torque_limits=limits, zmp_bounds=sole)
+        self.qp = ClfQp(config, robot.B, modes, terms, torque_limits=limits, zmp_bounds=sole)
         # The ideal states over the step, once (interpolated each tick: surface_state per tick
         # cost more than the QP's solve), stance sole at x = 0.
         self._ideal_tau = np.linspace(0.0, self.gait.step_time, IDEAL_SAMPLES)
@@ -135,6 +174,11 @@ class HumanWalkingTask(Task):
                 self._ideal_tau, self.params.v_hip, leg, self.params
             )
             self._ideal[leg] = np.hstack([q, v])
+        # R(tau) and dR/dtau of the ideal states (eq. 46 at each; translation-invariant)
+        self._R = {}
+        for leg, table in self._ideal.items():
+            R = np.array([self.momentum.evaluate(robot.evaluate(x)).k for x in table])
+            self._R[leg] = (R, np.gradient(R, self._ideal_tau))
         return self.qp.layout.size
 
     def stance(self, tick: Tick) -> str:
@@ -160,8 +204,22 @@ class HumanWalkingTask(Task):
             stance = other_leg(stance)
             phase = self.phase(snap, stance)  # tau restarts from the new stance ankle
         outputs = self.stack(snap, stance, phase)
-        data = {"stance": stance, "tau": phase.tau, "switched": switched}
-        return Plan(ClfProblem((stance,), outputs), data=data)
+        target = self.desired_momentum(snap, stance, phase)
+        data = {"stance": stance, "tau": phase.tau, "switched": switched, "momentum": target}
+        targets = {AngularMomentumClf.slack: target} if self.regulation is not None else {}
+        return Plan(ClfProblem((stance,), outputs, targets=targets), data=data)
+
+    def desired_momentum(self, snap, stance: str, phase: Phase) -> MomentumTarget:
+        """R and R_dot = dR/dtau tau_dot at the phase (held past the step time), with the
+        measured momentum."""
+        T = self.gait.step_time
+        s = min(max(phase.tau, 0.0), T) / T * (IDEAL_SAMPLES - 1)
+        i = min(int(s), IDEAL_SAMPLES - 2)
+        R_table, dR_table = self._R[stance]
+        R = R_table[i] + (s - i) * (R_table[i + 1] - R_table[i])
+        dR = dR_table[i] + (s - i) * (dR_table[i + 1] - dR_table[i])
+        R_dot = dR * float(phase.J @ snap.v) if 0.0 <= phase.tau <= T else 0.0
+        return MomentumTarget(float(R), R_dot, self.momentum.evaluate(snap))
 
     def stack(self, snap, stance: str, phase: Phase):
         """The outputs of eq. (50) in error coordinates; past the step time the targets hold
@@ -207,6 +265,9 @@ class HumanWalkingTask(Task):
             self.mem(tick, "touchdown_time"),
         )
         tick.outputs["ideal_state"][:] = self.ideal_state(tick.snap, stance, tau)
+        target = plan.data["momentum"]
+        tick.outputs["centroidal_momentum"][:] = (target.momentum.k, *target.momentum.L)
+        tick.outputs["desired_momentum"][:] = (target.R, target.R_dot)
 
 
 def make_human_walking(task: HumanWalking, model: str) -> HumanWalkingTask:
@@ -221,7 +282,11 @@ def make_human_walking(task: HumanWalking, model: str) -> HumanWalkingTask:
             f"task.zmp_margin must be below half the sole ({half_sole:.4f} m), "
             f"got {task.zmp_margin}"
         )
-    return HumanWalkingTask(load_task_gait(task, model), task.switching, task.zmp_margin)
+    if task.angular_momentum is not None:
+        dataclasses.replace(task.angular_momentum)  # its checks, on the loaded values
+    return HumanWalkingTask(
+        load_task_gait(task, model), task.switching, task.zmp_margin, task.angular_momentum
+    )
 
 
 def orbit_start(task: HumanWalking, model: str, plant) -> np.ndarray:
