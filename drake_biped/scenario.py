@@ -23,6 +23,7 @@ from pydrake.visualization import VisualizationConfig
 from drake_biped.cli import UserInputError, one_line
 from drake_biped.control.clf_qp import ClfQpConfig
 from drake_biped.control.qp import QP_SOLVERS
+from drake_biped.model_params import FRICTION
 from drake_biped.plant import DEFAULT_MODEL, ModelFileError, make_control_plant
 from drake_biped.pose import PoseError, standing_pose
 from drake_biped.tasks.registry import TaskConfig, check_task
@@ -97,6 +98,36 @@ class Metrics:
     fall_hip_height: float = 0.45  # a fall: the hip below this height [m]
 
 
+@dataclasses.dataclass
+class Faults:
+    """Faults and model errors injected into a run (issue 14); the defaults inject none.
+
+    `seed` is a run's only source of randomness (noise, random NaNs, failed solves): each draw
+    is a function of (seed, tick), so the same scenario gives the same run bit for bit.
+    - The controller's model (its RobotModel, a modified copy: the plant keeps the model
+      file's; fault_injection.py): `torso_mass_error`, `com_offset_x`, `com_offset_z`.
+    - The measured state (systems/sensor_faults.py, between the plant's state and the
+      controller's robot_state; the COM sensor of the separate planner and the foot wrench
+      sensor read the true state): `velocity_noise`, `delay_ticks`, `nan_times`, `nan_rate`.
+    - The plant: `ground_friction` (the controller keeps controller.qp.friction).
+    - The solver: `qp_failure_rate` (the controller holds the last torques and counts it as
+      a failed solve).
+    """
+
+    seed: int = 0
+    torso_mass_error: float = 0.0  # relative: 0.1 = the controller's torso is 10 % heavier
+    com_offset_x: float = 0.0  # [m] every link's COM in the controller's model, along body x
+    com_offset_z: float = 0.0  # [m] and along body z
+    velocity_noise: float = 0.0  # [rad/s] std of Gaussian white noise on each joint velocity
+    delay_ticks: int = 0  # the controller sees the state this many control ticks late
+    # [s] the measured first joint velocity is NaN at the control tick at each of these times
+    nan_times: list[float] = dataclasses.field(default_factory=list)
+    nan_rate: float = 0.0  # and on this share of the ticks (seeded)
+    # The sole-ground Coulomb friction the plant simulates (None: the model's 1.0).
+    ground_friction: float | None = None
+    qp_failure_rate: float = 0.0  # share of ticks whose QP solve is made to fail (seeded)
+
+
 def _default_plant_config() -> MultibodyPlantConfig:
     return MultibodyPlantConfig(
         time_step=0.001,
@@ -118,6 +149,7 @@ class Scenario:
     visualization: VisualizationConfig = dataclasses.field(default_factory=VisualizationConfig)
     metrics: Metrics = dataclasses.field(default_factory=Metrics)
     duration: float = 10.0  # simulated time [s]
+    faults: Faults = dataclasses.field(default_factory=Faults)  # none by default
 
 
 def _fields_of(schema) -> dict[str, typing.Any] | None:
@@ -241,6 +273,42 @@ def _check_timing(scenario: Scenario, source: str) -> None:
         raise ScenarioError(f"{source}: metrics.fall_hip_height must be positive")
 
 
+def _check_faults(faults: Faults, source: str) -> None:
+    """Each fault option within its documented range (a one-line ScenarioError otherwise)."""
+    ranges = (  # (key, value, ok, what it must be)
+        ("seed", faults.seed, 0 <= faults.seed < 2**63, "a non-negative integer"),
+        (
+            "torso_mass_error",
+            faults.torso_mass_error,
+            -1 < faults.torso_mass_error <= 1,
+            "in (-1, 1] (a relative error)",
+        ),
+        ("com_offset_x", faults.com_offset_x, abs(faults.com_offset_x) <= 0.1, "within 0.1 m"),
+        ("com_offset_z", faults.com_offset_z, abs(faults.com_offset_z) <= 0.1, "within 0.1 m"),
+        (
+            "velocity_noise",
+            faults.velocity_noise,
+            0 <= faults.velocity_noise <= 10,
+            "in [0, 10] rad/s",
+        ),
+        ("delay_ticks", faults.delay_ticks, 0 <= faults.delay_ticks <= 100, "in [0, 100]"),
+        ("nan_rate", faults.nan_rate, 0 <= faults.nan_rate <= 1, "in [0, 1]"),
+        ("qp_failure_rate", faults.qp_failure_rate, 0 <= faults.qp_failure_rate <= 1, "in [0, 1]"),
+    )
+    for key, value, ok, what in ranges:
+        if not ok:
+            raise ScenarioError(f"{source}: faults.{key} must be {what}, got {value}")
+    for i, t in enumerate(faults.nan_times):
+        if not t >= 0:
+            raise ScenarioError(f"{source}: faults.nan_times[{i}] must be >= 0 s, got {t}")
+    mu = faults.ground_friction
+    if mu is not None and not 0 < mu < 2 * FRICTION:  # Drake combines it with the soles'
+        raise ScenarioError(
+            f"{source}: faults.ground_friction must be in (0, {2 * FRICTION:g}) (the soles' "
+            f"{FRICTION:g} combined with the ground's), got {mu}"
+        )
+
+
 def validate(scenario: Scenario, source: str) -> Scenario:
     # yaml_load_typed assigns fields after construction: rebuild the configs that check
     # themselves in __post_init__ so that their checks see the loaded values.
@@ -256,6 +324,7 @@ def validate(scenario: Scenario, source: str) -> Scenario:
             raise ScenarioError(f"{source}: {key}: {e}") from e
     _check_drake_configs(scenario, source)
     _check_timing(scenario, source)
+    _check_faults(scenario.faults, source)
     try:
         check_task(scenario)
     except ValueError as e:
