@@ -2,7 +2,8 @@
 
     plant + scene graph  <-  controller (QpController + the scenario's task; the task's own
                              systems, e.g. the separate LIPM-MPC planner: tasks/registry.py)
-                             <-  state
+                             <-  state (through sensor_faults when the scenario's faults
+                                 touch the measured state)
     push injector -> plant.applied_spatial_force (its push_request input exported on demand;
                      a phase trigger reads the task's phase and its step count)
     foot wrench sensor, loggers, visualization
@@ -26,8 +27,9 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain, VectorLogSin
 from pydrake.visualization import ApplyVisualizationConfig
 
 from drake_biped.analysis.metrics import SupportGeometry
+from drake_biped.fault_injection import controller_robot, solve_faults
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
-from drake_biped.plant import SOLE_FRAMES, add_simulation_plant, sole_extent
+from drake_biped.plant import SOLE_FRAMES, add_simulation_plant, robot_indices, sole_extent
 from drake_biped.pose import standing_pose
 from drake_biped.scenario import OnDemand, Scenario
 from drake_biped.systems.com_sensor import CenterOfMassSensor
@@ -35,6 +37,7 @@ from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 from drake_biped.systems.push_injector import PushInjector
 from drake_biped.systems.qp_controller import QpController
+from drake_biped.systems.sensor_faults import has_sensor_faults, make_sensor_faults
 from drake_biped.tasks.registry import TaskContext, Wiring, task_entry
 
 Visualize = Literal["meshcat", "meldis", "none"]
@@ -101,7 +104,10 @@ def build_diagram(
     if visualize == "meshcat" and meshcat is None:
         raise ValueError("visualize='meshcat' needs a Meshcat instance")
     builder = DiagramBuilder()
-    plant, scene_graph, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
+    faults = scenario.faults
+    plant, scene_graph, _ = add_simulation_plant(
+        builder, scenario.model, scenario.plant_config, faults.ground_friction
+    )
 
     q0, v0 = initial_pose(plant, scenario), None
     entry = task_entry(scenario.task)
@@ -113,10 +119,25 @@ def build_diagram(
     cfg = scenario.controller
     task = entry.make(scenario.task, task_context)
     controller = builder.AddNamedSystem(
-        "controller", QpController(scenario.model, task, cfg.qp, cfg.period)
+        "controller",
+        QpController(
+            scenario.model,
+            task,
+            cfg.qp,
+            cfg.period,
+            robot=controller_robot(scenario.model, faults),
+            solve_fault=solve_faults(faults, cfg.period),
+        ),
     )
     state_port = plant.get_state_output_port()
-    builder.Connect(state_port, controller.GetInputPort("robot_state"))
+    measured_port = state_port  # what the controller reads: the state, or its faulty reading
+    if has_sensor_faults(faults):
+        sensor_faults = builder.AddNamedSystem(
+            "sensor_faults", make_sensor_faults(faults, robot_indices(plant), cfg.period)
+        )
+        builder.Connect(state_port, sensor_faults.GetInputPort("robot_state"))
+        measured_port = sensor_faults.GetOutputPort("measured_state")
+    builder.Connect(measured_port, controller.GetInputPort("robot_state"))
     builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port())
     com_sensor = builder.AddNamedSystem("com_sensor", CenterOfMassSensor(plant))
     builder.Connect(state_port, com_sensor.GetInputPort("robot_state"))

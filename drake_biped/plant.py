@@ -81,10 +81,22 @@ def _parse_robot(plant: MultibodyPlant, model: str) -> ModelInstanceIndex:
     return instance
 
 
-def _add_ground(plant: MultibodyPlant) -> None:
+def ground_material_friction(contact_friction: float | None) -> float:
+    """The ground's own friction coefficient for a sole-ground `contact_friction` (None: the
+    model's FRICTION): Drake combines two materials' mu_a, mu_b as 2 mu_a mu_b / (mu_a + mu_b),
+    and the soles have FRICTION, so the ground gets c FRICTION / (2 FRICTION - c)."""
+    if contact_friction is None:
+        return FRICTION
+    if not 0 < contact_friction < 2 * FRICTION:
+        raise ValueError(f"a sole-ground friction must be in (0, {2 * FRICTION:g})")
+    return contact_friction * FRICTION / (2 * FRICTION - contact_friction)
+
+
+def _add_ground(plant: MultibodyPlant, contact_friction: float | None = None) -> None:
     """A half-space for contact and a thin box to see it (Meshcat draws no half-space)."""
     props = ProximityProperties()
-    props.AddProperty("material", "coulomb_friction", CoulombFriction(FRICTION, FRICTION))
+    mu = ground_material_friction(contact_friction)
+    props.AddProperty("material", "coulomb_friction", CoulombFriction(mu, mu))
     world = plant.world_body()
     plant.RegisterCollisionGeometry(world, RigidTransform(), HalfSpace(), "ground", props)
     plant.RegisterVisualGeometry(
@@ -131,12 +143,16 @@ def robot_indices(plant: MultibodyPlant) -> RobotIndices:
 
 
 def add_simulation_plant(
-    builder: DiagramBuilder, model: str, plant_config: MultibodyPlantConfig
+    builder: DiagramBuilder,
+    model: str,
+    plant_config: MultibodyPlantConfig,
+    ground_friction: float | None = None,
 ) -> tuple[MultibodyPlant, object, ModelInstanceIndex]:
-    """AMBER 3 and the ground in a plant + scene graph added to `builder` (finalized)."""
+    """AMBER 3 and the ground in a plant + scene graph added to `builder` (finalized);
+    `ground_friction`: the sole-ground friction (None: the model's)."""
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
     instance = _parse_robot(plant, model)
-    _add_ground(plant)
+    _add_ground(plant, ground_friction)
     plant.Finalize()
     robot_indices(plant)  # validates the actuator order
     return plant, scene_graph, instance

@@ -52,13 +52,26 @@ class QpController(LeafSystem):
         task: what to track (tasks/); it builds its QP here.
         config: the CLF-QP's gains and limits.
         period: the control tick [s].
+        robot: the controller's model, if not parsed from `model` (a model error: scenario
+            faults, fault_injection.py).
+        solve_fault: maps (t, solution) to the solution the tick uses (an injected failure:
+            fault_injection.InjectedSolveFailures); None: the solver's own.
     """
 
-    def __init__(self, model: str, task: Task, config: ClfQpConfig, period: float = 0.001):
+    def __init__(
+        self,
+        model: str,
+        task: Task,
+        config: ClfQpConfig,
+        period: float = 0.001,
+        robot: RobotModel | None = None,
+        solve_fault=None,
+    ):
         super().__init__()
         if not period > 0:
             raise ValueError(f"the control period must be positive, got {period}")
-        self.robot = RobotModel(model)
+        self.robot = RobotModel(model) if robot is None else robot
+        self.solve_fault = solve_fault
         self.task, self.config, self.period = task, config, period
         self.torque_limits = self.robot.torque_limits(config.torque_limit)
         num_vars = task.build(self.robot, config, period)
@@ -157,11 +170,14 @@ class QpController(LeafSystem):
         diag = discrete_state.get_mutable_vector(self._diag).get_mutable_value()
         tick = self._prepare(context, discrete_state)
         if tick is None:
-            # The robot has blown up: no QP to solve. Hold the torques, count the failure.
+            # The state has blown up or reads NaN (a sensor fault): no QP to solve. Hold the
+            # torques, count the failure.
             diag[DIAG["num_failures"]] += 1
             diag[DIAG["qp_ok"]] = 0.0
             return EventStatus.Succeeded()
         plan, sol = self._solve(context, tick)
+        if self.solve_fault is not None:  # scenario faults: maybe a failed solve instead
+            sol = self.solve_fault(context.get_time(), sol)
         ok = sol.ok  # solved, every entry finite (and whatever the task's QP checks)
         if ok:
             discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
