@@ -1,0 +1,40 @@
+# The 100-step variant of diagrams/nominal_clf_k_qp.yaml (issue 14, long walks): diagrams/studies/long_walks.py.
+# About 0.58 s a step: 59 s walks 100 and more.
+# The nominal walk of the CLF-K-QP (Table 2, "Norm" row; eqs. 55-61): the CLF-QP of
+# nominal_clf_qp.yaml with one more CLF block, on the centroidal angular momentum k, driven to R,
+# the momentum of the ideal state on the PHZD surface at the current phase, with its own slack.
+name: clf_k_qp_100
+model: package://drake_biped/amber3_human.urdf
+duration: 59.0  # about 100 steps (the walk never stops: the measured steps count)
+plant_config:
+  time_step: 0.001
+  discrete_contact_approximation: lagged
+  contact_model: point
+task: !HumanWalking
+  gait: models/gaits/amber3_human.yaml
+  switching:
+    contact_force: 50.0
+    early_fraction: 0.5
+  zmp_margin: 0.01
+  # V_k = (k - R)^2, V_k_dot <= -(gamma / epsilon) V_k + delta_2 (eqs. 55-56, 59): a smaller
+  # epsilon asks for faster convergence; p_2 delta_2^2 in the cost (eq. 57; p_1 on the CWF
+  # outputs' delta_1 is controller.qp.relaxation_weight)
+  angular_momentum:
+    gamma: 1.0
+    epsilon: 0.1
+    relaxation_weight: 1.0
+controller:
+  period: 0.001
+  qp:
+    solver: clarabel
+    epsilon: 50.0
+    # V_dot <= -epsilon V as eq. (33) reads (not c3 epsilon): the hip recovers the velocity
+    # each impact takes faster (diagrams/studies/human_walking_rate_theory.yaml)
+    clf_rate: eq33
+    min_normal_force: 20.0
+    friction: 0.7
+visualization:
+  publish_contacts: false
+  publish_period: 0.04
+metrics:
+  fall_hip_height: 0.6
