@@ -16,11 +16,15 @@ task: !HumanWalking
   zmp_margin: 0.01
   # V_k = (k - R)^2, V_k_dot <= -(gamma / epsilon) V_k + delta_2 (eqs. 55-56, 59): a smaller
   # epsilon asks for faster convergence; p_2 delta_2^2 in the cost (eq. 57; p_1 on the CWF
-  # outputs' delta_1 is controller.qp.relaxation_weight)
+  # outputs' delta_1 is controller.qp.relaxation_weight). Chosen by measurement
+  # (diagrams/studies/clf_k_nominal.py over diagrams/studies/clf_k_*.yaml, README "CLF-K-QP"):
+  # epsilon 0.1 (10 /s) barely moves k from the plain CLF-QP's; 0.01 (100 /s) brings the
+  # momentum error to about a third and costs the torso ~1 mrad; smaller epsilon gains little
+  # more. With p_2 = 1 the row is relaxed by as much as it asks; from 1e4 on it holds.
   angular_momentum:
     gamma: 1.0
-    epsilon: 0.1
-    relaxation_weight: 1.0
+    epsilon: 0.01
+    relaxation_weight: 1000000.0
 controller:
   period: 0.001
   qp:

@@ -20,6 +20,7 @@ SOLVER_BENCH = (
     DIAGRAMS / "stand.yaml",
     DIAGRAMS / "zmp_walking.yaml",
     DIAGRAMS / "human_walking.yaml",
+    DIAGRAMS / "nominal_clf_k_qp.yaml",  # the CLF-K-QP: human_walking's QP + the momentum CLF
 )
 # (label, scenario file): the separate controller first, the reference of the comparison.
 UNIFIED_BENCH = (

@@ -175,7 +175,8 @@ def tight_loop(scenario, ticks: int, t: float = 0.5) -> dict:
 # (controller label, scenario file stem, simulated seconds): the 10 s walks whole.
 TICK_BENCH = (("CLF-QP, standing", "stand", 2.0), ("CLF-QP, ZMP walk", "zmp_walking", 10.0),
               ("unified QP", "unified_qp", 10.0),
-              ("human-inspired CLF-QP, set B", "human_walking", 10.0))  # fmt: skip
+              ("human-inspired CLF-QP, set B", "human_walking", 10.0),
+              ("CLF-K-QP, set B", "nominal_clf_k_qp", 10.0))  # fmt: skip
 BACKENDS = ("clarabel", "daqp", "osqp")
 
 

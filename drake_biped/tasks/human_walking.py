@@ -118,6 +118,8 @@ class HumanWalkingTask(Task):
     - centroidal_momentum: the measured (k [N m s] about the COM along +y, L_x, L_z [N s]),
       eqs. 46, 53.
     - desired_momentum: (R [N m s], R_dot [N m]): k of the ideal state at tau and its rate.
+    - momentum_clf: the CLF-K's (V_k [(N m s)^2], delta_2 [(N m s)^2/s]) of the tick's
+      solution (zeros without the CLF-K block).
 
     Args:
         gait: the PHZD gait (gait_file.Gait) of the controller's model.
@@ -153,6 +155,7 @@ class HumanWalkingTask(Task):
             ("ideal_state", nx),
             ("centroidal_momentum", 3),
             ("desired_momentum", 2),
+            ("momentum_clf", 2),
         )
         self.momentum = CentroidalMomentumMatrix(robot)
         terms = ()
@@ -268,6 +271,9 @@ class HumanWalkingTask(Task):
         target = plan.data["momentum"]
         tick.outputs["centroidal_momentum"][:] = (target.momentum.k, *target.momentum.L)
         tick.outputs["desired_momentum"][:] = (target.R, target.R_dot)
+        slack = AngularMomentumClf.slack
+        if slack in solution.values:
+            tick.outputs["momentum_clf"][:] = (solution.values[slack], solution.slacks[slack])
 
 
 def make_human_walking(task: HumanWalking, model: str) -> HumanWalkingTask:

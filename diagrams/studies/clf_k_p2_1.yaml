@@ -1,0 +1,41 @@
+# STUDY (issue 11): p_2 = 1 on delta_2^2 instead of 1e6. Otherwise nominal_clf_k_qp.yaml.
+# Run: python diagrams/studies/clf_k_nominal.py diagrams/studies/clf_k_p2_1.yaml
+name: clf_k_p2_1
+model: package://drake_biped/amber3_human.urdf
+duration: 19.0  # about 32 steps of the gait's 0.55 s
+plant_config:
+  time_step: 0.001
+  discrete_contact_approximation: lagged
+  contact_model: point
+task: !HumanWalking
+  gait: models/gaits/amber3_human.yaml
+  switching:
+    contact_force: 50.0
+    early_fraction: 0.5
+  zmp_margin: 0.01
+  # V_k = (k - R)^2, V_k_dot <= -(gamma / epsilon) V_k + delta_2 (eqs. 55-56, 59): a smaller
+  # epsilon asks for faster convergence; p_2 delta_2^2 in the cost (eq. 57; p_1 on the CWF
+  # outputs' delta_1 is controller.qp.relaxation_weight). Chosen by measurement
+  # (diagrams/studies/clf_k_nominal.py over diagrams/studies/clf_k_*.yaml, README "CLF-K-QP"):
+  # epsilon 0.1 (10 /s) barely moves k from the plain CLF-QP's; 0.01 (100 /s) brings the
+  # momentum error to about a third and costs the torso ~1 mrad; smaller epsilon gains little
+  # more. With p_2 = 1 the row is relaxed by as much as it asks; from 1e4 on it holds.
+  angular_momentum:
+    gamma: 1.0
+    epsilon: 0.01
+    relaxation_weight: 1.0
+controller:
+  period: 0.001
+  qp:
+    solver: clarabel
+    epsilon: 50.0
+    # V_dot <= -epsilon V as eq. (33) reads (not c3 epsilon): the hip recovers the velocity
+    # each impact takes faster (diagrams/studies/human_walking_rate_theory.yaml)
+    clf_rate: eq33
+    min_normal_force: 20.0
+    friction: 0.7
+visualization:
+  publish_contacts: false
+  publish_period: 0.04
+metrics:
+  fall_hip_height: 0.6
