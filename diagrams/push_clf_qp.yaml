@@ -1,7 +1,7 @@
 # The chapter's push (Simulation Result, Table 2) on the human-inspired CLF-QP (set B, 79.8 kg):
 # 700 N along +x (the walking direction) at the torso for 0.05 s (35 N s), when the phase
 # rho(theta) = 0.21 on step 5 (after 5 touchdowns: the gait has settled, README "Human-inspired
-# walking"). The gait, gains and contact are diagrams/human_walking.yaml's; the run goes on
+# walking"). The walk is diagrams/nominal_clf_qp.yaml's (= human_walking.yaml's); the run goes on
 # for more than 10 steps after the push.
 #
 # rho = 0.21 read as our tau in seconds: eq. (50)'s rho(theta) "is utilized as a time

@@ -1,0 +1,207 @@
+"""The largest push a controller survives: bisection over the force of a fixed-length push.
+
+A pushed scenario (a phase trigger on a chosen step, scenario.AtPhase with `step`) is built
+once; each trial resets the context, sets the push's force in it (PushInjector.set_push) and
+simulates from the start until `steps_after` steps after the pushed one have ended, or a fall.
+A step is a rise of the task's walking_state step count at least `min_step_time` after the
+previous one: under a hard push the touchdown detection can fire on several ticks in a row
+(the hip far ahead of the new stance ankle puts tau past the early-touchdown bound at once
+while both soles carry load), which is no step walked. A trial survives when it gets there
+without a fall: the simulation's rule (run._Monitor: hip below metrics.fall_hip_height, a
+contact on anything but the soles) or a torso pitched beyond `fall_torso_angle`, and within
+`time_limit` s of the push (a robot that stalls standing has not walked on).
+
+`bisect_force` first brackets: from `start` it multiplies the force by `growth` while the
+trial survives (and divides while it falls), then bisects the bracket until
+(fall - survived) <= tolerance * survived. Every trial is kept (`trials`), so whether survival
+was monotone over the forces tried can be read off them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import EventStatus
+
+from drake_biped.tasks.human_walking import WALKING_STATE
+
+
+@dataclasses.dataclass
+class Trial:
+    force: float  # [N]
+    impulse: float  # [N s]
+    survived: bool
+    reason: str  # why not ('' when survived)
+    steps_after: int  # steps completed after the pushed one
+    end_time: float  # [s] simulated
+    push_start: float  # [s] (NaN: never triggered)
+    qp_failures: int
+    wall_time: float  # [s] (not deterministic)
+
+
+class PushTrials:
+    """One pushed scenario's diagram and simulator, for trials of several forces.
+
+    Args:
+        scenario: a pushed scenario whose trigger is !AtPhase with a step.
+        steps_after: a trial ends when this many steps after the pushed one have ended.
+        fall_torso_angle: a torso pitch beyond this [rad] counts as a fall.
+        time_limit: a trial not done within this [s] after the push counts as a fall.
+        min_step_time: a touchdown this soon [s] after the previous counted one is no step.
+    """
+
+    def __init__(
+        self,
+        scenario,
+        steps_after: int = 4,
+        fall_torso_angle: float = np.pi / 4,
+        time_limit: float = 6.0,
+        min_step_time: float = 0.2,
+    ):
+        from drake_biped.diagram import build_diagram
+
+        trigger = scenario.push.trigger
+        if getattr(trigger, "step", None) is None:
+            raise ValueError(f"{scenario.name}: push.trigger must be !AtPhase with a step")
+        self.scenario, self.step, self.tau = scenario, int(trigger.step), float(trigger.tau)
+        self.duration = scenario.push.duration
+        self.steps_after, self.fall_torso_angle = steps_after, fall_torso_angle
+        self.time_limit, self.min_step_time = time_limit, min_step_time
+        self.built = build_diagram(scenario)
+        self.injector = self.built.diagram.GetSubsystemByName("push_injector")
+        self.simulator = Simulator(self.built.diagram)
+        ApplySimulatorConfig(scenario.simulator_config, self.simulator)
+        names = self.built.plant.GetPositionNames(add_model_instance_prefix=False)
+        self._pitch = names.index("base_qz")
+
+    def run(self, force: float) -> Trial:
+        """One trial of `force` [N] for the scenario's push duration."""
+        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
+
+        wall = time.perf_counter()
+        context = self.simulator.get_mutable_context()
+        self.built.diagram.SetDefaultContext(context)
+        context.SetTime(0.0)
+        self.built.set_initial_state(context)
+        for logger in self.built.loggers.values():
+            logger.FindMutableLog(context).Clear()
+        self.injector.set_push(context, force, self.duration, tau=self.tau, step=self.step)
+        end = self.scenario.simulator_config.start_time + self.scenario.duration
+        falls = _Monitor(self.built, end, progress=False)
+        done = _Done(self, falls)
+        self.simulator.set_monitor(done)
+        self.simulator.Initialize()
+        self.simulator.AdvanceTo(end)
+        own = self.injector.GetMyContextFromRoot(context)
+        diagnostics = self.built.loggers["diagnostics"].FindLog(context).data()
+        from drake_biped.control.controller_io import DIAG
+
+        failures = int(diagnostics[DIAG["num_failures"], -1]) if diagnostics.shape[1] else 0
+        reason = done.reason or ("" if done.finished else "the run ended before the steps")
+        return Trial(
+            force=float(force),
+            impulse=float(force * self.duration),
+            survived=done.finished and not done.reason,
+            reason=reason,
+            steps_after=done.steps_after,
+            end_time=context.get_time(),
+            push_start=float(self.injector.start_time(own)),
+            qp_failures=failures,
+            wall_time=time.perf_counter() - wall,
+        )
+
+
+class _Done:
+    """The simulator's monitor of a trial: a fall (run._Monitor, a torso pitch, the time
+    limit), or enough steps after the pushed one."""
+
+    def __init__(self, trials: PushTrials, falls):
+        self.trials, self.falls = trials, falls
+        self.reason, self.finished = "", False
+        self.touchdowns = 0  # counted after the push: the first ends the pushed step
+        self._count, self._last = 0, -np.inf  # the task's step count; the last counted step
+        built = trials.built
+        self._port = built.controller.GetOutputPort("walking_state")
+        self._steps = WALKING_STATE.index("steps")
+
+    @property
+    def steps_after(self) -> int:
+        """Steps completed after the pushed one."""
+        return max(self.touchdowns - 1, 0)
+
+    def __call__(self, root) -> EventStatus:
+        status = self.falls(root)
+        trials, built = self.trials, self.trials.built
+        if self.falls.fall is not None:
+            self.reason = self.falls.fall["reason"]
+            return status
+        controller_context = built.controller.GetMyContextFromRoot(root)
+        count = int(round(self._port.Eval(controller_context)[self._steps]))
+        start = trials.injector.start_time(trials.injector.GetMyContextFromRoot(root))
+        t = root.get_time()
+        if count > self._count:  # a touchdown
+            self._count = count
+            if not np.isnan(start) and t - self._last >= trials.min_step_time:
+                self.touchdowns += 1
+            self._last = t
+        plant_context = built.plant.GetMyContextFromRoot(root)
+        pitch = built.plant.GetPositions(plant_context)[trials._pitch]
+        if abs(pitch) > trials.fall_torso_angle:
+            self.reason = f"torso pitch {pitch:.2f} rad beyond {trials.fall_torso_angle:.2f}"
+        elif not np.isnan(start) and t > start + trials.time_limit:
+            self.reason = f"not {trials.steps_after} steps within {trials.time_limit} s"
+        elif self.steps_after >= trials.steps_after:
+            self.finished = True
+            return EventStatus.ReachedTermination(built.diagram, "done")
+        if self.reason:
+            return EventStatus.ReachedTermination(built.diagram, self.reason)
+        return EventStatus.Succeeded()
+
+
+def bisect_force(
+    trial,
+    start: float,
+    tolerance: float = 0.05,
+    growth: float = 2.0,
+    max_trials: int = 30,
+    below: tuple[float, ...] = (0.5, 0.75),
+) -> dict:
+    """The largest surviving force of `trial` (force -> Trial) to `tolerance` (relative).
+
+    Bisection assumes survival is monotone in the force, which a contact simulation need not
+    be (HUMAN_GAIT_NOTES: a controller that ignores the sole's limits fell at 250-550 N and
+    survived 600-700 N); so the result is checked at the fractions `below` of it (forces
+    already tried within the tolerance count).
+
+    Returns {"survived": the largest force that survived, "fell": the smallest above it that
+    did not (inf: none found), "trials": every Trial in order, "monotone": whether every
+    force tried below `survived` survived}."""
+    trials = []
+
+    def run(force):
+        result = trial(force)
+        trials.append(result)
+        return result.survived
+
+    lo, hi = 0.0, np.inf
+    force = start
+    while not (lo > 0 and hi < np.inf) and len(trials) < max_trials:  # bracket
+        if run(force):
+            lo, force = force, force * growth
+        else:
+            hi, force = force, force / growth
+    while lo > 0 and hi < np.inf and hi - lo > tolerance * lo and len(trials) < max_trials:
+        mid = 0.5 * (lo + hi)
+        if run(mid):
+            lo = mid
+        else:
+            hi = mid
+    for fraction in below if lo > 0 else ():
+        force = fraction * lo
+        if not any(abs(t.force - force) <= tolerance * force for t in trials):
+            run(force)
+    monotone = all(t.survived for t in trials if t.force <= lo)
+    return {"survived": lo, "fell": hi, "trials": trials, "monotone": monotone}
