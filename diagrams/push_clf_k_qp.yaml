@@ -27,11 +27,12 @@ task: !HumanWalking
     early_fraction: 0.5
   zmp_margin: 0.01
   # V_k = (k - R)^2, V_k_dot <= -(gamma / epsilon) V_k + delta_2 (eqs. 55-56, 59): a smaller
-  # epsilon asks for faster convergence; p_2 delta_2^2 in the cost (eq. 57)
+  # epsilon asks for faster convergence; p_2 delta_2^2 in the cost (eq. 57). The gains of
+  # diagrams/nominal_clf_k_qp.yaml (chosen there by measurement).
   angular_momentum:
     gamma: 1.0
-    epsilon: 0.1
-    relaxation_weight: 1.0
+    epsilon: 0.01
+    relaxation_weight: 1000000.0
 controller:
   period: 0.001
   qp:
