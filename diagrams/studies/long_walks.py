@@ -25,6 +25,7 @@ from drake_biped.analysis import figures
 from drake_biped.analysis.records import load_log
 from drake_biped.run import save_record, simulate
 from drake_biped.scenario import load_scenario
+from drake_biped.tasks.human_walking import WALKING_STATE
 
 
 def rss_mib() -> float:
@@ -54,10 +55,12 @@ class MemorySampler(threading.Thread):
 
 
 def measured_steps(summary: dict, log) -> int:
-    """Landed footsteps (walks with a schedule) or the human-inspired task's touchdowns."""
+    """Landed footsteps (walks with a schedule), the human-inspired task's touchdowns, or 0."""
     if "steps_completed" in summary["metrics"]:
         return int(summary["metrics"]["steps_completed"])
-    return int(log.extra["walking_state"][-1, 2])
+    if "walking_state" in log.extra:
+        return int(log.extra["walking_state"][-1, WALKING_STATE.index("steps")])
+    return 0
 
 
 def log_bytes(log) -> int:
