@@ -19,8 +19,9 @@ task: !HumanWalking
   # outputs' delta_1 is controller.qp.relaxation_weight). Chosen by measurement
   # (diagrams/studies/clf_k_nominal.py over diagrams/studies/clf_k_*.yaml, README "CLF-K-QP"):
   # epsilon 0.1 (10 /s) barely moves k from the plain CLF-QP's; 0.01 (100 /s) brings the
-  # momentum error to about a third and costs the torso ~1 mrad; smaller epsilon gains little
-  # more. With p_2 = 1 the row is relaxed by as much as it asks; from 1e4 on it holds.
+  # momentum error to 37 % of it for 1.2 mrad more torso error; 0.003 to 20 % for 1.6 mrad,
+  # asking more of the QP. With p_2 = 1 the row is relaxed (delta_2 up to 4.8 (N m s)^2/s, the
+  # momentum error at 79 %); with p_2 = 1e6 delta_2 stays below 0.001.
   angular_momentum:
     gamma: 1.0
     epsilon: 0.01
