@@ -18,11 +18,11 @@ task: !HumanWalking
   zmp_margin: 0.01
   # V_k = (k - R)^2, V_k_dot <= -(gamma / epsilon) V_k + delta_2 (eqs. 55-56, 59): a smaller
   # epsilon asks for faster convergence; p_2 delta_2^2 in the cost (eq. 57; p_1 on the CWF
-  # outputs' delta_1 is controller.qp.relaxation_weight)
+  # outputs' delta_1 is controller.qp.relaxation_weight); nominal_clf_k_qp.yaml's gains
   angular_momentum:
     gamma: 1.0
-    epsilon: 0.1
-    relaxation_weight: 1.0
+    epsilon: 0.01
+    relaxation_weight: 1000000.0
 controller:
   period: 0.001
   qp:
