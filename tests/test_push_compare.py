@@ -69,6 +69,9 @@ def test_the_push_check_tells_the_triggered_push_from_a_wrong_one():
     assert not late["as_triggered"]
     assert pc.pushed_step_check(synthetic(), 1, 0.21, 0.05) == {"pushed": False}
     assert pc.steps_after_push(synthetic(), step=0) == 1
+    chatter = synthetic()
+    chatter.steps[1002:] += 2  # the touchdown detection firing again 2 ms later (two counts)
+    assert pc.steps_after_push(chatter, step=0) == 1  # one step, not two
 
 
 def test_the_table_sits_beside_the_chapters_and_the_claims_follow_the_numbers():

@@ -59,6 +59,9 @@ def test_both_pushed_walks_are_pushed_once_on_the_chosen_step_and_walk_on(compar
         assert not check["survived_10_steps"]
     for name in ("table2.md", "table2.csv", "fig5_outputs.png", "fig6_push.png"):
         assert (out / name).stat().st_size > 0
+    for key, found in report["saturation"].items():  # fractions of the window's ticks
+        assert 0 <= found["cop_on_bound"] <= 1 and 0 <= found["clf_relaxed"] <= 1, key
+    assert report["saturation"]["CLF-K-QP/push/pushed_step"]["momentum_clf_relaxed"] >= 0
     table = (out / "table2.md").read_text()
     assert "(12.919)" in table and "(0.380)" in table and "n/a" not in table
 

@@ -193,6 +193,40 @@ def steps_after_push(signals: PushSignals, step: int, min_step_time: float = 0.2
     return int(np.count_nonzero(apart & after))
 
 
+def saturation(
+    log: RunLog,
+    signals: PushSignals,
+    step: int,
+    tau: float,
+    win: str,
+    bounds: tuple[float, float],
+    tol: float = 0.002,
+) -> dict:
+    """How much of the window the controller had no authority left: the fraction of its ticks
+    with the stance sole's CoP (-M_y / F_z of the measured wrench, about the sole point) within
+    `tol` [m] of, or beyond, the QP's sole-ZMP bounds `bounds` = (back, front) [m], with the
+    tracking CLF relaxed (delta_1 > 0, eq. 33), and with the momentum CLF relaxed (delta_2 > 0,
+    the CLF-K-QP's momentum_clf port; NaN without it)."""
+    from drake_biped.control.controller_io import RELAXED
+
+    from_push, steps_after = WINDOWS[win]
+    start, end = window(signals, step, tau, steps_after, from_push)
+    ticks = np.arange(start, end)
+    stance = np.rint(log.extra["walking_state"][ticks, WALKING_STATE.index("stance")])
+    wrench = log.foot_wrench[ticks, stance.astype(int)]
+    cop = -wrench[:, 2] / np.maximum(wrench[:, 1], 1e-9)
+    back, front = bounds
+    on_bound = (cop <= back + tol) | (cop >= front - tol)
+    relaxed = log.diagnostic("clf_relaxation")[ticks] > RELAXED
+    momentum = log.extra.get("momentum_clf")
+    k_relaxed = np.nan if momentum is None else float(np.mean(momentum[ticks, 1] > RELAXED))
+    return {
+        "cop_on_bound": float(np.mean(on_bound)),
+        "clf_relaxed": float(np.mean(relaxed)),
+        "momentum_clf_relaxed": k_relaxed,
+    }
+
+
 def table_rows(results: dict, chapter=CHAPTER_TABLE2) -> list[dict]:
     """CSV rows: one per (reading, window, controller, case) with ours and the chapter's.
 
@@ -339,15 +373,23 @@ def compare_push_controllers(scenarios: dict, output: Path, reuse: bool = False)
 
     output = Path(output)
     output.mkdir(parents=True, exist_ok=True)
-    runs, nominal_logs = [], {}
+    from drake_biped.analysis.judge import run_geometry
+
+    runs, nominal_logs, saturated = [], {}, {}
     for controller, scenario in scenarios.items():
         step, tau = push_trigger(scenario)
+        support = run_geometry(scenario).support
+        margin = scenario.task.zmp_margin
+        bounds = (-support.heel + margin, support.toe - margin)
         signals, summaries = {}, {}
         for case, sc in (("push", scenario), ("nominal", nominal_twin(scenario))):
             log, summary = load_or_run(sc, output / sc.name, reuse)
             signals[case], summaries[case] = push_signals(log), summary
             if case == "nominal":
                 nominal_logs[controller] = log
+            for win in ("pushed_step", "push_to_touchdown"):
+                found = saturation(log, signals[case], step, tau, win, bounds)
+                saturated[f"{controller}/{case}/{win}"] = found
         runs.append(PushRun(controller, step, tau, scenario.push.duration, signals, summaries))
     results = measure(runs)
     rows = table_rows(results)
@@ -364,6 +406,7 @@ def compare_push_controllers(scenarios: dict, output: Path, reuse: bool = False)
     report = {
         "checks": {run.controller: run_checks(run) for run in runs},
         "claims": {f"{r}/{w}": claims(results, r, w) for r in READINGS for w in WINDOWS},
+        "saturation": saturated,
         "results": [
             {"controller": c, "case": k, "reading": r, "window": w, **rms}
             for (c, k, r, w), rms in sorted(results.items())
