@@ -1,7 +1,8 @@
-"""The lean tick hands the solver the same QP as the code before it (commit 46e9987): at ticks
-recorded in the closed loop (tests/data/qp_reference.npz, drake_biped/bench/qp_reference.py)
-of the stand, the ZMP walk, the unified QP and the human-inspired walk, the Hessian, gradient,
-rows and bounds agree to 1e-12, entry by entry (relative to the entry, absolute below 1)."""
+"""The lean tick hands the solver the same QP as the code before it (main at commit cb88e8e):
+at ticks recorded in the closed loop (tests/data/qp_reference.npz, made by
+drake_biped/bench/qp_reference.py) of the stand, the ZMP walk, the unified QP and the
+human-inspired walks (CLF-QP and CLF-K-QP), the Hessian, gradient, rows and bounds agree to
+1e-12, entry by entry (relative to the entry, absolute below 1)."""
 
 from pathlib import Path
 

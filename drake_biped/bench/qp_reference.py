@@ -5,7 +5,8 @@
 hands `ParametricQp.update` (H, f, A, lb, ub, A_eq, b_eq). `replay` feeds the recorded inputs
 and memory to a freshly built controller (of the code now) and returns the coefficients it
 hands the solver, so tests/test_tick_reference.py compares the QP data of the lean tick with
-the code before it (tests/data/qp_reference.npz, made by the code of commit 46e9987) to 1e-12.
+the code before it (tests/data/qp_reference.npz, made by main's code at commit cb88e8e, before
+the lean tick was merged) to 1e-12.
 
 Only public pieces both versions have are used here (`QpController.memory`, the ports, the
 update event), so the recording runs on the old tree:
@@ -21,12 +22,13 @@ from pathlib import Path
 import numpy as np
 
 # (scenario file stem, simulated seconds, every n-th tick): the stand, both ZMP walks (double
-# and single support), the human-inspired walk (both stances).
+# and single support), the human-inspired walks (both stances), without and with CLF-K.
 RECORDED = (
     ("stand", 0.5, 50),
     ("zmp_walking", 3.0, 60),
     ("unified_qp", 3.0, 60),
     ("human_walking", 1.5, 50),
+    ("nominal_clf_k_qp", 1.5, 50),  # the human-inspired QP with the momentum CLF (eq. 59)
 )
 COEFFICIENTS = ("H", "f", "A", "lb", "ub", "A_eq", "b_eq")
 TASK_INPUTS = ("foot_wrench", "com_reference")
