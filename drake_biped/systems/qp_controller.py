@@ -144,11 +144,8 @@ class QpController(LeafSystem):
                 n: context.get_discrete_state(i).value().copy() for n, i in self._extra.items()
             }
         else:
-            memory = discrete_state.get_mutable_vector(self._memory).get_mutable_value()
-            extra = {
-                n: discrete_state.get_mutable_vector(i).get_mutable_value()
-                for n, i in self._extra.items()
-            }
+            memory = discrete_state.get_mutable_value(self._memory)
+            extra = {n: discrete_state.get_mutable_value(i) for n, i in self._extra.items()}
         return Tick(self._task_ports, context, self.robot.evaluate(state), memory, extra)
 
     def _solve(self, context: Context, tick: Tick):
@@ -178,7 +175,7 @@ class QpController(LeafSystem):
     def _tick(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
         start = time.perf_counter()
         # The update's vectors start as the current state (Drake copies it in): written in place.
-        diag = discrete_state.get_mutable_vector(self._diag).get_mutable_value()
+        diag = discrete_state.get_mutable_value(self._diag)
         tick = self._prepare(context, discrete_state)
         if tick is None:
             # The state has blown up or reads NaN (a sensor fault): no QP to solve. Hold the
@@ -191,10 +188,10 @@ class QpController(LeafSystem):
             sol = self.solve_fault(context.get_time(), sol)
         ok = sol.ok  # solved, every entry finite (and whatever the task's QP checks)
         if ok:
-            discrete_state.get_mutable_vector(self._u).SetFromVector(sol.u)
-            discrete_state.get_mutable_vector(self._warm).SetFromVector(sol.result.x)
+            discrete_state.get_mutable_value(self._u)[:] = sol.u
+            discrete_state.get_mutable_value(self._warm)[:] = sol.result.x
         # else: hold the last good torques (already in the state); the failure is counted.
-        tracking = discrete_state.get_mutable_vector(self._tracking).get_mutable_value()
+        tracking = discrete_state.get_mutable_value(self._tracking)
         self._fill_tracking(plan, tracking)
         self.task.update(tick, plan, sol, tracking)  # memory and extra outputs: in place
         at_limit = (
