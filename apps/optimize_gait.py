@@ -10,9 +10,12 @@ Writes the gait (typed YAML, gait_file.Gait) when every constraint holds; otherw
 violated constraints, worst first, and exits with status 1. `--check` re-evaluates a committed
 gait (residuals, the ideal step) without optimizing. The figure shows the ideal step open
 loop: joint angles, inverse-dynamics torques, the stance sole's forces and CoP, the swing
-foot's heel and toe heights. `--perturb-start REL` scales each variable of the cold start by
-1 + REL N(0, 1) (seeded) and prints how far the result lands from the committed gait: how
-sensitive the solvers' path is.
+foot's heel and toe heights. The report ends with the step the zero dynamics take when the
+hip, slowed by the impact, is driven back to v_hip with the stance CoP kept inside the sole
+(phzd.PhzdProblem.sole_limited_walk): the speed a controller with the same sole bounds can
+reach (set A's first gait: -27 %, walked -28 %). `--perturb-start REL` scales each variable
+of the cold start by 1 + REL N(0, 1) (seeded) and prints how far the result lands from the
+committed gait: how sensitive the solvers' path is.
 """
 
 import dataclasses
@@ -64,6 +67,12 @@ def report(problem: PhzdProblem, design: GaitDesign, figure: str | None) -> None
         f"{abs(profile.wrench[:, 0] / fz).max():.2f}, CoP {100 * profile.cop.min():.1f} to "
         f"{100 * profile.cop.max():.1f} cm (sole -{100 * g.heel:.1f} to {100 * g.toe:.1f}), "
         f"swing heel up to {100 * profile.swing_heel_z.max():.1f} cm"
+    )
+    walk = problem.sole_limited_walk(design, problem.config.cop_margin)
+    print(
+        f"zero dynamics, hip driven back to v_hip with the CoP within the sole less "
+        f"{100 * problem.config.cop_margin:.0f} cm: step {walk.step_time:.3f} s, speed "
+        f"{100 * walk.speed_error:+.1f} % of v_hip, hip down to {walk.lowest_ratio:.2f} v_hip"
     )
     if figure:
         plot_step(problem, design, figure)

@@ -184,3 +184,45 @@ def test_malformed_gait_files_and_designs_are_clear_errors(tmp_path):
     bad = dataclasses.replace(gait.design, solver="quadprog", min_hip_velocity_ratio=[])
     with pytest.raises(ValueError, match="solver 'quadprog'.*at least one stage"):
         PhzdProblem(MODELS["amber3"], human, bad)
+
+
+@pytest.mark.parametrize("ratio, rate", [(1.0, 0.0), (0.6, 1.5), (0.85, -0.5)])
+def test_recovery_inverse_dynamics_is_the_surface_at_another_hip_velocity(ratio, rate):
+    """The recovery rows' shortcut (velocities scaled by ratio, vdot = ratio^2 vdot + rate v,
+    Coriolis by ratio^2) against the surface state made at that hip velocity and
+    acceleration, through Drake's inverse dynamics."""
+    gait = load_gait(GAITS_DIR / "amber3.yaml", MODELS["amber3"])
+    human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
+    problem = PhzdProblem(MODELS["amber3"], human, gait.design)
+    plant, robot = problem.robot.plant, problem.robot
+    context = plant.CreateDefaultContext()
+    design = design_of(gait)
+    for sample in problem._samples(design, np.array([0.0, 0.3, gait.step_time])):
+        u, wrench = problem.recovery_inverse_dynamics(sample, ratio, rate)
+        tau = gait.params.tau(float(problem.outputs.hip_row(gait.stance) @ sample.q))
+        state = problem.outputs.surface_state(
+            tau, ratio * gait.v_hip, gait.stance, gait.params, p_hip_ddot=rate * gait.v_hip
+        )
+        np.testing.assert_allclose(state.q, sample.q, atol=1e-12)
+        x = np.concatenate([state.q, state.v])
+        plant.SetPositionsAndVelocities(context, x)
+        forces = MultibodyForces(plant)
+        plant.CalcForceElementsContribution(context, forces)
+        forces.mutable_generalized_forces()[:] += robot.evaluate(x).soles[gait.stance].J.T @ wrench
+        id_tau = plant.CalcInverseDynamics(context, state.vdot, forces)
+        np.testing.assert_allclose(id_tau, robot.B @ u, atol=1e-6)
+
+
+def test_sole_limited_zero_dynamics_keep_set_a_near_its_speed():
+    """Set A's design asks the step to let the hip win back what the impact takes with the CoP
+    inside the sole (recovery rows): its zero dynamics, driven back to v_hip within the sole's
+    CoP bounds, stay within 5 % of v_hip; the first gait, without those rows, lost 27 % there
+    and 27.8 % in the contact simulation (README)."""
+    for name, within in (("amber3.yaml", True), ("studies/amber3_no_recovery.yaml", False)):
+        gait = load_gait(GAITS_DIR / name, MODELS["amber3"])
+        human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
+        problem = PhzdProblem(MODELS["amber3"], human, gait.design)
+        walk = problem.sole_limited_walk(design_of(gait), zmp_margin=0.01)
+        assert (abs(walk.speed_error) <= 0.05) == within, (name, walk)
+        assert walk.step_time >= gait.step_time - 0.002  # the impact only slows the hip
+    assert gait.design.recovery_rate == 0.0 and walk.lowest_ratio < 0.5

@@ -1,10 +1,10 @@
 # STUDY (issue 10): the CLF's decay rate c3 epsilon (clf_rate theory, 18.3 /s, the project's
-# default) instead of eq. (33)'s epsilon (50 /s): on set A the sole, not the rate, limits the hip
-# (README, "Human-inspired walking: results"). Otherwise human_walking_amber3.yaml.
+# default) instead of eq. (33)'s epsilon (50 /s) (README, "Human-inspired walking: results").
+# Otherwise human_walking_amber3.yaml.
 # Regenerate: python apps/human_walking_figures.py --scenario diagrams/studies/human_walking_amber3_rate_theory.yaml
 name: human_walking_amber3_rate_theory
 model: package://drake_biped/amber3.urdf
-duration: 14.0  # 11 steps: they take 1.2 s, not the gait's 0.85 s (README)
+duration: 10.0  # 13 steps of about the gait's 0.73 s
 plant_config:
   time_step: 0.001
   discrete_contact_approximation: lagged

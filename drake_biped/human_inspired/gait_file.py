@@ -51,6 +51,12 @@ class GaitDesignConfig:
     # post- over pre-impact hip velocity, at least; one solve per entry, each warm-started
     # from the previous (staged bounds: the probe's way to a fast gait)
     min_hip_velocity_ratio: list[float] = dataclasses.field(default_factory=lambda: [0.5])
+    # The hip acceleration [v_hip per second] the step must allow at the post-impact hip
+    # velocity (the stage's min_hip_velocity_ratio): at every path phase, the surface state
+    # at that velocity, accelerating so, keeps torques, normal force, friction and CoP within
+    # the path's bounds (phzd.py, "recovery"). The controller must win back what the impact
+    # takes; with the CoP on the heel bound it cannot (set A, README). 0: no such rows.
+    recovery_rate: float = 0.0
     v_hip_bounds: list[float] = dataclasses.field(default_factory=lambda: [0.2, 1.2])  # [m/s]
     step_time_bounds: list[float] = dataclasses.field(default_factory=lambda: [0.3, 0.9])  # [s]
     solver: str = "snopt"  # "snopt" or "ipopt"

@@ -131,6 +131,15 @@ class ImpactSummary:
 
 
 @dataclasses.dataclass
+class SoleLimitedWalk:
+    """PhzdProblem.sole_limited_walk: a step of the zero dynamics with the sole's CoP bounds."""
+
+    step_time: float  # [s]
+    speed_error: float  # mean hip speed over v_hip, less 1
+    lowest_ratio: float  # lowest hip velocity over v_hip in the step
+
+
+@dataclasses.dataclass
 class _Sample:
     """One phase of the ideal step with the dynamics terms the constraints need."""
 
@@ -140,6 +149,7 @@ class _Sample:
     vdot: np.ndarray
     M: np.ndarray
     bias: np.ndarray  # H of eq. (47): Coriolis minus gravity
+    gravity: np.ndarray  # the generalized gravity force (bias = Coriolis - gravity)
     J: dict[str, np.ndarray]  # leg -> (3, nv) sole rows (vx, vz, wy)
     pose: dict[str, tuple[float, float, float]]  # leg -> sole (x, z, pitch)
 
@@ -258,13 +268,17 @@ class PhzdProblem:
     # --- the ideal step ---------------------------------------------------------------------
     def _path(self, design: GaitDesign, n: int) -> list[_Sample]:
         """The ideal states at n phases from 0 to T, with the dynamics terms at each."""
-        taus = design.step_time * np.linspace(0.0, 1.0, n)
+        return self._samples(design, design.step_time * np.linspace(0.0, 1.0, n))
+
+    def _samples(self, design: GaitDesign, taus: np.ndarray) -> list[_Sample]:
+        n = len(taus)
         q, v, vdot = self.outputs.surface_states(taus, design.v_hip, self.stance, design.params)
         plant, ctx, frames = self._plants[object if q.dtype == object else float]
         world = plant.world_frame()
         samples = []
         for k in range(n):
             plant.SetPositionsAndVelocities(ctx, np.concatenate([q[k], v[k]]))
+            gravity = plant.CalcGravityGeneralizedForces(ctx)
             J, pose = {}, {}
             for leg, frame in frames.items():
                 J[leg] = plant.CalcJacobianSpatialVelocity(
@@ -279,7 +293,8 @@ class PhzdProblem:
                     v=v[k],
                     vdot=vdot[k],
                     M=plant.CalcMassMatrix(ctx),
-                    bias=plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx),
+                    bias=plant.CalcBiasTerm(ctx) - gravity,
+                    gravity=gravity,
                     J=J,
                     pose=pose,
                 )
@@ -290,6 +305,22 @@ class PhzdProblem:
         """(u, stance wrench (F_x, F_z, M_y)) with M vdot + H = B u + J_st^T lambda."""
         A = np.hstack([self.robot.B, sample.J[self.stance].T])
         solution = solve(A, sample.M @ sample.vdot + sample.bias)
+        nu = self.robot.B.shape[1]
+        return solution[:nu], solution[nu:]
+
+    def recovery_inverse_dynamics(
+        self, sample: _Sample, ratio, rate
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """inverse_dynamics at the sample's configuration on the surface with the hip at
+        `ratio` x v_hip and accelerating at `rate` x v_hip per second: on PZ_alpha every
+        velocity scales with tau_dot = ratio and vdot = ratio^2 vdot_ideal + rate v_ideal
+        (outputs.surface_states with p_hip_dot = ratio v_hip, p_hip_ddot = rate v_hip), and the
+        Coriolis term with ratio^2."""
+        ratio2 = ratio * ratio
+        vdot = ratio2 * sample.vdot + rate * sample.v
+        bias = ratio2 * (sample.bias + sample.gravity) - sample.gravity
+        A = np.hstack([self.robot.B, sample.J[self.stance].T])
+        solution = solve(A, sample.M @ vdot + bias)
         nu = self.robot.B.shape[1]
         return solution[:nu], solution[nu:]
 
@@ -317,6 +348,42 @@ class PhzdProblem:
             swing_heel_z=corners[:, 0],
             swing_toe_z=corners[:, 1],
         )
+
+    def sole_limited_walk(
+        self, design: GaitDesign, zmp_margin: float, gain: float = 50.0, dt: float = 0.002
+    ) -> SoleLimitedWalk:
+        """The zero dynamics on PZ_alpha when only the sole limits the hip: tau_dot = s, the hip
+        driven back to v_hip (s = 1) at `gain` [1/s] with its acceleration clipped to what the
+        stance CoP allows between heel and toe less `zmp_margin` (the CLF-QP's sole rows; the
+        wrench is affine in the acceleration: recovery_inverse_dynamics). Each step starts
+        from the impact's hip velocity ratio times the previous step's guard speed; the third
+        step is reported (a fixed point from the second on, measured)."""
+        g, ratio = self.geometry, self.impact(design).hip_velocity_ratio
+        heel, toe = -g.heel + zmp_margin, g.toe - zmp_margin
+        s, walk = ratio, None
+        for _ in range(3):
+            tau, t, lowest = 0.0, 0.0, s
+            while tau < design.step_time:
+                sample = self._samples(design, np.array([tau]))[0]
+                w0 = self.recovery_inverse_dynamics(sample, s, 0.0)[1]
+                w1 = self.recovery_inverse_dynamics(sample, s, 1.0)[1] - w0
+                low, high = -np.inf, np.inf
+                for c0, c1 in (  # CoP >= heel and <= toe, each affine in the acceleration a
+                    (-w0[2] - heel * w0[1], -w1[2] - heel * w1[1]),
+                    (w0[2] + toe * w0[1], w1[2] + toe * w1[1]),
+                ):
+                    if c1 > 0:
+                        low = max(low, -c0 / c1)
+                    elif c1 < 0:
+                        high = min(high, -c0 / c1)
+                a = min(max(gain * (1.0 - s), low), high)
+                s = max(s + a * dt, 1e-3)
+                tau, t, lowest = tau + s * dt, t + dt, min(lowest, s)
+            walk = SoleLimitedWalk(
+                step_time=t, speed_error=design.step_time / t - 1.0, lowest_ratio=float(lowest)
+            )
+            s *= ratio
+        return walk
 
     def impact(self, design: GaitDesign) -> ImpactSummary:
         guard = self._guard(design)
@@ -363,6 +430,16 @@ class PhzdProblem:
         for j, name in enumerate(JOINT_NAMES):
             blocks.add(f"torque[{name}]@{{k}}", u[:, j] / limit[j], -1.0, 1.0)
         self._wrench_block(blocks, "stance_{name}@{{k}}", w, self.weight, cfg.min_normal_force)
+        if cfg.recovery_rate > 0:  # the hip can win back what the impact takes
+            r = self.min_hip_velocity_ratio
+            uw_r = [self.recovery_inverse_dynamics(s, r, cfg.recovery_rate) for s in path]
+            u_r = np.array([x for x, _ in uw_r])
+            for j, name in enumerate(JOINT_NAMES):
+                blocks.add(f"recovery_torque[{name}]@{{k}}", u_r[:, j] / limit[j], -1.0, 1.0)
+            w_r = np.array([x for _, x in uw_r])
+            self._wrench_block(
+                blocks, "recovery_{name}@{{k}}", w_r, self.weight, cfg.min_normal_force
+            )
         q = np.array([s.q for s in path])
         lower, upper = g.joint_lower + cfg.joint_margin, g.joint_upper - cfg.joint_margin
         for j, name in enumerate(JOINT_NAMES):
