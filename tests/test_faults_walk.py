@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +9,7 @@ import pytest
 
 from drake_biped.fault_injection import InjectedSolveFailures
 from drake_biped.run import simulate
-from drake_biped.scenario import Faults, load_scenario, validate
+from drake_biped.scenario import load_scenario
 from drake_biped.tasks.human_walking import WALKING_STATE
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -19,11 +18,10 @@ NAN_TIME = 1.5  # [s]
 
 @pytest.mark.slow
 def test_the_clf_qp_walks_on_through_noise_delay_a_nan_and_failed_solves():
-    base = load_scenario(ROOT / "diagrams" / "human_walking.yaml")
-    faults = Faults(
-        seed=0, velocity_noise=0.05, delay_ticks=1, qp_failure_rate=0.01, nan_times=[NAN_TIME]
-    )
-    scenario = validate(dataclasses.replace(base, duration=3.0, faults=faults), "test")
+    scenario = load_scenario(ROOT / "diagrams" / "studies" / "human_walking_faults.yaml")
+    faults = scenario.faults
+    assert (faults.velocity_noise, faults.delay_ticks, faults.nan_times) == (0.05, 1, [NAN_TIME])
+    assert faults.qp_failure_rate == 0.01 and scenario.duration == 3.0
     simulation = simulate(scenario, progress=False)
     log = simulation.log
     assert not simulation.run["fell"] and not simulation.run["stopped_early"]

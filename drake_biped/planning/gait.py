@@ -22,6 +22,8 @@ import math
 import numpy as np
 
 FEET: tuple[str, str] = ("left", "right")
+# A walk's longest schedule (issue 14's fuzzing: 10^6 steps took minutes to build).
+MAX_STEPS = 10_000
 
 
 def _other(foot: str) -> str:
@@ -62,8 +64,10 @@ class GaitConfig:
             raise ValueError(f"GaitConfig.stride_height must be >= 0 [m], got {self.stride_height}")
         if isinstance(self.num_steps, bool) or not isinstance(self.num_steps, int):
             raise ValueError(f"GaitConfig.num_steps must be an int, got {self.num_steps!r}")
-        if self.num_steps < 0:
-            raise ValueError(f"GaitConfig.num_steps must be >= 0, got {self.num_steps}")
+        if not 0 <= self.num_steps <= MAX_STEPS:
+            raise ValueError(
+                f"GaitConfig.num_steps must be in [0, {MAX_STEPS}], got {self.num_steps}"
+            )
         if self.first_swing not in FEET:
             raise ValueError(
                 f"GaitConfig.first_swing must be 'left' or 'right', got {self.first_swing!r}"
