@@ -14,17 +14,22 @@ import pytest
 from drake_biped.analysis.sweep import (
     ROW_FIELDS,
     RandomSamples,
+    Rho,
     RowWriter,
     SweepRunner,
     TimeInStep,
+    controller_of,
     load_sweep,
+    own_settings,
     pending_runs,
     read_rows,
     sweep_runs,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-SMOKE = ROOT / "diagrams" / "sweeps" / "smoke.yaml"
+SWEEPS = ROOT / "diagrams" / "sweeps"
+SMOKE = SWEEPS / "smoke.yaml"
+SMOKE_HUMAN = SWEEPS / "smoke_human.yaml"
 
 
 def test_sweep_files_load_and_expand_to_distinct_runs():
@@ -35,6 +40,30 @@ def test_sweep_files_load_and_expand_to_distinct_runs():
     smoke = sweep_runs(load_sweep(SMOKE))
     assert len(smoke) == 4
     assert {r.force for r in smoke} == {20.0, 60.0, -20.0, -60.0}
+
+
+def test_the_default_sweep_has_every_controller_on_its_own_pushes_coarse_to_fine():
+    sweep = load_sweep(SWEEPS / "default.yaml")
+    runs = sweep_runs(sweep)
+    names = [c.name for c in sweep.controllers]
+    assert {r.controller for r in runs} == set(names) and len(names) == 4
+    for name in names:
+        mine = [r for r in runs if r.controller == name]
+        samples, steps, _, _ = own_settings(sweep, controller_of(sweep, name))
+        assert len(mine) >= 1000
+        assert {r.impulse for r in mine} == set(samples.impulses)
+        assert {r.step for r in mine} == set(steps)
+        # the first 32 runs of a controller span the whole grid: both ends of its impulses and
+        # phases, both directions
+        first = mine[:32]
+        for axis, values in (("impulse", samples.impulses), ("phase", samples.phases)):
+            seen = {getattr(r, axis) for r in first}
+            assert min(values) in seen and max(values) in seen, (name, axis)
+        assert {r.direction for r in first} == {"forward", "backward"}
+    assert [r.controller for r in runs[:4]] == names  # the controllers alternate
+    human = controller_of(sweep, "clf_qp")
+    assert isinstance(human.phase, Rho) and 35.0 in human.samples.impulses
+    assert 0.21 in human.samples.phases and human.mark_chapter_push
 
 
 def test_random_samples_follow_the_seed():
@@ -143,3 +172,54 @@ def test_maps_draw_the_boundary_below_the_first_fall(tmp_path):
     assert "| 12 | 7 |" in line and "| 3 N s | 0.1 |" in line
     assert (tmp_path / "map_unified_qp_backward.png").stat().st_size > 0
     assert (tmp_path / "boundaries.png").stat().st_size > 0
+
+
+def _same_rows(a: dict, b: dict) -> bool:
+    """Every column but the wall time equal (NaN equal to NaN)."""
+    same = lambda x, y: x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))  # noqa: E731
+    return all(same(a[k], b[k]) for k in ROW_FIELDS if k != "wall_time")
+
+
+@pytest.mark.slow
+def test_a_run_from_the_checkpoint_gives_the_row_of_the_run_from_the_start():
+    """A ZMP walker's run restored from the unpushed walk's checkpoint (2 ticks before the
+    pushed single support) against the same run simulated from t = 0, and a second run from
+    the same checkpoint after another run (the runner reused)."""
+    sweep = load_sweep(SMOKE)
+    first, second = sweep_runs(sweep)[:2]
+    scenario = ROOT / "diagrams" / "zmp_walking.yaml"
+    settings = (TimeInStep(), 0, sweep.settle_time, sweep.fall_torso_angle)
+    restored = SweepRunner(scenario, *settings, checkpoint=True)
+    rows = [restored.run(spec) for spec in (first, second, first)]
+    fresh = SweepRunner(scenario, *settings, checkpoint=False).run(first)
+    assert not fresh["error"] and fresh["survived"] == 1 and fresh["push_time"] > 1.0
+    assert _same_rows(rows[0], fresh) and _same_rows(rows[2], fresh)
+    assert not _same_rows(rows[1], fresh)  # the other push: another row
+
+
+@pytest.mark.slow
+def test_the_human_controllers_sweep_on_ray_from_checkpoints_as_from_the_start(tmp_path):
+    """The 2-run smoke sweep of the CLF-QP and the CLF-K-QP (rho = 0.21 s on step 1) on a local
+    Ray instance: both walk through the push, and their rows (from checkpoints, in actors) are
+    those of the same runs from t = 0 in this process."""
+    pytest.importorskip("ray")
+    results = tmp_path / "rows.csv"
+    app = [sys.executable, str(ROOT / "apps" / "push_map.py"), "--sweep", str(SMOKE_HUMAN)]
+    subprocess.run([*app, "--workers", "2", "--results", str(results)], cwd=ROOT, check=True)
+    rows = {r["key"]: r for r in read_rows(results)}
+    sweep = load_sweep(SMOKE_HUMAN)
+    assert sorted(rows) == sorted(spec.key for spec in sweep_runs(sweep))
+    for spec in sweep_runs(sweep):
+        c = controller_of(sweep, spec.controller)
+        runner = SweepRunner(
+            ROOT / c.scenario, c.phase, 0, sweep.settle_time, sweep.fall_torso_angle, False
+        )
+        fresh = runner.run(spec)
+        assert not fresh["error"] and fresh["survived"] == 1, fresh
+        assert fresh["steps_after_push"] == 1  # the pushed step's own touchdown
+        assert fresh["peak_angular_momentum"] > 0 and fresh["push_time"] > 0.5
+        assert (results.parent / f"map_{spec.controller}_forward.png").stat().st_size > 0
+        row = rows[spec.key]
+        for field in ROW_FIELDS:
+            if field not in ("wall_time", "error", "fall_reason", "controller", "direction", "key"):
+                assert float(row[field]) == pytest.approx(fresh[field], rel=0, abs=0, nan_ok=True)

@@ -23,6 +23,7 @@ are small.
 
 import csv
 import dataclasses
+import itertools
 import math
 import os
 import time
@@ -31,7 +32,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load, yaml_load_typed
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, InitializeParams, Simulator
+from pydrake.systems.framework import EventStatus
 
 from drake_biped.cli import UserInputError, one_line
 from drake_biped.control.controller_io import DIAGNOSTICS
@@ -43,6 +45,7 @@ from drake_biped.scenario import (
     check_keys,
     load_scenario,
 )
+from drake_biped.tasks.registry import task_entry
 
 DIRECTIONS = {"forward": 1.0, "backward": -1.0}
 
@@ -56,13 +59,6 @@ class TimeInStep:
 @dataclasses.dataclass
 class Rho:
     """The phase is the task's phase variable (rho, eq. 50) at the push: a phase trigger."""
-
-
-@dataclasses.dataclass
-class SweepController:
-    name: str = ""  # names the rows and the maps
-    scenario: str = ""  # the base scenario file (relative to the repository or absolute)
-    phase: TimeInStep | Rho = dataclasses.field(default_factory=TimeInStep)
 
 
 @dataclasses.dataclass
@@ -82,6 +78,22 @@ class RandomSamples:
     impulse: list[float] = dataclasses.field(default_factory=lambda: [0.0, 10.0])  # [N s]
     duration: list[float] = dataclasses.field(default_factory=lambda: [0.05, 0.2])  # [s]
     phase: list[float] = dataclasses.field(default_factory=lambda: [0.0, 1.0])
+
+
+@dataclasses.dataclass
+class SweepController:
+    """A controller of the sweep. The pushes and the run's end default to the sweep's own;
+    a controller may have its own (a 79.8 kg human-scale robot takes larger impulses, at rho,
+    on a later step, with shorter steps than the 28 kg AMBER 3)."""
+
+    name: str = ""  # names the rows and the maps
+    scenario: str = ""  # the base scenario file (relative to the repository or absolute)
+    phase: TimeInStep | Rho = dataclasses.field(default_factory=TimeInStep)
+    samples: Grid | RandomSamples | None = None  # None: the sweep's
+    steps: list[int] = dataclasses.field(default_factory=list)  # empty: the sweep's
+    steps_after_push: int | None = None  # None: the sweep's
+    settle_time: float | None = None  # [s] None: the sweep's
+    mark_chapter_push: bool = False  # the chapter's push on this controller's maps
 
 
 @dataclasses.dataclass
@@ -157,31 +169,60 @@ class RunSpec:
         )
 
 
-def sweep_runs(sweep: Sweep) -> list[RunSpec]:
-    """Every run of the sweep, in a fixed order; the controllers alternate, so that a sweep
-    stopped early has rows of each."""
-    samples = sweep.samples
+def own_settings(sweep: Sweep, c: SweepController) -> tuple:
+    """(samples, steps, steps_after_push, settle_time) of controller `c`: its own, else the
+    sweep's."""
+    return (
+        c.samples if c.samples is not None else sweep.samples,
+        c.steps or sweep.steps,
+        c.steps_after_push if c.steps_after_push is not None else sweep.steps_after_push,
+        c.settle_time if c.settle_time is not None else sweep.settle_time,
+    )
+
+
+def _level(index: int, count: int) -> int:
+    """A grid value's refinement level: 0 every 4th value and the last, 1 every 2nd, 2 the
+    rest."""
+    if index % 4 == 0 or index == count - 1:
+        return 0
+    return 1 if index % 2 == 0 else 2
+
+
+def _draws(samples, seed: int) -> list[tuple]:
+    """(level, impulse, duration, phase) of every push of `samples`."""
     if isinstance(samples, RandomSamples):
-        rng = np.random.default_rng(sweep.seed)
-        draws = [
-            tuple(float(round(rng.uniform(*r), 6)) for r in (s.impulse, s.duration, s.phase))
-            for s in [samples]
-            for _ in range(samples.count)
+        rng = np.random.default_rng(seed)
+        s = samples
+        return [
+            (0, *(float(round(rng.uniform(*r), 6)) for r in (s.impulse, s.duration, s.phase)))
+            for _ in range(s.count)
         ]
-    else:
-        draws = [
-            (float(i), float(d), float(p))
-            for i in samples.impulses
-            for d in samples.durations
-            for p in samples.phases
-        ]
+    n_i, n_p = len(samples.impulses), len(samples.phases)
     return [
-        RunSpec(c.name, direction, step, impulse, duration, phase)
-        for direction in sweep.directions
-        for step in sweep.steps
-        for impulse, duration, phase in draws
-        for c in sweep.controllers
+        (max(_level(i, n_i), min(j, 1), _level(k, n_p)), float(imp), float(d), float(p))
+        for i, imp in enumerate(samples.impulses)
+        for j, d in enumerate(samples.durations)
+        for k, p in enumerate(samples.phases)
     ]
+
+
+def sweep_runs(sweep: Sweep) -> list[RunSpec]:
+    """Every run of the sweep, in a fixed order, coarse to fine: first a coarse grid (every
+    4th impulse and phase and the last ones, the first duration and pushed step, both
+    directions), then the grid halved, then the rest, so that a sweep stopped early has a
+    coarse map of the whole range; the controllers alternate, so that it has rows of each."""
+    ordered = []
+    for c in sweep.controllers:
+        samples, steps, _, _ = own_settings(sweep, c)
+        runs = [
+            (max(level, min(s, 1)), RunSpec(c.name, direction, step, impulse, duration, phase))
+            for s, step in enumerate(steps)
+            for level, impulse, duration, phase in _draws(samples, sweep.seed)
+            for direction in sweep.directions
+        ]
+        runs.sort(key=lambda run: run[0])  # stable: the order above within a level
+        ordered.append([spec for _, spec in runs])
+    return [spec for group in itertools.zip_longest(*ordered) for spec in group if spec is not None]
 
 
 # ---- one run -----------------------------------------------------------------------------------
@@ -212,12 +253,23 @@ ROW_FIELDS = (
 class SweepRunner:
     """A base scenario's diagram and simulator, built once, for many pushed runs.
 
+    Runs are deterministic, so every run that pushes step N walks the same unpushed walk up to
+    its push: with `checkpoint` (the default) the runner simulates that walk once per step,
+    up to just before the step's earliest push (a ZMP walker: 2 ticks before the pushed single
+    support starts; a human-inspired walker: the touchdown that starts step N, where rho is 0),
+    keeps a clone of the whole context (the plant's, the controller's and the injector's
+    state and parameters) and starts each run from it: restore, `PushInjector.set_push`,
+    simulate the push and what follows. The row is the same as the run's from t = 0
+    (`tests/test_sweep.py`), bit for bit but the wall time.
+
     Args:
         scenario_path: the base scenario (a walking task; its own push is replaced).
         phase: TimeInStep (the push at a time) or Rho (at a phase of the task).
-        steps_after_push, settle_time: a run that does not fall ends at the end of the single
-            support `steps_after_push` steps after the pushed one, plus `settle_time` [s].
+        steps_after_push, settle_time: a run that does not fall ends at the end of the step
+            `steps_after_push` steps after the pushed one (a ZMP walker: of its single support;
+            a human-inspired walker: at its touchdown), plus `settle_time` [s].
         fall_torso_angle: a torso pitch beyond this [rad] after the push counts as a fall.
+        checkpoint: start each run from the step's checkpoint (False: from t = 0).
     """
 
     def __init__(
@@ -227,29 +279,45 @@ class SweepRunner:
         steps_after_push: int,
         settle_time: float = 0.0,
         fall_torso_angle: float = np.inf,
+        checkpoint: bool = True,
     ):
         from drake_biped.diagram import build_diagram  # pydrake systems: built where they run
 
         scenario = load_scenario(scenario_path)
         self.by_rho = isinstance(phase, Rho)
-        trigger = AtPhase(tau=1.0) if self.by_rho else AtTime(time=1.0)
-        # A placeholder push, so that the diagram has its injector; each run sets its own.
+        # A placeholder push that never starts, so that the diagram has its injector; each run
+        # sets its own.
+        trigger = AtPhase(tau=math.inf) if self.by_rho else AtTime(time=math.inf)
         push = PushConfig(force=1.0, trigger=trigger, duration=0.0, height=scenario.push.height)
         self.scenario = dataclasses.replace(scenario, push=push)
         self.steps_after_push, self.settle_time = steps_after_push, settle_time
         self.fall_torso_angle = fall_torso_angle
+        self.use_checkpoint = checkpoint
         self.built = build_diagram(self.scenario)
         self.injector = self.built.diagram.GetSubsystemByName("push_injector")
         self.simulator = Simulator(self.built.diagram)
         ApplySimulatorConfig(self.scenario.simulator_config, self.simulator)
+        self.period = self.scenario.controller.period
         self.schedule = self.built.schedule
-        if self.schedule is None:
+        entry = task_entry(self.scenario.task)
+        # The step count of a task that counts its steps (human-inspired walking).
+        self._count = None
+        if entry.step_output is not None:
+            port, index = entry.step_output
+            self._count = (self.built.controller.GetOutputPort(port), index)
+        if self.schedule is None and self._count is None:
             raise ValueError(f"{scenario_path}: a sweep needs a walking task")
-        self.singles = [p for p in self.schedule.phases if p.kind == "single"]
+        if self.by_rho != (self.schedule is None):
+            kind = "!Rho {}" if self.schedule is None else "!TimeInStep {}"
+            raise ValueError(f"{scenario_path}: this task's pushes take phase: {kind}")
+        self.singles = (
+            [p for p in self.schedule.phases if p.kind == "single"] if self.schedule else []
+        )
         nq = self.built.plant.num_positions()
         names = self.built.plant.GetPositionNames(add_model_instance_prefix=False)
         self._vx = nq + names.index("base_x")
         self._pitch = names.index("base_qz")
+        self._checkpoints: dict[int, tuple] = {}  # step -> (context clone, initialized)
 
     def run(self, spec: RunSpec) -> dict:
         """The row of one pushed walk; a run that raises gives a row with its error."""
@@ -264,37 +332,119 @@ class SweepRunner:
         row["wall_time"] = time.perf_counter() - wall
         return row
 
-    def _simulate(self, spec: RunSpec) -> dict:
-        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
+    def steps_counted(self, root_context) -> int:
+        """The task's step count (touchdowns since the start) in `root_context`."""
+        port, index = self._count
+        own = self.built.controller.GetMyContextFromRoot(root_context)
+        return int(round(port.Eval(own)[index]))
 
-        if not 1 <= spec.step <= len(self.singles):
-            raise ValueError(f"step {spec.step} is not one of the walk's 1..{len(self.singles)}")
-        pushed = self.singles[spec.step - 1]
-        later = self.singles[spec.step - 1 + self.steps_after_push :][:1]
-        end = (later[0] if later else self.singles[-1]).t_end + self.settle_time
-        context = self.simulator.get_mutable_context()
+    def _check_step(self, step: int) -> None:
+        if self.schedule is not None and not 1 <= step <= len(self.singles):
+            raise ValueError(f"step {step} is not one of the walk's 1..{len(self.singles)}")
+        if self.schedule is None and not step >= 0:
+            raise ValueError(f"step {step} is not a step count (>= 0)")
+
+    def _start(self, context) -> None:
+        """The walk's initial state at t = 0, logs empty, no push."""
         self.built.diagram.SetDefaultContext(context)
         context.SetTime(0.0)
         self.built.set_initial_state(context)
+        self._clear_logs(context)
+
+    def _clear_logs(self, context) -> None:
         for logger in self.built.loggers.values():
             logger.FindMutableLog(context).Clear()
-        if self.by_rho:
-            self.injector.set_push(context, spec.force, spec.duration, tau=spec.phase)
+
+    def _simulate(self, spec: RunSpec) -> dict:
+        self._check_step(spec.step)
+        context = self.simulator.get_mutable_context()
+        initialized = False
+        if self.use_checkpoint:
+            saved, initialized = self._checkpoint(spec.step)
+            context.SetTimeStateAndParametersFrom(saved)
+            self._clear_logs(context)
         else:
+            self._start(context)
+        if self.by_rho:
+            self.injector.set_push(
+                context, spec.force, spec.duration, tau=spec.phase, step=spec.step
+            )
+        else:
+            pushed = self.singles[spec.step - 1]
             t_push = pushed.t_start + spec.phase * pushed.duration
             self.injector.set_push(context, spec.force, spec.duration, time=t_push)
-        monitor = _Monitor(self.built, end, progress=False)
-        self.simulator.set_monitor(monitor)
-        self.simulator.Initialize()
+        end, stop = self._end(spec.step)
+        monitor = self._monitor(end, stop)
+        # A restored context has had its initialization events (the controller's first tick,
+        # the planner's first plan): only the walk's start runs them.
+        self.simulator.Initialize(InitializeParams(suppress_initialization_events=initialized))
         self.simulator.AdvanceTo(end)
-        return self._judge(context, monitor.fall)
+        return self._judge(context, monitor.fall, spec)
 
-    def _judge(self, context, fall) -> dict:
+    def _end(self, step: int):
+        """(the run's last time [s], a stop rule or None) for a push on `step`."""
+        if self.schedule is not None:
+            later = self.singles[step - 1 + self.steps_after_push :][:1]
+            return (later[0] if later else self.singles[-1]).t_end + self.settle_time, None
+        # A human-inspired walk ends `settle_time` after the touchdown that ends step
+        # step + steps_after_push; the time limit only bounds a walk that stopped stepping.
+        last = step + 1 + self.steps_after_push
+        reached = []
+
+        def stop(root_context) -> bool:
+            t = root_context.get_time()
+            if not reached and self.steps_counted(root_context) >= last:
+                reached.append(t)
+            return bool(reached) and t >= reached[0] + self.settle_time - 0.5 * self.period
+
+        return last * MAX_STEP_TIME + self.settle_time, stop
+
+    def _monitor(self, end: float, stop):
+        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
+
+        monitor = _StopMonitor(_Monitor(self.built, end, progress=False), stop)
+        self.simulator.set_monitor(monitor)
+        return monitor
+
+    def _checkpoint(self, step: int) -> tuple:
+        """(a clone of the unpushed walk's context just before step `step`'s earliest push,
+        whether it was initialized), simulated on the first run of that step."""
+        if step in self._checkpoints:
+            return self._checkpoints[step]
+        context = self.simulator.get_mutable_context()
+        self._start(context)
+        if self.by_rho:
+            self.injector.set_push(context, 0.0, 0.0, tau=math.inf)
+            until, stop = step * MAX_STEP_TIME, lambda c: self.steps_counted(c) >= step
+            initial = step == 0
+        else:
+            self.injector.set_push(context, 0.0, 0.0, time=math.inf)
+            until, stop = self.singles[step - 1].t_start - 2 * self.period, None
+            initial = until <= 0.0
+        if initial:  # nothing to walk before the push: the start itself
+            saved = (context.Clone(), False)
+        else:
+            monitor = self._monitor(until, stop)
+            self.simulator.Initialize()
+            self.simulator.AdvanceTo(until)
+            if monitor.fall is not None:
+                raise RuntimeError(f"the unpushed walk fell before step {step}: {monitor.fall}")
+            if stop is not None and not monitor.stopped:
+                raise RuntimeError(f"the unpushed walk did not reach step {step} by {until} s")
+            saved = (context.Clone(), True)
+        self._checkpoints[step] = saved
+        return saved
+
+    def _judge(self, context, fall, spec: RunSpec) -> dict:
         own = self.injector.GetMyContextFromRoot(context)
         t_push = self.injector.start_time(own)
+        if np.isnan(t_push):
+            raise RuntimeError(
+                f"the push never started (phase {spec.phase} not reached on step {spec.step})"
+            )
         state = self.built.loggers["state"].FindLog(context)
         t, x = state.sample_times(), state.data()
-        after = t >= t_push if not np.isnan(t_push) else np.zeros(len(t), bool)
+        after = t >= t_push
         peak = {"peak_hip_velocity_deviation": math.nan, "peak_torso_angle": math.nan}
         if after.any():
             vx = x[self._vx]
@@ -307,13 +457,17 @@ class SweepRunner:
                 angle = self.fall_torso_angle
                 fall = {"time": float(t[tipped[0]]), "reason": f"torso pitch beyond {angle} rad"}
         momentum = math.nan
-        if "angular_momentum" in self.built.loggers and after.any():
-            k = self.built.loggers["angular_momentum"].FindLog(context).data()[0]
-            momentum = float(np.max(np.abs(k[after[: len(k)]])))
+        if "centroidal_momentum" in self.built.loggers and after.any():
+            log = self.built.loggers["centroidal_momentum"].FindLog(context)
+            k, k_after = log.data()[0], log.sample_times() >= t_push
+            momentum = float(np.max(np.abs(k[k_after])))
         t_stop = fall["time"] if fall else context.get_time()
         diagnostics = self.built.loggers["diagnostics"].FindLog(context).data()
         failures = diagnostics[DIAGNOSTICS.index("num_failures")]
-        steps = sum(1 for p in self.singles if t_push < p.t_end <= t_stop)
+        if self.schedule is not None:
+            steps = sum(1 for p in self.singles if t_push < p.t_end <= t_stop)
+        else:  # touchdowns since the pushed step began, up to the end (or the fall's end)
+            steps = self.steps_counted(context) - spec.step
         return {
             "push_time": float(t_push),
             "survived": 0 if fall else 1,
@@ -325,6 +479,29 @@ class SweepRunner:
             "qp_failures": int(failures[-1]) if len(failures) else 0,
             "sim_time": float(context.get_time()),
         }
+
+
+# A human-inspired step takes 0.55 s (models/gaits/amber3_human.yaml); a walk that takes longer
+# than this per step has stopped stepping (its run ends at this limit).
+MAX_STEP_TIME = 2.0  # [s]
+
+
+class _StopMonitor:
+    """The simulation's fall rule (run._Monitor), and a rule that ends the run (or None)."""
+
+    def __init__(self, fall_monitor, stop):
+        self._fall, self._stop, self.stopped = fall_monitor, stop, False
+
+    @property
+    def fall(self) -> dict | None:
+        return self._fall.fall
+
+    def __call__(self, root_context) -> EventStatus:
+        status = self._fall(root_context)
+        if self.fall is None and self._stop is not None and self._stop(root_context):
+            self.stopped = True
+            return EventStatus.ReachedTermination(self._fall.built.diagram, "the run's end")
+        return status
 
 
 # ---- the results file --------------------------------------------------------------------------

@@ -1,11 +1,12 @@
 """Runs a sweep's pending runs, on Ray actors or in a plain loop, appending rows as they arrive.
 
-Each Ray actor (`_RayRunner`) holds one `SweepRunner` per base scenario, built the first time
-it runs that controller and reused for all its later runs (pydrake diagrams do not pickle: only
-the run's floats and its row cross processes). Every actor has at most one run in flight, so
-a free worker always takes the next run; rows are written in the order they finish (the key
-identifies each). Without an address, Ray starts locally with `workers` CPUs; with one, it
-joins that cluster (`ray start --head`, README "Push-robustness maps").
+Each Ray actor (`_Runners`) holds one `SweepRunner` per base scenario, built the first time
+it runs that controller and reused for all its later runs (and its checkpoints: the unpushed
+walk up to each pushed step, simulated once per actor, controller and step). pydrake diagrams
+do not pickle: only the run's floats and its row cross processes. Every actor has at most one
+run in flight, so a free worker always takes the next run; rows are written in the order they
+finish (the key identifies each). Without an address, Ray starts locally with `workers` CPUs;
+with one, it joins that cluster (`ray start --head`, README "Push-robustness maps").
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from drake_biped.analysis.sweep import (
     Sweep,
     SweepRunner,
     controller_of,
+    own_settings,
     pending_runs,
 )
 
@@ -36,10 +38,9 @@ class _Runners:
             c = controller_of(self.sweep, spec.controller)
             scenario = Path(c.scenario)
             path = scenario if scenario.is_absolute() else self.root / scenario
-            sweep = self.sweep
-            runner = SweepRunner(
-                path, c.phase, sweep.steps_after_push, sweep.settle_time, sweep.fall_torso_angle
-            )
+            _, _, steps_after_push, settle_time = own_settings(self.sweep, c)
+            torso = self.sweep.fall_torso_angle
+            runner = SweepRunner(path, c.phase, steps_after_push, settle_time, torso)
             self.runners[spec.controller] = runner
         return runner.run(spec)
 

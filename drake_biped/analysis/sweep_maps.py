@@ -16,26 +16,39 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from drake_biped.analysis.sweep import Grid, Sweep, sweep_runs  # noqa: E402
+from drake_biped.analysis.sweep import (  # noqa: E402
+    Grid,
+    Rho,
+    Sweep,
+    controller_of,
+    own_settings,
+    sweep_runs,
+)
+
+PHASE_LABELS = {
+    False: "phase (fraction of the pushed step's single support)",
+    True: "phase rho at the push [s] (time into the pushed step, eq. 50)",
+}
 
 
-def _axis(sweep: Sweep, values: np.ndarray, grid_values, bins: int) -> np.ndarray:
+def _axis(samples, values: np.ndarray, grid_values, bins: int) -> np.ndarray:
     """Bin centres: the grid's values, or equal bins over the sampled range."""
-    if isinstance(sweep.samples, Grid):
+    if isinstance(samples, Grid):
         return np.array(sorted(set(float(v) for v in grid_values)))
     lo, hi = float(values.min()), float(values.max())
     edges = np.linspace(lo, hi, bins + 1)
     return 0.5 * (edges[:-1] + edges[1:])
 
 
-def survival_grid(sweep: Sweep, rows: list[dict], bins: int = 8):
-    """(impulses, phases, survival fraction [impulse, phase] (NaN: no run), runs [i, p])."""
+def survival_grid(samples, rows: list[dict], bins: int = 8):
+    """(impulses, phases, survival fraction [impulse, phase] (NaN: no run), runs [i, p]) of one
+    controller's rows on its samples (a Grid or RandomSamples)."""
     imp = np.array([float(r["impulse"]) for r in rows])
     ph = np.array([float(r["phase"]) for r in rows])
     ok = np.array([float(r["survived"]) for r in rows])
-    s = sweep.samples
-    impulses = _axis(sweep, imp, getattr(s, "impulses", ()), bins)
-    phases = _axis(sweep, ph, getattr(s, "phases", ()), bins)
+    s = samples
+    impulses = _axis(s, imp, getattr(s, "impulses", ()), bins)
+    phases = _axis(s, ph, getattr(s, "phases", ()), bins)
     i = np.abs(imp[:, None] - impulses[None, :]).argmin(axis=1)
     p = np.abs(ph[:, None] - phases[None, :]).argmin(axis=1)
     total = np.zeros((len(impulses), len(phases)))
@@ -88,9 +101,14 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
         "impulse | at phase |",
         "|---|---|---|---|---|---|---|",
     ]
-    fig_all, ax_all = plt.subplots(figsize=(6, 4))
+    kinds = sorted({isinstance(c.phase, Rho) for c in sweep.controllers})
+    fig_all, axes = plt.subplots(1, len(kinds), figsize=(6 * len(kinds), 4), squeeze=False)
+    panels = dict(zip(kinds, axes[0], strict=True))  # one panel per phase kind
     for (controller, direction), group in sorted(groups.items()):
-        impulses, phases, survival, total = survival_grid(sweep, group)
+        c = controller_of(sweep, controller)
+        by_rho = isinstance(c.phase, Rho)
+        samples = own_settings(sweep, c)[0]
+        impulses, phases, survival, total = survival_grid(samples, group)
         edge = boundary(impulses, survival)
         fig, ax = plt.subplots(figsize=(6, 4))
         i_edges, p_edges = _edges(impulses), _edges(phases)
@@ -98,14 +116,16 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
         image = ax.pcolormesh(p_edges, i_edges, survival, vmin=0, vmax=1, cmap="RdYlGn")
         fig.colorbar(image, ax=ax, label="survived (fraction of runs)")
         ax.plot(phases, edge, "k-o", label="largest survivable impulse")
-        _mark_chapter(ax, chapter, extent)
-        ax.set_xlabel("phase (fraction of the pushed step's single support)")
+        if c.mark_chapter_push:
+            _mark_chapter(ax, chapter, extent)
+        ax.set_xlabel(PHASE_LABELS[by_rho])
         ax.set_ylabel("push impulse [N s]")
         ax.set_title(f"{controller}, {direction} pushes ({int(total.sum())} runs)")
         ax.legend(loc="upper right", fontsize=8)
         fig.tight_layout()
         fig.savefig(out_dir / f"map_{controller}_{direction}.png", dpi=110)
         plt.close(fig)
+        ax_all = panels[by_rho]
         n = len(ax_all.lines)  # offset styles: equal boundaries stay visible
         style = "-" if direction == "forward" else "--"
         ax_all.plot(
@@ -130,10 +150,15 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
             f"| {controller} | {direction} | {len(group)} | {int(ok.sum())} | "
             f"{area:.2f} | {smallest} | {where} |"
         )
-    ax_all.set_xlabel("phase (fraction of the pushed step's single support)")
-    ax_all.set_ylabel("largest survivable impulse [N s]")
-    ax_all.set_title("boundaries of all controllers")
-    ax_all.legend(fontsize=8)
+    for by_rho, ax_all in panels.items():
+        if by_rho and any(c.mark_chapter_push for c in sweep.controllers):
+            ax_all.plot(chapter.phase, chapter.impulse, "b*", ms=14, label="the chapter's push")
+        ax_all.set_xlabel(PHASE_LABELS[by_rho])
+        ax_all.set_ylabel("largest survivable impulse [N s]")
+        kind = "human-inspired controllers" if by_rho else "ZMP walkers"
+        ax_all.set_title(f"boundaries: {kind}")
+        if ax_all.lines:
+            ax_all.legend(fontsize=8)
     fig_all.tight_layout()
     fig_all.savefig(out_dir / "boundaries.png", dpi=110)
     plt.close(fig_all)
