@@ -215,13 +215,12 @@ class HumanWalkingTask(Task):
     def desired_momentum(self, snap, stance: str, phase: Phase) -> MomentumTarget:
         """R and R_dot = dR/dtau tau_dot at the phase (held past the step time), with the
         measured momentum."""
-        T = self.gait.step_time
-        s = min(max(phase.tau, 0.0), T) / T * (IDEAL_SAMPLES - 1)
-        i = min(int(s), IDEAL_SAMPLES - 2)
+        i, w = self._table_point(phase.tau)
         R_table, dR_table = self._R[stance]
-        R = R_table[i] + (s - i) * (R_table[i + 1] - R_table[i])
-        dR = dR_table[i] + (s - i) * (dR_table[i + 1] - dR_table[i])
-        R_dot = dR * float(phase.J @ snap.v) if 0.0 <= phase.tau <= T else 0.0
+        R = R_table[i] + w * (R_table[i + 1] - R_table[i])
+        dR = dR_table[i] + w * (dR_table[i + 1] - dR_table[i])
+        in_step = 0.0 <= phase.tau <= self.gait.step_time
+        R_dot = dR * float(phase.J @ snap.v) if in_step else 0.0
         return MomentumTarget(float(R), R_dot, self.momentum.evaluate(snap))
 
     def stack(self, snap, stance: str, phase: Phase):
@@ -243,14 +242,19 @@ class HumanWalkingTask(Task):
     def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
         return self.qp.solve(tick.snap, plan.problem, warm)
 
+    def _table_point(self, tau: float) -> tuple[int, float]:
+        """The ideal tables' interval i and weight w in [0, 1] at tau (clipped to the step)."""
+        s = min(max(tau, 0.0), self.gait.step_time) / self._ideal_tau[-1] * (IDEAL_SAMPLES - 1)
+        i = min(int(s), IDEAL_SAMPLES - 2)
+        return i, s - i
+
     def ideal_state(self, snap, stance: str, tau: float) -> np.ndarray:
         """The surface state at tau (clipped to the step) with the hip at v_hip and the stance
         sole at its x: outputs.surface_state, interpolated linearly between IDEAL_SAMPLES
         phases (within ~1e-5 of it)."""
-        s = min(max(tau, 0.0), self.gait.step_time) / self._ideal_tau[-1] * (IDEAL_SAMPLES - 1)
-        i = min(int(s), IDEAL_SAMPLES - 2)
+        i, w = self._table_point(tau)
         table = self._ideal[stance]
-        x = table[i] + (s - i) * (table[i + 1] - table[i])
+        x = table[i] + w * (table[i + 1] - table[i])
         x[self.robot.indices.base_x] += snap.soles[stance].pose[0]
         return x
 
