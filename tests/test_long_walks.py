@@ -59,10 +59,16 @@ def test_the_study_measures_memory_steps_and_the_record(tmp_path, capsys):
     study = _study()
     assert study.rss_mib() > 10  # this process's resident memory [MiB]
     assert study.main([str(scenario), "--output", str(tmp_path / "out")]) == 0
-    row = capsys.readouterr().out.strip().splitlines()[-1].split("|")[1:-1]
-    assert row[0].strip() == str(scenario) and row[1].strip() == "0" and row[2].strip() == "False"
-    assert (tmp_path / "out" / "short_stand" / "rss.csv").read_text().startswith("wall_s,rss_mib")
-    assert (tmp_path / "out" / "short_stand" / "com.png").is_file()  # the figures were drawn
+    row = capsys.readouterr().out.strip().splitlines()[-1]
+    cells = [c.strip() for c in row.split("|")[1:-1]]
+    assert cells[:5] == ["short_stand", "0", "False", "0", "0.2"]
+    assert all(c != "n/a" for c in cells)  # reload and figure times measured
+    out = tmp_path / "out" / "short_stand"
+    assert (out / "rss.csv").read_text().startswith("wall_s,rss_mib")
+    assert (out / "com.png").is_file()  # the figures were drawn
+    # The table is rebuilt from the saved record alone.
+    assert study.main([str(scenario), "--output", str(tmp_path / "out"), "--table-only"]) == 0
+    assert capsys.readouterr().out.strip().splitlines()[-1] == row
 
 
 def test_the_memory_sampler_samples_until_stopped():

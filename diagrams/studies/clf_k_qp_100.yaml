@@ -18,7 +18,12 @@ task: !HumanWalking
   zmp_margin: 0.01
   # V_k = (k - R)^2, V_k_dot <= -(gamma / epsilon) V_k + delta_2 (eqs. 55-56, 59): a smaller
   # epsilon asks for faster convergence; p_2 delta_2^2 in the cost (eq. 57; p_1 on the CWF
-  # outputs' delta_1 is controller.qp.relaxation_weight); nominal_clf_k_qp.yaml's gains
+  # outputs' delta_1 is controller.qp.relaxation_weight). Chosen by measurement
+  # (diagrams/studies/clf_k_nominal.py over diagrams/studies/clf_k_*.yaml, README "CLF-K-QP"):
+  # epsilon 0.1 (10 /s) barely moves k from the plain CLF-QP's; 0.01 (100 /s) brings the
+  # momentum error to 37 % of it for 1.2 mrad more torso error; 0.003 to 20 % for 1.6 mrad,
+  # asking more of the QP. With p_2 = 1 the row is relaxed (delta_2 up to 4.8 (N m s)^2/s, the
+  # momentum error at 79 %); with p_2 = 1e6 delta_2 stays below 0.001.
   angular_momentum:
     gamma: 1.0
     epsilon: 0.01

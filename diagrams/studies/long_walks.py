@@ -4,21 +4,28 @@ record size and how long the record takes to reload and to plot).
 
     nice -n 10 python diagrams/studies/long_walks.py diagrams/studies/zmp_walking_100.yaml \
         diagrams/studies/unified_qp_100.yaml diagrams/studies/human_walking_100.yaml \
-        [--output results/long_walks]
+        diagrams/studies/clf_k_qp_100.yaml [--output results/long_walks] [--table-only]
 
 Memory is the resident set size (VmRSS of /proc/self/status) sampled every second of wall
-time by a thread while the simulation runs (all samples in <output>/<name>/rss.csv): "first"
-is the first sample after 10 % of the run, "last" the last one. The loggers (VectorLogSink)
-keep every tick in memory, so RSS must grow by about the log's own size and no more:
-"growth - log" is last - first minus what the log grew by between those samples (estimated
-from the final log's bytes per simulated second); near 0 means no leak. Steps are the
-measured ones (landed footsteps for a ZMP walk, touchdowns for the human-inspired walk).
+time by a thread from just before the diagram is built (all samples in
+<output>/<name>/rss.csv). The loggers (VectorLogSink) keep every tick in memory, so RSS must
+grow by about the log's own size and no more. The window is the simulation's, from 10 % of its
+wall time to its end (the sample at the simulation's wall time, before the log is copied out):
+"RSS growth" is the change over that window, "log growth" the log's bytes written in it (the
+final log's size x the window's share of the simulation's wall time: the log grows at a steady
+rate), "excess" their difference (near 0 or below: no leak). Steps are the measured ones
+(landed footsteps for a ZMP walk, touchdowns for the human-inspired walks). --table-only
+prints the rows of the runs already in --output (with --time-record, re-timing their reload
+and figures).
 """
 
+import json
 import sys
 import threading
 import time
 from pathlib import Path
+
+import numpy as np
 
 from drake_biped import cli
 from drake_biped.analysis import figures
@@ -68,52 +75,84 @@ def log_bytes(log) -> int:
     return sum(a.nbytes for a in arrays) + sum(a.nbytes for a in log.extra.values())
 
 
+HEADER = (
+    "| scenario | steps | fell | QP failures | simulated [s] | RSS at 10 % / end / peak [MiB] | "
+    "RSS growth / log growth / excess [MiB] | log.npz [MiB] | reload [s] | figures [s] |\n"
+    "|---|---|---|---|---|---|---|---|---|---|"
+)
+
+
+def table_row(out: Path) -> str:
+    """The markdown row of the run saved in `out` (summary.json, log.npz, rss.csv, timing.json)."""
+    summary = json.loads((out / "summary.json").read_text())
+    log = load_log(out / "log.npz")
+    samples = np.loadtxt(out / "rss.csv", delimiter=",", skiprows=1, ndmin=2)
+    wall = summary["wall_time_s"]
+    in_window = samples[(samples[:, 0] >= 0.1 * wall) & (samples[:, 0] <= wall)]
+    if len(in_window) == 0:  # a run shorter than the sampling period
+        in_window = samples[:1]
+    (t0, first), (t1, last) = in_window[0], in_window[-1]
+    log_growth = (t1 - t0) / wall * log_bytes(log) / 2**20
+    timing_file = out / "timing.json"
+    timing = json.loads(timing_file.read_text()) if timing_file.is_file() else {}
+    times = [f"{timing[k]:.1f}" if k in timing else "n/a" for k in ("reload_s", "figures_s")]
+    return (
+        f"| {summary['scenario']} | {measured_steps(summary, log)} | {summary['fell']} | "
+        f"{summary['qp_failures']} | {summary['sim_time_s']:.1f} | "
+        f"{first:.0f} / {last:.0f} / {samples[:, 1].max():.0f} | "
+        f"{last - first:.0f} / {log_growth:.0f} / {last - first - log_growth:+.0f} | "
+        f"{(out / 'log.npz').stat().st_size / 2**20:.1f} | {times[0]} | {times[1]} |"
+    )
+
+
+def run(path: Path, output: Path) -> Path:
+    scenario = load_scenario(path)
+    sampler = MemorySampler()
+    sampler.start()
+    simulation = simulate(scenario, progress=True)
+    sampler.stop()
+    out = output / scenario.name
+    save_record(scenario, simulation, out, save_figures=False)
+    samples = sampler.samples or [(0.0, rss_mib())]
+    (out / "rss.csv").write_text(
+        "wall_s,rss_mib\n" + "".join(f"{w:.1f},{m:.1f}\n" for w, m in samples)
+    )
+    del simulation
+    time_record(scenario, out)
+    return out
+
+
+def time_record(scenario, out: Path) -> None:
+    """How long the saved record takes to reload and to plot (figures.save_all), into
+    timing.json."""
+    start = time.perf_counter()
+    reloaded = load_log(out / "log.npz")
+    reload_s = time.perf_counter() - start
+    start = time.perf_counter()
+    figures.save_all(scenario, reloaded, out)
+    figures_s = time.perf_counter() - start
+    (out / "timing.json").write_text(json.dumps({"reload_s": reload_s, "figures_s": figures_s}))
+
+
 def main(argv=None) -> int:
     parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenarios", nargs="+", type=cli.existing_file)
     parser.add_argument("--output", type=Path, default=Path("results/long_walks"))
-    args = parser.parse_args(argv)
-    print(
-        "| scenario | steps | fell | QP failures | simulated [s] | RSS first / last / max "
-        "[MiB] | growth - log [MiB] | log in memory [MiB] | log.npz [MiB] | reload [s] | "
-        "figures [s] |"
+    parser.add_argument("--table-only", action="store_true", help="tabulate saved runs only")
+    parser.add_argument(
+        "--time-record", action="store_true", help="with --table-only: re-time reload and figures"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    args = parser.parse_args(argv)
+    print(HEADER)
     for path in args.scenarios:
-        scenario = load_scenario(path)
-        sampler = MemorySampler()
-        sampler.start()
-        simulation = simulate(scenario, progress=True)
-        sampler.stop()
-        out = args.output / scenario.name
-        summary = save_record(scenario, simulation, out, save_figures=False)
-        start = time.perf_counter()
-        reloaded = load_log(out / "log.npz")
-        reload_s = time.perf_counter() - start
-        start = time.perf_counter()
-        figures.save_all(scenario, reloaded, out)
-        figures_s = time.perf_counter() - start
-        samples = sampler.samples or [(0.0, rss_mib())]
-        (out / "rss.csv").write_text(
-            "wall_s,rss_mib\n" + "".join(f"{w:.1f},{m:.1f}\n" for w, m in samples)
-        )
-        total = samples[-1][0]
-        i_first = next(i for i, s in enumerate(samples) if s[0] >= 0.1 * total)
-        first, last = samples[i_first][1], samples[-1][1]
-        peak = max(m for _, m in samples)
-        in_memory = log_bytes(simulation.log) / 2**20
-        # The log grows linearly in simulated time; wall time is a proxy for it (the run's pace
-        # is steady): the share of the log written between the two samples.
-        share = (samples[-1][0] - samples[i_first][0]) / max(simulation.run["wall_time_s"], 1e-9)
-        growth_minus_log = (last - first) - share * in_memory
-        size = (out / "log.npz").stat().st_size / 2**20
-        print(
-            f"| {path} | {measured_steps(summary, reloaded)} | {summary['fell']} | "
-            f"{summary['qp_failures']} | {simulation.run['sim_time_s']:.1f} | "
-            f"{first:.0f} / {last:.0f} / {peak:.0f} | {growth_minus_log:+.0f} | "
-            f"{in_memory:.0f} | {size:.1f} | {reload_s:.1f} | {figures_s:.1f} |",
-            flush=True,
-        )
+        if args.table_only:
+            scenario = load_scenario(path)
+            out = args.output / scenario.name
+            if args.time_record:
+                time_record(scenario, out)
+        else:
+            out = run(path, args.output)
+        print(table_row(out), flush=True)
     return 0
 
 
