@@ -1,11 +1,14 @@
 """The fault table (issue 14): every fault of scenario.Faults on every walking controller.
 
     nice -n 10 python diagrams/studies/faults.py [--controllers zmp unified clf clf_k]
-        [--faults none torso_plus ...] [--output results/faults] [--table-only]
+        [--faults none torso_plus ...] [--zmp-steps 4] [--output results/faults]
+        [--table-only]
 
 One scenario per (controller, fault): the controller's base scenario (BASES) with its
-`faults:` block set to the fault's (FAULTS) and, for the human-inspired walks, a shorter
-duration; each is validated like a loaded file (scenario.validate) and run one after the
+`faults:` block set to the fault's (FAULTS), the ZMP walks cut to --zmp-steps steps (the
+scenario's own 10 with --zmp-steps 10; the schedule, and so the run, is the same up to the
+shorter walk's last 3 s, the MPC's horizon; 4 steps: 20 s) and the human-inspired walks to
+8 s (about 13 steps); each is validated like a loaded file (scenario.validate) and run one after the
 other. Each run's row goes to <output>/rows.jsonl as it finishes (a re-run skips the rows
 there: an interrupted study resumes) and the markdown table is printed at the end.
 
@@ -38,7 +41,8 @@ from drake_biped.tasks.human_walking import load_task_gait
 ROOT = Path(__file__).resolve().parents[2]
 DIAGRAMS = ROOT / "diagrams"
 
-# controller -> (label, base scenario, duration override [s] or None, the NaN tick's time [s])
+# controller -> (label, base scenario, the walk's duration [s] (None: a ZMP walk, its steps
+# cut), the NaN tick's time [s])
 BASES = {
     "zmp": ("ZMP, separate planner", DIAGRAMS / "zmp_walking.yaml", None, 5.0),
     "unified": ("ZMP, unified QP", DIAGRAMS / "unified_qp.yaml", None, 5.0),
@@ -61,18 +65,28 @@ FAULTS = {
 }
 
 
-def fault_scenario(controller: str, fault: str):
+def shortened(scenario, zmp_steps: int):
+    """A ZMP walk of `zmp_steps` steps: the same schedule, as long after its end as the
+    scenario's own."""
+    gait = scenario.task.gait
+    duration = scenario.duration - (gait.num_steps - zmp_steps) * (gait.t_ss + gait.t_ds)
+    gait = dataclasses.replace(gait, num_steps=zmp_steps)
+    return dataclasses.replace(
+        scenario, task=dataclasses.replace(scenario.task, gait=gait), duration=duration
+    )
+
+
+def fault_scenario(controller: str, fault: str, zmp_steps: int = 4):
     _, path, duration, nan_time = BASES[controller]
     base = load_scenario(path)
     options = dict(FAULTS[fault][1])
     if fault == NAN_ONCE:
         options["nan_times"] = [nan_time]
-    scenario = dataclasses.replace(
-        base,
-        name=f"{base.name}_{fault}",
-        faults=Faults(**options),
-        duration=base.duration if duration is None else duration,
-    )
+    if duration is None:  # a ZMP walk
+        base = shortened(base, zmp_steps)
+    else:
+        base = dataclasses.replace(base, duration=duration)
+    scenario = dataclasses.replace(base, name=f"{base.name}_{fault}", faults=Faults(**options))
     return validate(scenario, f"{path.name} + faults {options}")
 
 
@@ -92,8 +106,8 @@ def injected_count(scenario, log) -> int:
     return count
 
 
-def run_row(controller: str, fault: str) -> dict:
-    scenario = fault_scenario(controller, fault)
+def run_row(controller: str, fault: str, zmp_steps: int = 4) -> dict:
+    scenario = fault_scenario(controller, fault, zmp_steps)
     simulation = simulate(scenario, progress=False)
     log, run = simulation.log, simulation.run
     found, _ = judge(log, run_geometry(scenario))
@@ -141,6 +155,7 @@ def main(argv=None) -> int:
     parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--controllers", nargs="+", choices=list(BASES), default=list(BASES))
     parser.add_argument("--faults", nargs="+", choices=list(FAULTS), default=list(FAULTS))
+    parser.add_argument("--zmp-steps", type=int, default=4, help="steps of the ZMP walks")
     parser.add_argument("--output", type=Path, default=Path("results/faults"))
     parser.add_argument("--table-only", action="store_true", help="tabulate the saved rows")
     args = parser.parse_args(argv)
@@ -156,7 +171,7 @@ def main(argv=None) -> int:
             for fault in args.faults:
                 if (controller, fault) in saved:
                     continue
-                row = run_row(controller, fault)
+                row = run_row(controller, fault, args.zmp_steps)
                 saved[(controller, fault)] = row
                 with rows_file.open("a") as f:
                     f.write(json.dumps(row) + "\n")
