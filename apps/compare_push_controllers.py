@@ -40,7 +40,7 @@ def main(argv=None) -> int:
         scenarios[controller] = scenario
     report = compare_push_controllers(scenarios, args.output, args.reuse)
     print((args.output / "table2.md").read_text())
-    shown = ("checks", "claims", "saturation")
+    shown = ("checks", "claims", "saturation", "peaks")
     print(json.dumps({key: report[key] for key in shown}, indent=1))
     ok = all(c["survived_10_steps"] for c in report["checks"].values())
     return 0 if ok else 1

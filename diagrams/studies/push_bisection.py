@@ -52,6 +52,7 @@ def main(argv=None) -> int:
         name = scenario.name + ("" if args.tau is None else f"_tau{args.tau:g}")
         record = {
             "scenario": str(path),
+            "angular_momentum": repr(getattr(scenario.task, "angular_momentum", None)),
             "tau": trials.tau,
             "step": trials.step,
             "duration": d,

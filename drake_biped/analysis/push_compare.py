@@ -227,6 +227,20 @@ def saturation(
     }
 
 
+def peaks(signals: PushSignals, step: int, tau: float) -> dict:
+    """Over the pushed step from the push: the largest hip velocity [m/s], |torso error|
+    [rad] and |k - R| [N m s], and how long the pushed step lasted [s]."""
+    start, end = window(signals, step, tau, 0)
+    whole, _ = window(signals, step, tau, 0, from_push=False)
+    err = {n: np.abs(signals.actual[n] - signals.desired[n])[start:end] for n in QUANTITIES}
+    return {
+        "hip_velocity_max": float(signals.actual["hip_velocity"][start:end].max()),
+        "torso_error_max": float(err["torso"].max()),
+        "momentum_error_max": float(err["angular_momentum"].max()),
+        "step_duration": float(signals.t[min(end, len(signals.t) - 1)] - signals.t[whole]),
+    }
+
+
 def table_rows(results: dict, chapter=CHAPTER_TABLE2) -> list[dict]:
     """CSV rows: one per (reading, window, controller, case) with ours and the chapter's.
 
@@ -407,6 +421,11 @@ def compare_push_controllers(scenarios: dict, output: Path, reuse: bool = False)
         "checks": {run.controller: run_checks(run) for run in runs},
         "claims": {f"{r}/{w}": claims(results, r, w) for r in READINGS for w in WINDOWS},
         "saturation": saturated,
+        "peaks": {
+            f"{run.controller}/{case}": peaks(sig, run.step, run.tau)
+            for run in runs
+            for case, sig in run.signals.items()
+        },
         "results": [
             {"controller": c, "case": k, "reading": r, "window": w, **rms}
             for (c, k, r, w), rms in sorted(results.items())
