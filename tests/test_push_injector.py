@@ -195,3 +195,15 @@ def test_a_step_needs_the_step_input_and_set_push_can_change_it(plant):
     with pytest.raises(ValueError, match="takes no step="):
         timed = PushInjector(plant, 1.0, AtTime(time=1.0), duration=0.05, height=0.24)
         timed.set_push(timed.CreateDefaultContext(), 1.0, 0.05, time=1.0, step=1)
+
+
+def test_a_scenario_push_on_a_step_is_checked_when_it_loads():
+    from drake_biped.scenario import ScenarioError, load_scenario, load_scenario_string
+
+    scenario = load_scenario("diagrams/push_clf_qp.yaml")
+    assert (scenario.push.trigger.tau, scenario.push.trigger.step) == (0.21, 5)
+    walk = "task: !HumanWalking {}\nmodel: package://drake_biped/amber3_human.urdf\n"
+    with pytest.raises(ScenarioError, match="step must be >= 0"):
+        load_scenario_string(walk + "push: {force: 1.0, trigger: !AtPhase {tau: 0.2, step: -1}}")
+    with pytest.raises(ScenarioError, match="AtPhase needs a task with a phase"):
+        load_scenario_string("push: {force: 1.0, trigger: !AtPhase {tau: 0.2, step: 1}}")
