@@ -62,7 +62,16 @@ FAULTS = {
     "qp_fail": ("QP fails on 1 % of ticks", {"qp_failure_rate": 0.01}),
     NAN_ONCE: ("NaN in the measured state once", {}),
     "nan_rate": ("NaN in the measured state on 1 % of ticks", {"nan_rate": 0.01}),
+    # Smaller model errors (not in the default table: --faults torso_plus_1 ...), to find how
+    # much a controller tolerates.
+    "torso_plus_1": ("controller's torso mass +1 %", {"torso_mass_error": 0.01}),
+    "torso_minus_1": ("controller's torso mass -1 %", {"torso_mass_error": -0.01}),
+    "torso_plus_3": ("controller's torso mass +3 %", {"torso_mass_error": 0.03}),
+    "torso_minus_3": ("controller's torso mass -3 %", {"torso_mass_error": -0.03}),
+    "com_offset_1mm": ("controller's link COMs 1 mm forward", {"com_offset_x": 0.001}),
+    "com_offset_3mm": ("controller's link COMs 3 mm forward", {"com_offset_x": 0.003}),
 }
+DEFAULT_FAULTS = list(FAULTS)[: list(FAULTS).index("nan_rate") + 1]
 
 
 def shortened(scenario, zmp_steps: int):
@@ -154,7 +163,7 @@ def markdown(rows: list[dict]) -> str:
 def main(argv=None) -> int:
     parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--controllers", nargs="+", choices=list(BASES), default=list(BASES))
-    parser.add_argument("--faults", nargs="+", choices=list(FAULTS), default=list(FAULTS))
+    parser.add_argument("--faults", nargs="+", choices=list(FAULTS), default=DEFAULT_FAULTS)
     parser.add_argument("--zmp-steps", type=int, default=4, help="steps of the ZMP walks")
     parser.add_argument("--output", type=Path, default=Path("results/faults"))
     parser.add_argument("--table-only", action="store_true", help="tabulate the saved rows")
