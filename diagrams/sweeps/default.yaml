@@ -13,8 +13,11 @@
 # (eq. 50) in our tau, seconds into the step (diagrams/push_clf_qp.yaml: the chapter's rho =
 # 0.21 read as 0.21 s), the push on step 5 (after 5 touchdowns, the gait settled, as
 # push_clf_qp.yaml) and step 6; impulses up to 120 N s around the chapter's 35 N s (700 N x
-# 0.05 s at rho = 0.21, marked on their maps); a run ends at the touchdown 2 steps after the
-# pushed one's (about 1.1 s after the pushed step ends).
+# 0.05 s at rho = 0.21, marked on their maps); a run ends 0.3 s after the touchdown 2 steps
+# after the pushed one's (about 1.4 s after the pushed step ends; push_bisection's falls came
+# within 0.65 s of the push); a touchdown counts 0.2 s or more after the previous one, and a
+# walk without those 3 touchdowns within 6 s of the push has stalled (a fall), as in
+# diagrams/studies/push_bisection.py.
 name: default
 controllers:
   - name: zmp_separate
@@ -32,7 +35,7 @@ controllers:
       phases: [0.0, 0.05, 0.1, 0.15, 0.21, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]
     steps: [5, 6]
     steps_after_push: 2
-    settle_time: 0.0
+    settle_time: 0.3
     mark_chapter_push: true
   - name: clf_k_qp
     scenario: diagrams/nominal_clf_k_qp.yaml
@@ -43,7 +46,7 @@ controllers:
       phases: [0.0, 0.05, 0.1, 0.15, 0.21, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]
     steps: [5, 6]
     steps_after_push: 2
-    settle_time: 0.0
+    settle_time: 0.3
     mark_chapter_push: true
 samples: !Grid
   impulses: [0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.5, 9.0, 10.5, 12.0]

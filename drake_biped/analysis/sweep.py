@@ -5,14 +5,16 @@ scenario per controller and the pushes to try: a grid or random samples of impul
 duration [s] x phase, for each direction (forward +x, backward -x), step and controller. The
 phase is where in the pushed step the push starts: `!TimeInStep {}` (a fraction of the step's
 single support, for the ZMP walkers) or `!Rho {}` (the human-inspired phase variable rho, the
-push injector's phase trigger, eq. 50).
+push injector's phase trigger on the chosen step, eq. 50). A controller may have its own
+samples, steps and run end (`SweepController`).
 
 `SweepRunner` builds a base scenario's diagram and simulator once and then runs many pushes on
-it (reset the context, `PushInjector.set_push`, simulate): the same row for the same floats,
-whatever ran before on that runner (`tests/test_sweep.py`). A run ends at a fall or
-`steps_after_push` steps after the push. Its row (`ROW_FIELDS`) holds the inputs, survived,
-the fall's time and reason, steps walked after the push, peak deviations after the push, QP
-failures and wall time (the one column that is not deterministic).
+it, each from a checkpoint of the unpushed walk just before the pushed step (restore the
+context, `PushInjector.set_push`, simulate): the same row for the same floats, whatever ran
+before on that runner, as from t = 0 (`tests/test_sweep.py`). A run ends at a fall or
+`steps_after_push` steps after the push (`_RunMonitor`). Its row (`ROW_FIELDS`) holds the
+inputs, survived, the fall's time and reason, steps walked after the push, peak deviations
+after the push, QP failures and wall time (the one column that is not deterministic).
 
 Rows go to a CSV file, one line appended and flushed per run: a killed sweep loses at most the
 line being written (dropped on resume, `read_rows`), and a resumed sweep skips the keys already
@@ -358,10 +360,12 @@ class SweepRunner:
     def _simulate(self, spec: RunSpec) -> dict:
         self._check_step(spec.step)
         context = self.simulator.get_mutable_context()
-        initialized = False
+        initialized, last_rise = False, -np.inf
         if self.use_checkpoint:
             saved, initialized = self._checkpoint(spec.step)
             context.SetTimeStateAndParametersFrom(saved)
+            if initialized and self._count is not None:  # the count rose to the step here
+                last_rise = saved.get_time()
             self._clear_logs(context)
         else:
             self._start(context)
@@ -369,42 +373,24 @@ class SweepRunner:
             self.injector.set_push(
                 context, spec.force, spec.duration, tau=spec.phase, step=spec.step
             )
+            # Bounds a run only: the monitor ends it first (steps, a fall, a stall).
+            end = (spec.step + 2 + 2 * self.steps_after_push) * MAX_STEP_TIME + self.settle_time
         else:
             pushed = self.singles[spec.step - 1]
             t_push = pushed.t_start + spec.phase * pushed.duration
             self.injector.set_push(context, spec.force, spec.duration, time=t_push)
-        end, stop = self._end(spec.step)
-        monitor = self._monitor(end, stop)
+            later = self.singles[spec.step - 1 + self.steps_after_push :][:1]
+            end = (later[0] if later else self.singles[-1]).t_end + self.settle_time
+        monitor = _RunMonitor(self, end, spec.step, last_rise=last_rise)
         # A restored context has had its initialization events (the controller's first tick,
         # the planner's first plan): only the walk's start runs them.
         self.simulator.Initialize(InitializeParams(suppress_initialization_events=initialized))
         self.simulator.AdvanceTo(end)
-        return self._judge(context, monitor.fall, spec)
-
-    def _end(self, step: int):
-        """(the run's last time [s], a stop rule or None) for a push on `step`."""
-        if self.schedule is not None:
-            later = self.singles[step - 1 + self.steps_after_push :][:1]
-            return (later[0] if later else self.singles[-1]).t_end + self.settle_time, None
-        # A human-inspired walk ends `settle_time` after the touchdown that ends step
-        # step + steps_after_push; the time limit only bounds a walk that stopped stepping.
-        last = step + 1 + self.steps_after_push
-        reached = []
-
-        def stop(root_context) -> bool:
-            t = root_context.get_time()
-            if not reached and self.steps_counted(root_context) >= last:
-                reached.append(t)
-            return bool(reached) and t >= reached[0] + self.settle_time - 0.5 * self.period
-
-        return last * MAX_STEP_TIME + self.settle_time, stop
-
-    def _monitor(self, end: float, stop):
-        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
-
-        monitor = _StopMonitor(_Monitor(self.built, end, progress=False), stop)
-        self.simulator.set_monitor(monitor)
-        return monitor
+        if monitor.unpushed:
+            raise RuntimeError(
+                f"the push never started (phase {spec.phase} not reached on step {spec.step})"
+            )
+        return self._judge(context, monitor.fall, spec, monitor.touchdowns)
 
     def _checkpoint(self, step: int) -> tuple:
         """(a clone of the unpushed walk's context just before step `step`'s earliest push,
@@ -415,33 +401,29 @@ class SweepRunner:
         self._start(context)
         if self.by_rho:
             self.injector.set_push(context, 0.0, 0.0, tau=math.inf)
-            until, stop = step * MAX_STEP_TIME, lambda c: self.steps_counted(c) >= step
-            initial = step == 0
+            until, initial = step * MAX_STEP_TIME, step == 0
         else:
             self.injector.set_push(context, 0.0, 0.0, time=math.inf)
-            until, stop = self.singles[step - 1].t_start - 2 * self.period, None
+            until = self.singles[step - 1].t_start - 2 * self.period
             initial = until <= 0.0
-        if initial:  # nothing to walk before the push: the start itself
-            saved = (context.Clone(), False)
-        else:
-            monitor = self._monitor(until, stop)
+        if not initial:  # else nothing to walk before the push: the start itself
+            monitor = _RunMonitor(self, until, step, walk_to_step=self.by_rho)
             self.simulator.Initialize()
             self.simulator.AdvanceTo(until)
             if monitor.fall is not None:
                 raise RuntimeError(f"the unpushed walk fell before step {step}: {monitor.fall}")
-            if stop is not None and not monitor.stopped:
+            if self.by_rho and not monitor.reached:
                 raise RuntimeError(f"the unpushed walk did not reach step {step} by {until} s")
-            saved = (context.Clone(), True)
+        self._clear_logs(context)  # a run clears them anyway: a smaller clone
+        saved = (context.Clone(), not initial)
         self._checkpoints[step] = saved
         return saved
 
-    def _judge(self, context, fall, spec: RunSpec) -> dict:
+    def _judge(self, context, fall, spec: RunSpec, touchdowns: int) -> dict:
         own = self.injector.GetMyContextFromRoot(context)
         t_push = self.injector.start_time(own)
         if np.isnan(t_push):
-            raise RuntimeError(
-                f"the push never started (phase {spec.phase} not reached on step {spec.step})"
-            )
+            raise RuntimeError(f"the push never started (the run ended before step {spec.step})")
         state = self.built.loggers["state"].FindLog(context)
         t, x = state.sample_times(), state.data()
         after = t >= t_push
@@ -466,8 +448,8 @@ class SweepRunner:
         failures = diagnostics[DIAGNOSTICS.index("num_failures")]
         if self.schedule is not None:
             steps = sum(1 for p in self.singles if t_push < p.t_end <= t_stop)
-        else:  # touchdowns since the pushed step began, up to the end (or the fall's end)
-            steps = self.steps_counted(context) - spec.step
+        else:  # touchdowns after the push (the first ends the pushed step)
+            steps = touchdowns
         return {
             "push_time": float(t_push),
             "survived": 0 if fall else 1,
@@ -481,26 +463,86 @@ class SweepRunner:
         }
 
 
-# A human-inspired step takes 0.55 s (models/gaits/amber3_human.yaml); a walk that takes longer
-# than this per step has stopped stepping (its run ends at this limit).
+# A human-inspired step takes 0.55 s (models/gaits/amber3_human.yaml): a pushed walk that has
+# not made its steps within this per step of the push has stalled (push_bisection's rule).
 MAX_STEP_TIME = 2.0  # [s]
+# A rise of the step count this soon after the previous one is no step: under a hard push the
+# touchdown detection can fire on consecutive ticks (analysis/push_bisection.py, the same rule).
+MIN_STEP_TIME = 0.2  # [s]
 
 
-class _StopMonitor:
-    """The simulation's fall rule (run._Monitor), and a rule that ends the run (or None)."""
+class _RunMonitor:
+    """Ends a run: a fall, or its end.
 
-    def __init__(self, fall_monitor, stop):
-        self._fall, self._stop, self.stopped = fall_monitor, stop, False
+    A fall is the simulation's rule (run._Monitor: hip below metrics.fall_hip_height, a contact
+    off the soles) or, after the push, a torso pitched beyond the runner's `fall_torso_angle`.
+    A walk that counts its steps (human-inspired) counts touchdowns after the push: a rise of
+    the task's step count at least MIN_STEP_TIME after the previous rise; the first ends the
+    pushed step. The run ends `settle_time` after touchdown 1 + steps_after_push; one that has
+    not got there within MAX_STEP_TIME per touchdown of the push has stalled (a fall); one
+    whose pushed step ended without the push (rho not reached) ends `unpushed`. With
+    `walk_to_step` (the checkpoint's unpushed walk) it ends where the count reaches `step`.
+    """
 
-    @property
-    def fall(self) -> dict | None:
-        return self._fall.fall
+    def __init__(
+        self,
+        runner: SweepRunner,
+        end: float,
+        step: int,
+        walk_to_step: bool = False,
+        last_rise: float = -np.inf,
+    ):
+        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
 
-    def __call__(self, root_context) -> EventStatus:
-        status = self._fall(root_context)
-        if self.fall is None and self._stop is not None and self._stop(root_context):
-            self.stopped = True
-            return EventStatus.ReachedTermination(self._fall.built.diagram, "the run's end")
+        self.runner, self.step, self.walk_to_step = runner, step, walk_to_step
+        self._falls = _Monitor(runner.built, end, progress=False)
+        self.fall: dict | None = None
+        self.reached = self.unpushed = False
+        self.touchdowns, self._needed = 0, 1 + runner.steps_after_push
+        self._count, self._last, self._done_at = None, last_rise, None
+        runner.simulator.set_monitor(self)
+
+    def _stop(self, reason: str) -> EventStatus:
+        return EventStatus.ReachedTermination(self.runner.built.diagram, reason)
+
+    def __call__(self, root) -> EventStatus:
+        status = self._falls(root)
+        if self._falls.fall is not None:
+            self.fall = self._falls.fall
+            return status
+        r, t = self.runner, root.get_time()
+        if self.walk_to_step:
+            self.reached = r.steps_counted(root) >= self.step
+            return self._stop("the checkpoint's step") if self.reached else status
+        start = r.injector.start_time(r.injector.GetMyContextFromRoot(root))
+        started = not np.isnan(start)
+        if started and t >= start:
+            pitch = r.built.plant.GetPositions(r.built.plant.GetMyContextFromRoot(root))[r._pitch]
+            if abs(pitch) > r.fall_torso_angle:
+                self.fall = {"time": t, "reason": f"torso pitch beyond {r.fall_torso_angle} rad"}
+                return self._stop(self.fall["reason"])
+        if r._count is None:
+            return status
+        count = r.steps_counted(root)
+        if self._count is None:  # the run's start (the checkpoint's rise: last_rise)
+            self._count = count
+        if count > self._count:
+            self._count = count
+            if started and t - self._last >= MIN_STEP_TIME:
+                self.touchdowns += 1
+            self._last = t
+        if not started and count > self.step:
+            self.unpushed = True
+            return self._stop("the pushed step ended without the push")
+        if self._done_at is None and self.touchdowns >= self._needed:
+            self._done_at = t
+        if self._done_at is not None:
+            if t >= self._done_at + r.settle_time - 0.5 * r.period:
+                return self._stop("the run's end")
+        elif started and t > start + MAX_STEP_TIME * self._needed:
+            limit = MAX_STEP_TIME * self._needed
+            self.fall = {"time": t, "reason": f"not {self._needed} steps within {limit} s"}
+            return self._stop(self.fall["reason"])
         return status
 
 
