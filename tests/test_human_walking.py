@@ -144,3 +144,14 @@ def test_the_walk_starts_on_the_orbit_in_the_diagram():
     np.testing.assert_array_equal(built.initial_positions, state[:nq])
     np.testing.assert_array_equal(built.initial_velocities, state[nq:])
     assert built.diagram.HasOutputPort("robot_state")
+
+
+def test_no_switch_right_after_a_touchdown_even_late_in_tau(setup):
+    # A robot pushed far over its new stance foot has a large tau at once: the stance must not
+    # flip back on the next tick while the old stance sole still carries load.
+    gait, controller = setup
+    state, _ = surface(controller, gait, 0.95)
+    soon = 0.4 * gait.step_time  # after the last touchdown (t = 0 in a fresh context)
+    _, after = tick(controller, state, swing_fz=TOUCHDOWN, t=soon)
+    assert controller.memory(after)["stance"] == LEGS.index("left")
+    assert controller.memory(after)["steps"] == 0

@@ -8,9 +8,10 @@ sole-ZMP rows, control/clf_qp.py), one supporting sole: the stance's.
 
 No reset map runs: the plant's contact does the impacts. The stance leg switches when the
 measured normal force on the swing sole (FootWrenchSensor) exceeds `contact_force` after
-`early_fraction` of the gait's step time; tau then restarts from the new stance ankle (it is
-a function of the state and the stance leg). Past the step time the targets hold their guard
-values (a late touchdown waits with the swing foot where the gait lands it).
+`early_fraction` of the gait's step time (in tau and in time since the last touchdown); tau
+then restarts from the new stance ankle (it is a function of the state and the stance leg).
+Past the step time the targets hold their guard values (a late touchdown waits with the swing
+foot where the gait lands it).
 
 CLF-K-QP (eqs. 55-61): with `angular_momentum` set, the same QP gets one more CLF block,
 control/angular_momentum.AngularMomentumClf, that drives the centroidal angular momentum k
@@ -188,9 +189,12 @@ class HumanWalkingTask(Task):
         return LEGS[int(self.mem(tick, "stance"))]
 
     def touchdown(self, tick: Tick, stance: str, tau: float) -> bool:
-        """Whether the swing sole has landed: its measured Fz, late enough in the step."""
+        """Whether the swing sole has landed: its measured Fz, late enough in the step, both in
+        tau and in time since the last touchdown (a robot pushed far over its new stance foot
+        has a large tau at once: without the time guard the stance would flip every tick)."""
         wrench = tick.input("foot_wrench")
-        if wrench is None or tau < self.switching.early_fraction * self.gait.step_time:
+        early = self.switching.early_fraction * self.gait.step_time
+        if wrench is None or tau < early or tick.t - self.mem(tick, "touchdown_time") < early:
             return False
         swing = LEGS.index(other_leg(stance))
         return bool(wrench[3 * swing + 1] > self.switching.contact_force)
