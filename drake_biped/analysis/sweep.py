@@ -5,14 +5,16 @@ scenario per controller and the pushes to try: a grid or random samples of impul
 duration [s] x phase, for each direction (forward +x, backward -x), step and controller. The
 phase is where in the pushed step the push starts: `!TimeInStep {}` (a fraction of the step's
 single support, for the ZMP walkers) or `!Rho {}` (the human-inspired phase variable rho, the
-push injector's phase trigger, eq. 50).
+push injector's phase trigger on the chosen step, eq. 50). A controller may have its own
+samples, steps and run end (`SweepController`).
 
 `SweepRunner` builds a base scenario's diagram and simulator once and then runs many pushes on
-it (reset the context, `PushInjector.set_push`, simulate): the same row for the same floats,
-whatever ran before on that runner (`tests/test_sweep.py`). A run ends at a fall or
-`steps_after_push` steps after the push. Its row (`ROW_FIELDS`) holds the inputs, survived,
-the fall's time and reason, steps walked after the push, peak deviations after the push, QP
-failures and wall time (the one column that is not deterministic).
+it, each from a checkpoint of the unpushed walk just before the pushed step (restore the
+context, `PushInjector.set_push`, simulate): the same row for the same floats, whatever ran
+before on that runner, as from t = 0 (`tests/test_sweep.py`). A run ends at a fall or
+`steps_after_push` steps after the push (`_RunMonitor`). Its row (`ROW_FIELDS`) holds the
+inputs, survived, the fall's time and reason, steps walked after the push, peak deviations
+after the push, QP failures and wall time (the one column that is not deterministic).
 
 Rows go to a CSV file, one line appended and flushed per run: a killed sweep loses at most the
 line being written (dropped on resume, `read_rows`), and a resumed sweep skips the keys already
@@ -23,6 +25,7 @@ are small.
 
 import csv
 import dataclasses
+import itertools
 import math
 import os
 import time
@@ -31,7 +34,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load, yaml_load_typed
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, InitializeParams, Simulator
+from pydrake.systems.framework import EventStatus
 
 from drake_biped.cli import UserInputError, one_line
 from drake_biped.control.controller_io import DIAGNOSTICS
@@ -43,6 +47,7 @@ from drake_biped.scenario import (
     check_keys,
     load_scenario,
 )
+from drake_biped.tasks.registry import task_entry
 
 DIRECTIONS = {"forward": 1.0, "backward": -1.0}
 
@@ -56,13 +61,6 @@ class TimeInStep:
 @dataclasses.dataclass
 class Rho:
     """The phase is the task's phase variable (rho, eq. 50) at the push: a phase trigger."""
-
-
-@dataclasses.dataclass
-class SweepController:
-    name: str = ""  # names the rows and the maps
-    scenario: str = ""  # the base scenario file (relative to the repository or absolute)
-    phase: TimeInStep | Rho = dataclasses.field(default_factory=TimeInStep)
 
 
 @dataclasses.dataclass
@@ -82,6 +80,22 @@ class RandomSamples:
     impulse: list[float] = dataclasses.field(default_factory=lambda: [0.0, 10.0])  # [N s]
     duration: list[float] = dataclasses.field(default_factory=lambda: [0.05, 0.2])  # [s]
     phase: list[float] = dataclasses.field(default_factory=lambda: [0.0, 1.0])
+
+
+@dataclasses.dataclass
+class SweepController:
+    """A controller of the sweep. The pushes and the run's end default to the sweep's own;
+    a controller may have its own (a 79.8 kg human-scale robot takes larger impulses, at rho,
+    on a later step, with shorter steps than the 28 kg AMBER 3)."""
+
+    name: str = ""  # names the rows and the maps
+    scenario: str = ""  # the base scenario file (relative to the repository or absolute)
+    phase: TimeInStep | Rho = dataclasses.field(default_factory=TimeInStep)
+    samples: Grid | RandomSamples | None = None  # None: the sweep's
+    steps: list[int] = dataclasses.field(default_factory=list)  # empty: the sweep's
+    steps_after_push: int | None = None  # None: the sweep's
+    settle_time: float | None = None  # [s] None: the sweep's
+    mark_chapter_push: bool = False  # the chapter's push on this controller's maps
 
 
 @dataclasses.dataclass
@@ -157,31 +171,60 @@ class RunSpec:
         )
 
 
-def sweep_runs(sweep: Sweep) -> list[RunSpec]:
-    """Every run of the sweep, in a fixed order; the controllers alternate, so that a sweep
-    stopped early has rows of each."""
-    samples = sweep.samples
+def own_settings(sweep: Sweep, c: SweepController) -> tuple:
+    """(samples, steps, steps_after_push, settle_time) of controller `c`: its own, else the
+    sweep's."""
+    return (
+        c.samples if c.samples is not None else sweep.samples,
+        c.steps or sweep.steps,
+        c.steps_after_push if c.steps_after_push is not None else sweep.steps_after_push,
+        c.settle_time if c.settle_time is not None else sweep.settle_time,
+    )
+
+
+def _level(index: int, count: int) -> int:
+    """A grid value's refinement level: 0 every 4th value and the last, 1 every 2nd, 2 the
+    rest."""
+    if index % 4 == 0 or index == count - 1:
+        return 0
+    return 1 if index % 2 == 0 else 2
+
+
+def _draws(samples, seed: int) -> list[tuple]:
+    """(level, impulse, duration, phase) of every push of `samples`."""
     if isinstance(samples, RandomSamples):
-        rng = np.random.default_rng(sweep.seed)
-        draws = [
-            tuple(float(round(rng.uniform(*r), 6)) for r in (s.impulse, s.duration, s.phase))
-            for s in [samples]
-            for _ in range(samples.count)
+        rng = np.random.default_rng(seed)
+        s = samples
+        return [
+            (0, *(float(round(rng.uniform(*r), 6)) for r in (s.impulse, s.duration, s.phase)))
+            for _ in range(s.count)
         ]
-    else:
-        draws = [
-            (float(i), float(d), float(p))
-            for i in samples.impulses
-            for d in samples.durations
-            for p in samples.phases
-        ]
+    n_i, n_p = len(samples.impulses), len(samples.phases)
     return [
-        RunSpec(c.name, direction, step, impulse, duration, phase)
-        for direction in sweep.directions
-        for step in sweep.steps
-        for impulse, duration, phase in draws
-        for c in sweep.controllers
+        (max(_level(i, n_i), min(j, 1), _level(k, n_p)), float(imp), float(d), float(p))
+        for i, imp in enumerate(samples.impulses)
+        for j, d in enumerate(samples.durations)
+        for k, p in enumerate(samples.phases)
     ]
+
+
+def sweep_runs(sweep: Sweep) -> list[RunSpec]:
+    """Every run of the sweep, in a fixed order, coarse to fine: first a coarse grid (every
+    4th impulse and phase and the last ones, the first duration and pushed step, both
+    directions), then the grid halved, then the rest, so that a sweep stopped early has a
+    coarse map of the whole range; the controllers alternate, so that it has rows of each."""
+    ordered = []
+    for c in sweep.controllers:
+        samples, steps, _, _ = own_settings(sweep, c)
+        runs = [
+            (max(level, min(s, 1)), RunSpec(c.name, direction, step, impulse, duration, phase))
+            for s, step in enumerate(steps)
+            for level, impulse, duration, phase in _draws(samples, sweep.seed)
+            for direction in sweep.directions
+        ]
+        runs.sort(key=lambda run: run[0])  # stable: the order above within a level
+        ordered.append([spec for _, spec in runs])
+    return [spec for group in itertools.zip_longest(*ordered) for spec in group if spec is not None]
 
 
 # ---- one run -----------------------------------------------------------------------------------
@@ -212,12 +255,23 @@ ROW_FIELDS = (
 class SweepRunner:
     """A base scenario's diagram and simulator, built once, for many pushed runs.
 
+    Runs are deterministic, so every run that pushes step N walks the same unpushed walk up to
+    its push: with `checkpoint` (the default) the runner simulates that walk once per step,
+    up to just before the step's earliest push (a ZMP walker: 2 ticks before the pushed single
+    support starts; a human-inspired walker: the touchdown that starts step N, where rho is 0),
+    keeps a clone of the whole context (the plant's, the controller's and the injector's
+    state and parameters) and starts each run from it: restore, `PushInjector.set_push`,
+    simulate the push and what follows. The row is the same as the run's from t = 0
+    (`tests/test_sweep.py`), bit for bit but the wall time.
+
     Args:
         scenario_path: the base scenario (a walking task; its own push is replaced).
         phase: TimeInStep (the push at a time) or Rho (at a phase of the task).
-        steps_after_push, settle_time: a run that does not fall ends at the end of the single
-            support `steps_after_push` steps after the pushed one, plus `settle_time` [s].
+        steps_after_push, settle_time: a run that does not fall ends at the end of the step
+            `steps_after_push` steps after the pushed one (a ZMP walker: of its single support;
+            a human-inspired walker: at its touchdown), plus `settle_time` [s].
         fall_torso_angle: a torso pitch beyond this [rad] after the push counts as a fall.
+        checkpoint: start each run from the step's checkpoint (False: from t = 0).
     """
 
     def __init__(
@@ -227,29 +281,45 @@ class SweepRunner:
         steps_after_push: int,
         settle_time: float = 0.0,
         fall_torso_angle: float = np.inf,
+        checkpoint: bool = True,
     ):
         from drake_biped.diagram import build_diagram  # pydrake systems: built where they run
 
         scenario = load_scenario(scenario_path)
         self.by_rho = isinstance(phase, Rho)
-        trigger = AtPhase(tau=1.0) if self.by_rho else AtTime(time=1.0)
-        # A placeholder push, so that the diagram has its injector; each run sets its own.
+        # A placeholder push that never starts, so that the diagram has its injector; each run
+        # sets its own.
+        trigger = AtPhase(tau=math.inf) if self.by_rho else AtTime(time=math.inf)
         push = PushConfig(force=1.0, trigger=trigger, duration=0.0, height=scenario.push.height)
         self.scenario = dataclasses.replace(scenario, push=push)
         self.steps_after_push, self.settle_time = steps_after_push, settle_time
         self.fall_torso_angle = fall_torso_angle
+        self.use_checkpoint = checkpoint
         self.built = build_diagram(self.scenario)
         self.injector = self.built.diagram.GetSubsystemByName("push_injector")
         self.simulator = Simulator(self.built.diagram)
         ApplySimulatorConfig(self.scenario.simulator_config, self.simulator)
+        self.period = self.scenario.controller.period
         self.schedule = self.built.schedule
-        if self.schedule is None:
+        entry = task_entry(self.scenario.task)
+        # The step count of a task that counts its steps (human-inspired walking).
+        self._count = None
+        if entry.step_output is not None:
+            port, index = entry.step_output
+            self._count = (self.built.controller.GetOutputPort(port), index)
+        if self.schedule is None and self._count is None:
             raise ValueError(f"{scenario_path}: a sweep needs a walking task")
-        self.singles = [p for p in self.schedule.phases if p.kind == "single"]
+        if self.by_rho != (self.schedule is None):
+            kind = "!Rho {}" if self.schedule is None else "!TimeInStep {}"
+            raise ValueError(f"{scenario_path}: this task's pushes take phase: {kind}")
+        self.singles = (
+            [p for p in self.schedule.phases if p.kind == "single"] if self.schedule else []
+        )
         nq = self.built.plant.num_positions()
         names = self.built.plant.GetPositionNames(add_model_instance_prefix=False)
         self._vx = nq + names.index("base_x")
         self._pitch = names.index("base_qz")
+        self._checkpoints: dict[int, tuple] = {}  # step -> (context clone, initialized)
 
     def run(self, spec: RunSpec) -> dict:
         """The row of one pushed walk; a run that raises gives a row with its error."""
@@ -264,37 +334,99 @@ class SweepRunner:
         row["wall_time"] = time.perf_counter() - wall
         return row
 
-    def _simulate(self, spec: RunSpec) -> dict:
-        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
+    def steps_counted(self, root_context) -> int:
+        """The task's step count (touchdowns since the start) in `root_context`."""
+        port, index = self._count
+        own = self.built.controller.GetMyContextFromRoot(root_context)
+        return int(round(port.Eval(own)[index]))
 
-        if not 1 <= spec.step <= len(self.singles):
-            raise ValueError(f"step {spec.step} is not one of the walk's 1..{len(self.singles)}")
-        pushed = self.singles[spec.step - 1]
-        later = self.singles[spec.step - 1 + self.steps_after_push :][:1]
-        end = (later[0] if later else self.singles[-1]).t_end + self.settle_time
-        context = self.simulator.get_mutable_context()
+    def _check_step(self, step: int) -> None:
+        if self.schedule is not None and not 1 <= step <= len(self.singles):
+            raise ValueError(f"step {step} is not one of the walk's 1..{len(self.singles)}")
+        if self.schedule is None and not step >= 0:
+            raise ValueError(f"step {step} is not a step count (>= 0)")
+
+    def _start(self, context) -> None:
+        """The walk's initial state at t = 0, logs empty, no push."""
         self.built.diagram.SetDefaultContext(context)
         context.SetTime(0.0)
         self.built.set_initial_state(context)
+        self._clear_logs(context)
+
+    def _clear_logs(self, context) -> None:
         for logger in self.built.loggers.values():
             logger.FindMutableLog(context).Clear()
-        if self.by_rho:
-            self.injector.set_push(context, spec.force, spec.duration, tau=spec.phase)
+
+    def _simulate(self, spec: RunSpec) -> dict:
+        self._check_step(spec.step)
+        context = self.simulator.get_mutable_context()
+        initialized, last_rise = False, -np.inf
+        if self.use_checkpoint:
+            saved, initialized = self._checkpoint(spec.step)
+            context.SetTimeStateAndParametersFrom(saved)
+            if initialized and self._count is not None:  # the count rose to the step here
+                last_rise = saved.get_time()
+            self._clear_logs(context)
         else:
+            self._start(context)
+        if self.by_rho:
+            self.injector.set_push(
+                context, spec.force, spec.duration, tau=spec.phase, step=spec.step
+            )
+            # Bounds a run only: the monitor ends it first (steps, a fall, a stall).
+            end = (spec.step + 2 + 2 * self.steps_after_push) * MAX_STEP_TIME + self.settle_time
+        else:
+            pushed = self.singles[spec.step - 1]
             t_push = pushed.t_start + spec.phase * pushed.duration
             self.injector.set_push(context, spec.force, spec.duration, time=t_push)
-        monitor = _Monitor(self.built, end, progress=False)
-        self.simulator.set_monitor(monitor)
-        self.simulator.Initialize()
+            later = self.singles[spec.step - 1 + self.steps_after_push :][:1]
+            end = (later[0] if later else self.singles[-1]).t_end + self.settle_time
+        monitor = _RunMonitor(self, end, spec.step, last_rise=last_rise)
+        # A restored context has had its initialization events (the controller's first tick,
+        # the planner's first plan): only the walk's start runs them.
+        self.simulator.Initialize(InitializeParams(suppress_initialization_events=initialized))
         self.simulator.AdvanceTo(end)
-        return self._judge(context, monitor.fall)
+        if monitor.unpushed:
+            raise RuntimeError(
+                f"the push never started (phase {spec.phase} not reached on step {spec.step})"
+            )
+        return self._judge(context, monitor.fall, spec, monitor.touchdowns)
 
-    def _judge(self, context, fall) -> dict:
+    def _checkpoint(self, step: int) -> tuple:
+        """(a clone of the unpushed walk's context just before step `step`'s earliest push,
+        whether it was initialized), simulated on the first run of that step."""
+        if step in self._checkpoints:
+            return self._checkpoints[step]
+        context = self.simulator.get_mutable_context()
+        self._start(context)
+        if self.by_rho:
+            self.injector.set_push(context, 0.0, 0.0, tau=math.inf)
+            until, initial = step * MAX_STEP_TIME, step == 0
+        else:
+            self.injector.set_push(context, 0.0, 0.0, time=math.inf)
+            until = self.singles[step - 1].t_start - 2 * self.period
+            initial = until <= 0.0
+        if not initial:  # else nothing to walk before the push: the start itself
+            monitor = _RunMonitor(self, until, step, walk_to_step=self.by_rho)
+            self.simulator.Initialize()
+            self.simulator.AdvanceTo(until)
+            if monitor.fall is not None:
+                raise RuntimeError(f"the unpushed walk fell before step {step}: {monitor.fall}")
+            if self.by_rho and not monitor.reached:
+                raise RuntimeError(f"the unpushed walk did not reach step {step} by {until} s")
+        self._clear_logs(context)  # a run clears them anyway: a smaller clone
+        saved = (context.Clone(), not initial)
+        self._checkpoints[step] = saved
+        return saved
+
+    def _judge(self, context, fall, spec: RunSpec, touchdowns: int) -> dict:
         own = self.injector.GetMyContextFromRoot(context)
         t_push = self.injector.start_time(own)
+        if np.isnan(t_push):
+            raise RuntimeError(f"the push never started (the run ended before step {spec.step})")
         state = self.built.loggers["state"].FindLog(context)
         t, x = state.sample_times(), state.data()
-        after = t >= t_push if not np.isnan(t_push) else np.zeros(len(t), bool)
+        after = t >= t_push
         peak = {"peak_hip_velocity_deviation": math.nan, "peak_torso_angle": math.nan}
         if after.any():
             vx = x[self._vx]
@@ -307,13 +439,17 @@ class SweepRunner:
                 angle = self.fall_torso_angle
                 fall = {"time": float(t[tipped[0]]), "reason": f"torso pitch beyond {angle} rad"}
         momentum = math.nan
-        if "angular_momentum" in self.built.loggers and after.any():
-            k = self.built.loggers["angular_momentum"].FindLog(context).data()[0]
-            momentum = float(np.max(np.abs(k[after[: len(k)]])))
+        if "centroidal_momentum" in self.built.loggers and after.any():
+            log = self.built.loggers["centroidal_momentum"].FindLog(context)
+            k, k_after = log.data()[0], log.sample_times() >= t_push
+            momentum = float(np.max(np.abs(k[k_after])))
         t_stop = fall["time"] if fall else context.get_time()
         diagnostics = self.built.loggers["diagnostics"].FindLog(context).data()
         failures = diagnostics[DIAGNOSTICS.index("num_failures")]
-        steps = sum(1 for p in self.singles if t_push < p.t_end <= t_stop)
+        if self.schedule is not None:
+            steps = sum(1 for p in self.singles if t_push < p.t_end <= t_stop)
+        else:  # touchdowns after the push (the first ends the pushed step)
+            steps = touchdowns
         return {
             "push_time": float(t_push),
             "survived": 0 if fall else 1,
@@ -325,6 +461,89 @@ class SweepRunner:
             "qp_failures": int(failures[-1]) if len(failures) else 0,
             "sim_time": float(context.get_time()),
         }
+
+
+# A human-inspired step takes 0.55 s (models/gaits/amber3_human.yaml): a pushed walk that has
+# not made its steps within this per step of the push has stalled (push_bisection's rule).
+MAX_STEP_TIME = 2.0  # [s]
+# A rise of the step count this soon after the previous one is no step: under a hard push the
+# touchdown detection can fire on consecutive ticks (analysis/push_bisection.py, the same rule).
+MIN_STEP_TIME = 0.2  # [s]
+
+
+class _RunMonitor:
+    """Ends a run: a fall, or its end.
+
+    A fall is the simulation's rule (run._Monitor: hip below metrics.fall_hip_height, a contact
+    off the soles) or, after the push, a torso pitched beyond the runner's `fall_torso_angle`.
+    A walk that counts its steps (human-inspired) counts touchdowns after the push: a rise of
+    the task's step count at least MIN_STEP_TIME after the previous rise; the first ends the
+    pushed step. The run ends `settle_time` after touchdown 1 + steps_after_push; one that has
+    not got there within MAX_STEP_TIME per touchdown of the push has stalled (a fall); one
+    whose pushed step ended without the push (rho not reached) ends `unpushed`. With
+    `walk_to_step` (the checkpoint's unpushed walk) it ends where the count reaches `step`.
+    """
+
+    def __init__(
+        self,
+        runner: SweepRunner,
+        end: float,
+        step: int,
+        walk_to_step: bool = False,
+        last_rise: float = -np.inf,
+    ):
+        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
+
+        self.runner, self.step, self.walk_to_step = runner, step, walk_to_step
+        self._falls = _Monitor(runner.built, end, progress=False)
+        self.fall: dict | None = None
+        self.reached = self.unpushed = False
+        self.touchdowns, self._needed = 0, 1 + runner.steps_after_push
+        self._count, self._last, self._done_at = None, last_rise, None
+        runner.simulator.set_monitor(self)
+
+    def _stop(self, reason: str) -> EventStatus:
+        return EventStatus.ReachedTermination(self.runner.built.diagram, reason)
+
+    def __call__(self, root) -> EventStatus:
+        status = self._falls(root)
+        if self._falls.fall is not None:
+            self.fall = self._falls.fall
+            return status
+        r, t = self.runner, root.get_time()
+        if self.walk_to_step:
+            self.reached = r.steps_counted(root) >= self.step
+            return self._stop("the checkpoint's step") if self.reached else status
+        start = r.injector.start_time(r.injector.GetMyContextFromRoot(root))
+        started = not np.isnan(start)
+        if started and t >= start:
+            pitch = r.built.plant.GetPositions(r.built.plant.GetMyContextFromRoot(root))[r._pitch]
+            if abs(pitch) > r.fall_torso_angle:
+                self.fall = {"time": t, "reason": f"torso pitch beyond {r.fall_torso_angle} rad"}
+                return self._stop(self.fall["reason"])
+        if r._count is None:
+            return status
+        count = r.steps_counted(root)
+        if self._count is None:  # the run's start (the checkpoint's rise: last_rise)
+            self._count = count
+        if count > self._count:
+            self._count = count
+            if started and t - self._last >= MIN_STEP_TIME:
+                self.touchdowns += 1
+            self._last = t
+        if not started and count > self.step:
+            self.unpushed = True
+            return self._stop("the pushed step ended without the push")
+        if self._done_at is None and self.touchdowns >= self._needed:
+            self._done_at = t
+        if self._done_at is not None:
+            if t >= self._done_at + r.settle_time - 0.5 * r.period:
+                return self._stop("the run's end")
+        elif started and t > start + MAX_STEP_TIME * self._needed:
+            limit = MAX_STEP_TIME * self._needed
+            self.fall = {"time": t, "reason": f"not {self._needed} steps within {limit} s"}
+            return self._stop(self.fall["reason"])
+        return status
 
 
 # ---- the results file --------------------------------------------------------------------------

@@ -8,9 +8,10 @@ sole-ZMP rows, control/clf_qp.py), one supporting sole: the stance's.
 
 No reset map runs: the plant's contact does the impacts. The stance leg switches when the
 measured normal force on the swing sole (FootWrenchSensor) exceeds `contact_force` after
-`early_fraction` of the gait's step time; tau then restarts from the new stance ankle (it is
-a function of the state and the stance leg). Past the step time the targets hold their guard
-values (a late touchdown waits with the swing foot where the gait lands it).
+`early_fraction` of the gait's step time (in tau and in time since the last touchdown); tau
+then restarts from the new stance ankle (it is a function of the state and the stance leg).
+Past the step time the targets hold their guard values (a late touchdown waits with the swing
+foot where the gait lands it).
 
 CLF-K-QP (eqs. 55-61): with `angular_momentum` set, the same QP gets one more CLF block,
 control/angular_momentum.AngularMomentumClf, that drives the centroidal angular momentum k
@@ -188,9 +189,12 @@ class HumanWalkingTask(Task):
         return LEGS[int(self.mem(tick, "stance"))]
 
     def touchdown(self, tick: Tick, stance: str, tau: float) -> bool:
-        """Whether the swing sole has landed: its measured Fz, late enough in the step."""
+        """Whether the swing sole has landed: its measured Fz, late enough in the step, both in
+        tau and in time since the last touchdown (a robot pushed far over its new stance foot
+        has a large tau at once: without the time guard the stance would flip every tick)."""
         wrench = tick.input("foot_wrench")
-        if wrench is None or tau < self.switching.early_fraction * self.gait.step_time:
+        early = self.switching.early_fraction * self.gait.step_time
+        if wrench is None or tau < early or tick.t - self.mem(tick, "touchdown_time") < early:
             return False
         swing = LEGS.index(other_leg(stance))
         return bool(wrench[3 * swing + 1] > self.switching.contact_force)
@@ -215,13 +219,12 @@ class HumanWalkingTask(Task):
     def desired_momentum(self, snap, stance: str, phase: Phase) -> MomentumTarget:
         """R and R_dot = dR/dtau tau_dot at the phase (held past the step time), with the
         measured momentum."""
-        T = self.gait.step_time
-        s = min(max(phase.tau, 0.0), T) / T * (IDEAL_SAMPLES - 1)
-        i = min(int(s), IDEAL_SAMPLES - 2)
+        i, w = self._table_point(phase.tau)
         R_table, dR_table = self._R[stance]
-        R = R_table[i] + (s - i) * (R_table[i + 1] - R_table[i])
-        dR = dR_table[i] + (s - i) * (dR_table[i + 1] - dR_table[i])
-        R_dot = dR * float(phase.J @ snap.v) if 0.0 <= phase.tau <= T else 0.0
+        R = R_table[i] + w * (R_table[i + 1] - R_table[i])
+        dR = dR_table[i] + w * (dR_table[i + 1] - dR_table[i])
+        in_step = 0.0 <= phase.tau <= self.gait.step_time
+        R_dot = dR * float(phase.J @ snap.v) if in_step else 0.0
         return MomentumTarget(float(R), R_dot, self.momentum.evaluate(snap))
 
     def stack(self, snap, stance: str, phase: Phase):
@@ -243,14 +246,19 @@ class HumanWalkingTask(Task):
     def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
         return self.qp.solve(tick.snap, plan.problem, warm)
 
+    def _table_point(self, tau: float) -> tuple[int, float]:
+        """The ideal tables' interval i and weight w in [0, 1] at tau (clipped to the step)."""
+        s = min(max(tau, 0.0), self.gait.step_time) / self._ideal_tau[-1] * (IDEAL_SAMPLES - 1)
+        i = min(int(s), IDEAL_SAMPLES - 2)
+        return i, s - i
+
     def ideal_state(self, snap, stance: str, tau: float) -> np.ndarray:
         """The surface state at tau (clipped to the step) with the hip at v_hip and the stance
         sole at its x: outputs.surface_state, interpolated linearly between IDEAL_SAMPLES
         phases (within ~1e-5 of it)."""
-        s = min(max(tau, 0.0), self.gait.step_time) / self._ideal_tau[-1] * (IDEAL_SAMPLES - 1)
-        i = min(int(s), IDEAL_SAMPLES - 2)
+        i, w = self._table_point(tau)
         table = self._ideal[stance]
-        x = table[i] + (s - i) * (table[i + 1] - table[i])
+        x = table[i] + w * (table[i + 1] - table[i])
         x[self.robot.indices.base_x] += snap.soles[stance].pose[0]
         return x
 
