@@ -24,6 +24,7 @@ import dataclasses
 import numpy as np
 
 from drake_biped.control.robot_model import RobotModel, RobotSnapshot
+from drake_biped.model_params import LEGS
 
 
 @dataclasses.dataclass
@@ -73,6 +74,8 @@ def phase_error(y, J, Jdot_v, v, phase: Phase, target) -> tuple[float, float, np
 
 
 MAX_OUTPUTS = 12  # room for the outputs and the soles' rows (desired_joints.py)
+_SOLE_SIGNS = np.array([1.0, 1.0, -1.0])  # x, z, pitch (about -y: its rate is -wy)
+_SOLE_NAMES = {leg: tuple(f"{leg}_sole_{axis}" for axis in ("x", "z", "pitch")) for leg in LEGS}
 
 
 class OutputBuilder:
@@ -142,17 +145,20 @@ class OutputBuilder:
 
     def sole(self, leg: str, p, v, a) -> OutputBuilder:
         """The sole frame's x, z and pitch of `leg` with targets p, v, a (each [x, z, pitch]);
-        the pitch turns about -y, so its rate is -wy."""
+        the pitch turns about -y, so its rate is -wy. (The three `add`s of its outputs, as
+        one block.)"""
         sole = self._snap.soles[leg]
-        signs = (1.0, 1.0, -1.0)
-        for i, axis in enumerate(("x", "z", "pitch")):
-            self.add(
-                f"{leg}_sole_{axis}",
-                sole.pose[i],
-                signs[i] * sole.J[i],
-                signs[i] * sole.Jdot_v[i],
-                (p[i], v[i], a[i]),
-            )
+        names, d = self._names[1], 1
+        i = len(names)
+        rows = slice(i, i + 3)
+        names.extend(_SOLE_NAMES[leg])
+        self._y[d, rows] = sole.pose
+        self._y_d[d, rows] = p
+        np.subtract(sole.pose, p, out=self._e[d, rows])
+        self._rate[rows] = v
+        np.multiply(sole.J, _SOLE_SIGNS[:, None], out=self._J[d, rows])
+        np.multiply(sole.Jdot_v, _SOLE_SIGNS, out=self._bias[d, rows])
+        self._bias[d, rows] -= a
         return self
 
     def build(self) -> OutputStack:
