@@ -1,6 +1,7 @@
 """Push-robustness sweeps: the sweep file, the rows file, a killed sweep resumed, Ray."""
 
 import csv
+import dataclasses
 import math
 import os
 import signal
@@ -182,19 +183,21 @@ def _same_rows(a: dict, b: dict) -> bool:
 
 @pytest.mark.slow
 def test_a_run_from_the_checkpoint_gives_the_row_of_the_run_from_the_start():
-    """A ZMP walker's run restored from the unpushed walk's checkpoint (2 ticks before the
-    pushed single support) against the same run simulated from t = 0, and a second run from
-    the same checkpoint after another run (the runner reused)."""
+    """A ZMP walker's run restored from the unpushed walk's checkpoints (2 ticks before the
+    pushed single support, walked on to 2 ticks before an earlier push and on from there to
+    2 ticks before this one) against the same run simulated from t = 0; again after another
+    push from the same checkpoint (the runner reused)."""
     sweep = load_sweep(SMOKE)
     first, second = sweep_runs(sweep)[:2]
+    earlier = dataclasses.replace(first, phase=0.1)
     scenario = ROOT / "diagrams" / "zmp_walking.yaml"
     settings = (TimeInStep(), 0, sweep.settle_time, sweep.fall_torso_angle)
     restored = SweepRunner(scenario, *settings, checkpoint=True)
-    rows = [restored.run(spec) for spec in (first, second, first)]
+    rows = [restored.run(spec) for spec in (earlier, first, second, first)]
     fresh = SweepRunner(scenario, *settings, checkpoint=False).run(first)
     assert not fresh["error"] and fresh["survived"] == 1 and fresh["push_time"] > 1.0
-    assert _same_rows(rows[0], fresh) and _same_rows(rows[2], fresh)
-    assert not _same_rows(rows[1], fresh)  # the other push: another row
+    assert _same_rows(rows[1], fresh) and _same_rows(rows[3], fresh)
+    assert not _same_rows(rows[2], fresh)  # the other push: another row
 
 
 @pytest.mark.slow

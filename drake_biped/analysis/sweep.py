@@ -258,9 +258,10 @@ class SweepRunner:
     Runs are deterministic, so every run that pushes step N walks the same unpushed walk up to
     its push: with `checkpoint` (the default) the runner simulates that walk once per step,
     up to just before the step's earliest push (a ZMP walker: 2 ticks before the pushed single
-    support starts; a human-inspired walker: the touchdown that starts step N, where rho is 0),
-    keeps a clone of the whole context (the plant's, the controller's and the injector's
-    state and parameters) and starts each run from it: restore, `PushInjector.set_push`,
+    support starts, and on from there to 2 ticks before each push time it is asked for; a
+    human-inspired walker: the touchdown that starts step N, where rho is 0), keeps a clone
+    of the whole context (the plant's, the controller's and the injector's state and
+    parameters) and starts each run from it: restore, `PushInjector.set_push`,
     simulate the push and what follows. The row is the same as the run's from t = 0
     (`tests/test_sweep.py`), bit for bit but the wall time.
 
@@ -320,6 +321,7 @@ class SweepRunner:
         self._vx = nq + names.index("base_x")
         self._pitch = names.index("base_qz")
         self._checkpoints: dict[int, tuple] = {}  # step -> (context clone, initialized)
+        self._phase_checkpoints: dict[tuple, tuple] = {}  # (step, tick) -> the same
 
     def run(self, spec: RunSpec) -> dict:
         """The row of one pushed walk; a run that raises gives a row with its error."""
@@ -360,9 +362,12 @@ class SweepRunner:
     def _simulate(self, spec: RunSpec) -> dict:
         self._check_step(spec.step)
         context = self.simulator.get_mutable_context()
-        initialized, last_rise = False, -np.inf
+        initialized, last_rise, t_push = False, -np.inf, None
+        if not self.by_rho:
+            pushed = self.singles[spec.step - 1]
+            t_push = pushed.t_start + spec.phase * pushed.duration
         if self.use_checkpoint:
-            saved, initialized = self._checkpoint(spec.step)
+            saved, initialized = self._checkpoint(spec.step, t_push)
             context.SetTimeStateAndParametersFrom(saved)
             if initialized and self._count is not None:  # the count rose to the step here
                 last_rise = saved.get_time()
@@ -376,8 +381,6 @@ class SweepRunner:
             # Bounds a run only: the monitor ends it first (steps, a fall, a stall).
             end = (spec.step + 2 + 2 * self.steps_after_push) * MAX_STEP_TIME + self.settle_time
         else:
-            pushed = self.singles[spec.step - 1]
-            t_push = pushed.t_start + spec.phase * pushed.duration
             self.injector.set_push(context, spec.force, spec.duration, time=t_push)
             later = self.singles[spec.step - 1 + self.steps_after_push :][:1]
             end = (later[0] if later else self.singles[-1]).t_end + self.settle_time
@@ -392,7 +395,33 @@ class SweepRunner:
             )
         return self._judge(context, monitor.fall, spec, monitor.touchdowns)
 
-    def _checkpoint(self, step: int) -> tuple:
+    def _checkpoint(self, step: int, t_push: float | None = None) -> tuple:
+        """(a clone of the unpushed walk's context before a push on step `step`, whether it
+        was initialized): the step's checkpoint, or with a push time (a time trigger) one 2
+        ticks before it, walked from the latest earlier one of that step; each simulated on the
+        first run that needs it."""
+        base = self._step_checkpoint(step)
+        if t_push is None:
+            return base
+        tick = math.floor(t_push / self.period + 1e-6) - 2
+        until = tick * self.period
+        if until <= base[0].get_time():
+            return base
+        if (step, tick) not in self._phase_checkpoints:
+            earlier = [k for k in self._phase_checkpoints if k[0] == step and k[1] < tick]
+            start = self._phase_checkpoints[max(earlier)] if earlier else base
+            context = self.simulator.get_mutable_context()
+            context.SetTimeStateAndParametersFrom(start[0])  # its push never starts
+            monitor = _RunMonitor(self, until, step)
+            self.simulator.Initialize(InitializeParams(suppress_initialization_events=start[1]))
+            self.simulator.AdvanceTo(until)
+            if monitor.fall is not None:
+                raise RuntimeError(f"the unpushed walk fell before {until} s: {monitor.fall}")
+            self._clear_logs(context)
+            self._phase_checkpoints[(step, tick)] = (context.Clone(), True)
+        return self._phase_checkpoints[(step, tick)]
+
+    def _step_checkpoint(self, step: int) -> tuple:
         """(a clone of the unpushed walk's context just before step `step`'s earliest push,
         whether it was initialized), simulated on the first run of that step."""
         if step in self._checkpoints:

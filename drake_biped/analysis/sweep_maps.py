@@ -32,9 +32,11 @@ PHASE_LABELS = {
 
 
 def _axis(samples, values: np.ndarray, grid_values, bins: int) -> np.ndarray:
-    """Bin centres: the grid's values, or equal bins over the sampled range."""
+    """Bin centres: the grid's values that have rows (a sweep stopped early, coarse to fine,
+    draws its coarse grid with cells of the coarse grid's size), or equal bins over the
+    sampled range."""
     if isinstance(samples, Grid):
-        return np.array(sorted(set(float(v) for v in grid_values)))
+        return np.array(sorted(set(float(v) for v in grid_values) & set(values.tolist())))
     lo, hi = float(values.min()), float(values.max())
     edges = np.linspace(lo, hi, bins + 1)
     return 0.5 * (edges[:-1] + edges[1:])
@@ -136,7 +138,6 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
         # area survived: each cell's survived fraction times its area (impulse x phase)
         cells = np.outer(np.diff(i_edges), np.diff(p_edges))
         area = float(np.nansum(survival * cells))
-        finite = np.where(np.isnan(edge), -np.inf, edge)
         j = int(np.argmin(np.where(np.isnan(edge), np.inf, edge)))
         if np.isnan(edge).all():
             smallest, where = f"< {impulses[0]:g} N s", "all"
@@ -144,7 +145,8 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
             j = int(np.argmax(np.isnan(edge)))
             smallest, where = f"< {impulses[0]:g} N s", f"{phases[j]:g}"
         else:
-            capped = " (none fell)" if finite[j] >= impulses[-1] else ""
+            column = survival[:, j][~np.isnan(survival[:, j])]
+            capped = "" if (column < 1.0).any() else " (none fell at that phase)"
             smallest, where = f"{edge[j]:g} N s{capped}", f"{phases[j]:g}"
         lines.append(
             f"| {controller} | {direction} | {len(group)} | {int(ok.sum())} | "
