@@ -3,7 +3,7 @@
 # gait (eqs. 5-7, 49-52), from the gait's post-impact state; 10 steps and more.
 name: human_walking_amber3
 model: package://drake_biped/amber3.urdf
-duration: 10.0  # 13 steps of about the gait's 0.73 s
+duration: 10.0  # 12 steps of about 0.77 s (the gait's 0.76 s)
 plant_config:
   time_step: 0.001
   discrete_contact_approximation: lagged

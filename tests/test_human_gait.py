@@ -155,9 +155,10 @@ def test_rerunning_the_optimization_reproduces_the_committed_gait():
 
     The gait (its desired outputs over the step, v_hip, T, p_hip^+) must match to 1e-6 and
     the cost to 1e-9. The CWF parameters get 1e-5: the torso's alpha2 is weakly determined
-    (its oscillation is 0.06 rad, decaying as exp(-5 t)); 1e-9 relative perturbations of the
-    cold start moved it by 4.1e-6 while the outputs moved 1.8e-7 rad (README). Other optima
-    the measurements reached differ from this one by more than 1 in some parameter."""
+    (its oscillation is 0.014 rad, decaying as exp(-5 t)); the 3.13 environment's re-run
+    moved it by 2.9e-6 while the outputs moved 1.3e-7 rad (README). Other optima the
+    measurements reached (the staged design's) differ from this one by more than 1 in some
+    parameter."""
     gait = load_gait(GAITS_DIR / "amber3.yaml", MODELS["amber3"])
     human = load_human_fit(GAITS_DIR.parents[1] / gait.human_fit)
     results = optimize_staged(PhzdProblem(MODELS["amber3"], human, gait.design))

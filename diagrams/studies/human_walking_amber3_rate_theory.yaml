@@ -4,7 +4,7 @@
 # Regenerate: python apps/human_walking_figures.py --scenario diagrams/studies/human_walking_amber3_rate_theory.yaml
 name: human_walking_amber3_rate_theory
 model: package://drake_biped/amber3.urdf
-duration: 10.0  # 13 steps of about the gait's 0.73 s
+duration: 10.0  # 12 steps of about 0.77 s (the gait's 0.76 s)
 plant_config:
   time_step: 0.001
   discrete_contact_approximation: lagged

@@ -14,6 +14,10 @@ Constraints (each row named; infeasibility is reported with the names of the vio
   path, at `path_samples` phases: torque within the model's effort limits, stance normal force
     above `min_normal_force` x weight, friction cone, CoP (ZMP) inside the sole less a margin,
     joint limits less a margin, swing heel and toe above `clearance` sin^2(pi tau / T);
+  recovery (with `recovery_rate` r > 0), at the same phases: the torque and wrench rows again
+    for the hip at the stage's post-impact ratio of v_hip accelerating at r v_hip per second
+    (recovery_inverse_dynamics): the controller tracks a constant v_hip and must win back
+    what the impact takes, and on the surface only the stance CoP can do that;
   guard S_R (tau = T): swing sole at height 0 and flat, heel, toe and sole descending, a step
     length of at least `min_step_length`;
   impact (impact.py): plastic flat-foot impact of the swing sole, its impulse inside the
@@ -26,7 +30,11 @@ Constraints (each row named; infeasibility is reported with the names of the vio
 
 What the chapter leaves unsaid and is chosen here: the cost (distance to the human fit at the
 same normalized phase), the impact model (plastic, flat foot, old stance foot free), the
-path sampling, the margins and the hip velocity the impact must keep.
+path sampling, the margins, the hip velocity the impact must keep and the hip acceleration
+the step must allow after it.
+
+sole_limited_walk integrates the surface's zero dynamics (tau, tau_dot) with the hip driven
+back to v_hip within the sole's CoP bounds: a prediction of the speed the CLF-QP walks at.
 
 Gradients are exact: the same numpy code runs on AutoDiffXd scalars (autodiff.py) through the
 plant's ToAutoDiffXd() copy, one derivative per variable. Central finite differences (h = 1e-6)
