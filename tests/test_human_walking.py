@@ -146,12 +146,29 @@ def test_the_walk_starts_on_the_orbit_in_the_diagram():
     assert built.diagram.HasOutputPort("robot_state")
 
 
-def test_no_switch_right_after_a_touchdown_even_late_in_tau(setup):
-    # A robot pushed far over its new stance foot has a large tau at once: the stance must not
-    # flip back on the next tick while the old stance sole still carries load.
+def tick_after_switch(controller, state, lifted, swing_fz=TOUCHDOWN):
+    """One update with stance left right after a switch: the swing (right) sole lifted off
+    since or not."""
+    context = controller.CreateDefaultContext()
+    context.SetTime(1.0)
+    controller.set_memory(context, {"swing_lifted": float(lifted), "touchdown_time": 0.99})
+    controller.GetInputPort("robot_state").FixValue(context, state)
+    wrench = np.zeros(3 * len(LEGS))
+    wrench[1], wrench[3 * 1 + 1] = 700.0, swing_fz
+    controller.GetInputPort("foot_wrench").FixValue(context, wrench)
+    return controller.memory(controller.EvalUniquePeriodicDiscreteUpdate(context))
+
+
+def test_the_stance_does_not_flip_back_before_the_swing_sole_lifts_off(setup):
+    # A robot pushed far over its new stance foot has a large tau at once while the old stance
+    # sole still carries load: no switch until that sole has lifted off; then a quick step
+    # (10 ms after the last touchdown here) counts.
     gait, controller = setup
     state, _ = surface(controller, gait, 0.95)
-    soon = 0.4 * gait.step_time  # after the last touchdown (t = 0 in a fresh context)
-    _, after = tick(controller, state, swing_fz=TOUCHDOWN, t=soon)
-    assert controller.memory(after)["stance"] == LEGS.index("left")
-    assert controller.memory(after)["steps"] == 0
+    loaded = tick_after_switch(controller, state, lifted=False)
+    assert loaded["stance"] == LEGS.index("left") and loaded["swing_lifted"] == 0.0
+    lifting = tick_after_switch(controller, state, lifted=False, swing_fz=10.0)
+    assert lifting["stance"] == LEGS.index("left") and lifting["swing_lifted"] == 1.0
+    quick = tick_after_switch(controller, state, lifted=True)
+    assert quick["stance"] == LEGS.index("right") and quick["swing_lifted"] == 0.0
+    assert quick["steps"] == 1

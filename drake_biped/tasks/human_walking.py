@@ -8,10 +8,10 @@ sole-ZMP rows, control/clf_qp.py), one supporting sole: the stance's.
 
 No reset map runs: the plant's contact does the impacts. The stance leg switches when the
 measured normal force on the swing sole (FootWrenchSensor) exceeds `contact_force` after
-`early_fraction` of the gait's step time (in tau and in time since the last touchdown); tau
-then restarts from the new stance ankle (it is a function of the state and the stance leg).
-Past the step time the targets hold their guard values (a late touchdown waits with the swing
-foot where the gait lands it).
+`early_fraction` of the gait's step time, once the swing sole has been off the ground (below
+`contact_force`) since the last switch; tau then restarts from the new stance ankle (it is a
+function of the state and the stance leg). Past the step time the targets hold their guard
+values (a late touchdown waits with the swing foot where the gait lands it).
 
 CLF-K-QP (eqs. 55-61): with `angular_momentum` set, the same QP gets one more CLF block,
 control/angular_momentum.AngularMomentumClf, that drives the centroidal angular momentum k
@@ -131,7 +131,8 @@ class HumanWalkingTask(Task):
 
     tracked = HUMAN_TRACKED
     inputs = (("foot_wrench", 3 * len(LEGS)),)
-    memory = (("stance", 0.0), ("steps", 0.0), ("touchdown_time", 0.0))
+    # swing_lifted: the swing sole has been below contact_force since the last switch
+    memory = (("stance", 0.0), ("steps", 0.0), ("touchdown_time", 0.0), ("swing_lifted", 1.0))
 
     def __init__(
         self,
@@ -189,15 +190,19 @@ class HumanWalkingTask(Task):
         return LEGS[int(self.mem(tick, "stance"))]
 
     def touchdown(self, tick: Tick, stance: str, tau: float) -> bool:
-        """Whether the swing sole has landed: its measured Fz, late enough in the step, both in
-        tau and in time since the last touchdown (a robot pushed far over its new stance foot
-        has a large tau at once: without the time guard the stance would flip every tick)."""
+        """Whether the swing sole has landed: its measured Fz, late enough in the step, after it
+        has lifted off. (A robot pushed far over its new stance foot has a large tau at once
+        while the old stance sole still carries load: without the lift-off the stance would
+        flip every tick; a quick recovery step still counts.)"""
         wrench = tick.input("foot_wrench")
         early = self.switching.early_fraction * self.gait.step_time
-        if wrench is None or tau < early or tick.t - self.mem(tick, "touchdown_time") < early:
+        if wrench is None or tau < early or not self.mem(tick, "swing_lifted"):
             return False
-        swing = LEGS.index(other_leg(stance))
-        return bool(wrench[3 * swing + 1] > self.switching.contact_force)
+        return self.swing_force(wrench, stance) > self.switching.contact_force
+
+    def swing_force(self, wrench: np.ndarray, stance: str) -> float:
+        """The measured normal force on the swing sole [N]."""
+        return float(wrench[3 * LEGS.index(other_leg(stance)) + 1])
 
     def phase(self, snap, stance: str) -> Phase:
         c_p = self.human.hip_row(stance)
@@ -268,6 +273,14 @@ class HumanWalkingTask(Task):
             self.set_mem(tick, "stance", float(LEGS.index(stance)))
             self.set_mem(tick, "steps", self.mem(tick, "steps") + 1.0)
             self.set_mem(tick, "touchdown_time", tick.t)
+            self.set_mem(tick, "swing_lifted", 0.0)
+        else:
+            wrench = tick.input("foot_wrench")
+            if (
+                wrench is not None
+                and self.swing_force(wrench, stance) < self.switching.contact_force
+            ):
+                self.set_mem(tick, "swing_lifted", 1.0)
         tick.outputs["phase"][0] = tau
         tick.outputs["walking_state"][:] = (
             tau,
