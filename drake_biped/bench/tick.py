@@ -293,12 +293,18 @@ def timing_markdown(rows: list[dict], command: str, backend_rows=None) -> str:
             "",
             backends_markdown(backend_rows),
         ]
+    # Above one job per core (this one included) the times wait for a core.
+    shared = max(loads) > 1.5
+    conditions = (
+        "shared with other jobs: the absolute times are inflated and noisy"
+        if shared
+        else "no other job: this run alone"
+    )
     lines += [
         f"Measured by `{command}` (writes this section) on the 2-core machine under a 1-minute "
-        f"load average of {min(loads):.1f} to {max(loads):.1f} (shared with other jobs: the "
-        "absolute times are inflated and noisy; the backends of one controller ran back to "
-        "back in one process, so compare within a controller). Medians [us]; closed loop "
-        "unless marked tight (the tick alone on fixed inputs).",
+        f"load average of {min(loads):.1f} to {max(loads):.1f} ({conditions}; the backends of "
+        "one controller ran back to back in one process, so compare within a controller). "
+        "Medians [us]; closed loop unless marked tight (the tick alone on fixed inputs).",
         "",
         "| controller | backend | tick median / p99 | evaluate | assemble | update | solve | "
         "bookkeeping | bare plant step | rest of loop per step | tick / plant step | real-time "
