@@ -4,9 +4,7 @@ A pushed scenario (a phase trigger on a chosen step, scenario.AtPhase with `step
 once; each trial resets the context, sets the push's force in it (PushInjector.set_push) and
 simulates from the start until `steps_after` steps after the pushed one have ended, or a fall.
 A step is a rise of the task's walking_state step count at least `min_step_time` after the
-previous one: under a hard push the touchdown detection can fire on several ticks in a row
-(the hip far ahead of the new stance ankle puts tau past the early-touchdown bound at once
-while both soles carry load), which is no step walked. A trial survives when it gets there
+previous one (push_compare.MIN_STEP_TIME: why). A trial survives when it gets there
 without a fall: the simulation's rule (run._Monitor: hip below metrics.fall_hip_height, a
 contact on anything but the soles) or a torso pitched beyond `fall_torso_angle`, and within
 `time_limit` s of the push (a robot that stalls standing has not walked on).
@@ -26,6 +24,7 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
+from drake_biped.analysis.push_compare import MIN_STEP_TIME
 from drake_biped.tasks.human_walking import WALKING_STATE
 
 
@@ -59,7 +58,7 @@ class PushTrials:
         steps_after: int = 4,
         fall_torso_angle: float = np.pi / 4,
         time_limit: float = 6.0,
-        min_step_time: float = 0.2,
+        min_step_time: float = MIN_STEP_TIME,
     ):
         from drake_biped.diagram import build_diagram
 

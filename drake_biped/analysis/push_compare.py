@@ -48,6 +48,13 @@ from drake_biped.control.angular_momentum import CentroidalMomentum
 from drake_biped.control.robot_model import RobotModel
 from drake_biped.tasks.human_walking import WALKING_STATE
 
+# A rise of the task's step count this soon after the previous one is no step [s]. Made for the
+# touchdown detection firing on ticks in a row under hard pushes; since ded096c the task's
+# lift-off guard stops that at the source, and the rule stays so that step counts compare with
+# the runs made before (it would also drop a recovery step quicker than this). One rule for the
+# comparison, the bisection and the sweeps.
+MIN_STEP_TIME = 0.2
+
 CONTROLLERS = ("CLF-K-QP", "CLF-QP")
 CASES = ("push", "nominal")
 QUANTITIES = ("angular_momentum", "hip_velocity", "torso")
@@ -182,7 +189,7 @@ def pushed_step_check(signals: PushSignals, step: int, tau: float, duration: flo
     }
 
 
-def steps_after_push(signals: PushSignals, step: int, min_step_time: float = 0.2) -> int:
+def steps_after_push(signals: PushSignals, step: int, min_step_time: float = MIN_STEP_TIME) -> int:
     """Steps walked after the pushed one: touchdowns after the one ending the pushed step,
     each at least `min_step_time` [s] after the previous touchdown (a detection firing on
     ticks in a row is no step; analysis/push_bisection.py counts alike)."""

@@ -37,6 +37,7 @@ from pydrake.common.yaml import yaml_load, yaml_load_typed
 from pydrake.systems.analysis import ApplySimulatorConfig, InitializeParams, Simulator
 from pydrake.systems.framework import EventStatus
 
+from drake_biped.analysis.push_compare import MIN_STEP_TIME
 from drake_biped.cli import UserInputError, one_line
 from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.scenario import (
@@ -495,9 +496,6 @@ class SweepRunner:
 # A human-inspired step takes 0.55 s (models/gaits/amber3_human.yaml): a pushed walk that has
 # not made its steps within this per step of the push has stalled (push_bisection's rule).
 MAX_STEP_TIME = 2.0  # [s]
-# A rise of the step count this soon after the previous one is no step: under a hard push the
-# touchdown detection can fire on consecutive ticks (analysis/push_bisection.py, the same rule).
-MIN_STEP_TIME = 0.2  # [s]
 
 
 class _RunMonitor:
