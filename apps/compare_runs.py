@@ -2,7 +2,9 @@
 
 python apps/compare_runs.py RUN_A RUN_B [--rtol 0.01]
 
-RUN_A, RUN_B: run folders (or their summary.json). Prints the table; exits 1 if they differ.
+RUN_A, RUN_B: run folders (or their summary.json), two ZMP walks or two human-inspired walks
+(drake_biped.analysis.run_agreement says which figures each has). Prints the table; exits 1 if
+they differ, 2 with a one-line error for records that cannot be compared.
 """
 
 import sys
@@ -13,7 +15,7 @@ from drake_biped.analysis.run_agreement import (
     DEFAULT_RTOL,
     agreement_table,
     compare_walks,
-    load_summary,
+    load_walk,
 )
 
 
@@ -22,7 +24,7 @@ def main(argv=None) -> int:
     parser.add_argument("runs", nargs=2, type=Path, help="two run folders or summary.json files")
     parser.add_argument("--rtol", type=float, default=DEFAULT_RTOL, help="relative tolerance")
     args = parser.parse_args(argv)
-    a, b = (load_summary(run) for run in args.runs)
+    a, b = (load_walk(run) for run in args.runs)
     rows = compare_walks(a, b, args.rtol)
     print(agreement_table(rows, tuple(str(run) for run in args.runs)))
     if all(row.ok for row in rows):
