@@ -9,6 +9,7 @@ wrong type or a missing model file fails with `ScenarioError` naming the key pat
 
 import dataclasses
 import math
+import re
 import typing
 from pathlib import Path
 
@@ -235,7 +236,23 @@ def _check_scalar(value, field_type, key: str) -> None:
     if not ok:
         raise ScenarioError(
             f"{key!r} must be a {field_type.__name__}, got {value!r} ({type(value).__name__})"
+            + (_unsigned_exponent_hint(value) if field_type is float else "")
         )
+
+
+def _unsigned_exponent_hint(value) -> str:
+    """What to write instead of a number YAML took for text: YAML 1.1 (Drake's yaml_load) reads
+    `1.0e6` as a string, its exponent needs a sign (`1.0e+6`)."""
+    if not isinstance(value, str):
+        return ""
+    try:
+        number = float(value)
+    except ValueError:
+        return ""
+    if not math.isfinite(number) or "e" not in value.lower():
+        return ""
+    signed = re.sub(r"[eE](\d)", r"e+\1", value.strip())
+    return f": YAML reads an exponent without a sign as text, write {number!r} or {signed}"
 
 
 def _check_drake_configs(scenario: Scenario, source: str) -> None:

@@ -208,3 +208,43 @@ def test_simulate_app_prints_one_line(case, tmp_path):
     assert len(lines) == 1, result.stderr
     assert lines[0].startswith(f"error: {scenario}") and expected in lines[0], lines[0]
     assert "Traceback" not in result.stderr
+
+
+# ---- YAML 1.1's unsigned exponent: `1.0e6` is text -------------------------------------------
+FLOAT_LINE = re.compile(r"-?\d+\.\d*")
+
+
+def _unsigned_exponent_mutants(text: str) -> list[tuple[str, str]]:
+    """(key, text) for every scalar float line of `text` rewritten as `<value>e0` (same number,
+    an exponent without a sign: a string under YAML 1.1)."""
+    lines = text.splitlines()
+    out = []
+    for i, line in enumerate(lines):
+        match = KEY_LINE.match(line)
+        if match and FLOAT_LINE.fullmatch(_scalar(match[3])):
+            indent, key, rest = match.groups()
+            mutated = [*lines[:i], f"{indent}{key}: {_scalar(rest)}e0", *lines[i + 1 :]]
+            out.append((key, "\n".join(mutated) + "\n"))
+    return out
+
+
+def test_an_unsigned_exponent_names_the_key_and_the_fix(tmp_path):
+    """Every float of every shipped scenario and sweep written `0.21e0` fails with one line that
+    names the key and says to write the number with a signed exponent (or without one)."""
+    from drake_biped.analysis.sweep import load_sweep
+
+    checked = 0
+    for path in SHIPPED:
+        for key, text in _unsigned_exponent_mutants(path.read_text()):
+            with pytest.raises(UserInputError, match=rf"{key}' must be a float, got .*e\+0") as e:
+                load_scenario_string(text, source=SOURCE)
+            assert "\n" not in str(e.value) and str(e.value).startswith(SOURCE)
+            checked += 1
+    sweep = tmp_path / "sweep.yaml"
+    for path in sorted((ROOT / "diagrams" / "sweeps").glob("*.yaml")):
+        for key, text in _unsigned_exponent_mutants(path.read_text()):
+            sweep.write_text(text)
+            with pytest.raises(UserInputError, match=rf"{key}' must be a float, got .*e\+0"):
+                load_sweep(sweep)
+            checked += 1
+    assert checked > 200

@@ -23,6 +23,11 @@ def test_every_scenario_loads(path):
         ("plant_config: {time_stp: 0.001}", "unknown key 'plant_config.time_stp'"),
         ("durration: 3", "unknown key 'durration'"),
         ("duration: abc", "'duration' must be a float"),
+        (  # YAML 1.1 reads an exponent without a sign as text
+            "task: !HumanWalking {angular_momentum: {relaxation_weight: 1.0e6}}",
+            "'task.angular_momentum.relaxation_weight' must be a float, got '1.0e6' .str.: "
+            "YAML reads an exponent without a sign as text, write 1000000.0 or 1.0e.6$",
+        ),
         ("controller: {qp: {epsilon: [1, 2]}}", "'controller.qp.epsilon' must be a float"),
         ("seed: 1", "unknown key 'seed'"),  # nothing random: no seed
         (
@@ -166,3 +171,13 @@ def test_a_scenario_of_the_former_schema_migrates_to_task_variants():
     assert scenario.task.synthesis_zmp == "current" and scenario.controller.qp.epsilon == 40.0
     assert scenario.controller.qp.zmp_back is None  # the gait's, no longer repeated
     assert module.migrate(module.migrate(old)) == module.migrate(old)  # migrated: left alone
+
+
+def test_a_signed_exponent_is_a_number():
+    """The fix the unsigned-exponent error suggests loads the same number."""
+    path = Path(__file__).parent.parent / "diagrams" / "nominal_clf_k_qp.yaml"
+    text = path.read_text()
+    assert "relaxation_weight: 1000000.0" in text
+    signed = load_scenario_string(text.replace("1000000.0", "1.0e+6"), "signed.yaml", "signed")
+    assert signed.task.angular_momentum.relaxation_weight == 1e6
+    assert signed.task.angular_momentum == load_scenario(path).task.angular_momentum
