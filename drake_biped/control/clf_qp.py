@@ -553,21 +553,28 @@ class ClfQp:
         dyn = ContactDynamics.of(kkt.solve(snap, stance, cfg.contact_damping), self.nv)
         u = self._u
         H, f = self._cost[stance]
-        H_uu = H[u, u]
-        H_uu[:] = self._torque_regularization
-        f[u] = 0.0
+        H_uu, f_u = H[u, u], f[u]
         A_in, lb, ub = self._templates[stance]
         clf_rows, w = self._row_indices[stance]
         values, scales = {}, {}
+        first = True  # the first term with a cost on u writes H_uu and f_u, the others add
         for term, col, r in zip(self.terms, self._slack_cols, clf_rows, strict=True):
             row = term.row(snap, dyn, problem)
             values[term.slack], scales[term.slack] = row.V, row.slack_scale
             if row.H_u is not None:
-                H_uu += row.H_u
-                f[u] += row.f_u
+                if first:
+                    np.add(self._torque_regularization, row.H_u, out=H_uu)
+                    f_u[:] = row.f_u
+                    first = False
+                else:
+                    H_uu += row.H_u
+                    f_u += row.f_u
             H[col, col], f[col] = row.slack_hessian, row.slack_linear
             A_in[r, u] = row.a
             ub[r] = row.ub
+        if first:  # no term has a cost on u: the regularization alone
+            H_uu[:] = self._torque_regularization
+            f_u[:] = 0.0
         # Wrench rows of each sole, F_i = F_u,i u + F_0,i (eq. 21, friction, normal force):
         # one product of the rows' block diagonal with [F_u F_0] gives the rows and offsets.
         Aw, lbw, ubw = self._stacked_wrench[len(stance)]

@@ -118,6 +118,23 @@ class OutputBuilder:
         self._J[d, i], self._bias[d, i] = J_e, bias
         return self
 
+    def add_phases(self, names, y, J, Jdot_v, phase: Phase, targets) -> OutputBuilder:
+        """`add_phase` for a block of n outputs at once: y (n,), J (n, nv), Jdot_v (n,) or a
+        float, targets = (y_d, dy_d/dtau, d2y_d/dtau2), each (n,), at phase.tau (phase_error,
+        row by row)."""
+        out, d = self._names[1], 1
+        i = len(out)
+        rows = slice(i, i + len(names))
+        out.extend(names)
+        y_d, dy, ddy = targets
+        tau_dot = float(phase.J @ self._snap.v)
+        self._y[d, rows], self._y_d[d, rows] = y, y_d
+        np.subtract(y, y_d, out=self._e[d, rows])
+        self._rate[rows] = 0.0
+        np.subtract(J, np.multiply.outer(dy, phase.J), out=self._J[d, rows])
+        self._bias[d, rows] = Jdot_v - ddy * tau_dot**2 - dy * phase.Jdot_v
+        return self
+
     def add_rate(self, name, y, J, Jdot_v, target) -> OutputBuilder:
         """A relative-degree-one output y = J v (e.g. the hip velocity of eq. 50), y_dot =
         J v_dot + Jdot_v, with target (y_d, y_d_dot)."""

@@ -5,6 +5,13 @@ the terms of eq. (1) (D = M, H = bias, B) and the planar kinematics every output
 constraint needs. Planar quantities keep Drake's world components: translations (x, z) and the
 angular component about +y (`wy`); planar angles (pitch) turn about -y like every joint of the
 model, so a pitch rate is -wy.
+
+The COM's terms come from the mass matrix and the Coriolis term, with no plant call of their
+own: the planar base's x and z lead v and translate every body along world x and z, so M's
+base-translation rows are the linear momentum's, M_xz v = m v_com (J_com = M_xz / m); the
+kinetic energy does not depend on the base's position, so Lagrange's equations give
+d/dt (M_xz v) = M_xz v_dot + (C v)_xz (Jdot_com v = (C v)_xz / m); and the gravity forces are
+tau_g = m J_com' g = M_xz' g. (Checked against Drake's own at construction.)
 """
 
 from __future__ import annotations
@@ -79,6 +86,12 @@ class RobotModel:
         self._torso_pitch_row = np.zeros(self.indices.nv)
         self._torso_pitch_row[self._torso_pitch_v] = 1.0
         self._leg_q = {leg: self.indices.joint_q[3 * k : 3 * k + 3] for k, leg in enumerate(LEGS)}
+        ix = self.indices
+        if (ix.base_x, ix.base_z) != (0, 1) or ix.nq != ix.nv:
+            raise ValueError("RobotModel: the planar base's x and z must lead q and v")
+        self._inverse_mass = 1.0 / self.plant.CalcTotalMass(self.context)
+        self._gravity_xz = self.plant.gravity_field().gravity_vector()[::2].copy()
+        self._check_com_terms()
 
     @property
     def nv(self) -> int:
@@ -96,10 +109,10 @@ class RobotModel:
         q, v = state[:nq], state[nq:]
         plant.SetPositionsAndVelocities(ctx, state)
         M = plant.CalcMassMatrix(ctx)
-        bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+        Cv = plant.CalcBiasTerm(ctx)
         com = plant.CalcCenterOfMassPositionInWorld(ctx)
-        J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)
-        com_bias = plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)
+        M_xz = M[:2]  # m J_com, the COM's terms from M and C v (module docstring)
+        bias = Cv - self._gravity_xz @ M_xz  # H = C v - tau_g
         soles = {}
         # Both soles' rows in one array ([left; right]), so double support needs no stacking.
         J_soles = np.empty((3 * len(LEGS), self.indices.nv))
@@ -123,14 +136,33 @@ class RobotModel:
             M=M,
             bias=bias,
             com=com[::2],
-            J_com=J_com[::2],
-            com_Jdot_v=com_bias[::2],
+            J_com=M_xz * self._inverse_mass,
+            com_Jdot_v=Cv[:2] * self._inverse_mass,
             torso_pitch=float(q[self._torso_pitch_q]),
             torso_pitch_rate=float(v[self._torso_pitch_v]),
             soles=soles,
             J_soles=J_soles,
             Jdot_v_soles=Jdv_soles,
         )
+
+    def _check_com_terms(self) -> None:
+        """The COM's terms of `evaluate` against Drake's, at a state that moves every joint."""
+        plant, ctx, world, kV = self.plant, self.context, self._world, JacobianWrtVariable.kV
+        nq = self.indices.nq
+        default = plant.GetPositionsAndVelocities(ctx)
+        state = np.concatenate([np.linspace(0.1, 0.4, nq), np.linspace(-1.0, 1.0, self.nv)])
+        snap = self.evaluate(state)
+        J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)
+        com_bias = plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)
+        bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+        for name, ours, drakes in (
+            ("J_com", snap.J_com, J_com[::2]),
+            ("com_Jdot_v", snap.com_Jdot_v, com_bias[::2]),
+            ("bias", snap.bias, bias),
+        ):
+            if not np.allclose(ours, drakes, rtol=1e-9, atol=1e-9):
+                raise ValueError(f"RobotModel: {name} from M and C v differs from Drake's")
+        plant.SetPositionsAndVelocities(ctx, default)
 
     def torso_pitch_jacobian(self) -> np.ndarray:
         """The (constant) Jacobian row of the torso's pitch; do not modify."""

@@ -46,6 +46,29 @@ def cwf_ddot(alpha: np.ndarray, t) -> np.ndarray:
     return e * ((a4 * b1 + a2 * b3) * c + (a4 * b3 - a2 * b1) * s)
 
 
+class CwfWithDerivatives:
+    """(y, dy/dt, d^2y/dt^2) of eq. (49) for fixed float parameters alpha (n, 5) at one float t,
+    as the rows of a (3, n) array: the same numbers as cwf, cwf_dot and cwf_ddot (the same
+    operations), with the coefficients that do not depend on t computed once (the controller's
+    tick evaluates it every millisecond)."""
+
+    def __init__(self, alpha: np.ndarray):
+        a1, a2, a3, a4, a5 = np.array(alpha, dtype=float).T
+        b1, b3 = a4 * a1 + a2 * a3, a4 * a3 - a2 * a1  # cwf_dot = e (b1 c + b3 s)
+        self._a2, self._a4 = a2, a4
+        self._cos = np.array([a1, b1, a4 * b1 + a2 * b3])  # each row's coefficient of e c
+        self._sin = np.array([a3, b3, a4 * b3 - a2 * b1])  # and of e s
+        self._offset = np.zeros_like(self._cos)
+        self._offset[0] = a5
+
+    def __call__(self, t: float) -> np.ndarray:
+        w = self._a2 * t
+        values = self._cos * np.cos(w) + self._sin * np.sin(w)
+        values *= np.exp(self._a4 * t)
+        values += self._offset
+        return values
+
+
 def cwf_param_jacobian(alpha: np.ndarray, t: np.ndarray) -> np.ndarray:
     """d y(t_k) / d alpha for one output: (len(t), 5), for least-squares fitting."""
     t = np.asarray(t, dtype=float)

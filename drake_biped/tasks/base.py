@@ -46,15 +46,22 @@ class Tick:
 
     def __init__(self, ports: dict, context, snap: RobotSnapshot, memory: np.ndarray, outputs):
         self._ports, self._context = ports, context
+        self._inputs: dict[str, np.ndarray | None] = {}
         self.t = context.get_time()
         self.snap = snap
         self.memory = memory
         self.outputs = outputs
 
     def input(self, name: str) -> np.ndarray | None:
-        """The value at the task's input port `name`, or None when it is not connected."""
-        port = self._ports[name]
-        return port.Eval(self._context) if port.HasValue(self._context) else None
+        """The value at the task's input port `name`, or None when it is not connected (read
+        once per tick: a task may ask several times)."""
+        try:
+            return self._inputs[name]
+        except KeyError:
+            port = self._ports[name]
+            value = port.Eval(self._context) if port.HasValue(self._context) else None
+            self._inputs[name] = value
+            return value
 
 
 class Task(abc.ABC):

@@ -36,7 +36,7 @@ from drake_biped.control.angular_momentum import (
 from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
 from drake_biped.control.outputs import OutputBuilder, Phase
 from drake_biped.control.robot_model import RobotModel
-from drake_biped.human_inspired.cwf import cwf, cwf_ddot, cwf_dot
+from drake_biped.human_inspired.cwf import CwfWithDerivatives
 from drake_biped.human_inspired.gait_file import GAITS_DIR, Gait, load_gait
 from drake_biped.human_inspired.geometry import read_geometry
 from drake_biped.human_inspired.impact import impact_map
@@ -166,6 +166,7 @@ class HumanWalkingTask(Task):
             terms = (AngularMomentumClf(self.momentum, reg.rate, reg.relaxation_weight),)
         geometry = read_geometry(self.gait.model)
         self.human = HumanOutputs(geometry, robot.indices)
+        self._cwf = CwfWithDerivatives(self.params.alpha)
         sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
         limits = robot.torque_limits(config.torque_limit)
@@ -235,17 +236,17 @@ class HumanWalkingTask(Task):
     def stack(self, snap, stance: str, phase: Phase):
         """The outputs of eq. (50) in error coordinates; past the step time the targets hold
         their guard values."""
-        alpha, T = self.params.alpha, self.gait.step_time
+        T = self.gait.step_time
         if phase.tau > T:
-            d, d1, d2 = cwf(alpha, T), np.zeros(len(OUTPUT_NAMES)), np.zeros(len(OUTPUT_NAMES))
+            zero = np.zeros(len(OUTPUT_NAMES))
+            targets = (self._cwf(T)[0], zero, zero)
         else:
-            d, d1, d2 = (f(alpha, phase.tau) for f in (cwf, cwf_dot, cwf_ddot))
+            targets = self._cwf(phase.tau)  # rows y_d, dy_d/dtau, d2y_d/dtau2
         c_p, C2 = self.human.hip_row(stance), self.human.actual_rows(stance)
         builder = OutputBuilder(self.robot, snap)
         builder.add_rate("hip_velocity", float(c_p @ snap.v), c_p, 0.0, (self.params.v_hip, 0.0))
-        for i, name in enumerate(OUTPUT_NAMES):  # linear in q: Jdot_v = 0
-            y = float(C2[i] @ snap.q)
-            builder.add_phase(name, y, C2[i], 0.0, phase, (d[i], d1[i], d2[i]))
+        # The five outputs are linear in q: Jdot_v = 0.
+        builder.add_phases(OUTPUT_NAMES, C2 @ snap.q, C2, 0.0, phase, targets)
         return builder.build()
 
     def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):

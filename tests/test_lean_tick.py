@@ -1,0 +1,94 @@
+"""The lean tick's shortcuts give the numbers of what they replace: the COM's terms from the mass
+matrix and the Coriolis term against Drake's own, the CWF's values and derivatives in one pass
+against cwf / cwf_dot / cwf_ddot, a block of phase outputs against add_phase row by row, and a
+task input read once per tick."""
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from drake_biped.control.outputs import OutputBuilder, Phase
+from drake_biped.control.robot_model import RobotModel
+from drake_biped.human_inspired.cwf import CwfWithDerivatives, cwf, cwf_ddot, cwf_dot
+from drake_biped.plant import DEFAULT_MODEL
+from drake_biped.pose import standing_pose
+from drake_biped.tasks.base import Tick
+
+
+def _moving_state(robot, seed):
+    rng = np.random.default_rng(seed)
+    q = standing_pose(robot.plant, 0.80, 0.03)
+    q[robot.indices.base_pitch] = 0.3 * rng.normal()
+    q[3:] += 0.2 * rng.normal(size=len(q) - 3)
+    return np.concatenate([q, rng.normal(size=robot.nv)])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_com_terms_from_the_mass_matrix_are_drakes(robot, seed):
+    state = _moving_state(robot, seed)
+    snap = robot.evaluate(state)
+    plant, ctx, world = robot.plant, robot.context, robot.plant.world_frame()
+    kV = JacobianWrtVariable.kV
+    plant.SetPositionsAndVelocities(ctx, state)
+    J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)[::2]
+    com_bias = plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)[::2]
+    bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+    np.testing.assert_allclose(snap.J_com, J_com, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(snap.com_Jdot_v, com_bias, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(snap.bias, bias, rtol=1e-12, atol=1e-10)
+
+
+def test_the_human_model_passes_the_construction_check():
+    RobotModel(DEFAULT_MODEL.replace("amber3.urdf", "amber3_human.urdf"))  # raises if it differs
+
+
+@pytest.mark.parametrize("t", [0.0, 0.11, 0.37, 1.2])
+def test_the_cwf_in_one_pass_is_the_three_functions(t):
+    alpha = np.random.default_rng(3).normal(size=(5, 5))
+    values = CwfWithDerivatives(alpha)(t)
+    for row, f in zip(values, (cwf, cwf_dot, cwf_ddot), strict=True):
+        np.testing.assert_array_equal(row, f(alpha, t))
+
+
+def test_a_block_of_phase_outputs_is_add_phase_row_by_row(robot):
+    state = _moving_state(robot, 4)
+    snap = robot.evaluate(state)
+    rng = np.random.default_rng(5)
+    J, y = rng.normal(size=(3, robot.nv)), rng.normal(size=3)
+    targets = rng.normal(size=(3, 3))  # rows y_d, dy_d/dtau, d2y_d/dtau2
+    phase = Phase(tau=0.2, J=rng.normal(size=robot.nv), Jdot_v=0.3)
+    names = ("a", "b", "c")
+    block = OutputBuilder(robot, snap).add_phases(names, y, J, 0.1, phase, targets).build()
+    rows = OutputBuilder(robot, snap)
+    for i, name in enumerate(names):
+        rows.add_phase(name, y[i], J[i], 0.1, phase, tuple(targets[:, i]))
+    rows = rows.build()
+    assert block.names == rows.names
+    for field in ("y", "y_d", "eta", "J", "bias"):
+        np.testing.assert_array_equal(getattr(block, field), getattr(rows, field), err_msg=field)
+
+
+class _CountingPort:
+    def __init__(self, value):
+        self.value, self.evals = value, 0
+
+    def HasValue(self, context):
+        return self.value is not None
+
+    def Eval(self, context):
+        self.evals += 1
+        return self.value
+
+
+class _Context:
+    def get_time(self):
+        return 0.5
+
+
+def test_a_task_input_is_read_once_per_tick():
+    ports = {"foot_wrench": _CountingPort(np.arange(6.0)), "com_reference": _CountingPort(None)}
+    tick = Tick(ports, _Context(), None, np.zeros(0), {})
+    for _ in range(3):
+        np.testing.assert_array_equal(tick.input("foot_wrench"), np.arange(6.0))
+        assert tick.input("com_reference") is None
+    assert ports["foot_wrench"].evals == 1
