@@ -1,33 +1,79 @@
-"""The loop around the controller tick (sensors, planner, loggers) changes no simulated number:
-the first 2.5 s of the ZMP walk, the unified QP and the human-inspired CLF-QP walk, every
-signal of their records (state, torques, foot wrenches, COM, the planner's references, the
-task's outputs, the diagnostics less their wall-clock entries) equal to the last bit to the run
-recorded before the loop was made cheaper (drake_biped/bench/loop_reference.py, one record per
-Drake version)."""
+"""The loop around the controller tick (sensors, planner, push injector, loggers) was made
+cheaper without changing a simulated number: the first 2.5 s of the ZMP walk, the unified QP
+and the human-inspired CLF-QP walk, built with today's systems and with the ones before the
+change (tests/loop_before/, frozen at commit 125c078), log the same bits in every signal of
+their records (state, torques, foot wrenches, COM, the planner's references, the task's
+outputs, the diagnostics less their wall-clock entries). Both walks run in this process on the
+same controller, so the comparison holds whatever the controller's code is."""
+
+import dataclasses
 
 import numpy as np
 import pytest
+from loop_before import com_sensor, foot_wrench_sensor, lipm_mpc_planner, push_injector
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from drake_biped.bench import loop_reference
+import drake_biped.diagram
+import drake_biped.tasks.registry
+from drake_biped.analysis.records import collect_log
+from drake_biped.bench.controllers import DIAGRAMS
+from drake_biped.control.controller_io import DIAGNOSTICS
+from drake_biped.diagram import build_diagram
+from drake_biped.scenario import load_scenario
 
-REFERENCE = loop_reference.load().get(loop_reference.drake_version())
+WALKS = ("zmp_walking", "unified_qp", "nominal_clf_qp")
+DURATION = 2.5  # [s]: past the first touchdown of the human walk, into the ZMP walks' first step
+WALL_CLOCK = ("qp_solve_time", "tick_time")  # diagnostics that are wall times, not results
+
+
+def walk(scenario):
+    built = build_diagram(scenario)
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    built.set_initial_state(context)
+    simulator.AdvanceTo(scenario.duration)
+    tracked = built.controller.task.tracked
+    return collect_log(built.loggers, context, built.plant, scenario.model, tracked)
+
+
+def signals(log) -> dict[str, np.ndarray]:
+    keep = [i for i, name in enumerate(DIAGNOSTICS) if name not in WALL_CLOCK]
+    return {
+        "t": log.t,
+        "q": log.q,
+        "v": log.v,
+        "u": log.u,
+        "foot_wrench": log.foot_wrench,
+        "diagnostics": log.diagnostics[:, keep],
+        "other_contacts": log.other_contacts,
+    } | log.extra
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("stem,duration", loop_reference.RECORDED)
-def test_a_short_walk_logs_the_same_bits_as_before(stem, duration):
-    if REFERENCE is None:
-        pytest.skip(
-            f"no loop reference for drake {loop_reference.drake_version()}: record one with "
-            "python -m drake_biped.bench.loop_reference"
+@pytest.mark.parametrize("stem", WALKS)
+def test_a_short_walk_logs_the_same_bits_as_with_the_systems_before(stem, monkeypatch):
+    scenario = load_scenario(DIAGRAMS / f"{stem}.yaml")
+    scenario = dataclasses.replace(scenario, duration=DURATION)
+    after = signals(walk(scenario))
+    with monkeypatch.context() as before:
+        for module in (drake_biped.diagram, drake_biped.tasks.registry):
+            for frozen, name in (
+                (com_sensor, "CenterOfMassSensor"),
+                (foot_wrench_sensor, "FootWrenchSensor"),
+                (lipm_mpc_planner, "LipmMpcPlanner"),
+                (push_injector, "PushInjector"),
+            ):
+                if hasattr(module, name):
+                    before.setattr(module, name, getattr(frozen, name))
+        built = build_diagram(scenario)
+        assert isinstance(
+            built.diagram.GetSubsystemByName("foot_wrench_sensor"),
+            foot_wrench_sensor.FootWrenchSensor,
         )
-    expected = REFERENCE[stem]
-    assert expected["duration"] == duration
-    actual = loop_reference.fingerprint(stem, duration)
-    differ = sorted(
-        name
-        for name in expected["logs"].keys() | actual["logs"].keys()
-        if expected["logs"].get(name) != actual["logs"].get(name)
-    )
-    gap = np.max(np.abs(np.subtract(actual["final_state"], expected["final_state"])))
-    assert not differ, f"{stem}: {differ} differ (final state by up to {gap:.3g})"
+        reference = signals(walk(scenario))
+    assert after.keys() == reference.keys()
+    assert len(after["t"]) == round(DURATION / scenario.controller.period) + 1
+    differ = [name for name in after if not np.array_equal(after[name], reference[name])]
+    gap = np.max(np.abs(after["q"] - reference["q"]))
+    assert not differ, f"{stem}: {differ} differ (positions by up to {gap:.3g})"

@@ -1,6 +1,5 @@
 """Measured ground reaction wrench of each foot, from the plant's ContactResults."""
 
-import numpy as np
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
@@ -64,42 +63,62 @@ class FootWrenchSensor(LeafSystem):
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
-    def _forces(self, context):
-        """Yields (body index, application point, force on that body) of every contact."""
+    def _update(self, context, discrete_state):
+        # Python floats throughout (numpy scalars and small arrays cost a microsecond an
+        # operation): the same IEEE operations in the same order as numpy's, so the same bits.
         results: ContactResults = self._contacts.Eval(context)
+        wrench = [0.0] * (3 * len(LEGS))
+        others = 0
+        soles = None  # the sole points in world, [(x, z)] per leg: evaluated on a foot contact
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
-            f = info.contact_force()  # on body B
-            p = info.contact_point()
-            yield int(info.bodyB_index()), p, f
-            yield int(info.bodyA_index()), p, -f
+            fx, _, fz = info.contact_force().tolist()  # on body B; -f on body A
+            px, _, pz = info.contact_point().tolist()
+            for body, sign in ((int(info.bodyB_index()), 1.0), (int(info.bodyA_index()), -1.0)):
+                k = self._foot_index.get(body)
+                if k is None:
+                    others += body != self._world_index
+                    continue
+                if soles is None:
+                    soles = self._sole_points(context)
+                sx, sz = soles[k]
+                f0, f2 = sign * fx, sign * fz
+                wrench[3 * k] += f0
+                wrench[3 * k + 1] += f2
+                wrench[3 * k + 2] += (pz - sz) * f0 - (px - sx) * f2
         for i in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(i)
             surface = info.contact_surface()
-            F_A = info.F_Ac_W()  # on body A at the centroid
-            c = surface.centroid()
-            body_a = self._plant.GetBodyFromFrameId(surface.id_M())
-            body_b = self._plant.GetBodyFromFrameId(surface.id_N())
-            # A spatial force at the centroid: carry its moment along via an equivalent point.
-            yield int(body_a.index()), c, F_A.translational(), F_A.rotational()
-            yield int(body_b.index()), c, -F_A.translational(), -F_A.rotational()
-
-    def _update(self, context, discrete_state):
-        self._plant.SetPositionsAndVelocities(self._plant_context, self._state.Eval(context))
-        ctx = self._plant_context
-        sole_x = [frame.CalcPoseInWorld(ctx).translation() for frame in self._soles]
-        wrench = np.zeros(3 * len(LEGS))
-        others = 0
-        for item in self._forces(context):
-            body, p, f = item[:3]
-            k = self._foot_index.get(body)
-            if k is None:
-                others += body != self._world_index
-                continue
-            r = p - sole_x[k]
-            moment_y = r[2] * f[0] - r[0] * f[2]
-            if len(item) == 4:
-                moment_y += item[3][1]
-            wrench[3 * k : 3 * k + 3] += (f[0], f[2], moment_y)
+            F_A = info.F_Ac_W()  # a spatial force on body A at the centroid
+            fx, _, fz = F_A.translational().tolist()
+            my = F_A.rotational()[1]
+            cx, _, cz = surface.centroid().tolist()
+            bodies = (
+                (int(self._plant.GetBodyFromFrameId(surface.id_M()).index()), 1.0),
+                (int(self._plant.GetBodyFromFrameId(surface.id_N()).index()), -1.0),
+            )
+            for body, sign in bodies:
+                k = self._foot_index.get(body)
+                if k is None:
+                    others += body != self._world_index
+                    continue
+                if soles is None:
+                    soles = self._sole_points(context)
+                sx, sz = soles[k]
+                f0, f2 = sign * fx, sign * fz
+                wrench[3 * k] += f0
+                wrench[3 * k + 1] += f2
+                # The centroid's moment carried along: the point force's moment about the sole.
+                wrench[3 * k + 2] += (cz - sz) * f0 - (cx - sx) * f2 + sign * my
         discrete_state.get_mutable_vector(self._wrench).SetFromVector(wrench)
         discrete_state.get_mutable_vector(self._other).SetFromVector([float(others)])
+
+    def _sole_points(self, context) -> list[tuple[float, float]]:
+        """(x, z) of each leg's sole point in world [m], at the robot_state input."""
+        ctx = self._plant_context
+        self._plant.SetPositionsAndVelocities(ctx, self._state.Eval(context))
+        points = []
+        for frame in self._soles:
+            x, _, z = frame.CalcPoseInWorld(ctx).translation().tolist()
+            points.append((x, z))
+        return points

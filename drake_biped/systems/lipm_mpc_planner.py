@@ -5,12 +5,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
     BasicVector,
     Context,
     DiscreteValues,
     EventStatus,
     LeafSystem,
+    ValueProducer,
 )
 
 from drake_biped.planning.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
@@ -82,6 +84,13 @@ class LipmMpcPlanner(LeafSystem):
         self._counts = self.DeclareDiscreteState(2)  # [plans made, failures]
 
         state_deps = {self.time_ticket(), self.xd_ticket()}
+        # The plan now, computed once per context state and time for both outputs (the
+        # controller reads com_reference every tick, the loggers zmp_reference).
+        self._now_entry = self.DeclareCacheEntry(
+            "the plan's state now [x_c, xdot_c, x_z]",
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(3)), calc=self._calc_now),
+            prerequisites_of_calc=state_deps,
+        )
         self.DeclareVectorOutputPort(
             "com_reference", 3, self._calc_com, prerequisites_of_calc=state_deps
         )
@@ -108,8 +117,11 @@ class LipmMpcPlanner(LeafSystem):
         return t_plan, X, U
 
     def _now(self, context: Context) -> np.ndarray:
+        return self._now_entry.Eval(context)
+
+    def _calc_now(self, context: Context, value: AbstractValue) -> None:
         t_plan, X, U = self._plan_of(context)
-        return interpolate_plan(X, U, context.get_time() - t_plan, self._dt, self._omega)
+        value.set_value(interpolate_plan(X, U, context.get_time() - t_plan, self._dt, self._omega))
 
     def plan_samples(self, context: Context) -> np.ndarray:
         """The plan held in `context`: its N+1 samples [x_c, xdot_c, x_z], one per row."""

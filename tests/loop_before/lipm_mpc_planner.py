@@ -1,0 +1,178 @@
+# Frozen: drake_biped/systems/ as of commit 125c078 (tests/test_loop_identity.py).
+"""The LIPM-MPC walking pattern generator as a LeafSystem that re-plans in discrete updates."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import (
+    BasicVector,
+    Context,
+    DiscreteValues,
+    EventStatus,
+    LeafSystem,
+)
+
+from drake_biped.planning.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
+
+
+class LipmMpcPlanner(LeafSystem):
+    """
+    .. pydrake_system::
+
+        name: LipmMpcPlanner
+        input_ports:
+        - com_state
+        output_ports:
+        - com_reference
+        - zmp_reference
+        - num_failures
+
+    Plans the COM of a walk with the LIPM-MPC (chapter eqs. 25-28, 36) in closed loop.
+
+    - com_state: the full robot's COM [x [m], xdot [m/s]] (partial state feedback: the ZMP state
+      of the LIPM is the planner's own, the value its last plan predicts for now).
+    - com_reference: the plan at the current time, [x_c [m], xdot_c [m/s], xddot_c [m/s^2]],
+      xddot_c = omega^2 (x_c - x_z) (eq. 25).
+    - zmp_reference: [x_z, lo, hi] [m], the planned ZMP and the schedule's support interval now.
+    - num_failures: how many re-plans failed (InfeasiblePlanError, or a non-finite COM input:
+      the robot has blown up); the last good plan was kept.
+
+    Every `replan_period` (and at initialization) it solves the MPC from the COM input and its own
+    predicted ZMP, and stores the plan (start time, samples, inputs) and counters in discrete
+    state. Outputs depend on time and state only, never on the input (no algebraic loop); between
+    samples they follow the exact continuous LIPM from the plan's sample. On an infeasible plan the
+    previous plan stays (read at the later time, which is the shifted plan) and the failure is
+    counted; no output is ever NaN. Past the end of a plan's horizon the outputs hold its terminal
+    state.
+
+    Args:
+        mpc: the planner; its pre-built QP is the only thing kept outside the Context (a solver
+            cache: the warm start is the Context's previous plan).
+        replan_period: the re-plan period [s]; default the MPC's dT (e.g. 0.001 to re-plan every
+            control tick).
+        initial_zmp: the planner's ZMP at the initialization [m]; default the COM x read then
+            (the LIPM at rest).
+    """
+
+    def __init__(
+        self,
+        mpc: LipmMpc,
+        replan_period: float | None = None,
+        initial_zmp: float | None = None,
+    ):
+        super().__init__()
+        cfg = mpc.config
+        period = cfg.dt if replan_period is None else float(replan_period)
+        if not (period > 0.0 and math.isfinite(period)):
+            raise ValueError(f"replan_period must be a positive period [s], got {replan_period}")
+        if initial_zmp is not None and not math.isfinite(initial_zmp):
+            raise ValueError(f"initial_zmp must be finite [m], got {initial_zmp}")
+        self.mpc = mpc
+        self.replan_period = period
+        self._initial_zmp = initial_zmp
+        self._n = n = cfg.horizon_steps
+        self._dt = cfg.dt
+        self._omega = cfg.omega
+
+        self._com_port = self.DeclareVectorInputPort("com_state", 2)
+        self._t_plan = self.DeclareDiscreteState(1)  # the plan's start time [s]
+        self._samples = self.DeclareDiscreteState(3 * (n + 1))  # x_0 .. x_N, row-major
+        self._inputs = self.DeclareDiscreteState(n)  # u_0 .. u_{N-1} [m/s]
+        self._counts = self.DeclareDiscreteState(2)  # [plans made, failures]
+
+        state_deps = {self.time_ticket(), self.xd_ticket()}
+        self.DeclareVectorOutputPort(
+            "com_reference", 3, self._calc_com, prerequisites_of_calc=state_deps
+        )
+        self.DeclareVectorOutputPort(
+            "zmp_reference", 3, self._calc_zmp, prerequisites_of_calc=state_deps
+        )
+        self.DeclareVectorOutputPort(
+            "num_failures",
+            1,
+            self._calc_failures,
+            prerequisites_of_calc={self.discrete_state_ticket(self._counts)},
+        )
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        # On the plant's grid (offset 0): an offset of one period lands a rounding error off it
+        # (0.30000000000000004 s), and the controller's tick at 0.3 s then reads the old plan.
+        # The re-plan at t = 0 repeats the initialization's from the same state.
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._replan)
+
+    # ---- state access -------------------------------------------------------------------------
+    def _plan_of(self, context: Context) -> tuple[float, np.ndarray, np.ndarray]:
+        t_plan = context.get_discrete_state(self._t_plan).GetAtIndex(0)
+        X = context.get_discrete_state(self._samples).get_value().reshape(-1, 3)
+        U = context.get_discrete_state(self._inputs).get_value()
+        return t_plan, X, U
+
+    def _now(self, context: Context) -> np.ndarray:
+        t_plan, X, U = self._plan_of(context)
+        return interpolate_plan(X, U, context.get_time() - t_plan, self._dt, self._omega)
+
+    def plan_samples(self, context: Context) -> np.ndarray:
+        """The plan held in `context`: its N+1 samples [x_c, xdot_c, x_z], one per row."""
+        return self._plan_of(context)[1].copy()
+
+    def plan_start_time(self, context: Context) -> float:
+        """The start time of the plan held in `context` [s]."""
+        return context.get_discrete_state(self._t_plan).GetAtIndex(0)
+
+    def num_plans(self, context: Context) -> int:
+        """How many plans succeeded in `context`, the initialization's included."""
+        return int(context.get_discrete_state(self._counts).GetAtIndex(0))
+
+    # ---- events -------------------------------------------------------------------------------
+    def _initialize(self, context: Context, state: DiscreteValues) -> EventStatus:
+        com = self._com_port.Eval(context)
+        zmp = com[0] if self._initial_zmp is None else self._initial_zmp
+        x0 = np.array([com[0], com[1], zmp])
+        # A held plan (x0 at every sample) in case the first plan fails: finite, never NaN.
+        state.get_mutable_vector(self._t_plan).SetAtIndex(0, context.get_time())
+        state.get_mutable_vector(self._samples).SetFromVector(np.tile(x0, self._n + 1))
+        state.get_mutable_vector(self._inputs).SetFromVector(np.zeros(self._n))
+        # A zero warm start, not the solver cache's last solution: the result is the Context's own.
+        self._solve(context.get_time(), x0, np.zeros(self._n), state)
+        return EventStatus.Succeeded()
+
+    def _replan(self, context: Context, state: DiscreteValues) -> EventStatus:
+        t = context.get_time()
+        com = self._com_port.Eval(context)
+        t_plan, X, U = self._plan_of(context)
+        zmp = interpolate_plan(X, U, t - t_plan, self._dt, self._omega)[2]
+        # Warm start: the previous inputs shifted to start now, the last one repeated.
+        shift = min(int(round((t - t_plan) / self._dt)), self._n)
+        guess = np.concatenate([U[shift:], np.full(shift, U[-1])])
+        self._solve(t, np.array([com[0], com[1], zmp]), guess, state)
+        return EventStatus.Succeeded()
+
+    def _solve(
+        self, t: float, x0: np.ndarray, guess: np.ndarray | None, state: DiscreteValues
+    ) -> None:
+        counts = state.get_mutable_vector(self._counts)
+        if not np.isfinite(x0).all():  # the robot has blown up: keep the last plan
+            counts.SetAtIndex(1, counts.GetAtIndex(1) + 1)
+            return
+        try:
+            plan = self.mpc.plan(t, x0, guess)
+        except InfeasiblePlanError:
+            counts.SetAtIndex(1, counts.GetAtIndex(1) + 1)
+            return
+        state.get_mutable_vector(self._t_plan).SetAtIndex(0, t)
+        state.get_mutable_vector(self._samples).SetFromVector(plan.X.reshape(-1))
+        state.get_mutable_vector(self._inputs).SetFromVector(plan.U)
+        counts.SetAtIndex(0, counts.GetAtIndex(0) + 1)
+
+    # ---- outputs ------------------------------------------------------------------------------
+    def _calc_com(self, context: Context, output: BasicVector) -> None:
+        xc, vc, xz = self._now(context)
+        output.SetFromVector([xc, vc, self._omega**2 * (xc - xz)])
+
+    def _calc_zmp(self, context: Context, output: BasicVector) -> None:
+        lo, hi = self.mpc.schedule.zmp_bounds(context.get_time())
+        output.SetFromVector([self._now(context)[2], lo, hi])
+
+    def _calc_failures(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, context.get_discrete_state(self._counts).GetAtIndex(1))
