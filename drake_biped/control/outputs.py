@@ -79,72 +79,77 @@ _SOLE_NAMES = {leg: tuple(f"{leg}_sole_{axis}" for axis in ("x", "z", "pitch")) 
 
 
 class OutputBuilder:
-    """Collects outputs of one snapshot, with their targets, into an OutputStack."""
+    """Collects outputs of one snapshot, with their targets, into an OutputStack.
+
+    Rows are kept in the order they are added, in arrays the stack then views (no copies when
+    the relative-degree-one outputs come first, as every task adds them; else `build` moves
+    them first)."""
 
     def __init__(self, model: RobotModel, snapshot: RobotSnapshot):
         self._model, self._snap = model, snapshot
         nv = model.nv
-        self._names: list[list[str]] = [[], []]  # relative degree one, two
-        self._y = np.empty((2, MAX_OUTPUTS))
-        self._y_d = np.empty((2, MAX_OUTPUTS))
-        self._e = np.empty((2, MAX_OUTPUTS))  # e1, or e2
+        self._names: list[str] = []
+        self._rd1: list[int] = []  # the rows of relative degree one
+        self._y = np.empty(MAX_OUTPUTS)
+        self._y_d = np.empty(MAX_OUTPUTS)
+        # eta = [e (every row); e2_dot (the relative-degree-two rows)], filled by `build`
+        self._eta = np.empty(2 * MAX_OUTPUTS)
         # e2_dot = J_e v - rate: the targets' rates (0 for a phase target, J_e holds it)
         self._rate = np.empty(MAX_OUTPUTS)
-        self._J = np.empty((2, MAX_OUTPUTS, nv))
-        self._bias = np.empty((2, MAX_OUTPUTS))
+        self._J = np.empty((MAX_OUTPUTS, nv))
+        self._bias = np.empty(MAX_OUTPUTS)
+
+    def _rows(self, names, relative_degree_one: bool = False) -> slice:
+        """The rows of the next outputs `names`."""
+        i = len(self._names)
+        self._names.extend(names)
+        if relative_degree_one:
+            self._rd1.extend(range(i, i + len(names)))
+        return slice(i, i + len(names))
 
     def add(self, name, y, J, Jdot_v, target) -> OutputBuilder:
         """A relative-degree-two output y(q) (y_dot = J v) with a target in time
         (y_d, y_d_dot, y_d_ddot)."""
-        names, d = self._names[1], 1
-        i = len(names)
-        names.append(name)
-        self._y[d, i], self._y_d[d, i] = y, target[0]
-        self._e[d, i] = y - target[0]
+        i = self._rows((name,)).start
+        self._y[i], self._y_d[i] = y, target[0]
+        self._eta[i] = y - target[0]
         self._rate[i] = target[1]
-        self._J[d, i] = J
-        self._bias[d, i] = Jdot_v - target[2]
+        self._J[i] = J
+        self._bias[i] = Jdot_v - target[2]
         return self
 
     def add_phase(self, name, y, J, Jdot_v, phase: Phase, target) -> OutputBuilder:
         """A relative-degree-two output y(q) with a target in the phase, y_d(tau(q)):
         target = (y_d, dy_d/dtau, d2y_d/dtau2) at phase.tau (phase_error)."""
-        names, d = self._names[1], 1
-        i = len(names)
-        names.append(name)
+        i = self._rows((name,)).start
         e, _, J_e, bias = phase_error(y, J, Jdot_v, self._snap.v, phase, target)
-        self._y[d, i], self._y_d[d, i] = y, target[0]
-        self._e[d, i], self._rate[i] = e, 0.0
-        self._J[d, i], self._bias[d, i] = J_e, bias
+        self._y[i], self._y_d[i] = y, target[0]
+        self._eta[i], self._rate[i] = e, 0.0
+        self._J[i], self._bias[i] = J_e, bias
         return self
 
     def add_phases(self, names, y, J, Jdot_v, phase: Phase, targets) -> OutputBuilder:
         """`add_phase` for a block of n outputs at once: y (n,), J (n, nv), Jdot_v (n,) or a
         float, targets = (y_d, dy_d/dtau, d2y_d/dtau2), each (n,), at phase.tau (phase_error,
         row by row)."""
-        out, d = self._names[1], 1
-        i = len(out)
-        rows = slice(i, i + len(names))
-        out.extend(names)
+        rows = self._rows(names)
         y_d, dy, ddy = targets
         tau_dot = float(phase.J @ self._snap.v)
-        self._y[d, rows], self._y_d[d, rows] = y, y_d
-        np.subtract(y, y_d, out=self._e[d, rows])
+        self._y[rows], self._y_d[rows] = y, y_d
+        np.subtract(y, y_d, out=self._eta[rows])
         self._rate[rows] = 0.0
-        np.subtract(J, np.multiply.outer(dy, phase.J), out=self._J[d, rows])
-        self._bias[d, rows] = Jdot_v - ddy * tau_dot**2 - dy * phase.Jdot_v
+        np.subtract(J, np.multiply.outer(dy, phase.J), out=self._J[rows])
+        self._bias[rows] = Jdot_v - ddy * tau_dot**2 - dy * phase.Jdot_v
         return self
 
     def add_rate(self, name, y, J, Jdot_v, target) -> OutputBuilder:
         """A relative-degree-one output y = J v (e.g. the hip velocity of eq. 50), y_dot =
         J v_dot + Jdot_v, with target (y_d, y_d_dot)."""
-        names, d = self._names[0], 0
-        i = len(names)
-        names.append(name)
-        self._y[d, i], self._y_d[d, i] = y, target[0]
-        self._e[d, i] = y - target[0]
-        self._J[d, i] = J
-        self._bias[d, i] = Jdot_v - target[1]
+        i = self._rows((name,), relative_degree_one=True).start
+        self._y[i], self._y_d[i] = y, target[0]
+        self._eta[i] = y - target[0]
+        self._J[i] = J
+        self._bias[i] = Jdot_v - target[1]
         return self
 
     def com_x(self, target) -> OutputBuilder:
@@ -165,38 +170,38 @@ class OutputBuilder:
         the pitch turns about -y, so its rate is -wy. (The three `add`s of its outputs, as
         one block.)"""
         sole = self._snap.soles[leg]
-        names, d = self._names[1], 1
-        i = len(names)
-        rows = slice(i, i + 3)
-        names.extend(_SOLE_NAMES[leg])
-        self._y[d, rows] = sole.pose
-        self._y_d[d, rows] = p
-        np.subtract(sole.pose, p, out=self._e[d, rows])
+        rows = self._rows(_SOLE_NAMES[leg])
+        self._y[rows] = sole.pose
+        self._y_d[rows] = p
+        np.subtract(sole.pose, p, out=self._eta[rows])
         self._rate[rows] = v
-        np.multiply(sole.J, _SOLE_SIGNS[:, None], out=self._J[d, rows])
-        np.multiply(sole.Jdot_v, _SOLE_SIGNS, out=self._bias[d, rows])
-        self._bias[d, rows] -= a
+        np.multiply(sole.J, _SOLE_SIGNS[:, None], out=self._J[rows])
+        np.multiply(sole.Jdot_v, _SOLE_SIGNS, out=self._bias[rows])
+        self._bias[rows] -= a
         return self
 
+    def _relative_degree_one_first(self) -> None:
+        """Moves the relative-degree-one rows (added after others) to the front, in order."""
+        k, rd1 = len(self._names), self._rd1
+        order = rd1 + [i for i in range(k) if i not in set(rd1)]
+        for values in (self._y, self._y_d, self._eta, self._rate, self._J, self._bias):
+            values[:k] = values[order]
+        self._names = [self._names[i] for i in order]
+        self._rd1 = list(range(len(rd1)))
+
     def build(self) -> OutputStack:
-        k1, k2 = len(self._names[0]), len(self._names[1])
-        e_dot = self._J[1, :k2] @ self._snap.v - self._rate[:k2]  # one product for all
-        if k1 == 0:  # the ZMP half: views, no copies
-            return OutputStack(
-                names=self._names[1],
-                num_rd1=0,
-                y=self._y[1, :k2],
-                y_d=self._y_d[1, :k2],
-                eta=np.concatenate([self._e[1, :k2], e_dot]),
-                J=self._J[1, :k2],
-                bias=self._bias[1, :k2],
-            )
+        k, k1 = len(self._names), len(self._rd1)
+        if self._rd1 != list(range(k1)):
+            self._relative_degree_one_first()
+        rd2, e2_dot = slice(k1, k), self._eta[k : 2 * k - k1]
+        np.matmul(self._J[rd2], self._snap.v, out=e2_dot)  # one product for all
+        e2_dot -= self._rate[rd2]
         return OutputStack(
-            names=self._names[0] + self._names[1],
+            names=self._names,
             num_rd1=k1,
-            y=np.concatenate([self._y[0, :k1], self._y[1, :k2]]),
-            y_d=np.concatenate([self._y_d[0, :k1], self._y_d[1, :k2]]),
-            eta=np.concatenate([self._e[0, :k1], self._e[1, :k2], e_dot]),
-            J=np.concatenate([self._J[0, :k1], self._J[1, :k2]]),
-            bias=np.concatenate([self._bias[0, :k1], self._bias[1, :k2]]),
+            y=self._y[:k],
+            y_d=self._y_d[:k],
+            eta=self._eta[: 2 * k - k1],
+            J=self._J[:k],
+            bias=self._bias[:k],
         )

@@ -144,6 +144,12 @@ def equilibrate(
     return H * np.outer(d, d), f * d, A_z, lb / norms, ub / norms, d
 
 
+try:  # np.einsum's C function, without its Python-level argument parsing (~1 us a call)
+    from numpy._core._multiarray_umath import c_einsum as _einsum
+except ImportError:  # pragma: no cover - another numpy layout: the public function
+    _einsum = np.einsum
+
+
 class _Equilibrator:
     """`equilibrate` into arrays kept from tick to tick (no allocation but numpy's temporaries),
     in as few numpy calls as the arithmetic allows (each costs about a microsecond here)."""
@@ -156,13 +162,13 @@ class _Equilibrator:
 
     def __call__(self, H, f, A, lb, ub):
         d, norms = self.d, self._norms
-        np.sqrt(np.diagonal(H), out=d)
+        np.sqrt(H.diagonal(), out=d)
         d[~(d > 0.0)] = 1.0  # diag(H) <= 0 (or NaN) keeps its column as it is
         np.divide(1.0, d, out=d)
         np.multiply(H, np.multiply(d[:, None], d, out=self._dd), out=self.H)  # D H D
         np.multiply(f, d, out=self.f)
         np.multiply(A, d, out=self.A)
-        np.einsum("ij,ij->i", self.A, self.A, out=norms)
+        _einsum("ij,ij->i", self.A, self.A, out=norms)
         np.sqrt(norms, out=norms)
         norms[norms == 0.0] = 1.0
         self.A /= norms[:, None]

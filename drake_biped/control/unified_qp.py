@@ -89,6 +89,7 @@ from drake_biped.planning.lipm_mpc_problem import (
 )
 
 SYNTHESIS_ZMP = ("next_tick", "current", "first_sample", "source")
+_all = np.logical_and.reduce  # np.all without its Python-level wrapper
 # tau of x_z = x_z0 + tau U_0 for the "source" reading [s]: U_0 [m/s] stands in the ZMP's slot.
 SOURCE_ZMP_LEAD = 1.0
 # CLF outputs per contact mode with COM x removed: COM z and torso pitch, plus the swing sole's
@@ -373,7 +374,7 @@ class UnifiedQp:
         if ok:  # the predicted ZMP X_z = zmp_offset + y inside its bounds (eq. 28)
             X_z = blocks.zmp_offset + y
             tol = self.mpc_config.bound_tolerance
-            ok = bool(np.all(X_z >= blocks.zmp_lo - tol) and np.all(X_z <= blocks.zmp_hi + tol))
+            ok = bool(_all(X_z >= blocks.zmp_lo - tol) and _all(X_z <= blocks.zmp_hi + tol))
         return UnifiedQpSolution(
             u=clf.u,
             U=U,

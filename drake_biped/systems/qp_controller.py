@@ -148,9 +148,8 @@ class QpController(LeafSystem):
             extra = {n: discrete_state.get_mutable_value(i) for n, i in self._extra.items()}
         return Tick(self._task_ports, context, self.robot.evaluate(state), memory, extra)
 
-    def _solve(self, context: Context, tick: Tick):
+    def _solve(self, tick: Tick, warm: np.ndarray):
         plan = self.task.plan(tick)
-        warm = context.get_discrete_state(self._warm).value()
         return plan, self.task.solve(tick, plan, warm)
 
     def solve_for(self, context: Context):
@@ -158,7 +157,7 @@ class QpController(LeafSystem):
         tick = self._prepare(context)
         if tick is None:
             raise ValueError(f"the robot state at t = {context.get_time()} s is not finite")
-        return self._solve(context, tick)[-1]
+        return self._solve(tick, context.get_discrete_state(self._warm).value())[-1]
 
     def _fill_tracking(self, plan: Plan, values: np.ndarray) -> None:
         """[actual, desired, active] of the task's `tracked` outputs into `values`."""
@@ -183,13 +182,14 @@ class QpController(LeafSystem):
             diag[DIAG["num_failures"]] += 1
             diag[DIAG["qp_ok"]] = 0.0
             return EventStatus.Succeeded()
-        plan, sol = self._solve(context, tick)
+        warm = discrete_state.get_mutable_value(self._warm)  # the last solution, until replaced
+        plan, sol = self._solve(tick, warm)
         if self.solve_fault is not None:  # scenario faults: maybe a failed solve instead
             sol = self.solve_fault(context.get_time(), sol)
         ok = sol.ok  # solved, every entry finite (and whatever the task's QP checks)
         if ok:
             discrete_state.get_mutable_value(self._u)[:] = sol.u
-            discrete_state.get_mutable_value(self._warm)[:] = sol.result.x
+            warm[:] = sol.result.x
         # else: hold the last good torques (already in the state); the failure is counted.
         tracking = discrete_state.get_mutable_value(self._tracking)
         self._fill_tracking(plan, tracking)

@@ -167,6 +167,7 @@ class HumanWalkingTask(Task):
         geometry = read_geometry(self.gait.model)
         self.human = HumanOutputs(geometry, robot.indices)
         self._cwf = CwfWithDerivatives(self.params.alpha)
+        self._tau_rows = {leg: self.human.hip_row(leg) / self.params.v_hip for leg in LEGS}
         sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
         limits = robot.torque_limits(config.torque_limit)
@@ -207,7 +208,8 @@ class HumanWalkingTask(Task):
 
     def phase(self, snap, stance: str) -> Phase:
         c_p = self.human.hip_row(stance)
-        return Phase(tau=self.params.tau(float(c_p @ snap.q)), J=c_p / self.params.v_hip, Jdot_v=0)
+        J = self._tau_rows[stance]  # c_p / v_hip, constant
+        return Phase(tau=self.params.tau(float(c_p @ snap.q)), J=J, Jdot_v=0)
 
     def plan(self, tick: Tick) -> Plan:
         snap, stance = tick.snap, self.stance(tick)

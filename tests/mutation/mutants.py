@@ -646,11 +646,17 @@ PORTED = {
     # L_f = J V_0 + bias now; the bias of a time-target output is built in outputs.py.
     "qp_Lf_no_Jdot_v": (
         D + "control/outputs.py",
-        [("self._bias[d, i] = Jdot_v - target[2]", "self._bias[d, i] = -target[2]")],
+        [
+            ("self._bias[d, i] = Jdot_v - target[2]", "self._bias[d, i] = -target[2]"),
+            ("self._bias[i] = Jdot_v - target[2]", "self._bias[i] = -target[2]"),  # lean tick
+        ],
     ),
     "qp_yd_ddot_sign": (
         D + "control/outputs.py",
-        [("self._bias[d, i] = Jdot_v - target[2]", "self._bias[d, i] = Jdot_v + target[2]")],
+        [
+            ("self._bias[d, i] = Jdot_v - target[2]", "self._bias[d, i] = Jdot_v + target[2]"),
+            ("self._bias[i] = Jdot_v - target[2]", "self._bias[i] = Jdot_v + target[2]"),
+        ],
     ),
     "qp_linear_cost_sign": (
         D + "control/clf_qp.py",
