@@ -92,3 +92,31 @@ def test_a_task_input_is_read_once_per_tick():
         np.testing.assert_array_equal(tick.input("foot_wrench"), np.arange(6.0))
         assert tick.input("com_reference") is None
     assert ports["foot_wrench"].evals == 1
+
+
+class _Tracked:
+    tracked = ("a", "b", "c", "d")
+
+    def tracked_name(self, name):
+        return name
+
+
+@pytest.mark.parametrize(
+    "names, actual",
+    [(("b", "c"), [1, 2]), (("c", "a"), [2, 0]), (("a", "b", "c", "d"), [0, 1, 2, 3])],
+)
+def test_the_tracking_blocks_put_each_output_where_tracked_says(names, actual):
+    from drake_biped.systems.qp_controller import QpController
+
+    class Shell:
+        task = _Tracked()
+
+    values = np.zeros(12)
+    blocks = QpController._tracking_blocks(Shell(), names)
+    y = np.arange(1.0, len(names) + 1)
+    values[blocks[0]], values[blocks[1]], values[blocks[2]] = y, 10 * y, 1.0
+    expected = np.zeros(12)
+    expected[actual] = y
+    expected[[4 + i for i in actual]] = 10 * y
+    expected[[8 + i for i in actual]] = 1.0
+    np.testing.assert_array_equal(values, expected)

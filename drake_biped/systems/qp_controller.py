@@ -91,7 +91,7 @@ class QpController(LeafSystem):
         self.DeclareStateOutputPort("output_tracking", self._tracking)
         for name, index in self._extra.items():
             self.DeclareStateOutputPort(name, index)
-        self._tracked_indices: dict[tuple[str, ...], np.ndarray] = {}
+        self._tracked_indices: dict[tuple[str, ...], tuple] = {}
         # A tick at initialization (no zero torques in the first step), then every period on
         # the plant's grid (offset 0: an offset of one period lands a rounding error off it,
         # and ticks then see the same plant state twice).
@@ -161,15 +161,24 @@ class QpController(LeafSystem):
 
     def _fill_tracking(self, plan: Plan, values: np.ndarray) -> None:
         """[actual, desired, active] of the task's `tracked` outputs into `values`."""
-        outputs, tracked = plan.problem.outputs, self.task.tracked
+        outputs = plan.problem.outputs
         names = tuple(outputs.names)
-        j = self._tracked_indices.get(names)
-        if j is None:
-            j = np.array([tracked.index(self.task.tracked_name(n)) for n in names], dtype=int)
-            self._tracked_indices[names] = j
-        k = len(tracked)
+        blocks = self._tracked_indices.get(names)
+        if blocks is None:
+            blocks = self._tracked_indices[names] = self._tracking_blocks(names)
+        actual, desired, active = blocks
         values[:] = 0.0
-        values[j], values[k + j], values[2 * k + j] = outputs.y, outputs.y_d, 1.0
+        values[actual], values[desired], values[active] = outputs.y, outputs.y_d, 1.0
+
+    def _tracking_blocks(self, names: tuple[str, ...]):
+        """Where the QP's outputs `names` go in `output_tracking`: (actual, desired, active)
+        indices, slices when they are consecutive in `tracked` (as every task's are)."""
+        tracked = self.task.tracked
+        j = np.array([tracked.index(self.task.tracked_name(n)) for n in names], dtype=int)
+        k = len(tracked)
+        if len(j) and np.array_equal(j, np.arange(j[0], j[0] + len(j))):
+            return tuple(slice(b * k + j[0], b * k + j[0] + len(j)) for b in range(3))
+        return j, k + j, 2 * k + j
 
     def _tick(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
         start = time.perf_counter()
