@@ -1,10 +1,12 @@
 """The loop around the controller tick (sensors, planner, push injector, loggers) was made
 cheaper without changing a simulated number: the first 2.5 s of the ZMP walk, the unified QP
-and the human-inspired CLF-QP walk, built with today's systems and with the ones before the
-change (tests/loop_before/, frozen at commit 125c078), log the same bits in every signal of
-their records (state, torques, foot wrenches, COM, the planner's references, the task's
-outputs, the diagnostics less their wall-clock entries). Both walks run in this process on the
-same controller, so the comparison holds whatever the controller's code is."""
+and the human-inspired CLF-QP walk, and two pushed walks (a time trigger on the ZMP walk, a
+phase trigger on a chosen step of the human walk), built with today's systems and with the
+ones before the change (tests/loop_before/, frozen at commit 125c078), log the same bits in
+every signal of their records (state, torques, foot wrenches, COM, the planner's references,
+the push force, the task's outputs, the diagnostics less their wall-clock entries). Both walks
+run in this process on the same controller, so the comparison holds whatever the controller's
+code is."""
 
 import dataclasses
 
@@ -19,9 +21,15 @@ from drake_biped.analysis.records import collect_log
 from drake_biped.bench.controllers import DIAGRAMS
 from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.diagram import build_diagram
-from drake_biped.scenario import load_scenario
+from drake_biped.scenario import AtPhase, AtTime, PushConfig, load_scenario
 
-WALKS = ("zmp_walking", "unified_qp", "nominal_clf_qp")
+WALKS = {
+    "zmp_walking": None,
+    "unified_qp": None,
+    "nominal_clf_qp": None,
+    "zmp_walking pushed at 1.5 s": PushConfig(60.0, AtTime(1.5), 0.1),
+    "nominal_clf_qp pushed on step 2": PushConfig(300.0, AtPhase(0.21, step=2), 0.1),
+}
 DURATION = 2.5  # [s]: past the first touchdown of the human walk, into the ZMP walks' first step
 WALL_CLOCK = ("qp_solve_time", "tick_time")  # diagnostics that are wall times, not results
 
@@ -51,10 +59,13 @@ def signals(log) -> dict[str, np.ndarray]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("stem", WALKS)
-def test_a_short_walk_logs_the_same_bits_as_with_the_systems_before(stem, monkeypatch):
+@pytest.mark.parametrize("walk_name", WALKS)
+def test_a_short_walk_logs_the_same_bits_as_with_the_systems_before(walk_name, monkeypatch):
+    stem = walk_name.split()[0]
     scenario = load_scenario(DIAGRAMS / f"{stem}.yaml")
     scenario = dataclasses.replace(scenario, duration=DURATION)
+    if WALKS[walk_name] is not None:
+        scenario = dataclasses.replace(scenario, push=WALKS[walk_name])
     after = signals(walk(scenario))
     with monkeypatch.context() as before:
         for module in (drake_biped.diagram, drake_biped.tasks.registry):
@@ -73,7 +84,9 @@ def test_a_short_walk_logs_the_same_bits_as_with_the_systems_before(stem, monkey
         )
         reference = signals(walk(scenario))
     assert after.keys() == reference.keys()
+    if WALKS[walk_name] is not None:  # the push happened
+        assert np.max(after["push_force"]) == WALKS[walk_name].force
     assert len(after["t"]) == round(DURATION / scenario.controller.period) + 1
     differ = [name for name in after if not np.array_equal(after[name], reference[name])]
     gap = np.max(np.abs(after["q"] - reference["q"]))
-    assert not differ, f"{stem}: {differ} differ (positions by up to {gap:.3g})"
+    assert not differ, f"{walk_name}: {differ} differ (positions by up to {gap:.3g})"

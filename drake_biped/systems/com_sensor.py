@@ -1,9 +1,10 @@
 """The robot's center of mass from the plant's state."""
 
-import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
+
+_KV = JacobianWrtVariable.kV
 
 
 class CenterOfMassSensor(LeafSystem):
@@ -31,27 +32,26 @@ class CenterOfMassSensor(LeafSystem):
         super().__init__()
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()
+        self._world = plant.world_frame()
+        self._nq = plant.num_positions()
         self._state = self.DeclareVectorInputPort(
             "robot_state", plant.num_positions() + plant.num_velocities()
         )
         self.DeclareVectorOutputPort("com_x_state", 2, self._calc_x_state)
         self.DeclareVectorOutputPort("com", 4, self._calc_com_output)
 
-    def _com(self, context) -> np.ndarray:
-        plant, ctx = self._plant, self._plant_context
+    def _com(self, context) -> list[float]:
+        plant, ctx, world = self._plant, self._plant_context, self._world
         state = self._state.Eval(context)
         plant.SetPositionsAndVelocities(ctx, state)
-        world = plant.world_frame()
         p = plant.CalcCenterOfMassPositionInWorld(ctx)
-        J = plant.CalcJacobianCenterOfMassTranslationalVelocity(
-            ctx, JacobianWrtVariable.kV, world, world
-        )
-        v = J @ state[plant.num_positions() :]
-        return np.array([p[0], p[2], v[0], v[2]])
+        J = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, _KV, world, world)
+        v = J @ state[self._nq :]
+        return [p[0], p[2], v[0], v[2]]
 
     def _calc_x_state(self, context, output):
-        com = self._com(context)
-        output.SetFromVector([com[0], com[2]])
+        x, _, xdot, _ = self._com(context)
+        output.SetFromVector([x, xdot])
 
     def _calc_com_output(self, context, output):
         output.SetFromVector(self._com(context))

@@ -1,5 +1,7 @@
 """A horizontal push on the torso, triggered at a time, at a phase of the task, or on demand."""
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
@@ -94,6 +96,7 @@ class PushInjector(LeafSystem):
         self._period = period
         self._body = plant.GetBodyByName("torso").index()
         self._point = np.array([0.0, 0.0, height])
+        self._applied: dict[float, list[ExternallyAppliedSpatialForce]] = {}  # per force fx
         self._state = self.DeclareDiscreteState(np.array([np.nan, 0.0]))
         if self.kind == "phase":
             self._phase = self.DeclareVectorInputPort("phase", 1)
@@ -152,7 +155,7 @@ class PushInjector(LeafSystem):
     def start_time(self, context) -> float:
         """When the latest push starts [s] (NaN: not triggered yet)."""
         if self.kind == "time":
-            return self.push(context)[2]
+            return context.get_numeric_parameter(0).GetAtIndex(TRIGGER)
         return context.get_discrete_state(self._state).GetAtIndex(START)
 
     def requests_served(self, context) -> int:
@@ -160,15 +163,14 @@ class PushInjector(LeafSystem):
         return int(context.get_discrete_state(self._state).GetAtIndex(SERVED))
 
     def _check_phase(self, context, discrete_state) -> EventStatus:
-        if not np.isnan(self.start_time(context)):
+        if not math.isnan(self.start_time(context)):
             return EventStatus.Succeeded()  # once: the push has been triggered
-        step = self.step(context)
-        if step is not None:
+        _, _, tau, step = context.get_numeric_parameter(0).value().tolist()
+        if not math.isnan(step):
             if not self._step.HasValue(context):
                 raise RuntimeError("a phase trigger with a step needs its `step` input")
-            if round(self._step.Eval(context)[0]) != step:
+            if round(self._step.Eval(context)[0]) != int(step):
                 return EventStatus.Succeeded()
-        tau = self.push(context)[2]
         if self._phase.Eval(context)[0] >= tau:
             start = self._next_tick(context)
             discrete_state.get_mutable_vector(self._state).SetAtIndex(START, start)
@@ -194,8 +196,10 @@ class PushInjector(LeafSystem):
         return context.get_time() + self._period
 
     def force_now(self, context) -> float:
-        force, duration, _ = self.push(context)
-        start = self.start_time(context) - 0.5 * self._period  # half a tick: rounding of t
+        force, duration, trigger, _ = context.get_numeric_parameter(0).value().tolist()
+        if self.kind != "time":
+            trigger = context.get_discrete_state(self._state).GetAtIndex(START)
+        start = trigger - 0.5 * self._period  # half a tick: rounding of t
         active = start <= context.get_time() < start + duration  # False while NaN
         return force if active else 0.0
 
@@ -203,12 +207,15 @@ class PushInjector(LeafSystem):
         output.SetAtIndex(0, self.force_now(context))
 
     def _calc_spatial(self, context, output):
-        push = ExternallyAppliedSpatialForce()
-        push.body_index = self._body
-        push.p_BoBq_B = self._point
         fx = self.force_now(context)
-        push.F_Bq_W = SpatialForce(tau=np.zeros(3), f=np.array([fx, 0.0, 0.0]))
-        output.set_value([push])
+        applied = self._applied.get(fx)
+        if applied is None:  # built once per force (the plant copies the value it reads)
+            push = ExternallyAppliedSpatialForce()
+            push.body_index = self._body
+            push.p_BoBq_B = self._point
+            push.F_Bq_W = SpatialForce(tau=np.zeros(3), f=np.array([fx, 0.0, 0.0]))
+            applied = self._applied[fx] = [push]
+        output.set_value(applied)
 
 
 def _step(step: int | None) -> float:

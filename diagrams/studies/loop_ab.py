@@ -1,0 +1,94 @@
+"""The loop around the controller tick before and after it was made cheaper (issue 12), A/B in
+one process: each round simulates every scenario's first seconds with the loop's systems
+frozen at commit 125c078 (tests/loop_before/) and with today's (the same controller, the same
+trajectory to the bit: tests/test_loop_identity.py), alternating which goes first, then today's
+without loggers and without the run monitor (what they cost). Prints, per scenario and
+variant, the medians over rounds of the wall time per plant step, the tick's share, the rest of
+the loop and its pieces (drake_biped/bench/loop.py) [us], and the real-time factor.
+
+    python diagrams/studies/loop_ab.py [--rounds 2] [--scenarios studies/zmp_walking_daqp:5 ...]
+"""
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from drake_biped.bench.loop import loop_breakdown, systems_from
+from drake_biped.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+DEFAULT = ("studies/zmp_walking_daqp:5", "zmp_walking:3", "unified_qp:3", "nominal_clf_qp:3")
+VARIANTS = ("before", "after", "after, no loggers", "after, no monitor")
+
+
+def measure(scenario, duration: float, variant: str) -> dict:
+    if variant == "before":
+        sys.path.insert(0, str(ROOT / "tests"))
+        try:
+            with systems_from("loop_before") as callbacks:
+                return loop_breakdown(scenario, duration, bare=False, callbacks=callbacks)
+        finally:
+            sys.path.remove(str(ROOT / "tests"))
+    return loop_breakdown(
+        scenario,
+        duration,
+        loggers="none" if "no loggers" in variant else "all",
+        monitor="no monitor" not in variant,
+        bare=variant == "after",
+    )
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument("--scenarios", nargs="+", default=DEFAULT, help="STEM:SECONDS ...")
+    parser.add_argument("--output", type=Path, default=Path("results/loop_ab.json"))
+    args = parser.parse_args(argv)
+    runs = [(stem, float(seconds)) for stem, seconds in (s.split(":") for s in args.scenarios)]
+    rows: dict[tuple[str, str], list[dict]] = {}
+    loads = []
+    for k in range(args.rounds):
+        for stem, seconds in runs:
+            scenario = load_scenario(ROOT / "diagrams" / f"{stem}.yaml")
+            order = VARIANTS if k % 2 == 0 else (VARIANTS[1], VARIANTS[0], *VARIANTS[2:])
+            for variant in order:
+                loads.append(os.getloadavg()[0])
+                row = measure(scenario, seconds, variant)
+                rows.setdefault((stem, variant), []).append(row)
+                print(f"round {k} {stem} {variant}: {json.dumps(row)}", file=sys.stderr)
+    print(
+        f"{args.rounds} rounds, 1-minute load average {min(loads):.1f} to {max(loads):.1f}; "
+        "medians over rounds [us per 1 ms plant step]\n"
+    )
+    pieces = sorted(
+        {key for runs_ in rows.values() for r in runs_ for key in r if "us/step" in key}
+    )
+    header = ["scenario (s)", "variant", "wall", "CPU", "tick", "rest of loop", *pieces,
+              "unattributed", "bare plant step", "real-time factor"]  # fmt: skip
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    summary = {}
+    for (stem, variant), runs_ in rows.items():
+
+        def med(key, runs_=runs_):
+            values = [r[key] for r in runs_ if key in r]
+            return float(np.median(values)) if values else float("nan")
+
+        seconds = dict(runs)[stem]
+        keys = ("wall_per_step_us", "cpu_per_step_us", "tick_per_step_us", "rest_of_loop_us",
+                *pieces, "unattributed_us", "bare_plant_step_us")  # fmt: skip
+        cells = [f"{stem} ({seconds:g})", variant, *(f"{med(k):.0f}" for k in keys)]
+        cells.append(f"{med('real_time_factor'):.2f}")
+        print("| " + " | ".join(c.replace("nan", "-") for c in cells) + " |")
+        summary[f"{stem} / {variant}"] = runs_
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(json.dumps({"loads": loads, "runs": summary}, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

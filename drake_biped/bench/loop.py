@@ -1,0 +1,190 @@
+"""The closed loop taken apart outside the controller tick: where a plant step's time goes.
+
+`LoopProfiler` times, for the length of a `with` block, every Python callback of the diagram's
+systems besides the controller (by wrapping their class attributes, like tick.TickProfiler
+does for the tick): the COM sensor's outputs, the foot wrench sensor's sample, the LIPM-MPC
+planner's re-plan and outputs, the push injector's outputs and checks, and the run monitor
+(run.RunMonitor, called every step). `loop_breakdown` simulates a scenario with both profilers
+and splits its wall time per plant step into the tick, each of those pieces, and the rest:
+the contact solver and Drake's own work (event dispatch, the loggers' copies, the calls into
+Python), with the bare plant's step (tick.bare_plant_step: the plant alone, the run's torques
+replayed) measured right after in the same process. Each wrapper adds about a microsecond per
+call. The loggers' share is measured A/B (`loggers="none"`: every logger's period pushed past
+the run, so none samples).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import functools
+import time
+
+from drake_biped.bench.tick import TickProfiler, bare_plant_step
+
+# (label, module, class name, methods): the loop's Python callbacks outside the tick. A method
+# that calls another of the list is timed inclusively (the planner's outputs compute its plan
+# now, a cache entry, in whichever is evaluated first).
+CALLBACKS = (
+    ("COM sensor", "drake_biped.systems.com_sensor", "CenterOfMassSensor",
+     ("_calc_x_state", "_calc_com_output")),
+    ("foot wrench sensor", "drake_biped.systems.foot_wrench_sensor", "FootWrenchSensor",
+     ("_update",)),
+    ("planner re-plan", "drake_biped.systems.lipm_mpc_planner", "LipmMpcPlanner", ("_replan",)),
+    ("planner outputs", "drake_biped.systems.lipm_mpc_planner", "LipmMpcPlanner",
+     ("_calc_com", "_calc_zmp", "_calc_failures")),
+    ("push injector", "drake_biped.systems.push_injector", "PushInjector",
+     ("_calc_spatial", "_calc_force", "_check_phase", "_check_request")),
+    ("run monitor", "drake_biped.run", "RunMonitor", ("__call__",)),
+    ("run monitor", "drake_biped.run", "_Monitor", ("__call__",)),  # (its name before)
+)  # fmt: skip
+
+
+class LoopProfiler:
+    """Total time [s] and calls of each CALLBACKS piece, while active (a context manager)."""
+
+    def __init__(self, callbacks=CALLBACKS):
+        self.callbacks = callbacks
+        self.seconds = {label: 0.0 for label, *_ in callbacks}
+        self.calls = dict.fromkeys(self.seconds, 0)
+        self._saved = []
+
+    def _timed(self, label: str, method):
+        @functools.wraps(method)
+        def wrapper(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                self.seconds[label] += time.perf_counter() - start
+                self.calls[label] += 1
+
+        return wrapper
+
+    def __enter__(self):
+        import importlib
+
+        for label, module, name, methods in self.callbacks:
+            cls = getattr(importlib.import_module(module), name, None)
+            for method in methods:
+                if cls is None or method not in cls.__dict__:
+                    continue  # (another version of the package: that piece is absent)
+                original = cls.__dict__[method]
+                self._saved.append((cls, method, original))
+                setattr(cls, method, self._timed(label, original))
+        return self
+
+    def __exit__(self, *exc):
+        for cls, method, original in reversed(self._saved):
+            setattr(cls, method, original)
+        self._saved.clear()
+
+
+@contextlib.contextmanager
+def _loggers_silenced(silence: bool):
+    """While active and `silence`, the diagram's loggers sample once a million seconds."""
+    if not silence:
+        yield
+        return
+    import drake_biped.diagram as diagram
+
+    log_vector_output = diagram.LogVectorOutput
+    diagram.LogVectorOutput = lambda port, builder, period: log_vector_output(port, builder, 1e6)
+    try:
+        yield
+    finally:
+        diagram.LogVectorOutput = log_vector_output
+
+
+def loop_breakdown(
+    scenario,
+    duration: float,
+    loggers: str = "all",
+    monitor: bool = True,
+    bare: bool = True,
+    callbacks=CALLBACKS,
+) -> dict:
+    """The scenario's first `duration` s, its wall time per plant step [us] taken apart: the
+    tick, each Python callback of `callbacks`, and the rest (`loggers`: "all" as built, or
+    "none"; `monitor`: the run's fall monitor, or none; `bare`: also the bare plant's step)."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+    from drake_biped import run
+    from drake_biped.diagram import build_diagram
+
+    scenario = dataclasses.replace(scenario, duration=min(duration, scenario.duration))
+    with (
+        _loggers_silenced(loggers == "none"),
+        TickProfiler() as ticks,
+        LoopProfiler(callbacks) as pieces,
+    ):
+        built = build_diagram(scenario)
+        simulator = Simulator(built.diagram)
+        ApplySimulatorConfig(scenario.simulator_config, simulator)
+        context = simulator.get_mutable_context()
+        built.set_initial_state(context)
+        if monitor:
+            monitor_class = getattr(run, "RunMonitor", None) or run._Monitor
+            simulator.set_monitor(monitor_class(built, scenario.duration, progress=False))
+        start, cpu_start = time.perf_counter(), time.process_time()
+        simulator.Initialize()
+        simulator.AdvanceTo(scenario.simulator_config.start_time + scenario.duration)
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
+    sim_time = context.get_time() - scenario.simulator_config.start_time
+    steps = max(1, round(sim_time / scenario.plant_config.time_step))
+    per_step = 1e6 / steps
+    tick = sum(t["tick"] for t in ticks.ticks)
+    row = {
+        "wall_per_step_us": wall * per_step,
+        "cpu_per_step_us": cpu * per_step,  # this process's CPU time: less of the others' load
+        "tick_per_step_us": tick * per_step,
+        "rest_of_loop_us": (wall - tick) * per_step,
+    }
+    for label, seconds in pieces.seconds.items():
+        if pieces.calls[label]:
+            row[f"{label} [us/step]"] = seconds * per_step
+    row["unattributed_us"] = (wall - tick - sum(pieces.seconds.values())) * per_step
+    row["sim_time_s"] = sim_time
+    row["real_time_factor"] = sim_time / wall
+    if bare and loggers == "all":
+        from drake_biped.analysis.records import collect_log
+
+        log = collect_log(
+            built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
+        )
+        row["bare_plant_step_us"] = bare_plant_step(scenario, log, min(sim_time, 2.0))
+    return row
+
+
+# Where build_diagram (and the task registry, for the planner) looks the loop's systems up.
+_BUILDERS = ("drake_biped.diagram", "drake_biped.tasks.registry")
+SYSTEMS = ("CenterOfMassSensor", "FootWrenchSensor", "LipmMpcPlanner", "PushInjector")
+
+
+@contextlib.contextmanager
+def systems_from(module_prefix: str):
+    """While active, build_diagram builds the loop's SYSTEMS from the modules
+    `module_prefix`.com_sensor, .foot_wrench_sensor, .lipm_mpc_planner and .push_injector
+    (e.g. another version's copies: tests/loop_before/); yields CALLBACKS for those modules
+    (loop_breakdown's `callbacks`)."""
+    import importlib
+
+    files = ("com_sensor", "foot_wrench_sensor", "lipm_mpc_planner", "push_injector")
+    classes = {
+        name: getattr(importlib.import_module(f"{module_prefix}.{file}"), name)
+        for name, file in zip(SYSTEMS, files, strict=True)
+    }
+    saved = []
+    for module in map(importlib.import_module, _BUILDERS):
+        for name, cls in classes.items():
+            if hasattr(module, name):
+                saved.append((module, name, getattr(module, name)))
+                setattr(module, name, cls)
+    try:
+        yield tuple(
+            (label, module.replace("drake_biped.systems", module_prefix), name, methods)
+            for label, module, name, methods in CALLBACKS
+        )
+    finally:
+        for module, name, cls in reversed(saved):
+            setattr(module, name, cls)
