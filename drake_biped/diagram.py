@@ -31,7 +31,7 @@ from drake_biped.fault_injection import controller_robot, solve_faults
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.plant import SOLE_FRAMES, add_simulation_plant, robot_indices, sole_extent
 from drake_biped.pose import standing_pose
-from drake_biped.scenario import OnDemand, Scenario
+from drake_biped.scenario import OnDemand, Scenario, ScenarioError
 from drake_biped.systems.com_sensor import CenterOfMassSensor
 from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
@@ -82,6 +82,19 @@ def make_schedule(plant: MultibodyPlant, q0: np.ndarray, gait: GaitConfig) -> Ga
         for leg, frame in SOLE_FRAMES.items()
     }
     return GaitSchedule(gait, x["left"], x["right"])
+
+
+def _logged(signals: list[str] | None, sources: dict) -> list[str]:
+    """The names of the scenario's `logging.signals` (None: all of `sources`), in order."""
+    if signals is None:
+        return list(sources)
+    unknown = [name for name in signals if name not in sources]
+    if unknown:
+        raise ScenarioError(
+            f"logging.signals: {', '.join(unknown)} not among this scenario's signals "
+            f"({', '.join(sources)})"
+        )
+    return list(dict.fromkeys(signals))
 
 
 def build_diagram(
@@ -191,8 +204,8 @@ def build_diagram(
         sources[name] = controller.GetOutputPort(name)
     sources.update(task_sources)
     loggers = {}
-    for name, port in sources.items():
-        logger = LogVectorOutput(port, builder, period)
+    for name in _logged(scenario.logging.signals, sources):
+        logger = LogVectorOutput(sources[name], builder, scenario.logging.period or period)
         logger.set_name(f"{name}_logger")
         loggers[name] = logger
 

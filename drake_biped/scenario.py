@@ -129,6 +129,23 @@ class Faults:
     qp_failure_rate: float = 0.0  # share of ticks whose QP solve is made to fail (seeded)
 
 
+@dataclasses.dataclass
+class LoggingConfig:
+    """What a run logs (the diagram's VectorLogSinks, BuiltDiagram.loggers) and how often.
+
+    `signals` None logs every signal of the scenario: state, actuation, diagnostics,
+    foot_wrench, other_contacts, output_tracking, com, push_force (a pushed run) and the
+    task's own (e.g. zmp_reference, centroidal_momentum). A run record (apps/simulate.py,
+    records.collect_log) needs state, actuation, diagnostics, foot_wrench and other_contacts;
+    a push-robustness run is judged by state, diagnostics and centroidal_momentum
+    (analysis/sweep.py). Fewer loggers cost less per plant step (the COM is computed for its
+    logger alone), and none changes the simulated trajectory.
+    """
+
+    signals: list[str] | None = None  # None: all
+    period: float | None = None  # [s], a multiple of plant_config.time_step; None: the control's
+
+
 def _default_plant_config() -> MultibodyPlantConfig:
     return MultibodyPlantConfig(
         time_step=0.001,
@@ -151,6 +168,7 @@ class Scenario:
     metrics: Metrics = dataclasses.field(default_factory=Metrics)
     duration: float = 10.0  # simulated time [s]
     faults: Faults = dataclasses.field(default_factory=Faults)  # none by default
+    logging: LoggingConfig = dataclasses.field(default_factory=LoggingConfig)  # all, each tick
 
 
 def _fields_of(schema) -> dict[str, typing.Any] | None:
@@ -290,6 +308,20 @@ def _check_timing(scenario: Scenario, source: str) -> None:
         raise ScenarioError(f"{source}: metrics.fall_hip_height must be positive")
 
 
+def _check_logging(scenario: Scenario, source: str) -> None:
+    """The logging period on the plant's grid (the signals are the diagram's to check)."""
+    period, step = scenario.logging.period, scenario.plant_config.time_step
+    if period is None:
+        return
+    if not (period > 0 and math.isfinite(period)):
+        raise ScenarioError(f"{source}: logging.period must be positive, got {period}")
+    if abs(period / step - round(period / step)) > 1e-9:
+        raise ScenarioError(
+            f"{source}: logging.period {period} s must be a multiple of plant_config.time_step "
+            f"{step} s"
+        )
+
+
 def _check_faults(faults: Faults, source: str) -> None:
     """Each fault option within its documented range (a one-line ScenarioError otherwise)."""
     ranges = (  # (key, value, ok, what it must be)
@@ -342,6 +374,7 @@ def validate(scenario: Scenario, source: str) -> Scenario:
     _check_drake_configs(scenario, source)
     _check_timing(scenario, source)
     _check_faults(scenario.faults, source)
+    _check_logging(scenario, source)
     try:
         check_task(scenario)
     except ValueError as e:

@@ -1,0 +1,74 @@
+"""A scenario's `logging` (scenario.LoggingConfig): which signals the diagram logs and how
+often; logging less leaves the simulated trajectory as it was, bit for bit."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_biped.bench.controllers import DIAGRAMS
+from drake_biped.control.controller_io import DIAGNOSTICS
+from drake_biped.diagram import build_diagram
+from drake_biped.scenario import LoggingConfig, ScenarioError, load_scenario, load_scenario_string
+
+SWEEP_SIGNALS = ["state", "diagnostics", "centroidal_momentum"]  # what a sweep's judge reads
+
+
+def logs_of(scenario, duration: float) -> dict:
+    built = build_diagram(dataclasses.replace(scenario, duration=duration))
+    simulator = Simulator(built.diagram)
+    context = simulator.get_mutable_context()
+    built.set_initial_state(context)
+    simulator.AdvanceTo(duration)
+    return {name: logger.FindLog(context) for name, logger in built.loggers.items()}
+
+
+@pytest.fixture(scope="module")
+def human_walk():
+    return load_scenario(DIAGRAMS / "nominal_clf_k_qp.yaml")
+
+
+def test_by_default_every_signal_is_logged_each_tick(human_walk):
+    loggers = build_diagram(human_walk).loggers
+    assert {"state", "actuation", "diagnostics", "foot_wrench", "other_contacts", "com"} <= set(
+        loggers
+    )
+    assert set(SWEEP_SIGNALS) <= set(loggers)
+
+
+def test_a_sweep_logs_its_three_signals_and_the_same_state(human_walk):
+    every = logs_of(human_walk, 0.3)
+    few = logs_of(dataclasses.replace(human_walk, logging=LoggingConfig(SWEEP_SIGNALS)), 0.3)
+    assert list(few) == SWEEP_SIGNALS
+    wall_clock = ("qp_solve_time", "tick_time")
+    results = [i for i, name in enumerate(DIAGNOSTICS) if name not in wall_clock]
+    for name in SWEEP_SIGNALS:
+        np.testing.assert_array_equal(few[name].sample_times(), every[name].sample_times())
+        rows = results if name == "diagnostics" else slice(None)  # not the wall-clock times
+        np.testing.assert_array_equal(few[name].data()[rows], every[name].data()[rows])
+
+
+def test_a_longer_period_samples_the_same_trajectory_less_often(human_walk):
+    every = logs_of(human_walk, 0.3)["state"]
+    coarse = logs_of(dataclasses.replace(human_walk, logging=LoggingConfig(["state"], 0.01)), 0.3)
+    coarse = coarse["state"]
+    assert coarse.num_samples() == 31  # t = 0, 0.01, ..., 0.3
+    index = np.searchsorted(every.sample_times(), coarse.sample_times() - 1e-9)
+    np.testing.assert_allclose(every.sample_times()[index], coarse.sample_times(), atol=1e-12)
+    np.testing.assert_array_equal(every.data()[:, index], coarse.data())
+
+
+def test_an_unknown_signal_is_named_with_the_scenario_s_signals(human_walk):
+    config = LoggingConfig(["state", "zmp_reference"])  # the ZMP walk's, not this task's
+    with pytest.raises(ScenarioError, match="zmp_reference not among .*centroidal_momentum"):
+        build_diagram(dataclasses.replace(human_walk, logging=config))
+
+
+def test_the_logging_period_must_lie_on_the_plant_s_grid():
+    base = (DIAGRAMS / "stand.yaml").read_text()
+    loaded = load_scenario_string(base + "logging:\n  signals: [state]\n  period: 0.005\n")
+    assert loaded.logging == LoggingConfig(["state"], 0.005)
+    for period, message in ((0.0015, "multiple of plant_config.time_step"), (-1.0, "positive")):
+        with pytest.raises(ScenarioError, match=message):
+            load_scenario_string(base + f"logging:\n  period: {period}\n")
