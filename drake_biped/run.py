@@ -5,6 +5,7 @@ log and the scenario; `run_scenario` does both."""
 from __future__ import annotations
 
 import dataclasses
+import math
 import shutil
 import subprocess
 import sys
@@ -21,6 +22,7 @@ from drake_biped.analysis.judge import judge, run_geometry, summarize
 from drake_biped.analysis.records import RunLog, collect_log, write_summary
 from drake_biped.diagram import BuiltDiagram, Visualize, build_diagram
 from drake_biped.scenario import Scenario
+from drake_biped.tasks.registry import task_entry
 
 PROGRESS_EVERY = 1.0  # [s] of simulated time between progress lines
 
@@ -44,41 +46,136 @@ class RunResult:
     built: BuiltDiagram
 
 
-class _Monitor:
-    """Stops the simulation on a fall and prints progress on long runs."""
+@dataclasses.dataclass(frozen=True)
+class PushRules:
+    """How a pushed walk ends besides a fall (RunMonitor), for the sweeps and the bisection.
 
-    def __init__(self, built: BuiltDiagram, duration: float, progress: bool):
-        self.built, self.duration, self.progress = built, duration, progress
+    After the push (the push injector's start time) a torso pitched beyond `fall_torso_angle`
+    is a fall. A walk that counts its steps (the task's step_output: human-inspired walking)
+    counts touchdowns after the push: a rise of the count at least `min_step_time` after the
+    previous rise (push_compare.MIN_STEP_TIME: why); the first ends the pushed step. The run
+    ends `settle_time` after touchdown number `touchdowns`; one that has not got there within
+    `stall_time` of the push has stalled (a fall); one whose count passed `step` without the
+    push (rho not reached on that step) ends `unpushed`. With `until_step` (a checkpoint's
+    unpushed walk) the run ends where the count reaches `step`, nothing else checked.
+    """
+
+    step: int  # the pushed step (of a counted walk: the count at which the push is due)
+    touchdowns: int  # after the push, to the run's end (the first ends the pushed step)
+    min_step_time: float  # [s]
+    settle_time: float = 0.0  # [s]
+    stall_time: float = math.inf  # [s] after the push
+    fall_torso_angle: float = math.inf  # [rad]
+    last_rise: float = -math.inf  # [s] the count's last rise before the run (a checkpoint's)
+    until_step: bool = False
+
+
+class RunMonitor:
+    """The simulator's monitor of a run (it is called after every plant step): stops the run at
+    a fall, hip below metrics.fall_hip_height or a contact on a body other than the soles, and
+    prints progress on long runs; with `push` (PushRules) it also ends a pushed walk.
+
+    After the run: `fall` ({"time", "reason"}, None without one); with push rules also
+    `touchdowns` (after the push, counted walks), `done` (ended at the rules' end), `unpushed`
+    and `reached` (until_step).
+    """
+
+    def __init__(
+        self,
+        built: BuiltDiagram,
+        duration: float = 0.0,
+        progress: bool = False,
+        push: PushRules | None = None,
+    ):
+        self.built, self.duration, self.progress, self.push = built, duration, progress, push
         self.fall: dict | None = None
+        self.touchdowns, self.done, self.unpushed, self.reached = 0, False, False, False
         self._next_report = PROGRESS_EVERY
         self._start = time.perf_counter()
         plant = built.plant
         self._base_z = plant.GetJointByName("base").position_start() + 1
+        self._pitch = plant.GetPositionNames(add_model_instance_prefix=False).index("base_qz")
         self._sensor = built.diagram.GetSubsystemByName("foot_wrench_sensor")
         self._threshold = built.scenario.metrics.fall_hip_height
+        if push is not None:
+            self._injector = built.diagram.GetSubsystemByName("push_injector")
+            step_output = task_entry(built.scenario.task).step_output
+            self._count_port = None
+            if step_output is not None:
+                self._count_port = built.controller.GetOutputPort(step_output[0])
+                self._count_index = step_output[1]
+            self._count, self._last, self._done_at = None, push.last_rise, None
+
+    def _stop(self, reason: str) -> EventStatus:
+        # drake 1.58 requires the system that stops the run (1.51 also took None).
+        return EventStatus.ReachedTermination(self.built.diagram, reason)
+
+    def _fell(self, t: float, reason: str) -> EventStatus:
+        self.fall = {"time": t, "reason": reason}
+        return self._stop(reason)
 
     def __call__(self, root_context) -> EventStatus:
         t = root_context.get_time()
-        plant_context = self.built.plant.GetMyContextFromRoot(root_context)
-        hip_z = self.built.plant.GetPositions(plant_context)[self._base_z]
-        reason = None
+        q = self.built.plant.GetPositions(self.built.plant.GetMyContextFromRoot(root_context))
+        hip_z = q[self._base_z]
         if hip_z < self._threshold:
-            reason = f"hip height {hip_z:.3f} m below {self._threshold} m"
+            self.fall = {"time": t, "reason": f"hip height {hip_z:.3f} m below {self._threshold} m"}
         else:
             sensor_context = self._sensor.GetMyContextFromRoot(root_context)
             others = self._sensor.GetOutputPort("other_contacts").Eval(sensor_context)[0]
             if others > 0:
-                reason = f"{int(others)} contact(s) on bodies other than the soles"
-        if reason is not None:
-            self.fall = {"time": t, "reason": reason}
-            # drake 1.58 requires the system that stops the run (1.51 also took None).
-            message = f"fall at t = {t:.3f} s: {reason}"
-            return EventStatus.ReachedTermination(self.built.diagram, message)
+                self.fall = {
+                    "time": t,
+                    "reason": f"{int(others)} contact(s) on bodies other than the soles",
+                }
+        if self.fall is not None:
+            return self._stop(f"fall at t = {t:.3f} s: {self.fall['reason']}")
+        if self.push is not None:
+            status = self._pushed(root_context, t, q)
+            if status is not None:
+                return status
         if self.progress and t >= self._next_report:
             wall = time.perf_counter() - self._start
             print(f"  t = {t:5.1f} / {self.duration:.1f} s  (wall {wall:5.1f} s)", file=sys.stderr)
             self._next_report += PROGRESS_EVERY
         return EventStatus.Succeeded()
+
+    def _steps_counted(self, root_context) -> int:
+        own = self.built.controller.GetMyContextFromRoot(root_context)
+        return int(round(self._count_port.Eval(own)[self._count_index]))
+
+    def _pushed(self, root_context, t: float, q) -> EventStatus | None:
+        """The push rules' verdict at time t (None: go on)."""
+        rules = self.push
+        if rules.until_step:
+            self.reached = self._steps_counted(root_context) >= rules.step
+            return self._stop("the checkpoint's step") if self.reached else None
+        start = self._injector.start_time(self._injector.GetMyContextFromRoot(root_context))
+        started = not math.isnan(start)
+        if started and t >= start and abs(q[self._pitch]) > rules.fall_torso_angle:
+            return self._fell(t, f"torso pitch beyond {rules.fall_torso_angle} rad")
+        if self._count_port is None:
+            return None
+        count = self._steps_counted(root_context)
+        if self._count is None:  # the run's start (a checkpoint's rise: last_rise)
+            self._count = count
+        if count > self._count:
+            self._count = count
+            if started and t - self._last >= rules.min_step_time:
+                self.touchdowns += 1
+            self._last = t
+        if not started and count > rules.step:
+            self.unpushed = True
+            return self._stop("the pushed step ended without the push")
+        if self._done_at is None and self.touchdowns >= rules.touchdowns:
+            self._done_at = t
+        if self._done_at is not None:
+            if t >= self._done_at + rules.settle_time - 0.5 * self.built.scenario.controller.period:
+                self.done = True
+                return self._stop("the run's end")
+        elif started and t > start + rules.stall_time:
+            return self._fell(t, f"not {rules.touchdowns} steps within {rules.stall_time} s")
+        return None
 
 
 def _meshcat_visualizers(built: BuiltDiagram) -> list[MeshcatVisualizer]:
@@ -107,7 +204,7 @@ def simulate(
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     context = simulator.get_mutable_context()
     built.set_initial_state(context)
-    monitor = _Monitor(built, scenario.duration, progress)
+    monitor = RunMonitor(built, scenario.duration, progress)
     simulator.set_monitor(monitor)
     recorders = _meshcat_visualizers(built)
     if meshcat is not None:

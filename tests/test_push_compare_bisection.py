@@ -1,10 +1,15 @@
-"""The push bisection (analysis/push_bisection.bisect_force) on synthetic survival rules."""
+"""The push bisection (analysis/push_bisection.bisect_force) on synthetic survival rules, and
+its trials (PushTrials, run.RunMonitor's push rules) on a short pushed walk."""
 
+import dataclasses
 import math
+from pathlib import Path
 
 import pytest
 
-from drake_biped.analysis.push_bisection import Trial, bisect_force
+from drake_biped.analysis.push_bisection import PushTrials, Trial, bisect_force
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def rule(survives):
@@ -32,3 +37,24 @@ def test_a_limit_beyond_the_trials_is_reported_open_and_a_hole_below_flagged():
     assert holes["survived"] < 2000.0 < holes["fell"]
     assert not holes["monotone"]
     assert any(not t.survived and 900 < t.force < 1100 for t in holes["trials"])
+
+
+@pytest.mark.slow
+def test_trials_of_one_diagram_survive_a_small_push_and_fall_from_a_large_one():
+    """The chapter's pushed CLF-QP walk, pushed on step 1 (0.8 s) instead of 5: 400 N x 0.05 s
+    is walked off (one step after the pushed one), 4000 N fells it; then 400 N again on the
+    same diagram gives the same trial (each trial restarts from the default context)."""
+    from drake_biped.scenario import load_scenario
+
+    scenario = load_scenario(ROOT / "diagrams" / "push_clf_qp.yaml")
+    trigger = dataclasses.replace(scenario.push.trigger, step=1)
+    scenario = dataclasses.replace(
+        scenario, push=dataclasses.replace(scenario.push, trigger=trigger)
+    )
+    trials = PushTrials(scenario, steps_after=1)
+    small, large, again = trials.run(400.0), trials.run(4000.0), trials.run(400.0)
+    assert small.survived and small.reason == "" and small.steps_after == 1
+    assert 0.7 < small.push_start < small.end_time < small.push_start + 2.0
+    assert not large.survived and large.reason and large.steps_after == 0
+    assert large.push_start == small.push_start and large.end_time < small.end_time
+    assert dataclasses.replace(again, wall_time=0.0) == dataclasses.replace(small, wall_time=0.0)

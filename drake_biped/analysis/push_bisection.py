@@ -5,9 +5,10 @@ once; each trial resets the context, sets the push's force in it (PushInjector.s
 simulates from the start until `steps_after` steps after the pushed one have ended, or a fall.
 A step is a rise of the task's walking_state step count at least `min_step_time` after the
 previous one (push_compare.MIN_STEP_TIME: why). A trial survives when it gets there
-without a fall: the simulation's rule (run._Monitor: hip below metrics.fall_hip_height, a
-contact on anything but the soles) or a torso pitched beyond `fall_torso_angle`, and within
-`time_limit` s of the push (a robot that stalls standing has not walked on).
+without a fall: the simulation's rule (hip below metrics.fall_hip_height, a contact on anything
+but the soles) or, after the push, a torso pitched beyond `fall_torso_angle`, and within
+`time_limit` s of the push (a robot that stalls standing has not walked on). The rules are
+run.RunMonitor's with PushRules, the sweeps' (analysis/sweep.py) too.
 
 `bisect_force` first brackets: from `start` it multiplies the force by `growth` while the
 trial survives (and divides while it falls), then bisects the bracket until
@@ -22,10 +23,8 @@ import time
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import EventStatus
 
 from drake_biped.analysis.push_compare import MIN_STEP_TIME
-from drake_biped.tasks.human_walking import WALKING_STATE
 
 
 @dataclasses.dataclass
@@ -73,12 +72,11 @@ class PushTrials:
         self.injector = self.built.diagram.GetSubsystemByName("push_injector")
         self.simulator = Simulator(self.built.diagram)
         ApplySimulatorConfig(scenario.simulator_config, self.simulator)
-        names = self.built.plant.GetPositionNames(add_model_instance_prefix=False)
-        self._pitch = names.index("base_qz")
 
     def run(self, force: float) -> Trial:
         """One trial of `force` [N] for the scenario's push duration."""
-        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
+        from drake_biped.control.controller_io import DIAG
+        from drake_biped.run import PushRules, RunMonitor
 
         wall = time.perf_counter()
         context = self.simulator.get_mutable_context()
@@ -89,75 +87,32 @@ class PushTrials:
             logger.FindMutableLog(context).Clear()
         self.injector.set_push(context, force, self.duration, tau=self.tau, step=self.step)
         end = self.scenario.simulator_config.start_time + self.scenario.duration
-        falls = _Monitor(self.built, end, progress=False)
-        done = _Done(self, falls)
-        self.simulator.set_monitor(done)
+        rules = PushRules(
+            step=self.step,
+            touchdowns=1 + self.steps_after,  # the first ends the pushed step
+            min_step_time=self.min_step_time,
+            stall_time=self.time_limit,
+            fall_torso_angle=self.fall_torso_angle,
+        )
+        monitor = RunMonitor(self.built, end, progress=False, push=rules)
+        self.simulator.set_monitor(monitor)
         self.simulator.Initialize()
         self.simulator.AdvanceTo(end)
         own = self.injector.GetMyContextFromRoot(context)
         diagnostics = self.built.loggers["diagnostics"].FindLog(context).data()
-        from drake_biped.control.controller_io import DIAG
-
         failures = int(diagnostics[DIAG["num_failures"], -1]) if diagnostics.shape[1] else 0
-        reason = done.reason or ("" if done.finished else "the run ended before the steps")
+        fell = monitor.fall["reason"] if monitor.fall else ""
         return Trial(
             force=float(force),
             impulse=float(force * self.duration),
-            survived=done.finished and not done.reason,
-            reason=reason,
-            steps_after=done.steps_after,
+            survived=monitor.done,
+            reason=fell or ("" if monitor.done else "the run ended before the steps"),
+            steps_after=max(monitor.touchdowns - 1, 0),
             end_time=context.get_time(),
             push_start=float(self.injector.start_time(own)),
             qp_failures=failures,
             wall_time=time.perf_counter() - wall,
         )
-
-
-class _Done:
-    """The simulator's monitor of a trial: a fall (run._Monitor, a torso pitch, the time
-    limit), or enough steps after the pushed one."""
-
-    def __init__(self, trials: PushTrials, falls):
-        self.trials, self.falls = trials, falls
-        self.reason, self.finished = "", False
-        self.touchdowns = 0  # counted after the push: the first ends the pushed step
-        self._count, self._last = 0, -np.inf  # the task's step count; the last counted step
-        built = trials.built
-        self._port = built.controller.GetOutputPort("walking_state")
-        self._steps = WALKING_STATE.index("steps")
-
-    @property
-    def steps_after(self) -> int:
-        """Steps completed after the pushed one."""
-        return max(self.touchdowns - 1, 0)
-
-    def __call__(self, root) -> EventStatus:
-        status = self.falls(root)
-        trials, built = self.trials, self.trials.built
-        if self.falls.fall is not None:
-            self.reason = self.falls.fall["reason"]
-            return status
-        controller_context = built.controller.GetMyContextFromRoot(root)
-        count = int(round(self._port.Eval(controller_context)[self._steps]))
-        start = trials.injector.start_time(trials.injector.GetMyContextFromRoot(root))
-        t = root.get_time()
-        if count > self._count:  # a touchdown
-            self._count = count
-            if not np.isnan(start) and t - self._last >= trials.min_step_time:
-                self.touchdowns += 1
-            self._last = t
-        plant_context = built.plant.GetMyContextFromRoot(root)
-        pitch = built.plant.GetPositions(plant_context)[trials._pitch]
-        if abs(pitch) > trials.fall_torso_angle:
-            self.reason = f"torso pitch {pitch:.2f} rad beyond {trials.fall_torso_angle:.2f}"
-        elif not np.isnan(start) and t > start + trials.time_limit:
-            self.reason = f"not {trials.steps_after} steps within {trials.time_limit} s"
-        elif self.steps_after >= trials.steps_after:
-            self.finished = True
-            return EventStatus.ReachedTermination(built.diagram, "done")
-        if self.reason:
-            return EventStatus.ReachedTermination(built.diagram, self.reason)
-        return EventStatus.Succeeded()
 
 
 def bisect_force(

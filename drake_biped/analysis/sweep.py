@@ -12,9 +12,10 @@ samples, steps and run end (`SweepController`).
 it, each from a checkpoint of the unpushed walk just before the pushed step (restore the
 context, `PushInjector.set_push`, simulate): the same row for the same floats, whatever ran
 before on that runner, as from t = 0 (`tests/test_sweep.py`). A run ends at a fall or
-`steps_after_push` steps after the push (`_RunMonitor`). Its row (`ROW_FIELDS`) holds the
-inputs, survived, the fall's time and reason, steps walked after the push, peak deviations
-after the push, QP failures and wall time (the one column that is not deterministic).
+`steps_after_push` steps after the push (run.RunMonitor with PushRules, `SweepRunner._monitor`).
+Its row (`ROW_FIELDS`) holds the inputs, survived, the fall's time and reason, steps walked
+after the push, peak deviations after the push, QP failures and wall time (the one column that
+is not deterministic).
 
 Rows go to a CSV file, one line appended and flushed per run: a killed sweep loses at most the
 line being written (dropped on resume, `read_rows`), and a resumed sweep skips the keys already
@@ -35,7 +36,6 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load, yaml_load_typed
 from pydrake.systems.analysis import ApplySimulatorConfig, InitializeParams, Simulator
-from pydrake.systems.framework import EventStatus
 
 from drake_biped.analysis.push_compare import MIN_STEP_TIME
 from drake_biped.cli import UserInputError, one_line
@@ -303,13 +303,9 @@ class SweepRunner:
         ApplySimulatorConfig(self.scenario.simulator_config, self.simulator)
         self.period = self.scenario.controller.period
         self.schedule = self.built.schedule
-        entry = task_entry(self.scenario.task)
-        # The step count of a task that counts its steps (human-inspired walking).
-        self._count = None
-        if entry.step_output is not None:
-            port, index = entry.step_output
-            self._count = (self.built.controller.GetOutputPort(port), index)
-        if self.schedule is None and self._count is None:
+        # A task that counts its steps (human-inspired walking; the monitor reads the count).
+        self._counts_steps = task_entry(self.scenario.task).step_output is not None
+        if self.schedule is None and not self._counts_steps:
             raise ValueError(f"{scenario_path}: a sweep needs a walking task")
         if self.by_rho != (self.schedule is None):
             kind = "!Rho {}" if self.schedule is None else "!TimeInStep {}"
@@ -337,11 +333,29 @@ class SweepRunner:
         row["wall_time"] = time.perf_counter() - wall
         return row
 
-    def steps_counted(self, root_context) -> int:
-        """The task's step count (touchdowns since the start) in `root_context`."""
-        port, index = self._count
-        own = self.built.controller.GetMyContextFromRoot(root_context)
-        return int(round(port.Eval(own)[index]))
+    def _monitor(self, end: float, step: int, **rules):
+        """The run's monitor (run.RunMonitor), set on the simulator: a fall, or the run's end.
+
+        A fall is the simulation's rule (hip below metrics.fall_hip_height, a contact off the
+        soles) or, after the push, a torso pitched beyond the runner's `fall_torso_angle`. A
+        human-inspired walk's run ends `settle_time` after touchdown 1 + steps_after_push (the
+        first ends the pushed step); one that has not got there within MAX_STEP_TIME per
+        touchdown of the push has stalled (a fall). A ZMP walker's run ends at `end`."""
+        from drake_biped.run import PushRules, RunMonitor  # (as build_diagram: where they run)
+
+        needed = 1 + self.steps_after_push
+        push = PushRules(
+            step=step,
+            touchdowns=needed,
+            min_step_time=MIN_STEP_TIME,
+            settle_time=self.settle_time,
+            stall_time=MAX_STEP_TIME * needed,
+            fall_torso_angle=self.fall_torso_angle,
+            **rules,
+        )
+        monitor = RunMonitor(self.built, end, progress=False, push=push)
+        self.simulator.set_monitor(monitor)
+        return monitor
 
     def _check_step(self, step: int) -> None:
         if self.schedule is not None and not 1 <= step <= len(self.singles):
@@ -370,7 +384,7 @@ class SweepRunner:
         if self.use_checkpoint:
             saved, initialized = self._checkpoint(spec.step, t_push)
             context.SetTimeStateAndParametersFrom(saved)
-            if initialized and self._count is not None:  # the count rose to the step here
+            if initialized and self._counts_steps:  # the count rose to the step here
                 last_rise = saved.get_time()
             self._clear_logs(context)
         else:
@@ -385,7 +399,7 @@ class SweepRunner:
             self.injector.set_push(context, spec.force, spec.duration, time=t_push)
             later = self.singles[spec.step - 1 + self.steps_after_push :][:1]
             end = (later[0] if later else self.singles[-1]).t_end + self.settle_time
-        monitor = _RunMonitor(self, end, spec.step, last_rise=last_rise)
+        monitor = self._monitor(end, spec.step, last_rise=last_rise)
         # A restored context has had its initialization events (the controller's first tick,
         # the planner's first plan): only the walk's start runs them.
         self.simulator.Initialize(InitializeParams(suppress_initialization_events=initialized))
@@ -413,7 +427,7 @@ class SweepRunner:
             start = self._phase_checkpoints[max(earlier)] if earlier else base
             context = self.simulator.get_mutable_context()
             context.SetTimeStateAndParametersFrom(start[0])  # its push never starts
-            monitor = _RunMonitor(self, until, step)
+            monitor = self._monitor(until, step)
             self.simulator.Initialize(InitializeParams(suppress_initialization_events=start[1]))
             self.simulator.AdvanceTo(until)
             if monitor.fall is not None:
@@ -437,7 +451,7 @@ class SweepRunner:
             until = self.singles[step - 1].t_start - 2 * self.period
             initial = until <= 0.0
         if not initial:  # else nothing to walk before the push: the start itself
-            monitor = _RunMonitor(self, until, step, walk_to_step=self.by_rho)
+            monitor = self._monitor(until, step, until_step=self.by_rho)
             self.simulator.Initialize()
             self.simulator.AdvanceTo(until)
             if monitor.fall is not None:
@@ -496,81 +510,6 @@ class SweepRunner:
 # A human-inspired step takes 0.55 s (models/gaits/amber3_human.yaml): a pushed walk that has
 # not made its steps within this per step of the push has stalled (push_bisection's rule).
 MAX_STEP_TIME = 2.0  # [s]
-
-
-class _RunMonitor:
-    """Ends a run: a fall, or its end.
-
-    A fall is the simulation's rule (run._Monitor: hip below metrics.fall_hip_height, a contact
-    off the soles) or, after the push, a torso pitched beyond the runner's `fall_torso_angle`.
-    A walk that counts its steps (human-inspired) counts touchdowns after the push: a rise of
-    the task's step count at least MIN_STEP_TIME after the previous rise; the first ends the
-    pushed step. The run ends `settle_time` after touchdown 1 + steps_after_push; one that has
-    not got there within MAX_STEP_TIME per touchdown of the push has stalled (a fall); one
-    whose pushed step ended without the push (rho not reached) ends `unpushed`. With
-    `walk_to_step` (the checkpoint's unpushed walk) it ends where the count reaches `step`.
-    """
-
-    def __init__(
-        self,
-        runner: SweepRunner,
-        end: float,
-        step: int,
-        walk_to_step: bool = False,
-        last_rise: float = -np.inf,
-    ):
-        from drake_biped.run import _Monitor  # the one fall rule (hip height, other contacts)
-
-        self.runner, self.step, self.walk_to_step = runner, step, walk_to_step
-        self._falls = _Monitor(runner.built, end, progress=False)
-        self.fall: dict | None = None
-        self.reached = self.unpushed = False
-        self.touchdowns, self._needed = 0, 1 + runner.steps_after_push
-        self._count, self._last, self._done_at = None, last_rise, None
-        runner.simulator.set_monitor(self)
-
-    def _stop(self, reason: str) -> EventStatus:
-        return EventStatus.ReachedTermination(self.runner.built.diagram, reason)
-
-    def __call__(self, root) -> EventStatus:
-        status = self._falls(root)
-        if self._falls.fall is not None:
-            self.fall = self._falls.fall
-            return status
-        r, t = self.runner, root.get_time()
-        if self.walk_to_step:
-            self.reached = r.steps_counted(root) >= self.step
-            return self._stop("the checkpoint's step") if self.reached else status
-        start = r.injector.start_time(r.injector.GetMyContextFromRoot(root))
-        started = not np.isnan(start)
-        if started and t >= start:
-            pitch = r.built.plant.GetPositions(r.built.plant.GetMyContextFromRoot(root))[r._pitch]
-            if abs(pitch) > r.fall_torso_angle:
-                self.fall = {"time": t, "reason": f"torso pitch beyond {r.fall_torso_angle} rad"}
-                return self._stop(self.fall["reason"])
-        if r._count is None:
-            return status
-        count = r.steps_counted(root)
-        if self._count is None:  # the run's start (the checkpoint's rise: last_rise)
-            self._count = count
-        if count > self._count:
-            self._count = count
-            if started and t - self._last >= MIN_STEP_TIME:
-                self.touchdowns += 1
-            self._last = t
-        if not started and count > self.step:
-            self.unpushed = True
-            return self._stop("the pushed step ended without the push")
-        if self._done_at is None and self.touchdowns >= self._needed:
-            self._done_at = t
-        if self._done_at is not None:
-            if t >= self._done_at + r.settle_time - 0.5 * r.period:
-                return self._stop("the run's end")
-        elif started and t > start + MAX_STEP_TIME * self._needed:
-            limit = MAX_STEP_TIME * self._needed
-            self.fall = {"time": t, "reason": f"not {self._needed} steps within {limit} s"}
-            return self._stop(self.fall["reason"])
-        return status
 
 
 # ---- the results file --------------------------------------------------------------------------

@@ -30,7 +30,7 @@ from drake_biped.live.controls import (
     live_scenario,
 )
 from drake_biped.live.telemetry import Telemetry
-from drake_biped.run import Simulation, _meshcat_visualizers, _Monitor, save_record
+from drake_biped.run import RunMonitor, Simulation, _meshcat_visualizers, save_record
 from drake_biped.scenario import Scenario
 
 SLICE = 0.02  # [s] of simulated time between looks at the controls
@@ -63,7 +63,7 @@ class _Run:
         injector = self.built.diagram.GetSubsystemByName("push_injector")
         self.pushes = PushRequests(self.built.diagram, injector)
         self.pushes.attach(self.context)
-        self.monitor = _Monitor(self.built, scenario.duration, progress=False)
+        self.monitor = RunMonitor(self.built, scenario.duration, progress=False)
         self.simulator.set_monitor(self.monitor)
         self.visualizers = _meshcat_visualizers(self.built)
         # The side view simulate() takes (run.py), framing the walk.
