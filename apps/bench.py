@@ -2,10 +2,14 @@
 
     python apps/bench.py [--duration S] [--output DIR] [--skip-mpc] [--skip-unified]
     python apps/bench.py --ticks [--scale F] [--readme README.md]
+    python apps/bench.py --loop [--duration S]
 
 Prints tables and writes bench.json. Timing lives here, never in tests. --ticks: every
 controller with every QP backend, the tick's breakdown in the closed loop and a tight loop
 (drake_biped/bench/tick.py); --readme writes that table into the README's timing section.
+--loop: the loop outside the tick per plant step (the sensors, planner, push injector, run
+monitor, the rest), each walk with DAQP (drake_biped/bench/loop.py); the same before and after
+the loop was made cheaper, A/B: diagrams/studies/loop_ab.py.
 """
 
 import json
@@ -36,8 +40,16 @@ def main(argv=None) -> int:
     parser.add_argument("--ticks", action="store_true", help="the tick breakdown per backend")
     parser.add_argument("--scale", type=float, default=1.0, help="--ticks: simulated time x F")
     parser.add_argument("--readme", type=Path, help="--ticks: write the README's timing section")
+    parser.add_argument("--loop", action="store_true", help="the loop outside the tick, per step")
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
+    if args.loop:
+        from drake_biped.bench.loop import bench_loop
+
+        rows = bench_loop(args.duration)
+        print_table("The loop outside the tick [us per plant step], DAQP", rows)
+        (args.output / "loop.json").write_text(json.dumps(rows, indent=2) + "\n")
+        return 0
     if args.ticks:
         from drake_biped.bench.qp_backends import SNAPSHOT_FILE, compare_backends, load_qps
         from drake_biped.bench.tick import bench_ticks, replace_section, timing_markdown

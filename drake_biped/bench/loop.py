@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import functools
+import math
 import time
 
 from drake_biped.bench.tick import TickProfiler, bare_plant_step
@@ -143,6 +144,7 @@ def loop_breakdown(
     for label, seconds in pieces.seconds.items():
         if pieces.calls[label]:
             row[f"{label} [us/step]"] = seconds * per_step
+            row[f"{label} [calls]"] = pieces.calls[label]
     row["unattributed_us"] = (wall - tick - sum(pieces.seconds.values())) * per_step
     row["sim_time_s"] = sim_time
     row["real_time_factor"] = sim_time / wall
@@ -188,3 +190,23 @@ def systems_from(module_prefix: str):
     finally:
         for module, name, cls in reversed(saved):
             setattr(module, name, cls)
+
+
+LOOP_BENCH = ("zmp_walking", "unified_qp", "nominal_clf_qp")  # apps/bench.py --loop
+
+
+def bench_loop(duration: float, stems=LOOP_BENCH, solver: str = "daqp") -> list[dict]:
+    """loop_breakdown of each scenario's first `duration` s with `solver` (apps/bench.py)."""
+    import os
+
+    from drake_biped.bench.controllers import DIAGRAMS
+    from drake_biped.bench.tick import with_solver
+    from drake_biped.scenario import load_scenario
+
+    rows = []
+    for stem in stems:
+        scenario = with_solver(load_scenario(DIAGRAMS / f"{stem}.yaml"), solver)
+        load = os.getloadavg()[0]
+        rows.append({"scenario": stem, "load_1min": load} | loop_breakdown(scenario, duration))
+    keys = list(dict.fromkeys(key for row in rows for key in row))  # a piece absent: NaN
+    return [{key: row.get(key, math.nan) for key in keys} for row in rows]
