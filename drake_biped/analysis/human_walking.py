@@ -22,6 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from drake_biped.analysis.figures import decimate  # noqa: E402
 from drake_biped.analysis.records import RunLog  # noqa: E402
 from drake_biped.control.robot_model import RobotModel  # noqa: E402
 from drake_biped.human_inspired.geometry import read_geometry  # noqa: E402
@@ -221,9 +222,9 @@ def human_walking_figures(log: RunLog, record: HumanWalkingRecord, folder, windo
 
     fig, ax = plt.subplots(figsize=(8, 3))
     a, d, _ = tracking["hip_velocity"]
-    ax.plot(t, a, lw=0.7, label="linearized hip velocity")
-    ax.plot(t, np.gradient(log.q[:, 0], t), lw=0.5, alpha=0.6, label="hip x velocity")
-    ax.plot(t, d, "k--", label="v_hip")
+    ax.plot(*decimate(t, a), lw=0.7, label="linearized hip velocity")
+    ax.plot(*decimate(t, np.gradient(log.q[:, 0], t)), lw=0.5, alpha=0.6, label="hip x velocity")
+    ax.plot(*decimate(t, d), "k--", label="v_hip")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("[m/s]")
     ax.legend(fontsize=8)
