@@ -68,7 +68,9 @@ class PushTrials:
         self.duration = scenario.push.duration
         self.steps_after, self.fall_torso_angle = steps_after, fall_torso_angle
         self.time_limit, self.min_step_time = time_limit, min_step_time
-        self.built = build_diagram(scenario)
+        # A trial reads the failure count alone: one logger (the trajectory is the same).
+        logging = dataclasses.replace(scenario.logging, signals=["diagnostics"])
+        self.built = build_diagram(dataclasses.replace(scenario, logging=logging))
         self.injector = self.built.diagram.GetSubsystemByName("push_injector")
         self.simulator = Simulator(self.built.diagram)
         ApplySimulatorConfig(scenario.simulator_config, self.simulator)
