@@ -15,13 +15,15 @@ def walk():
 
 
 def test_the_wall_time_per_step_is_the_tick_the_pieces_and_the_rest(walk):
-    row = loop.loop_breakdown(walk, 0.05, bare=False)
-    pieces = [key for key in row if key.endswith("[us/step]")]
-    assert {"COM sensor [us/step]", "foot wrench sensor [us/step]"} <= set(pieces)
-    assert "planner outputs [us/step]" in pieces and "run monitor [us/step]" in pieces
-    total = row["tick_per_step_us"] + sum(row[k] for k in pieces) + row["unattributed_us"]
-    assert total == pytest.approx(row["wall_per_step_us"])
-    assert row["sim_time_s"] == pytest.approx(0.05)
+    for clock in ("cpu", "wall"):
+        row = loop.loop_breakdown(walk, 0.05, bare=False, clock=clock)
+        pieces = [key for key in row if key.endswith("[us/step]")]
+        assert {"COM sensor [us/step]", "foot wrench sensor [us/step]"} <= set(pieces)
+        assert "planner outputs [us/step]" in pieces and "run monitor [us/step]" in pieces
+        total = row["tick_per_step_us"] + sum(row[k] for k in pieces) + row["unattributed_us"]
+        assert total == pytest.approx(row["per_step_us"])
+        assert row["tick_per_step_us"] + row["rest_of_loop_us"] == pytest.approx(total)
+        assert row["clock"] == clock and row["sim_time_s"] == pytest.approx(0.05)
 
 
 def test_without_loggers_or_monitor_their_pieces_are_not_called():

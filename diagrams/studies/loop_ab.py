@@ -3,8 +3,10 @@ one process: each round simulates every scenario's first seconds with the loop's
 frozen at commit 125c078 (tests/loop_before/) and with today's (the same controller, the same
 trajectory to the bit: tests/test_loop_identity.py), alternating which goes first, then today's
 without loggers and without the run monitor (what they cost). Prints, per scenario and
-variant, the medians over rounds of the wall time per plant step, the tick's share, the rest of
-the loop and its pieces (drake_biped/bench/loop.py) [us], and the real-time factor.
+variant, the medians over rounds of the CPU time per plant step (this process's: the wall clock
+of a shared machine also counts the other jobs' turns), the tick's share, the rest of the loop
+and its pieces (drake_biped/bench/loop.py), the bare plant's step [us], and the real-time
+factor (wall clock).
 
     python diagrams/studies/loop_ab.py [--rounds 2] [--scenarios studies/zmp_walking_daqp:5 ...]
 """
@@ -62,12 +64,12 @@ def main(argv=None) -> int:
                 print(f"round {k} {stem} {variant}: {json.dumps(row)}", file=sys.stderr)
     print(
         f"{args.rounds} rounds, 1-minute load average {min(loads):.1f} to {max(loads):.1f}; "
-        "medians over rounds [us per 1 ms plant step]\n"
+        "medians over rounds [CPU us per 1 ms plant step]\n"
     )
     pieces = sorted(
         {key for runs_ in rows.values() for r in runs_ for key in r if "us/step" in key}
     )
-    header = ["scenario (s)", "variant", "wall", "CPU", "tick", "rest of loop", *pieces,
+    header = ["scenario (s)", "variant", "CPU", "tick", "rest of loop", *pieces,
               "unattributed", "bare plant step", "real-time factor"]  # fmt: skip
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
@@ -79,7 +81,7 @@ def main(argv=None) -> int:
             return float(np.median(values)) if values else float("nan")
 
         seconds = dict(runs)[stem]
-        keys = ("wall_per_step_us", "cpu_per_step_us", "tick_per_step_us", "rest_of_loop_us",
+        keys = ("per_step_us", "tick_per_step_us", "rest_of_loop_us",
                 *pieces, "unattributed_us", "bare_plant_step_us")  # fmt: skip
         cells = [f"{stem} ({seconds:g})", variant, *(f"{med(k):.0f}" for k in keys)]
         cells.append(f"{med('real_time_factor'):.2f}")

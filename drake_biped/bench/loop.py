@@ -1,16 +1,18 @@
-"""The closed loop taken apart outside the controller tick: where a plant step's time goes.
+"""The closed loop taken apart around the controller tick: where a plant step's time goes.
 
-`LoopProfiler` times, for the length of a `with` block, every Python callback of the diagram's
-systems besides the controller (by wrapping their class attributes, like tick.TickProfiler
-does for the tick): the COM sensor's outputs, the foot wrench sensor's sample, the LIPM-MPC
+`LoopProfiler` times, for the length of a `with` block, every Python callback of the closed
+loop (by wrapping their class attributes, like tick.TickProfiler does inside the tick): the
+controller's tick, the COM sensor's outputs, the foot wrench sensor's sample, the LIPM-MPC
 planner's re-plan and outputs, the push injector's outputs and checks, and the run monitor
-(run.RunMonitor, called every step). `loop_breakdown` simulates a scenario with both profilers
-and splits its wall time per plant step into the tick, each of those pieces, and the rest:
+(run.RunMonitor, called every step). `loop_breakdown` simulates a scenario with it and splits
+the run's time per plant step into the tick, each of those pieces, and the rest (unattributed):
 the contact solver and Drake's own work (event dispatch, the loggers' copies, the calls into
 Python), with the bare plant's step (tick.bare_plant_step: the plant alone, the run's torques
-replayed) measured right after in the same process. Each wrapper adds about a microsecond per
-call. The loggers' share is measured A/B (`loggers="none"`: every logger's period pushed past
-the run, so none samples).
+replayed) measured right after in the same process. `clock`: "cpu" (this thread's
+CPU time: on a machine shared with other jobs the wall clock also counts their turns on the
+cores) or "wall". Each wrapper adds about a microsecond per call. The loggers' share is
+measured A/B (`loggers="none"`: every logger's period pushed past the run, so each samples
+once, at the start).
 """
 
 from __future__ import annotations
@@ -21,12 +23,14 @@ import functools
 import math
 import time
 
-from drake_biped.bench.tick import TickProfiler, bare_plant_step
+from drake_biped.bench.tick import bare_plant_step
 
-# (label, module, class name, methods): the loop's Python callbacks outside the tick. A method
-# that calls another of the list is timed inclusively (the planner's outputs compute its plan
-# now, a cache entry, in whichever is evaluated first).
+TICK = "controller tick"
+# (label, module, class name, methods): the loop's Python callbacks. A method that calls another
+# of the list is timed inclusively (the planner's outputs compute its plan now, a cache entry,
+# in whichever is evaluated first).
 CALLBACKS = (
+    (TICK, "drake_biped.systems.qp_controller", "QpController", ("_tick",)),
     ("COM sensor", "drake_biped.systems.com_sensor", "CenterOfMassSensor",
      ("_calc_x_state", "_calc_com_output")),
     ("foot wrench sensor", "drake_biped.systems.foot_wrench_sensor", "FootWrenchSensor",
@@ -42,22 +46,25 @@ CALLBACKS = (
 
 
 class LoopProfiler:
-    """Total time [s] and calls of each CALLBACKS piece, while active (a context manager)."""
+    """Total time [s] and calls of each CALLBACKS piece, while active (a context manager);
+    `clock` a time.* clock (perf_counter: wall, thread_time: this thread's CPU)."""
 
-    def __init__(self, callbacks=CALLBACKS):
-        self.callbacks = callbacks
+    def __init__(self, callbacks=CALLBACKS, clock=time.perf_counter):
+        self.callbacks, self._clock = callbacks, clock
         self.seconds = {label: 0.0 for label, *_ in callbacks}
         self.calls = dict.fromkeys(self.seconds, 0)
         self._saved = []
 
     def _timed(self, label: str, method):
+        clock = self._clock
+
         @functools.wraps(method)
         def wrapper(*args, **kwargs):
-            start = time.perf_counter()
+            start = clock()
             try:
                 return method(*args, **kwargs)
             finally:
-                self.seconds[label] += time.perf_counter() - start
+                self.seconds[label] += clock() - start
                 self.calls[label] += 1
 
         return wrapper
@@ -104,21 +111,26 @@ def loop_breakdown(
     monitor: bool = True,
     bare: bool = True,
     callbacks=CALLBACKS,
+    clock: str = "cpu",
 ) -> dict:
-    """The scenario's first `duration` s, its wall time per plant step [us] taken apart: the
-    tick, each Python callback of `callbacks`, and the rest (`loggers`: "all" as built, or
-    "none"; `monitor`: the run's fall monitor, or none; `bare`: also the bare plant's step)."""
+    """The scenario's first `duration` s, its time per plant step [us] (`clock` "cpu" or
+    "wall") taken apart: the tick, each other Python callback of `callbacks`, and the rest
+    (`loggers`: "all" as built, or "none"; `monitor`: the run's fall monitor, or none; `bare`:
+    also the bare plant's step). The real-time factor is the wall clock's."""
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
     from drake_biped import run
     from drake_biped.diagram import build_diagram
 
+    if clock not in ("cpu", "wall"):
+        raise ValueError(f"clock must be 'cpu' or 'wall', got {clock!r}")
+    piece_clock, total_clock = (
+        (time.thread_time, time.process_time)
+        if clock == "cpu"
+        else (time.perf_counter, time.perf_counter)
+    )
     scenario = dataclasses.replace(scenario, duration=min(duration, scenario.duration))
-    with (
-        _loggers_silenced(loggers == "none"),
-        TickProfiler() as ticks,
-        LoopProfiler(callbacks) as pieces,
-    ):
+    with _loggers_silenced(loggers == "none"), LoopProfiler(callbacks, piece_clock) as pieces:
         built = build_diagram(scenario)
         simulator = Simulator(built.diagram)
         ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -127,25 +139,25 @@ def loop_breakdown(
         if monitor:
             monitor_class = getattr(run, "RunMonitor", None) or run._Monitor
             simulator.set_monitor(monitor_class(built, scenario.duration, progress=False))
-        start, cpu_start = time.perf_counter(), time.process_time()
+        start, total_start = time.perf_counter(), total_clock()
         simulator.Initialize()
         simulator.AdvanceTo(scenario.simulator_config.start_time + scenario.duration)
-        wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
+        wall, total = time.perf_counter() - start, total_clock() - total_start
     sim_time = context.get_time() - scenario.simulator_config.start_time
     steps = max(1, round(sim_time / scenario.plant_config.time_step))
     per_step = 1e6 / steps
-    tick = sum(t["tick"] for t in ticks.ticks)
+    tick = pieces.seconds.get(TICK, 0.0)
     row = {
-        "wall_per_step_us": wall * per_step,
-        "cpu_per_step_us": cpu * per_step,  # this process's CPU time: less of the others' load
+        "clock": clock,
+        "per_step_us": total * per_step,
         "tick_per_step_us": tick * per_step,
-        "rest_of_loop_us": (wall - tick) * per_step,
+        "rest_of_loop_us": (total - tick) * per_step,
     }
     for label, seconds in pieces.seconds.items():
-        if pieces.calls[label]:
+        if pieces.calls[label] and label != TICK:
             row[f"{label} [us/step]"] = seconds * per_step
             row[f"{label} [calls]"] = pieces.calls[label]
-    row["unattributed_us"] = (wall - tick - sum(pieces.seconds.values())) * per_step
+    row["unattributed_us"] = (total - sum(pieces.seconds.values())) * per_step
     row["sim_time_s"] = sim_time
     row["real_time_factor"] = sim_time / wall
     if bare and loggers == "all":
@@ -154,7 +166,7 @@ def loop_breakdown(
         log = collect_log(
             built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
         )
-        row["bare_plant_step_us"] = bare_plant_step(scenario, log, min(sim_time, 2.0))
+        row["bare_plant_step_us"] = bare_plant_step(scenario, log, min(sim_time, 2.0), total_clock)
     return row
 
 
@@ -184,9 +196,10 @@ def systems_from(module_prefix: str):
                 setattr(module, name, cls)
     try:
         yield tuple(
-            (label, module.replace("drake_biped.systems", module_prefix), name, methods)
+            (label, f"{module_prefix}.{module.rsplit('.', 1)[1]}" if name in SYSTEMS else module,
+             name, methods)
             for label, module, name, methods in CALLBACKS
-        )
+        )  # fmt: skip
     finally:
         for module, name, cls in reversed(saved):
             setattr(module, name, cls)

@@ -188,13 +188,14 @@ def tight_loop(scenario, ticks: int, t: float = 0.5) -> dict:
     return profiler.summary(skip=ticks // 10)
 
 
-def bare_plant_step(scenario, log, duration: float) -> float:
+def bare_plant_step(scenario, log, duration: float, clock=time.perf_counter) -> float:
     """The simulation plant's step time alone [us]: the scenario's plant (and ground, contact
     model, time step, integrator settings) with the closed loop's torques replayed from its
     log (held over each tick, TrajectorySource, no Python in the loop), from the run's initial
     state, for the first `duration` s. Open loop, the replay drifts from the run (a biped is
     unstable): the contact solver's work is that of a standing or walking robot only while
-    it stays close, so keep `duration` short (a few seconds)."""
+    it stays close, so keep `duration` short (a few seconds). `clock`: wall time by default
+    (time.process_time: this process's CPU time, bench/loop.py)."""
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import TrajectorySource
@@ -220,9 +221,9 @@ def bare_plant_step(scenario, log, duration: float) -> float:
     plant.SetPositions(plant_context, log.q[0])
     plant.SetVelocities(plant_context, log.v[0])
     simulator.Initialize()
-    start = time.perf_counter()
+    start = clock()
     simulator.AdvanceTo(float(times[-1]))
-    wall = time.perf_counter() - start
+    wall = clock() - start
     steps = max(1, round((times[-1] - times[0]) / scenario.plant_config.time_step))
     return 1e6 * wall / steps
 
