@@ -63,53 +63,46 @@ class FootWrenchSensor(LeafSystem):
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
-    def _update(self, context, discrete_state):
-        # Python floats throughout (numpy scalars and small arrays cost a microsecond an
-        # operation): the same IEEE operations in the same order as numpy's, so the same bits.
-        results: ContactResults = self._contacts.Eval(context)
-        wrench = [0.0] * (3 * len(LEGS))
-        others = 0
-        soles = None  # the sole points in world, [(x, z)] per leg: evaluated on a foot contact
+    def _forces(self, results: ContactResults):
+        """Yields (body index, Fx, Fz, x, z, My) of every contact force on a body: the force
+        [N] at the point (x, z) [m] in world, plus a moment My [N m] (hydroelastic)."""
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
-            fx, _, fz = info.contact_force().tolist()  # on body B; -f on body A
+            fx, _, fz = info.contact_force().tolist()  # on body B
             px, _, pz = info.contact_point().tolist()
-            for body, sign in ((int(info.bodyB_index()), 1.0), (int(info.bodyA_index()), -1.0)):
-                k = self._foot_index.get(body)
-                if k is None:
-                    others += body != self._world_index
-                    continue
-                if soles is None:
-                    soles = self._sole_points(context)
-                sx, sz = soles[k]
-                f0, f2 = sign * fx, sign * fz
-                wrench[3 * k] += f0
-                wrench[3 * k + 1] += f2
-                wrench[3 * k + 2] += (pz - sz) * f0 - (px - sx) * f2
+            yield int(info.bodyB_index()), fx, fz, px, pz, 0.0
+            yield int(info.bodyA_index()), -fx, -fz, px, pz, 0.0
         for i in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(i)
             surface = info.contact_surface()
-            F_A = info.F_Ac_W()  # a spatial force on body A at the centroid
+            F_A = info.F_Ac_W()  # on body A at the centroid
             fx, _, fz = F_A.translational().tolist()
             my = F_A.rotational()[1]
             cx, _, cz = surface.centroid().tolist()
-            bodies = (
-                (int(self._plant.GetBodyFromFrameId(surface.id_M()).index()), 1.0),
-                (int(self._plant.GetBodyFromFrameId(surface.id_N()).index()), -1.0),
-            )
-            for body, sign in bodies:
-                k = self._foot_index.get(body)
-                if k is None:
-                    others += body != self._world_index
-                    continue
-                if soles is None:
-                    soles = self._sole_points(context)
-                sx, sz = soles[k]
-                f0, f2 = sign * fx, sign * fz
-                wrench[3 * k] += f0
-                wrench[3 * k + 1] += f2
-                # The centroid's moment carried along: the point force's moment about the sole.
-                wrench[3 * k + 2] += (cz - sz) * f0 - (cx - sx) * f2 + sign * my
+            yield int(self._plant.GetBodyFromFrameId(surface.id_M()).index()), fx, fz, cx, cz, my
+            body_b = int(self._plant.GetBodyFromFrameId(surface.id_N()).index())
+            yield body_b, -fx, -fz, cx, cz, -my
+
+    def _update(self, context, discrete_state):
+        # Python floats throughout (numpy scalars and small arrays cost a microsecond an
+        # operation): the same IEEE operations in the same order as numpy's, so the same bits.
+        wrench = [0.0] * (3 * len(LEGS))
+        others = 0
+        soles = None  # the sole points in world, [(x, z)] per leg: evaluated on a foot contact
+        for body, fx, fz, x, z, my in self._forces(self._contacts.Eval(context)):
+            k = self._foot_index.get(body)
+            if k is None:
+                others += body != self._world_index
+                continue
+            if soles is None:
+                soles = self._sole_points(context)
+            sx, sz = soles[k]
+            moment_y = (z - sz) * fx - (x - sx) * fz  # about the sole point
+            if my:
+                moment_y += my
+            wrench[3 * k] += fx
+            wrench[3 * k + 1] += fz
+            wrench[3 * k + 2] += moment_y
         discrete_state.get_mutable_vector(self._wrench).SetFromVector(wrench)
         discrete_state.get_mutable_vector(self._other).SetFromVector([float(others)])
 
