@@ -65,3 +65,14 @@ def test_the_bench_rows_share_their_columns():
     assert [r["scenario"] for r in rows] == ["stand", "zmp_walking"]
     assert list(rows[0]) == list(rows[1])
     assert rows[0]["planner outputs [us/step]"] != rows[0]["planner outputs [us/step]"]  # NaN
+
+
+def test_the_tight_a_b_calls_each_piece_of_each_variant(walk, monkeypatch):
+    import contextlib
+    from pathlib import Path
+
+    monkeypatch.syspath_prepend(str(Path(__file__).parent))
+    variants = {"before": lambda: loop.systems_from("loop_before"), "after": contextlib.nullcontext}
+    result = loop.tight_ab(walk, 0.01, variants, batches=1, size=2)
+    pieces = {"COM sensor", "foot wrench sensor", "planner outputs"}  # unpushed: no injector
+    assert set(result) == {"before", "after"} and all(set(r) == pieces for r in result.values())

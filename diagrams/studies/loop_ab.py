@@ -9,9 +9,16 @@ and its pieces (drake_biped/bench/loop.py), the bare plant's step [us], and the 
 factor (wall clock).
 
     python diagrams/studies/loop_ab.py [--rounds 2] [--scenarios studies/zmp_walking_daqp:5 ...]
+    python diagrams/studies/loop_ab.py --tight   # the pieces alone, on fixed inputs
+
+--tight: the pieces called alone, the two versions interleaved batch by batch, in a pushed
+ZMP walk at t = 1.2 s (a 60 N push from 1.0 s for 0.5 s, so the push injector's output is
+live), medians of CPU us per call (drake_biped/bench/loop.tight_ab).
 """
 
 import argparse
+import contextlib
+import dataclasses
 import json
 import os
 import sys
@@ -19,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_biped.bench.loop import loop_breakdown, systems_from
-from drake_biped.scenario import load_scenario
+from drake_biped.bench.loop import loop_breakdown, systems_from, tight_ab
+from drake_biped.scenario import AtTime, PushConfig, load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ("studies/zmp_walking_daqp:5", "zmp_walking:3", "unified_qp:3", "nominal_clf_qp:3")
@@ -29,12 +36,8 @@ VARIANTS = ("before", "after", "after, no loggers", "after, no monitor")
 
 def measure(scenario, duration: float, variant: str) -> dict:
     if variant == "before":
-        sys.path.insert(0, str(ROOT / "tests"))
-        try:
-            with systems_from("loop_before") as callbacks:
-                return loop_breakdown(scenario, duration, bare=False, callbacks=callbacks)
-        finally:
-            sys.path.remove(str(ROOT / "tests"))
+        with systems_from("loop_before") as callbacks:
+            return loop_breakdown(scenario, duration, bare=False, callbacks=callbacks)
     return loop_breakdown(
         scenario,
         duration,
@@ -49,7 +52,20 @@ def main(argv=None) -> int:
     parser.add_argument("--rounds", type=int, default=2)
     parser.add_argument("--scenarios", nargs="+", default=DEFAULT, help="STEM:SECONDS ...")
     parser.add_argument("--output", type=Path, default=Path("results/loop_ab.json"))
+    parser.add_argument("--tight", action="store_true", help="the pieces alone, A/B")
     args = parser.parse_args(argv)
+    sys.path.insert(0, str(ROOT / "tests"))  # tests/loop_before: the systems before
+    if args.tight:
+        scenario = load_scenario(ROOT / "diagrams" / "studies" / "zmp_walking_daqp.yaml")
+        scenario = dataclasses.replace(scenario, push=PushConfig(60.0, AtTime(1.0), 0.5))
+        variants = {"before": lambda: systems_from("loop_before"), "after": contextlib.nullcontext}
+        load = os.getloadavg()[0]
+        result = tight_ab(scenario, 1.2, variants)
+        print(f"1-minute load average {load:.1f}; median CPU us per call\n")
+        print("| piece | before | after |\n|---|---|---|")
+        for piece in result["after"]:
+            print(f"| {piece} | {result['before'][piece]:.1f} | {result['after'][piece]:.1f} |")
+        return 0
     runs = [(stem, float(seconds)) for stem, seconds in (s.split(":") for s in args.scenarios)]
     rows: dict[tuple[str, str], list[dict]] = {}
     loads = []

@@ -223,3 +223,74 @@ def bench_loop(duration: float, stems=LOOP_BENCH, solver: str = "daqp") -> list[
         rows.append({"scenario": stem, "load_1min": load} | loop_breakdown(scenario, duration))
     keys = list(dict.fromkeys(key for row in rows for key in row))  # a piece absent: NaN
     return [{key: row.get(key, math.nan) for key in keys} for row in rows]
+
+
+def tight_calls(built, context) -> dict:
+    """{piece: a call of it} for a built diagram and its root `context` (its time set anew
+    before each call, so every output recomputes): the loop's pieces on fixed inputs, their
+    working set in cache (the closed loop's factor over these is its cold-cache cost)."""
+    diagram = built.diagram
+    calls = {}
+
+    def evaluate(system, *ports):
+        own = system.GetMyContextFromRoot(context)
+        ports = [system.GetOutputPort(name) for name in ports]
+
+        def call():
+            context.SetTime(context.get_time())  # invalidates the time-dependent values
+            for port in ports:
+                port.Eval(own)
+
+        return call
+
+    calls["COM sensor"] = evaluate(diagram.GetSubsystemByName("com_sensor"), "com")
+    sensor = diagram.GetSubsystemByName("foot_wrench_sensor")
+    own = sensor.GetMyContextFromRoot(context)
+
+    def sample():
+        context.SetTime(context.get_time())
+        sensor.EvalUniquePeriodicDiscreteUpdate(own)
+
+    calls["foot wrench sensor"] = sample
+    if built.planner is not None:
+        outputs = evaluate(built.planner, "com_reference", "zmp_reference")
+        calls["planner outputs"] = outputs
+    if diagram.HasSubsystemNamed("push_injector"):
+        push = evaluate(
+            diagram.GetSubsystemByName("push_injector"), "applied_spatial_force", "push_force"
+        )
+        calls["push injector"] = push
+    return calls
+
+
+def tight_ab(scenario, t: float, variants: dict, batches: int = 20, size: int = 200) -> dict:
+    """{variant: {piece: median CPU us per call}}: each variant's diagram simulated to `t`
+    (variants: {name: a context manager factory that builds its systems, e.g. systems_from}),
+    then its pieces called in batches of `size`, the variants interleaved batch by batch."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+    from drake_biped.diagram import build_diagram
+
+    calls = {}
+    for name, systems in variants.items():
+        with systems():
+            built = build_diagram(scenario)
+        simulator = Simulator(built.diagram)
+        ApplySimulatorConfig(scenario.simulator_config, simulator)
+        built.set_initial_state(simulator.get_mutable_context())
+        simulator.AdvanceTo(t)
+        calls[name] = (simulator, tight_calls(built, simulator.get_mutable_context()))
+    times = {name: {piece: [] for piece in pieces} for name, (_, pieces) in calls.items()}
+    for _ in range(batches):
+        for name, (_, pieces) in calls.items():
+            for piece, call in pieces.items():
+                start = time.process_time()
+                for _ in range(size):
+                    call()
+                times[name][piece].append(1e6 * (time.process_time() - start) / size)
+    import numpy as np
+
+    return {
+        name: {piece: float(np.median(values)) for piece, values in pieces.items()}
+        for name, pieces in times.items()
+    }
