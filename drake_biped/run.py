@@ -96,6 +96,7 @@ class RunMonitor:
         self._base_z = plant.GetJointByName("base").position_start() + 1
         self._pitch = plant.GetPositionNames(add_model_instance_prefix=False).index("base_qz")
         self._sensor = built.diagram.GetSubsystemByName("foot_wrench_sensor")
+        self._other_contacts = self._sensor.GetOutputPort("other_contacts")  # (by name: 1.6 us)
         self._threshold = built.scenario.metrics.fall_hip_height
         if push is not None:
             self._injector = built.diagram.GetSubsystemByName("push_injector")
@@ -122,7 +123,7 @@ class RunMonitor:
             self.fall = {"time": t, "reason": f"hip height {hip_z:.3f} m below {self._threshold} m"}
         else:
             sensor_context = self._sensor.GetMyContextFromRoot(root_context)
-            others = self._sensor.GetOutputPort("other_contacts").Eval(sensor_context)[0]
+            others = self._other_contacts.Eval(sensor_context)[0]
             if others > 0:
                 self.fall = {
                     "time": t,
