@@ -6,10 +6,11 @@ the versions alternating run by run, so both share the machine's load.
         [--scale 0.1] [--scenarios stand zmp_walking ...] [--backend daqp]
 
 OLD_ROOT, NEW_ROOT (default: this checkout): source trees with drake_biped/ and diagrams/
-(e.g. `git archive <commit> | tar -x -C OLD_ROOT`). Per round and scenario: the tight loop
-(`tight_loop`, `--ticks` ticks on fixed inputs) and, unless --scale 0, the closed loop
-(`closed_loop`, bench.tick.TICK_BENCH's simulated time x `--scale`), each version once. Prints
-per scenario and piece the median over rounds of each run's median [us], old / new.
+(e.g. `git archive <commit> | tar -x -C OLD_ROOT`). Per round and scenario, each version once:
+the tight loop (`--ticks` ticks on fixed inputs at t = 0.5 s, as bench.tick.tight_loop) and,
+unless --scale 0, the closed loop (the scenario simulated for bench.tick.TICK_BENCH's time x
+`--scale`, figures off), each under that version's TickProfiler. Prints per scenario and piece
+the median over rounds of each run's median and of its 10th percentile [us], old / new.
 """
 
 import argparse
@@ -22,20 +23,43 @@ from pathlib import Path
 import numpy as np
 
 _RUN = """
-import json, sys
+import dataclasses, json, sys
 from pathlib import Path
-from drake_biped.bench.tick import TICK_BENCH, closed_loop, tight_loop, with_solver
+import numpy as np
+from drake_biped.bench.tick import PIECES, TICK_BENCH, TickProfiler, with_solver
+from drake_biped.bench.tick import fixed_input_context
+from drake_biped.diagram import build_diagram
+from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
 root, stem, backend = sys.argv[1], sys.argv[2], sys.argv[5]
 ticks, scale = int(sys.argv[3]), float(sys.argv[4])
 scenario = with_solver(load_scenario(Path(root) / "diagrams" / f"{stem}.yaml"), backend)
-row = {f"tight_{k}": v for k, v in tight_loop(scenario, ticks).items()}
+
+def stats(profiler, skip):
+    rows = profiler.ticks[skip:]
+    times = {"tick": np.array([r["tick"] for r in rows])}
+    times |= {piece: np.array([r[piece] for r in rows]) for piece in PIECES}
+    times["bookkeeping"] = times["tick"] - sum(times[piece] for piece in PIECES)
+    out = {}
+    for name, values in times.items():
+        out[f"{name}_median_us"] = 1e6 * float(np.median(values))
+        out[f"{name}_p10_us"] = 1e6 * float(np.percentile(values, 10))
+    return out
+
+with TickProfiler() as profiler:
+    c, ctx = fixed_input_context(build_diagram(scenario), 0.5)
+    for _ in range(ticks):
+        ctx.SetTime(0.5)  # invalidates the cached update: every Eval recomputes the tick
+        c.EvalUniquePeriodicDiscreteUpdate(ctx)
+row = {f"tight_{k}": v for k, v in stats(profiler, ticks // 10).items()}
 if scale > 0:
     duration = dict((s, d) for _, s, d in TICK_BENCH).get(stem, 2.0) * scale
-    row |= {f"closed_{k}": v for k, v in closed_loop(scenario, duration).items()}
+    with TickProfiler() as profiler:
+        simulate(dataclasses.replace(scenario, duration=duration), progress=False)
+    row |= {f"closed_{k}": v for k, v in stats(profiler, 1).items()}
 print("ROW " + json.dumps(row))
 """
-PIECES = ("tick_median", "evaluate", "assemble", "update", "solve", "bookkeeping")
+PIECES = ("tick", "evaluate", "assemble", "update", "solve", "bookkeeping")
 SCENARIOS = ("stand", "zmp_walking", "unified_qp", "human_walking", "nominal_clf_k_qp")
 
 
@@ -74,19 +98,21 @@ def main(argv=None) -> int:
                 )
     loops = ("tight", "closed") if args.scale > 0 else ("tight",)
     print(
-        f"\n1-minute load average {min(loads):.1f} to {max(loads):.1f}; medians over "
-        f"{args.rounds} rounds of each run's median [us], old / new ({args.backend})\n"
+        f"\n1-minute load average {min(loads):.1f} to {max(loads):.1f}; {args.backend}; per "
+        f"piece old / new [us], the median over {args.rounds} rounds of each run's median "
+        "(and of its 10th percentile: other jobs only ever add time)\n"
     )
-    print("| scenario | loop | " + " | ".join(PIECES) + " |")
-    print("|---|---|" + "---|" * len(PIECES))
+    print("| scenario | loop | statistic | " + " | ".join(PIECES) + " |")
+    print("|---|---|---|" + "---|" * len(PIECES))
     for stem in args.scenarios:
         for loop in loops:
-            cells = []
-            for piece in PIECES:
-                key = f"{loop}_{piece}_us"
-                old, new = (float(np.median([r[key] for r in rows[(v, stem)]])) for v in roots)
-                cells.append(f"{old:.0f} / {new:.0f}")
-            print(f"| {stem} | {loop} | " + " | ".join(cells) + " |")
+            for stat in ("median", "p10"):
+                cells = []
+                for piece in PIECES:
+                    key = f"{loop}_{piece}_{stat}_us"
+                    old, new = (float(np.median([r[key] for r in rows[(v, stem)]])) for v in roots)
+                    cells.append(f"{old:.0f} / {new:.0f}")
+                print(f"| {stem} | {loop} | {stat} | " + " | ".join(cells) + " |")
     return 0
 
 
