@@ -193,6 +193,7 @@ def test_a_run_from_the_checkpoint_gives_the_row_of_the_run_from_the_start():
     scenario = ROOT / "diagrams" / "zmp_walking.yaml"
     settings = (TimeInStep(), 0, sweep.settle_time, sweep.fall_torso_angle)
     restored = SweepRunner(scenario, *settings, checkpoint=True)
+    assert sorted(restored.built.loggers) == ["diagnostics", "state"]  # what _judge reads
     rows = [restored.run(spec) for spec in (earlier, first, second, first)]
     fresh = SweepRunner(scenario, *settings, checkpoint=False).run(first)
     assert not fresh["error"] and fresh["survived"] == 1 and fresh["push_time"] > 1.0
@@ -217,6 +218,7 @@ def test_the_human_controllers_sweep_on_ray_from_checkpoints_as_from_the_start(t
         runner = SweepRunner(
             ROOT / c.scenario, c.phase, 0, sweep.settle_time, sweep.fall_torso_angle, False
         )
+        assert sorted(runner.built.loggers) == ["centroidal_momentum", "diagnostics", "state"]
         fresh = runner.run(spec)
         assert not fresh["error"] and fresh["survived"] == 1, fresh
         assert fresh["steps_after_push"] == 1  # the pushed step's own touchdown
