@@ -55,3 +55,17 @@ def test_a_band_keeps_its_widest_extent():
     assert len(tb) == 200 and np.all(np.diff(tb) >= 0)
     assert np.nanmin(lob) == -1.0 and np.nanmax(hib) == 0.7
     assert np.isnan(lob[(tb > 10_000) & (tb < 11_999)]).all()
+
+
+def test_a_band_run_holds_from_its_first_to_its_last_sample_and_a_nan_blanks_no_run():
+    t = np.arange(10_050.0)  # 101 runs of 100 samples, the last of 50
+    lo, hi = np.sin(t / 300.0), np.sin(t / 300.0) + 1.0
+    lo[1_050:1_130], hi[1_050:1_130] = np.nan, np.nan  # the end of run 10, the start of 11
+    tb, lob, hib = decimate_band(t, lo, hi, buckets=101)
+    k = 100
+    np.testing.assert_array_equal(tb[0::2], t[0::k])  # each run from its first sample ...
+    np.testing.assert_array_equal(tb[1::2], np.r_[t[k - 1 :: k], t[-1]])  # ... to its last
+    # a run partly without contact still shows the band of the samples that have it
+    for run in (10, 11):
+        samples = slice(run * k, (run + 1) * k)
+        assert lob[2 * run] == np.nanmin(lo[samples]) and hib[2 * run] == np.nanmax(hi[samples])

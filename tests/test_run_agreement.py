@@ -154,3 +154,20 @@ def test_compare_runs_compares_two_human_walk_records(human_record, tmp_path, ca
     assert compare_runs.main([str(human_record), str(same)]) == 1
     row = next(r for r in capsys.readouterr().out.splitlines() if r.startswith("| steps walked"))
     assert row.startswith("| steps walked | 1 | 0 |") and row.endswith("| NO |")
+
+
+def test_a_long_walk_one_step_short_and_two_falls_do_not_agree():
+    # 100 against 101 steps is within 1 %: a count must be equal, not close.
+    assert verdicts(human(steps=100), human(steps=101))["steps walked"] is False
+    assert verdicts(zmp(steps=100), zmp(steps=101))["steps completed"] is False
+    assert verdicts(zmp(fell=True), zmp(fell=True))["fell"] is False  # alike, yet no walk
+    assert human(torque=130.0).figures["peak_torque_Nm"] == 130.0  # the most loaded joint's
+
+
+def test_walking_steps_counts_the_rises_of_the_logged_count(tmp_path):
+    from drake_biped.analysis.run_agreement import walking_steps
+
+    state = np.zeros((9, 4))
+    state[:, 2] = [3, 3, 4, 4, 4, 5, 5, 6, 6]  # a log that starts at count 3 (a later start)
+    np.savez(tmp_path / "log.npz", walking_state=state)
+    assert walking_steps(tmp_path / "log.npz") == 3

@@ -181,3 +181,24 @@ def test_a_signed_exponent_is_a_number():
     signed = load_scenario_string(text.replace("1000000.0", "1.0e+6"), "signed.yaml", "signed")
     assert signed.task.angular_momentum.relaxation_weight == 1e6
     assert signed.task.angular_momentum == load_scenario(path).task.angular_momentum
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (  # an upper-case E is an exponent too
+            "duration: 1.0E1",
+            "'duration' must be a float, got '1.0E1' (str): YAML reads an exponent without a "
+            "sign as text, write 10.0 or 1.0e+1",
+        ),
+        ("duration: '1.5'", "'duration' must be a float, got '1.5' (str)"),  # no exponent
+        (  # an int field's text is not told to become a float
+            "task: !ZmpWalking {planner: {horizon_steps: 1e3}}",
+            "'task.planner.horizon_steps' must be a int, got '1e3' (str)",
+        ),
+    ],
+)
+def test_the_exponent_hint_only_where_it_is_the_fix(text, message):
+    with pytest.raises(ScenarioError) as error:
+        load_scenario_string(text, source="test.yaml")
+    assert str(error.value).endswith(message)

@@ -696,3 +696,279 @@ def _ported(mutants):
 
 MUTANTS = _ported(MUTANTS)
 NEW_MUTANTS = _ported(NEW_MUTANTS)
+
+# ---- the session of 2026-12-16 evening (engineer C's commits 0e0b9fb, 89bef85, 840eb12,
+# 879617f, 66d79f8): the one run monitor, compare_runs on human walks, the unsigned-exponent
+# hint, figure decimation. Run with run_mutants.py --set session (--first-only: the likeliest
+# test files alone).
+SESSION_MUTANTS = [
+    # ---- run.py: RunMonitor and PushRules -------------------------------------------------------
+    (
+        "rm_min_step_strict",
+        D + "run.py",
+        [
+            (
+                "if started and t - self._last >= rules.min_step_time:",
+                "if started and t - self._last > rules.min_step_time:",
+            )
+        ],
+        "a touchdown exactly min_step_time after the previous rise not counted",
+    ),
+    (
+        "rm_touchdown_before_push",
+        D + "run.py",
+        [
+            (
+                "if started and t - self._last >= rules.min_step_time:",
+                "if t - self._last >= rules.min_step_time:",
+            )
+        ],
+        "touchdowns counted before the push",
+    ),
+    (
+        "rm_last_only_counted",
+        D + "run.py",
+        [
+            (
+                "                self.touchdowns += 1\n            self._last = t\n",
+                "                self.touchdowns += 1\n                self._last = t\n",
+            )
+        ],
+        "a rise too soon after the last (a double detection) does not restart the clock",
+    ),
+    (
+        "rm_done_off_by_one",
+        D + "run.py",
+        [
+            (
+                "if self._done_at is None and self.touchdowns >= rules.touchdowns:",
+                "if self._done_at is None and self.touchdowns > rules.touchdowns:",
+            )
+        ],
+        "the run ends one touchdown late",
+    ),
+    (
+        "rm_settle_ignored",
+        D + "run.py",
+        [
+            (
+                "if t >= self._done_at + rules.settle_time - 0.5",
+                "if t >= self._done_at - 0.5",
+            )
+        ],
+        "the run ends at the last touchdown, settle_time ignored",
+    ),
+    (
+        "rm_torso_before_push",
+        D + "run.py",
+        [
+            (
+                "if started and t >= start and abs(q[self._pitch]) > rules.fall_torso_angle:",
+                "if abs(q[self._pitch]) > rules.fall_torso_angle:",
+            )
+        ],
+        "the torso rule checked before the push",
+    ),
+    (
+        "rm_torso_never",
+        D + "run.py",
+        [
+            (
+                "abs(q[self._pitch]) > rules.fall_torso_angle:",
+                "abs(q[self._base_z]) > rules.fall_torso_angle:",
+            )
+        ],
+        "the torso rule reads the hip height instead of the pitch",
+    ),
+    (
+        "rm_stall_from_zero",
+        D + "run.py",
+        [
+            (
+                "elif started and t > start + rules.stall_time:",
+                "elif started and t > rules.stall_time:",
+            )
+        ],
+        "the stall limit counted from t = 0 instead of the push",
+    ),
+    (
+        "rm_stall_doubled",
+        D + "run.py",
+        [
+            (
+                "elif started and t > start + rules.stall_time:",
+                "elif started and t > start + 2 * rules.stall_time:",
+            )
+        ],
+        "the stall limit twice as long",
+    ),
+    (
+        "rm_unpushed_at_step",
+        D + "run.py",
+        [("if not started and count > rules.step:", "if not started and count >= rules.step:")],
+        "a walk ends unpushed as its count reaches the pushed step",
+    ),
+    (
+        "rm_until_step_late",
+        D + "run.py",
+        [
+            (
+                "self.reached = self._steps_counted(root_context) >= rules.step",
+                "self.reached = self._steps_counted(root_context) > rules.step",
+            )
+        ],
+        "the checkpoint's walk goes one step past the pushed step",
+    ),
+    (
+        "rm_last_rise_ignored",
+        D + "run.py",
+        [
+            (
+                "self._count, self._last, self._done_at = None, push.last_rise, None",
+                "self._count, self._last, self._done_at = None, -math.inf, None",
+            )
+        ],
+        "a checkpoint's last rise forgotten (a double detection right after it counted)",
+    ),
+    (
+        "rm_other_contacts_one_free",
+        D + "run.py",
+        [("            if others > 0:\n", "            if others > 1:\n")],
+        "one contact off the soles is not a fall",
+    ),
+    # ---- sweep.py, push_bisection.py: the rules they pass ---------------------------------------
+    (
+        "sweep_needed_off_by_one",
+        D + "analysis/sweep.py",
+        [("needed = 1 + self.steps_after_push", "needed = self.steps_after_push")],
+        "a sweep's run ends one touchdown early (the pushed step's end counted as a step after)",
+    ),
+    (
+        "bisect_touchdowns_off_by_one",
+        D + "analysis/push_bisection.py",
+        [
+            (
+                "touchdowns=1 + self.steps_after,  # the first ends the pushed step",
+                "touchdowns=self.steps_after,",
+            )
+        ],
+        "a bisection trial ends one touchdown early",
+    ),
+    # ---- run_agreement.py -----------------------------------------------------------------------
+    (
+        "ra_fell_equal",
+        D + "analysis/run_agreement.py",
+        [("not (a.fell or b.fell)", "a.fell == b.fell")],
+        "two walks that both fell agree",
+    ),
+    (
+        "ra_steps_within_tolerance",
+        D + "analysis/run_agreement.py",
+        [("ok = x == y if figure.exact else relative <= rtol", "ok = relative <= rtol")],
+        "a step count compared within the tolerance (100 vs 101 steps agree)",
+    ),
+    (
+        "ra_peak_torque_min",
+        D + "analysis/run_agreement.py",
+        [
+            (
+                'max(metrics["peak_torque_Nm"].values())',
+                'min(metrics["peak_torque_Nm"].values())',
+            )
+        ],
+        "the peak torque of the least loaded joint compared",
+    ),
+    (
+        "ra_steps_any_change",
+        D + "analysis/run_agreement.py",
+        [("np.count_nonzero(np.diff(steps) > 0)", "np.count_nonzero(np.diff(steps) != 0)")],
+        "a fall of the step count (a reset) counted as a step",
+    ),
+    (
+        "ra_steps_last_value",
+        D + "analysis/run_agreement.py",
+        [("return int(np.count_nonzero(np.diff(steps) > 0))", "return int(steps[-1])")],
+        "the steps a walk counted read as the log's last count (a count that starts above 0)",
+    ),
+    # ---- scenario.py: the unsigned-exponent hint ------------------------------------------------
+    (
+        "sc_hint_for_any_number_text",
+        D + "scenario.py",
+        [
+            (
+                'if not math.isfinite(number) or "e" not in value.lower():',
+                "if not math.isfinite(number):",
+            )
+        ],
+        "the exponent hint on quoted numbers without an exponent ('1.5')",
+    ),
+    (
+        "sc_hint_upper_case",
+        D + "scenario.py",
+        [('"e" not in value.lower()', '"e" not in value')],
+        "no hint for 1.0E6",
+    ),
+    (
+        "sc_hint_for_ints",
+        D + "scenario.py",
+        [
+            (
+                '+ (_unsigned_exponent_hint(value) if field_type is float else "")',
+                "+ _unsigned_exponent_hint(value)",
+            )
+        ],
+        "an int field's error suggests a float",
+    ),
+    (
+        "sc_int_accepted_as_float_refused",
+        D + "scenario.py",
+        [
+            (
+                "ok = isinstance(value, (int, float)) and not isinstance(value, bool)",
+                "ok = isinstance(value, float)",
+            )
+        ],
+        "a float field written as an integer (duration: 3) refused",
+    ),
+    # ---- figures.py: decimation -----------------------------------------------------------------
+    (
+        "fig_drop_max",
+        D + "analysis/figures.py",
+        [("np.stack([low, high, gap], axis=1)", "np.stack([low, low, gap], axis=1)")],
+        "a run's maximum dropped",
+    ),
+    (
+        "fig_drop_nan",
+        D + "analysis/figures.py",
+        [
+            (
+                "gap = np.where(nan.any(axis=1), np.argmax(nan, axis=1), low)",
+                "gap = low",
+            )
+        ],
+        "a NaN gap drawn through",
+    ),
+    (
+        "fig_last_run_dropped",
+        D + "analysis/figures.py",
+        [("    runs = -(-n // k)\n    y_runs", "    runs = n // k\n    y_runs")],
+        "the last, shorter run of samples dropped (the line ends early)",
+    ),
+    (
+        "fig_band_nan_spreads",
+        D + "analysis/figures.py",
+        [
+            (
+                "low = np.where(np.isnan(runs_of(lo)), np.inf, runs_of(lo)).min(axis=1)",
+                "low = runs_of(lo).min(axis=1)",
+            )
+        ],
+        "one NaN sample blanks a band's whole run",
+    ),
+    (
+        "fig_band_ends_at_start",
+        D + "analysis/figures.py",
+        [("t[np.minimum(first + k - 1, n - 1)]", "t[np.minimum(first + 1, n - 1)]")],
+        "a band's run held over its first two samples only",
+    ),
+]

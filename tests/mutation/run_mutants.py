@@ -1,12 +1,13 @@
 """Mutation testing of the ZMP half: applies each mutant of mutants.py alone to a COPY of the
 repository and runs the fast test suite there; a mutant is killed when a test fails.
 
-    python tests/mutation/run_mutants.py --copy /tmp/mut-x [--rev HEAD] [--set issue|new]
-        [--only id ...]
+    python tests/mutation/run_mutants.py --copy /tmp/mut-x [--rev HEAD]
+        [--set issue|new|session] [--only id ...] [--first-only]
 
 --copy is a folder for a git worktree of --rev (created if missing; the shared checkout is never
 mutated). Per mutant the test files most likely to kill it run first (stop at the first failure),
-then, if it survived, the whole fast suite. Prints one line per mutant and the score; writes
+then, if it survived, the whole fast suite (not with --first-only: those files alone, and the
+unmutated copy checked on them alone). Prints one line per mutant and the score; writes
 mutation_results_<set>.json in the copy. docs/mutation.md has the scores.
 """
 
@@ -18,7 +19,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from mutants import MUTANTS, NEW_MUTANTS  # noqa: E402
+from mutants import MUTANTS, NEW_MUTANTS, SESSION_MUTANTS  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 # The tests to try first, by the mutated file's name.
@@ -39,7 +40,14 @@ FIRST = {
     "robot_model.py": ["tests/test_outputs.py"],
     "lipm_mpc_planner.py": ["tests/test_lipm_mpc_planner.py"],
     "foot_wrench_sensor.py": ["tests/test_diagram.py"],
+    "run.py": ["tests/test_run_monitor.py", "tests/test_sweep.py", "tests/test_live.py"],
+    "sweep.py": ["tests/test_run_monitor.py", "tests/test_sweep.py"],
+    "push_bisection.py": ["tests/test_run_monitor.py", "tests/test_push_compare_bisection.py"],
+    "run_agreement.py": ["tests/test_run_agreement.py"],
+    "figures.py": ["tests/test_figures.py"],
 }
+FIRST["scenario.py"] = FIRST["scenario.py"] + ["tests/test_fuzz_scenarios.py"]
+SETS = {"issue": MUTANTS, "new": NEW_MUTANTS, "session": SESSION_MUTANTS}
 
 
 def _pytest(copy: Path, python: str, args: list[str]) -> bool:
@@ -53,7 +61,8 @@ def main() -> None:
     parser.add_argument("--copy", required=True, type=Path)
     parser.add_argument("--rev", default="HEAD")
     parser.add_argument("--only", nargs="*")
-    parser.add_argument("--set", choices=("issue", "new"), default="issue", help="which list")
+    parser.add_argument("--set", choices=tuple(SETS), default="issue", help="which list")
+    parser.add_argument("--first-only", action="store_true", help="the likeliest tests alone")
     args = parser.parse_args()
     copy = args.copy.resolve()
     if copy == REPO or REPO in copy.parents:
@@ -72,12 +81,16 @@ def main() -> None:
     ).stdout.strip()
     if not where.startswith(str(copy)):
         sys.exit(f"the copy imports drake_biped from {where}, not from {copy}")
-    if not _pytest(copy, python, []):
+    chosen = [m for m in SETS[args.set] if not args.only or m[0] in args.only]
+
+    def first_of(file: str) -> list[str]:
+        return [f for f in FIRST.get(Path(file).name, []) if (copy / f).exists()]
+
+    baseline = sorted({f for _, file, _, _ in chosen for f in first_of(file)})
+    if not _pytest(copy, python, baseline if args.first_only else []):
         sys.exit("the unmutated copy fails its fast tests")
     results = {}
-    for mid, file, subs, what in MUTANTS if args.set == "issue" else NEW_MUTANTS:
-        if args.only and mid not in args.only:
-            continue
+    for mid, file, subs, what in chosen:
         path = copy / file
         original = path.read_text()
         applied = next(((a, b) for a, b in subs if original.count(a) == 1), None)
@@ -88,8 +101,10 @@ def main() -> None:
         start = time.perf_counter()
         path.write_text(original.replace(*applied))
         try:
-            first = [f for f in FIRST.get(Path(file).name, []) if (copy / f).exists()]
-            survived = (not first or _pytest(copy, python, first)) and _pytest(copy, python, [])
+            first = first_of(file)
+            survived = not first or _pytest(copy, python, first)
+            if survived and not args.first_only:
+                survived = _pytest(copy, python, [])
         finally:
             path.write_text(original)
         results[mid] = "survived" if survived else "killed"
