@@ -152,8 +152,9 @@ class RunMonitor:
             self.reached = self._steps_counted(root_context) >= rules.step
             return self._stop("the checkpoint's step") if self.reached else None
         start = self._injector.start_time(self._injector.GetMyContextFromRoot(root_context))
-        started = not math.isnan(start)
-        if started and t >= start and abs(q[self._pitch]) > rules.fall_torso_angle:
+        # A phase trigger's start is NaN until it fires; a time trigger's is its time from t = 0.
+        started = not math.isnan(start) and t >= start
+        if started and abs(q[self._pitch]) > rules.fall_torso_angle:
             return self._fell(t, f"torso pitch beyond {rules.fall_torso_angle} rad")
         if self._count_port is None:
             return None

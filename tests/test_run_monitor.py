@@ -164,6 +164,14 @@ def test_the_torso_rule_holds_from_the_push_on(human_scenario):
     assert _run(quiet, _Script(start=0.25, pitch=0.6), until=1.0) is None and quiet.fall is None
 
 
+def test_a_time_triggered_push_counts_only_the_touchdowns_after_it(human_scenario):
+    # A time trigger reports its start from t = 0 (not NaN before it): the rises at 0.5 and
+    # 0.75 come before the push at 1.0 and do not count; the one at 1.5 does.
+    monitor = RunMonitor(_built(human_scenario), push=_rules(step=5))
+    assert _run(monitor, _Script(rises=(0.5, 0.75, 1.5), start=1.0), until=2.0) is None
+    assert monitor.touchdowns == 1 and not monitor.unpushed
+
+
 def test_a_pushed_step_passed_without_the_push_ends_unpushed(human_scenario):
     monitor = RunMonitor(_built(human_scenario), push=_rules(step=2))
     stopped = _run(monitor, _Script(rises=(0.5, 1.0, 1.5)))  # no push: rho never reached
