@@ -175,6 +175,33 @@ def test_maps_draw_the_boundary_below_the_first_fall(tmp_path):
     assert (tmp_path / "boundaries.png").stat().st_size > 0
 
 
+def test_a_phase_where_no_run_fell_gives_no_boundary_only_a_lower_bound(tmp_path):
+    """A sweep stopped early has run only the small impulses at some phases: their all-survived
+    columns bound the boundary from below only and are not the smallest boundary."""
+    from drake_biped.analysis.sweep_maps import save_maps
+
+    sweep = load_sweep(ROOT / "diagrams" / "sweeps" / "small.yaml")
+    rows = []
+    for spec in sweep_runs(sweep):
+        if spec.phase > 0.5 and spec.impulse > 1.5:
+            continue  # late phases: only 1.5 N s run so far, survived
+        rows.append(
+            {"key": spec.key, "controller": spec.controller, "error": ""}
+            | {"direction": spec.direction, "impulse": spec.impulse, "phase": spec.phase}
+            | {"survived": int(spec.impulse <= 3.0)}
+        )
+    table = save_maps(sweep, rows, tmp_path)
+    line = next(li for li in table.splitlines() if li.startswith("| zmp_separate | forward"))
+    assert line.endswith("| 3 N s | 0.1 |"), line  # not 1.5 N s at 0.7
+    only_small = [r | {"survived": 1} for r in rows if r["impulse"] <= 1.5]
+    line = next(
+        li
+        for li in save_maps(sweep, only_small, tmp_path).splitlines()
+        if li.startswith("| zmp_separate | forward")
+    )
+    assert line.endswith("| > 1.5 N s (none fell) | all |"), line
+
+
 def _same_rows(a: dict, b: dict) -> bool:
     """Every column but the wall time equal (NaN equal to NaN)."""
     same = lambda x, y: x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))  # noqa: E731

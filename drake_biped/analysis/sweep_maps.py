@@ -4,8 +4,10 @@ largest survivable impulse per phase, all controllers' boundaries overlaid, a su
 Rows are binned on the sweep's own values (a grid's impulses and phases; random samples into
 `bins` equal bins), so the same code draws a grid and random samples. The boundary at a phase
 is the largest impulse below that phase's smallest impulse that fell (every smaller sampled
-impulse survived); NaN where even the smallest one fell, the largest sampled impulse where
-none fell (shown as "> max" in the table). Rows with an error are left out and counted.
+impulse survived); NaN where even the smallest one fell. Where none fell it is only a lower
+bound (the largest impulse run there: the whole column, or, in a sweep stopped early, its small
+impulses alone): drawn as hollow triangles, not joined into the boundary line, and left out of
+the table's smallest boundary. Rows with an error are left out and counted.
 """
 
 from pathlib import Path
@@ -74,6 +76,12 @@ def boundary(impulses: np.ndarray, survival: np.ndarray) -> np.ndarray:
     return out
 
 
+def bounded(survival: np.ndarray) -> np.ndarray:
+    """Per phase: whether a run fell there (the boundary is bounded above by a fall; else the
+    boundary is only a lower bound)."""
+    return np.array([(column[~np.isnan(column)] < 1.0).any() for column in survival.T])
+
+
 def _groups(rows: list[dict], torso_limit: float) -> dict:
     """Rows by (controller, direction); a run whose torso pitched beyond the sweep's limit is a
     fall (as SweepRunner judges it now: rows written before that rule are judged alike)."""
@@ -112,12 +120,15 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
         samples = own_settings(sweep, c)[0]
         impulses, phases, survival, total = survival_grid(samples, group)
         edge = boundary(impulses, survival)
+        fell = bounded(survival)
         fig, ax = plt.subplots(figsize=(6, 4))
         i_edges, p_edges = _edges(impulses), _edges(phases)
         extent = [p_edges[0], p_edges[-1], i_edges[0], i_edges[-1]]
         image = ax.pcolormesh(p_edges, i_edges, survival, vmin=0, vmax=1, cmap="RdYlGn")
         fig.colorbar(image, ax=ax, label="survived (fraction of runs)")
-        ax.plot(phases, edge, "k-o", label="largest survivable impulse")
+        ax.plot(phases[fell], edge[fell], "k-o", label="largest survivable impulse")
+        if not fell.all():
+            ax.plot(phases[~fell], edge[~fell], "k^", mfc="none", label="no fall: at least")
         if c.mark_chapter_push:
             _mark_chapter(ax, chapter, extent)
         ax.set_xlabel(PHASE_LABELS[by_rho])
@@ -130,24 +141,29 @@ def save_maps(sweep: Sweep, rows: list[dict], out_dir: Path) -> str:
         ax_all = panels[by_rho]
         n = len(ax_all.lines)  # offset styles: equal boundaries stay visible
         style = "-" if direction == "forward" else "--"
-        ax_all.plot(
-            phases, edge, style, marker="os^v"[n % 4], ms=9 - 2 * (n % 4), lw=3 - 0.5 * (n % 4)
+        ax_all.plot(  # the phases where a run fell (elsewhere only a lower bound is known)
+            phases[fell],
+            edge[fell],
+            style,
+            marker="os^v"[n % 4],
+            ms=9 - 2 * (n % 4),
+            lw=3 - 0.5 * (n % 4),
         )
         ax_all.lines[-1].set_label(f"{controller}, {direction}")
         ok = np.array([float(r["survived"]) for r in group])
         # area survived: each cell's survived fraction times its area (impulse x phase)
         cells = np.outer(np.diff(i_edges), np.diff(p_edges))
         area = float(np.nansum(survival * cells))
-        j = int(np.argmin(np.where(np.isnan(edge), np.inf, edge)))
         if np.isnan(edge).all():
             smallest, where = f"< {impulses[0]:g} N s", "all"
         elif np.isnan(edge).any():
             j = int(np.argmax(np.isnan(edge)))
             smallest, where = f"< {impulses[0]:g} N s", f"{phases[j]:g}"
+        elif fell.any():
+            j = int(np.argmin(np.where(fell, edge, np.inf)))
+            smallest, where = f"{edge[j]:g} N s", f"{phases[j]:g}"
         else:
-            column = survival[:, j][~np.isnan(survival[:, j])]
-            capped = "" if (column < 1.0).any() else " (none fell at that phase)"
-            smallest, where = f"{edge[j]:g} N s{capped}", f"{phases[j]:g}"
+            smallest, where = f"> {np.min(edge):g} N s (none fell)", "all"
         lines.append(
             f"| {controller} | {direction} | {len(group)} | {int(ok.sum())} | "
             f"{area:.2f} | {smallest} | {where} |"
