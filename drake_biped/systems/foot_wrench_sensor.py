@@ -1,6 +1,7 @@
 """Measured ground reaction wrench of each foot, from the plant's ContactResults."""
 
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 
 from drake_biped.model_params import LEGS
@@ -48,6 +49,12 @@ class FootWrenchSensor(LeafSystem):
         }
         self._soles = [plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in LEGS]
         self._world_index = int(plant.world_body().index())
+        # A hydroelastic surface names its two geometries (GeometryId), not their frames.
+        self._geometry_body = {
+            geometry: int(body.index())
+            for body in (plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies()))
+            for geometry in plant.GetCollisionGeometriesForBody(body)
+        }
         self._contacts = self.DeclareAbstractInputPort(
             "contact_results", plant.get_contact_results_output_port().Allocate()
         )
@@ -79,9 +86,8 @@ class FootWrenchSensor(LeafSystem):
             fx, _, fz = F_A.translational().tolist()
             my = F_A.rotational()[1]
             cx, _, cz = surface.centroid().tolist()
-            yield int(self._plant.GetBodyFromFrameId(surface.id_M()).index()), fx, fz, cx, cz, my
-            body_b = int(self._plant.GetBodyFromFrameId(surface.id_N()).index())
-            yield body_b, -fx, -fz, cx, cz, -my
+            yield self._geometry_body[surface.id_M()], fx, fz, cx, cz, my
+            yield self._geometry_body[surface.id_N()], -fx, -fz, cx, cz, -my
 
     def _update(self, context, discrete_state):
         # Python floats throughout (numpy scalars and small arrays cost a microsecond an
