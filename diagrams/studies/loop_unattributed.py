@@ -23,6 +23,19 @@ a shell with QpController's discrete state groups and state output ports that wr
 the tick does (the dispatch outside TickProfiler's "tick"); a Python update that sweeps a buffer
 (the cold-cache effect on the plant's step: its own time is timed and subtracted); the real COM
 and foot wrench sensors with their loggers; and all the diagram's pieces at once.
+
+--probe times the plant's step itself (PlantStepProbe: a twin plant's contact solve on the
+simulated plant's state and actuation, every step) in the closed loop and in the replays.
+
+Measured (2026-12-16, commit 0204514, shared machine at load 4-5, zmp_walking_daqp, 2 s, CPU us
+per step, medians; one run each of the default and of --probe): the C++ pieces cost at most
+about 10 each (contact results read 8, body poses 11, a zero push connected, holds and loggers
+by 1 or 8 within the noise); a Python system 9-10 beyond its callback's own time (the first;
+about 3 each more), the controller shell 22 beyond its 11, the COM sensor 17 beyond its 18, the
+foot wrench sensor 33 beyond its 46; all the pieces 172 (92 in Python). The plant's step: 89
+alone, 219 in the closed loop (nominal_clf_qp: 97 and 222), 138 after a 1 MB cache sweep: the
+closed loop's unattributed rest is mostly the plant's step slowed by the loop's working set
+(about 130), then the calls into Python (about 10-30 per Python system); no C++ piece.
 """
 
 from __future__ import annotations

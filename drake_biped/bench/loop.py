@@ -8,7 +8,10 @@ planner's re-plan and outputs, the push injector's outputs and checks, and the r
 the run's time per plant step into the tick, each of those pieces, and the rest (unattributed):
 the contact solver and Drake's own work (event dispatch, the loggers' copies, the calls into
 Python), with the bare plant's step (tick.bare_plant_step: the plant alone, the run's torques
-replayed) measured right after in the same process. `clock`: "cpu" (this thread's
+replayed) measured right after in the same process. What the unattributed rest is made of
+is measured by diagrams/studies/loop_unattributed.py: mostly the plant's step itself, slower in
+the closed loop than alone (the loop's Python evicts its working set from cache: --probe), and
+the calls into each Python system beyond its own callback's time. `clock`: "cpu" (this thread's
 CPU time: on a machine shared with other jobs the wall clock also counts their turns on the
 cores) or "wall". Each wrapper adds about a microsecond per call. The loggers' share is
 measured A/B (`loggers="none"`: every logger's period pushed past the run, so each samples
