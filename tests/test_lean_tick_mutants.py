@@ -95,3 +95,26 @@ def test_a_failed_solve_keeps_the_last_warm_start(stance_state):
     context, values = _tick(controller, stance_state, warm)
     assert not controller.solve_for(context).ok
     np.testing.assert_array_equal(controller.output_value(values, "warm_start"), warm)
+
+
+def test_daqps_kept_scaling_leaves_a_column_without_curvature_as_it_is():
+    """A zero or negative Hessian diagonal entry (a variable with no quadratic cost) and a zero
+    row: the in-place scaling is equilibrate's, with d = 1 on those columns, all finite."""
+    from drake_biped.control.qp import _Equilibrator, equilibrate
+
+    rng = np.random.default_rng(7)
+    n, m = 5, 4
+    L = rng.normal(size=(n, n))
+    H = L @ L.T
+    H[1, :] = H[:, 1] = 0.0
+    H[3, 3] = -0.5
+    f, A = rng.normal(size=n), rng.normal(size=(m, n))
+    A[2] = 0.0
+    lb, ub = -rng.uniform(1, 2, size=m), rng.uniform(1, 2, size=m)
+    want = equilibrate(H, f, A, lb, ub)
+    with np.errstate(invalid="ignore"):  # its sqrt of the negative entry (NaN, then d = 1)
+        got = _Equilibrator(n, m)(H, f, A, lb, ub)
+    for g, w in zip(got, want, strict=True):
+        assert np.all(np.isfinite(g))
+        np.testing.assert_allclose(g, w, rtol=1e-12, atol=0)
+    np.testing.assert_array_equal(got[-1][[1, 3]], 1.0)
