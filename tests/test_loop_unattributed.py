@@ -6,6 +6,8 @@ import importlib.util
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from drake_biped.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -33,6 +35,18 @@ def test_every_piece_leaves_the_plant_state_as_the_bare_replay():
     assert rows["bare"]["python_us"] == 0.0
     for label in ("COM sensor + logger", "foot wrench sensor + loggers", "controller shell"):
         assert rows[label]["python_us"] > 0.0, label  # their Python callbacks were timed
+
+
+def test_the_bare_replay_is_the_closed_loop_to_the_bit():
+    # The probe compares the plant's step on the same contact problems in both.
+    study = _study()
+    scenario = _scenario()
+    log, sizes = study.closed_loop_log(scenario, 0.2)
+    simulator, plant, end, _ = study.build(scenario, log, sizes, lambda bare: None)
+    simulator.AdvanceTo(end)
+    q = plant.GetPositions(plant.GetMyContextFromRoot(simulator.get_context()))
+    assert end == log.t[-1]
+    assert np.array_equal(q, log.q[-1])
 
 
 def test_plant_step_probe_in_the_closed_loop_and_the_replay():

@@ -13,7 +13,7 @@ step and of its paired difference with the bare plant of the same round (this pr
 time: the machine is shared).
 
     python diagrams/studies/loop_unattributed.py [--scenario studies/zmp_walking_daqp]
-        [--seconds 2] [--rounds 7] [--only bare "COM sensor" ...]
+        [--seconds 2] [--rounds 7] [--only bare "COM sensor" ...] [--probe | --gc]
 
 The pieces (CONFIGS): the plant's outputs evaluated from a Python monitor (contact results,
 state, the body poses the COM sensor reads) against a no-op monitor; a zero applied spatial
@@ -25,7 +25,9 @@ the tick does (the dispatch outside TickProfiler's "tick"); a Python update that
 and foot wrench sensors with their loggers; and all the diagram's pieces at once.
 
 --probe times the plant's step itself (PlantStepProbe: a twin plant's contact solve on the
-simulated plant's state and actuation, every step) in the closed loop and in the replays.
+simulated plant's state and actuation, every step) in the closed loop and in the replays. The
+replay is the closed loop's trajectory to the bit (the torques are held as the controller holds
+them), so the twin solves the same contact problems in both.
 
 Measured (2026-12-16, commit 0204514, shared machine at load 4-5, zmp_walking_daqp, 2 s, CPU us
 per step, medians; one run each of the default and of --probe): the C++ pieces cost at most
@@ -35,7 +37,8 @@ about 3 each more), the controller shell 22 beyond its 11, the COM sensor 17 bey
 foot wrench sensor 33 beyond its 46; all the pieces 172 (92 in Python). The plant's step: 89
 alone, 219 in the closed loop (nominal_clf_qp: 97 and 222), 138 after a 1 MB cache sweep: the
 closed loop's unattributed rest is mostly the plant's step slowed by the loop's working set
-(about 130), then the calls into Python (about 10-30 per Python system); no C++ piece.
+(about 130), then the calls into Python (about 10-30 per Python system); no C++ piece. Python's
+garbage collector is not it (--gc: the closed loop with it on, off or frozen: within 5 %, no gain).
 """
 
 from __future__ import annotations
@@ -454,6 +457,36 @@ def probe_plant_step(scenario, log, sizes, seconds: float, rounds: int, configs)
     return {label: {"step_us": float(np.median(v)), "rounds_us": v} for label, v in values.items()}
 
 
+KEYS = ("per_step_us", "tick_us", "unattributed_us")  # gc_ab's
+
+
+def gc_ab(scenario, seconds: float, rounds: int) -> dict:
+    """{gc on, off, frozen: the closed loop's CPU us per step, tick and unattributed rest
+    (bench/loop.loop_breakdown, medians over rounds)}: Python's garbage collector A/B."""
+    import gc
+
+    modes = ("gc on", "gc off", "gc frozen")
+    values = {mode: [] for mode in modes}
+    for k in range(rounds):
+        for mode in modes if k % 2 == 0 else modes[::-1]:
+            gc.collect()
+            if mode == "gc off":
+                gc.disable()
+            elif mode == "gc frozen":
+                gc.freeze()  # every object so far out of the collections
+            try:
+                row = loop.loop_breakdown(scenario, seconds, bare=False)
+            finally:
+                gc.enable()
+                gc.unfreeze()
+            values[mode].append([row[key] for key in ("per_step_us", "tick_per_step_us",
+                                                      "unattributed_us")])  # fmt: skip
+    return {
+        mode: {key: float(value) for key, value in zip(KEYS, np.median(v, axis=0), strict=True)}
+        for mode, v in values.items()
+    }
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="studies/zmp_walking_daqp", help="diagrams/STEM")
@@ -461,6 +494,7 @@ def main(argv=None) -> int:
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--only", nargs="+", help="config labels (bare is always run)")
     parser.add_argument("--probe", action="store_true", help="the plant step in the loop")
+    parser.add_argument("--gc", action="store_true", help="the garbage collector A/B")
     parser.add_argument("--output", type=Path, default=Path("results/loop_unattributed.json"))
     args = parser.parse_args(argv)
     scenario = load_scenario(ROOT / "diagrams" / f"{args.scenario}.yaml")
@@ -471,6 +505,15 @@ def main(argv=None) -> int:
             parser.error(f"unknown configurations: {', '.join(sorted(unknown))}")
         configs = tuple(c for c in CONFIGS if c[0] == "bare" or c[0] in args.only)
     load = os.getloadavg()[0]
+    if args.gc:
+        rows = gc_ab(scenario, args.seconds, args.rounds)
+        print(f"{args.scenario}, {args.seconds} s, {args.rounds} rounds, load {load:.1f}: the "
+              "closed loop's CPU us per step")  # fmt: skip
+        for mode, row in rows.items():
+            print(f"{mode:10s} " + ", ".join(f"{key} {value:.1f}" for key, value in row.items()))
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        args.output.write_text(json.dumps({"load_1min": load, "gc": rows}, indent=1))
+        return 0
     if args.probe:
         log, sizes = closed_loop_log(scenario, args.seconds)
         if not args.only:
