@@ -75,6 +75,7 @@ CASES = {
     "sep_b5": Case("separate", -5.0),
     "sep_f5_long": Case("separate", 5.0, duration=0.2),  # same impulse, 25 N for 0.2 s
     "sep_f5_late": Case("separate", 5.0, phase=0.8),
+    "sep_b5_late": Case("separate", -5.0, phase=0.8),
     "sep_f5_w1": Case("separate", 5.0, w1=0.01),  # a ZMP rate 100 times cheaper
     # The plan's front ZMP bound at what the 30 N m ankle gives (30 / (m g) = 0.109 m ahead).
     "sep_f5_front": Case("separate", 5.0, zmp_front=0.10),
@@ -90,6 +91,7 @@ CASES = {
     "uni_f3": Case("unified", 3.0),
     "uni_f5": Case("unified", 5.0),
     "uni_b5": Case("unified", -5.0),
+    "uni_b5_late": Case("unified", -5.0, phase=0.8),
     "uni_f5_front": Case("unified", 5.0, zmp_front=0.10),
     "uni_f5_tau60": Case("unified", 5.0, torque_limit=60.0),
     "uni_b5_tau60": Case("unified", -5.0, torque_limit=60.0),
