@@ -32,6 +32,8 @@ and no help from the landing foot (it lands ahead).
 from __future__ import annotations
 
 import argparse
+import collections
+import contextlib
 import dataclasses
 import math
 import sys
@@ -130,6 +132,43 @@ def scenario_of(case: Case):
     return validate(s, "study")
 
 
+def _advance(simulator, monitor, planner, case: Case) -> tuple[list, list]:
+    """Simulates to the end or a fall, keeping the separate planner's plan every re-plan (0.1 s)
+    from just before the push."""
+    context = simulator.get_mutable_context()
+    plans, plan_times = [], []
+    t_next = round(case.t_push - 0.1, 6)
+    while context.get_time() < END - 1e-9 and monitor.fall is None:
+        simulator.AdvanceTo(min(t_next + 0.0005, END))
+        if planner is not None:
+            own = planner.GetMyContextFromRoot(context)
+            plan_times.append(planner.plan_start_time(own))
+            plans.append(planner.plan_samples(own))
+        t_next += 0.1
+    return plans, plan_times
+
+
+@contextlib.contextmanager
+def unified_failures():
+    """The unified QP's failed ticks, [(t, why)]: the solver's status, or its own check that the
+    predicted ZMP lies inside its bounds (UnifiedQp.solution, wrapped for the run, read only)."""
+    from drake_biped.control.unified_qp import UnifiedQp
+
+    failures, solution = [], UnifiedQp.solution
+
+    def recording(self, blocks, result, snap, zmp_state):
+        sol = solution(self, blocks, result, snap, zmp_state)
+        if not sol.ok:
+            failures.append((blocks.t, result.status if not result.ok else "ZMP bound check"))
+        return sol
+
+    UnifiedQp.solution = recording
+    try:
+        yield failures
+    finally:
+        UnifiedQp.solution = solution
+
+
 def simulate(name: str, case: Case) -> dict:
     """Runs the case; returns its arrays (saved to OUT/<name>.npz)."""
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
@@ -152,17 +191,10 @@ def simulate(name: str, case: Case) -> dict:
     monitor = RunMonitor(built, END, progress=False, push=rules)
     simulator.set_monitor(monitor)
     planner = built.diagram.GetSubsystemByName("planner") if case.controller == "separate" else None
-    simulator.Initialize()
-    # The separate planner's plans: one every re-plan (0.1 s) from just before the push.
-    plans, plan_times = [], []
-    t_next = round(case.t_push - 0.1, 6)
-    while context.get_time() < END - 1e-9 and monitor.fall is None:
-        simulator.AdvanceTo(min(t_next + 0.0005, END))
-        if planner is not None:
-            own = planner.GetMyContextFromRoot(context)
-            plan_times.append(planner.plan_start_time(own))
-            plans.append(planner.plan_samples(own))
-        t_next += 0.1
+    with unified_failures() as failures:
+        simulator.Initialize()
+        plans, plan_times = _advance(simulator, monitor, planner, case)
+    statuses = collections.Counter(why for _, why in failures)
     log = collect_log(
         built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
     )
@@ -193,6 +225,11 @@ def simulate(name: str, case: Case) -> dict:
         fell=monitor.fall is not None,
         fall_time=monitor.fall["time"] if monitor.fall else math.nan,
         fall_reason=monitor.fall["reason"] if monitor.fall else "",
+        qp_statuses=np.array(
+            ([f"{k}: {v}" for k, v in sorted(statuses.items())] or ["none"])
+            if case.controller == "unified"
+            else ["-"]
+        ),
         z0=mpc.config.com_height if mpc is not None else float(com[0, 1]),
         mass=built.plant.CalcTotalMass(built.plant.CreateDefaultContext()),
     )
@@ -299,6 +336,7 @@ def analyse(name: str, case: Case, d: dict) -> dict:
         relaxed=float(np.mean(d["delta"][after] > 1e-6)),
         relaxed_at_limit=float(np.mean(d["at_limit"][after])),
         qp_failures=int(np.sum(d["qp_ok"][after] < 0.5)),
+        qp_statuses=", ".join(str(x) for x in d["qp_statuses"]) if "qp_statuses" in d else "-",
         mpc_failures=int(d["mpc_failures"][-1] - d["mpc_failures"][k_push]),
         zref_max_rel=float(np.max(d["zmp_ref"][window, 0]) - ankle),
         zref_min_rel=float(np.min(d["zmp_ref"][window, 0]) - ankle),
@@ -348,7 +386,8 @@ def report(r: dict) -> None:
     print(
         f"  CLF relaxation max {r['delta_max']:.3g} (relaxed {r['relaxed'] * 100:.0f} % of ticks, "
         f"relaxed with a torque at its limit {r['relaxed_at_limit'] * 100:.0f} %), QP failures "
-        f"{r['qp_failures']}, MPC failures {r['mpc_failures']}; torso peak {r['torso_peak']:.3f} "
+        f"{r['qp_failures']} (unified QP, why: {r['qp_statuses']}), "
+        f"MPC failures {r['mpc_failures']}; torso peak {r['torso_peak']:.3f} "
         f"rad, hip min {r['hip_min']:.3f} m"
     )
     if "plan_t" in r:
