@@ -49,7 +49,7 @@ def main() -> None:
     if not rows:
         raise SystemExit(f"{args.rows}: no rows of controller {args.controller!r}")
     runners = _Runners(sweep, str(ROOT))
-    outcomes_held = 0
+    outcomes_held = survival_held = 0
     sample = random.Random(args.seed).sample(rows, min(args.count, len(rows)))
     for stored in sample:
         spec = RunSpec(
@@ -67,8 +67,10 @@ def main() -> None:
             if k != "wall_time" and k in now and not _same(v, now[k])
         }
         outcomes_held += not any(k in diff for k in OUTCOME)
+        survival_held += "survived" not in diff
         print(stored["key"], "SAME" if not diff else diff, flush=True)
-    print(f"outcome fields held in {outcomes_held} of {len(sample)} runs")
+    print(f"survived held in {survival_held} of {len(sample)} runs")
+    print(f"every outcome field held in {outcomes_held} of {len(sample)} runs")
 
 
 if __name__ == "__main__":
