@@ -92,6 +92,16 @@ def test_a_partly_written_last_row_is_dropped_and_its_run_is_pending(tmp_path):
     assert pending_runs(sweep, results) == runs[1:]
 
 
+def test_a_runner_logs_what_its_task_is_judged_by():
+    # The registry's judged_outputs: the human-inspired walk's momentum k, no ZMP walker's.
+    for stem, phase, judged in (
+        ("zmp_walking", TimeInStep(), []),
+        ("nominal_clf_k_qp", Rho(), ["centroidal_momentum"]),
+    ):
+        runner = SweepRunner(ROOT / "diagrams" / f"{stem}.yaml", phase, 0, checkpoint=False)
+        assert sorted(runner.built.loggers) == sorted(["diagnostics", "state", *judged]), stem
+
+
 def test_a_run_that_raises_gives_a_row_with_its_error():
     sweep = load_sweep(SMOKE)
     spec = sweep_runs(sweep)[0]

@@ -48,7 +48,6 @@ from drake_biped.scenario import (
     check_keys,
     load_scenario,
 )
-from drake_biped.tasks.human_walking import HumanWalking
 from drake_biped.tasks.registry import task_entry
 
 DIRECTIONS = {"forward": 1.0, "backward": -1.0}
@@ -296,9 +295,7 @@ class SweepRunner:
         push = PushConfig(force=1.0, trigger=trigger, duration=0.0, height=scenario.push.height)
         # Only what `_judge` reads is logged (the trajectory is the same bits with fewer
         # loggers, tests/test_loop_logging.py; about 10 % less CPU per run).
-        judged = ["state", "diagnostics"]
-        if isinstance(scenario.task, HumanWalking):  # the task that reports k
-            judged.append("centroidal_momentum")
+        judged = ["state", "diagnostics", *task_entry(scenario.task).judged_outputs]
         logging = dataclasses.replace(scenario.logging, signals=judged)
         self.scenario = dataclasses.replace(scenario, push=push, logging=logging)
         self.steps_after_push, self.settle_time = steps_after_push, settle_time

@@ -75,6 +75,8 @@ class TaskEntry:
             phase-triggered push on a chosen step, scenario.AtPhase `step`), or None.
         initial_state: the run's initial state x = (q, v) of (task, scenario, plant), or None
             for the scenario's standing pose at rest.
+        judged_outputs: the task's logged outputs a push-robustness run is also judged by
+            (analysis/sweep.py: the peak centroidal momentum after the push).
     """
 
     make: Callable[[object, TaskContext], Task]
@@ -84,6 +86,7 @@ class TaskEntry:
     phase_output: str | None = None
     step_output: tuple[str, int] | None = None
     initial_state: Callable[[object, object, MultibodyPlant], np.ndarray] | None = None
+    judged_outputs: tuple[str, ...] = ()
 
 
 def com_height(plant: MultibodyPlant, q0: np.ndarray) -> float:
@@ -173,6 +176,7 @@ TASKS: dict[type, TaskEntry] = {
         phase_output="phase",
         step_output=("walking_state", WALKING_STATE.index("steps")),
         initial_state=lambda task, scenario, plant: orbit_start(task, scenario.model, plant),
+        judged_outputs=("centroidal_momentum",),
     ),
 }
 
