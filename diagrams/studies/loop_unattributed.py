@@ -1,7 +1,7 @@
 """Where the closed loop's unattributed time goes (issue 12): the bare plant with the diagram's
 pieces added one at a time, A/B in one process.
 
-The bare plant (drake_biped/bench/tick.bare_plant_step: the scenario's plant with the closed
+The bare plant (drake_biped/bench/tick.replay_plant: the scenario's plant with the closed
 loop's torques replayed from a TrajectorySource, no Python in the loop) is built once per
 configuration with one piece added, and every configuration replays the same torques from the
 same state: the plant's own work is the same in each (no piece changes the simulated state;
@@ -60,13 +60,12 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import (
     ConstantValueSource,
     LogVectorOutput,
-    TrajectorySource,
     ZeroOrderHold,
 )
-from pydrake.trajectories import PiecewisePolynomial
 
 from drake_biped.analysis.records import collect_log
 from drake_biped.bench import loop
+from drake_biped.bench.tick import replay_plant
 from drake_biped.diagram import build_diagram
 from drake_biped.plant import add_simulation_plant
 from drake_biped.scenario import load_scenario
@@ -310,27 +309,20 @@ def _monitor_callback(plant, context, output: str):
 
 
 def build(scenario, log, sizes, add):
-    """The bare plant replaying `log`'s torques, with `add`(Bare) added: (simulator, plant,
-    end time, Bare)."""
-    builder = DiagramBuilder()
-    plant, _, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
-    times, u = np.asarray(log.t, dtype=float), np.asarray(log.u)
-    source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, u.T)))
-    builder.Connect(source.get_output_port(), plant.get_actuation_input_port())
-    bare = Bare(builder, plant, scenario.controller.period, sizes)
-    add(bare)
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    ApplySimulatorConfig(scenario.simulator_config, simulator)
-    context = simulator.get_mutable_context()
-    context.SetTime(float(times[0]))
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(plant_context, log.q[0])
-    plant.SetVelocities(plant_context, log.v[0])
+    """The bare plant replaying `log`'s torques (bench/tick.replay_plant), with `add`(Bare)
+    added: (simulator, plant, end time, Bare)."""
+    bare = None
+
+    def add_pieces(builder, plant):
+        nonlocal bare
+        bare = Bare(builder, plant, scenario.controller.period, sizes)
+        add(bare)
+
+    simulator, plant = replay_plant(scenario, log, log.t, add_pieces)
     if bare.monitor is not None:
-        simulator.set_monitor(_monitor_callback(plant, context, bare.monitor))
+        simulator.set_monitor(_monitor_callback(plant, simulator.get_context(), bare.monitor))
     simulator.Initialize()
-    return simulator, plant, float(times[-1]), bare
+    return simulator, plant, float(log.t[-1]), bare
 
 
 # The Python callbacks timed (bench/loop.LoopProfiler): the real sensors' and this file's.

@@ -188,14 +188,13 @@ def tight_loop(scenario, ticks: int, t: float = 0.5) -> dict:
     return profiler.summary(skip=ticks // 10)
 
 
-def bare_plant_step(scenario, log, duration: float, clock=time.perf_counter) -> float:
-    """The simulation plant's step time alone [us]: the scenario's plant (and ground, contact
-    model, time step, integrator settings) with the closed loop's torques replayed from its
-    log (held over each tick, TrajectorySource, no Python in the loop), from the run's initial
-    state, for the first `duration` s. Open loop, the replay drifts from the run (a biped is
-    unstable): the contact solver's work is that of a standing or walking robot only while
-    it stays close, so keep `duration` short (a few seconds). `clock`: wall time by default
-    (time.process_time: this process's CPU time, bench/loop.py)."""
+def replay_plant(scenario, log, times, add=None):
+    """The scenario's plant (and ground, contact model, time step, integrator settings) with the
+    closed loop's torques replayed from its log at `times` (the log's first len(times) ticks,
+    each held over its tick: TrajectorySource, no Python in the loop), from the run's initial
+    state; `add`(builder, plant) adds further systems before the diagram is built
+    (diagrams/studies/loop_unattributed.py). Returns (simulator, plant), not yet initialized
+    (a monitor may still be set)."""
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import TrajectorySource
@@ -205,21 +204,33 @@ def bare_plant_step(scenario, log, duration: float, clock=time.perf_counter) -> 
 
     builder = DiagramBuilder()
     plant, _, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
-    t = np.asarray(log.t, dtype=float)
-    keep = t <= t[0] + duration + 1e-9
-    times, u = t[keep], np.asarray(log.u)[keep]
+    times = np.asarray(times, dtype=float)
     if len(times) < 2:
-        raise ValueError("bare_plant_step: the log has fewer than two ticks")
+        raise ValueError("replay_plant: fewer than two ticks to replay")
+    u = np.asarray(log.u)[: len(times)]
     source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(times, u.T)))
     builder.Connect(source.get_output_port(), plant.get_actuation_input_port())
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
+    if add is not None:
+        add(builder, plant)
+    simulator = Simulator(builder.Build())
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     context = simulator.get_mutable_context()
     context.SetTime(float(times[0]))
     plant_context = plant.GetMyMutableContextFromRoot(context)
     plant.SetPositions(plant_context, log.q[0])
     plant.SetVelocities(plant_context, log.v[0])
+    return simulator, plant
+
+
+def bare_plant_step(scenario, log, duration: float, clock=time.perf_counter) -> float:
+    """The simulation plant's step time alone [us]: the closed loop's first `duration` s
+    replayed on the bare plant (`replay_plant`). Open loop, the replay drifts from the run (a
+    biped is unstable): the contact solver's work is that of a standing or walking robot only
+    while it stays close, so keep `duration` short (a few seconds). `clock`: wall time by
+    default (time.process_time: this process's CPU time, bench/loop.py)."""
+    t = np.asarray(log.t, dtype=float)
+    times = t[t <= t[0] + duration + 1e-9]
+    simulator, _ = replay_plant(scenario, log, times)
     simulator.Initialize()
     start = clock()
     simulator.AdvanceTo(float(times[-1]))
