@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.control.robot_model import RobotModel
 from drake_biped.plant import DEFAULT_MODEL
 from drake_biped.pose import standing_pose
@@ -16,3 +17,25 @@ def stance_state(robot) -> np.ndarray:
     """A standing state at rest: hip 0.80 m high, COM 3 cm ahead of the ankles."""
     q = standing_pose(robot.plant, 0.80, 0.03)
     return np.concatenate([q, np.zeros(robot.nv)])
+
+
+# Diagnostics that time the machine (wall clock), not the run.
+WALL_CLOCK = ("qp_solve_time", "tick_time")
+
+
+def log_signals(log) -> dict[str, np.ndarray]:
+    """A run log's arrays (t, q, v, u, foot wrenches, the diagnostics less their wall-clock
+    entries, other contacts, the task's extra logs by name): what two runs that should be
+    the same run must log to the bit (tests/test_repeat.py, tests/test_loop_identity.py)."""
+    keep = [i for i, name in enumerate(DIAGNOSTICS) if name not in WALL_CLOCK]
+    arrays = {
+        "t": log.t,
+        "q": log.q,
+        "v": log.v,
+        "u": log.u,
+        "foot_wrench": log.foot_wrench,
+        "diagnostics": log.diagnostics[:, keep],
+        "other_contacts": log.other_contacts,
+    }
+    assert not arrays.keys() & log.extra.keys(), "an extra log named like a base array"
+    return arrays | log.extra

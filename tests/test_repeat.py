@@ -16,35 +16,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import log_signals
 
 from drake_biped.analysis.records import RunLog, load_log
-from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
-WALL_CLOCK = ("qp_solve_time", "tick_time")
 # Past the initial double support into the first step: MPC replans, a contact switch, a swing.
 CASES = {"stand": 0.3, "zmp_walking": 1.3, "unified_qp": 1.3}
 
 
-def _arrays(log: RunLog) -> dict[str, np.ndarray]:
-    keep = [i for i, name in enumerate(DIAGNOSTICS) if name not in WALL_CLOCK]
-    arrays = {
-        "t": log.t,
-        "q": log.q,
-        "v": log.v,
-        "u": log.u,
-        "foot_wrench": log.foot_wrench,
-        "diagnostics": log.diagnostics[:, keep],
-        "other_contacts": log.other_contacts,
-    }
-    arrays.update({f"extra.{k}": v for k, v in log.extra.items()})
-    return arrays
-
-
 def assert_bitwise_equal(a: RunLog, b: RunLog) -> None:
-    first, second = _arrays(a), _arrays(b)
+    first, second = log_signals(a), log_signals(b)
     assert first.keys() == second.keys()
     for key in first:
         x, y = np.ascontiguousarray(first[key]), np.ascontiguousarray(second[key])
