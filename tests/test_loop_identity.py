@@ -12,6 +12,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from conftest import log_signals as signals
 from loop_before import com_sensor, foot_wrench_sensor, lipm_mpc_planner, push_injector
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
@@ -19,7 +20,6 @@ import drake_biped.diagram
 import drake_biped.tasks.registry
 from drake_biped.analysis.records import collect_log
 from drake_biped.bench.controllers import DIAGRAMS
-from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.diagram import build_diagram
 from drake_biped.scenario import AtPhase, AtTime, PushConfig, load_scenario
 
@@ -31,7 +31,6 @@ WALKS = {
     "nominal_clf_qp pushed on step 2": PushConfig(300.0, AtPhase(0.21, step=2), 0.1),
 }
 DURATION = 2.5  # [s]: past the first touchdown of the human walk, into the ZMP walks' first step
-WALL_CLOCK = ("qp_solve_time", "tick_time")  # diagnostics that are wall times, not results
 
 
 def walk(scenario):
@@ -43,19 +42,6 @@ def walk(scenario):
     simulator.AdvanceTo(scenario.duration)
     tracked = built.controller.task.tracked
     return collect_log(built.loggers, context, built.plant, scenario.model, tracked)
-
-
-def signals(log) -> dict[str, np.ndarray]:
-    keep = [i for i, name in enumerate(DIAGNOSTICS) if name not in WALL_CLOCK]
-    return {
-        "t": log.t,
-        "q": log.q,
-        "v": log.v,
-        "u": log.u,
-        "foot_wrench": log.foot_wrench,
-        "diagnostics": log.diagnostics[:, keep],
-        "other_contacts": log.other_contacts,
-    } | log.extra
 
 
 @pytest.mark.slow
