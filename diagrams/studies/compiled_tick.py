@@ -247,8 +247,17 @@ def _compiled_assemble(self, snap, problem):
     else:
         J, Jdv = np.zeros((0, nv)), np.zeros(0)
     if not contact_dynamics(
-        snap.M, snap.bias, J, Jdv, snap.v, self.config.contact_damping, self.B, kkt_a, sol,
-        ints, ipiv,
+        snap.M,
+        snap.bias,
+        J,
+        Jdv,
+        snap.v,
+        self.config.contact_damping,
+        self.B,
+        kkt_a,
+        sol,
+        ints,
+        ipiv,
     ):
         return _ORIGINAL["assemble"](self, snap, problem)
     dyn = clf_qp.ContactDynamics.of(sol, nv)
@@ -399,13 +408,15 @@ def closed(scenario, duration: float, rounds: int) -> None:
             summary[on].append(med)
             print(
                 f"round {k} {'compiled' if on else 'numpy   '}: tick median {med:.0f} us, "
-                f"wall {sim.run['wall_time_s']:.2f} s, fell {sim.run['fell']}, QP failures {fails}, "
+                f"wall {sim.run['wall_time_s']:.2f} s, fell {sim.run['fell']}, "
+                f"QP failures {fails}, "
                 f"load {os.getloadavg()[0]:.1f}",
                 flush=True,
             )
     _table(f"closed loop ({duration} s, {rounds} rounds, all ticks pooled)", rows)
     a, b = np.median(summary[False]), np.median(summary[True])
-    print(f"  per-run medians, median over rounds: {a:.0f} / {b:.0f} us ({100 * (b - a) / a:+.1f} %)")
+    change = 100 * (b - a) / a
+    print(f"  per-run medians, median over rounds: {a:.0f} / {b:.0f} us ({change:+.1f} %)")
 
 
 _FIRST_CALL = """
