@@ -43,6 +43,16 @@ caller's ZMP state is ignored) and x_z = x_z0 + (1 s) U_0, a lead of SOURCE_ZMP_
 (The source's x_c is measured from an output offset y0(1) and its slot holds U_1 alone; keeping
 x_z0 makes the reading independent of that origin.)
 
+The MPC's equality rows, hard or priced (`capture_penalty`, default None: hard). After a push
+the MPC block alone can have no feasible plan: r = 0 (or the terminal rows) asks for a capture
+point at the horizon's end that the ZMP bounds over the horizon cannot reach (the footholds are
+fixed), and the whole QP then fails whatever the torques (studies/unified_infeasibility.py).
+With a penalty p [1/m] each such row gets slacks s+, s- >= 0 (row + s+ - s- = its value) and the
+cost p (s+ + s-): an exact penalty, so while p exceeds the row's multiplier the solution is the
+hard one, and past it the plan comes as close to the condition as the bounds let it (the
+solution's `capture_slack`, s+ - s-, says by how much). Its columns carry no quadratic cost:
+meant for Clarabel or OSQP (DAQP wants a positive definite Hessian).
+
 Conditioning. The solver sees the MPC block in ZMP coordinates y = B_z U (the predicted ZMP
 samples less their free response, X_z = zmp_offset + y), an invertible change of variables
 (B_z = dT x lower-triangular ones, so U = B_z^-1 y is a difference of neighbours) that leaves the
@@ -138,6 +148,7 @@ class UnifiedQpSolution:
         com_accel: the full model's planned COM x acceleration [m/s^2].
         lipm_accel: omega^2 (x_c - x_z) [m/s^2] (equal to com_accel at a solution).
         next_zmp_state: the LIPM's ZMP at the next tick, x_z0 + h U_0 [m].
+        capture_slack: s+ - s- of the MPC's equality rows (0 with the hard rows) [m].
         mpc: the MPC problem of this tick (its predict(U) gives the plan).
         result: the solver's result; ok: solved, finite and inside the ZMP bounds.
     """
@@ -156,6 +167,7 @@ class UnifiedQpSolution:
     schedule: GaitSchedule | None = None
     t: float = math.nan
     x0: np.ndarray | None = None
+    capture_slack: np.ndarray | None = None
 
     @functools.cached_property
     def mpc(self) -> MpcProblem:
@@ -180,6 +192,8 @@ class UnifiedQp:
         synthesis_zmp: which x_z enters the synthesis equality, one of SYNTHESIS_ZMP.
         terms: further CLF terms of the embedded CLF-QP (each brings its slack column).
         torque_limits: |u| bounds per actuator [N m] (default clf_config.torque_limit).
+        capture_penalty: p [1/m] of the MPC's equality rows' L1 slacks; None: hard rows
+            (module docstring).
     """
 
     def __init__(
@@ -192,6 +206,7 @@ class UnifiedQp:
         synthesis_zmp: str = "next_tick",
         terms: tuple[ClfTerm, ...] = (),
         torque_limits: np.ndarray | None = None,
+        capture_penalty: float | None = None,
     ):
         if not control_period > 0:
             raise ValueError(f"control_period must be positive [s], got {control_period}")
@@ -202,6 +217,9 @@ class UnifiedQp:
         self.clf_config, self.mpc_config, self.schedule = clf_config, mpc_config, schedule
         self.control_period = control_period
         self.synthesis_zmp = synthesis_zmp
+        if capture_penalty is not None and not capture_penalty > 0:
+            raise ValueError(f"capture_penalty must be positive [1/m], got {capture_penalty}")
+        self.capture_penalty = capture_penalty
         leads = {
             "next_tick": control_period,
             "current": 0.0,
@@ -220,7 +238,11 @@ class UnifiedQp:
         # Solver columns [u; y; the CLF terms' slacks; g], g only when lifted. The CLF-QP's
         # blocks are embedded by name (`_clf_cols`: its columns in this layout).
         slacks = [(name, 1) for name in self.clf.layout.names if name != "u"]
-        self.layout = QpLayout([("u", self.nu), ("y", self.N), *slacks, ("g", int(self.lifted))])
+        num_soft = 2 * s.num_eq if capture_penalty is not None else 0  # [s+; s-] per MPC row
+        soft = [("soft", num_soft)] if num_soft else []
+        self.layout = QpLayout(
+            [("u", self.nu), ("y", self.N), *slacks, ("g", int(self.lifted)), *soft]
+        )
         self.num_vars = self.layout.size
         self._clf_cols = self.clf.layout.indices_in(self.layout)
         self._clf_ix = np.ix_(self._clf_cols, self._clf_cols)
@@ -231,7 +253,7 @@ class UnifiedQp:
         n, y = self.num_vars, self.layout["y"]
         for stance in UNIFIED_MODES:
             num_clf = self._num_clf_rows[stance] = self.clf.num_rows(stance)
-            num_ineq = num_clf + self.N
+            num_ineq = num_clf + self.N + num_soft  # CLF-QP, ZMP (eq. 28), soft >= 0
             num_eq = s.num_eq + int(self.lifted) + 1
             self._qps[stance] = ParametricQp(
                 n, num_ineq, num_eq, clf_config.solver, "z", solver_options(clf_config)
@@ -239,7 +261,7 @@ class UnifiedQp:
             H = np.zeros((n, n))
             H[y, y] = H_y  # constant
             A = np.zeros((num_ineq, n))
-            A[num_clf:, y] = np.eye(self.N)  # the ZMP rows (eq. 28): bounds on y
+            A[num_clf : num_clf + self.N, y] = np.eye(self.N)  # ZMP rows (eq. 28): bounds on y
             A_eq = np.zeros((num_eq, n))
             A_eq[: s.num_eq, y] = s.A_eq @ self._T_inv  # r = 0 or the terminal rows, constant
             if self.lifted:
@@ -248,12 +270,21 @@ class UnifiedQp:
                 A_eq[s.num_eq, y], A_eq[s.num_eq, g] = lift_row, -1.0  # g = zeta_row U
             # The synthesis row's y columns: tau U_0 = tau (B_z^-1 y)_0 (its u columns vary).
             A_eq[-1, y] = self.zmp_lead * self._T_inv[0]
+            f = np.zeros(n)
+            lb = np.zeros(num_ineq)
+            ub = np.zeros(num_ineq)
+            if num_soft:  # row + s+ - s- = b, s+, s- >= 0, cost p (s+ + s-): constant
+                soft, k = self.layout["soft"], s.num_eq
+                A_eq[:k, soft] = np.hstack([np.eye(k), -np.eye(k)])
+                A[num_clf + self.N :, soft] = np.eye(num_soft)
+                ub[num_clf + self.N :] = np.inf
+                f[soft] = capture_penalty
             self._arrays[stance] = UnifiedQpBlocks(
                 H=H,
-                f=np.zeros(n),
+                f=f,
                 A=A,
-                lb=np.zeros(num_ineq),
-                ub=np.zeros(num_ineq),
+                lb=lb,
+                ub=ub,
                 A_eq=A_eq,
                 b_eq=np.zeros(num_eq),
                 clf=None,
@@ -318,8 +349,8 @@ class UnifiedQp:
         zmp_goal, com_goal = refs[:n], float(refs[n - 1])
         zmp_offset = s.A_z @ x0
         zmp_lo, zmp_hi = self._horizon.bounds(t)
-        np.subtract(zmp_lo, zmp_offset, out=lb[m:])  # lb <= B_z U = y <= ub
-        np.subtract(zmp_hi, zmp_offset, out=ub[m:])
+        np.subtract(zmp_lo, zmp_offset, out=lb[m : m + n])  # lb <= B_z U = y <= ub
+        np.subtract(zmp_hi, zmp_offset, out=ub[m : m + n])
         g = self._gradient_input
         g[:3], g[3 : 3 + n], g[-1] = x0, zmp_goal, com_goal
         np.matmul(self._gradient, g, out=f[y])
@@ -370,6 +401,10 @@ class UnifiedQp:
         U = self._T_inv @ y
         clf = blocks.clf.solution(result, x[self._clf_cols])
         zmp = zmp_state + blocks.zmp_lead * U[0]
+        capture_slack = np.zeros(self.structure.num_eq)
+        if "soft" in self.layout:
+            soft = x[self.layout["soft"]]
+            capture_slack = soft[: len(capture_slack)] - soft[len(capture_slack) :]
         ok = result.ok and all_finite(x)
         if ok:  # the predicted ZMP X_z = zmp_offset + y inside its bounds (eq. 28)
             X_z = blocks.zmp_offset + y
@@ -390,6 +425,7 @@ class UnifiedQp:
             schedule=blocks.schedule,
             t=blocks.t,
             x0=blocks.x0,
+            capture_slack=capture_slack,
         )
 
 

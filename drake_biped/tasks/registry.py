@@ -131,6 +131,8 @@ def _check_unified(task: UnifiedZmpWalking, scenario) -> None:
         raise ValueError(
             f"task.synthesis_zmp {task.synthesis_zmp!r} is not one of {', '.join(SYNTHESIS_ZMP)}"
         )
+    if task.capture_penalty is not None and not task.capture_penalty > 0:
+        raise ValueError(f"task.capture_penalty must be positive [1/m], got {task.capture_penalty}")
 
 
 def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
@@ -165,7 +167,11 @@ TASKS: dict[type, TaskEntry] = {
     ),
     UnifiedZmpWalking: TaskEntry(
         make=lambda task, ctx: UnifiedZmpTask(
-            ctx.schedule, mpc_config(task.mpc, ctx), task.switching, task.synthesis_zmp
+            ctx.schedule,
+            mpc_config(task.mpc, ctx),
+            task.switching,
+            task.synthesis_zmp,
+            task.capture_penalty,
         ),
         walks=True,
         check=_check_unified,

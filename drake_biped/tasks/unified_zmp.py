@@ -34,6 +34,9 @@ class UnifiedZmpWalking:
     mpc: LipmConfig = dataclasses.field(default_factory=LipmConfig)
     # which ZMP enters the synthesis equality (unified_qp.SYNTHESIS_ZMP)
     synthesis_zmp: str = "next_tick"
+    # p [1/m] of L1 slacks on the MPC's equality rows (r = 0 or the terminal rows); None: hard
+    # rows, the chapter's (unified_qp.py; a study option: diagrams/studies/unified_infeasibility.py)
+    capture_penalty: float | None = None
     switching: ContactSwitchConfig = dataclasses.field(default_factory=ContactSwitchConfig)
 
 
@@ -62,6 +65,7 @@ class UnifiedZmpTask(Task):
         mpc_config: the LIPM-MPC's parameters (its own `solver` is not used).
         switching: the contact-switching thresholds.
         synthesis_zmp: which x_z enters the synthesis equality (unified_qp.SYNTHESIS_ZMP).
+        capture_penalty: the MPC's equality rows priced, not hard (UnifiedQp); None: hard.
     """
 
     tracked = ZMP_TRACKED
@@ -84,10 +88,12 @@ class UnifiedZmpTask(Task):
         mpc_config: MpcConfig,
         switching: ContactSwitchConfig | None = None,
         synthesis_zmp: str = "next_tick",
+        capture_penalty: float | None = None,
     ):
         self.schedule, self.mpc_config = schedule, mpc_config
         self.switching = switching or ContactSwitchConfig()
         self.synthesis_zmp = synthesis_zmp
+        self.capture_penalty = capture_penalty
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
@@ -100,6 +106,7 @@ class UnifiedZmpTask(Task):
             period,
             self.synthesis_zmp,
             torque_limits=robot.torque_limits(config.torque_limit),
+            capture_penalty=self.capture_penalty,
         )
         return self.qp.num_vars
 

@@ -1,0 +1,94 @@
+"""The unified QP's opt-in capture_penalty: the MPC's equality rows priced by L1 slacks."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from drake_biped.control.clf_qp import ClfProblem, ClfQpConfig
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.unified_qp import UnifiedQp
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.lipm_mpc_problem import MpcConfig
+from drake_biped.pose import standing_pose
+
+H = 0.001  # control period [s]
+T_DS, T_SS = 0.5, 2.0  # mid initial double support, mid-swing of the right foot [s]
+PENALTY = 1000.0  # [1/m]
+
+
+@pytest.fixture(scope="module")
+def setup(robot):
+    q = standing_pose(robot.plant, 0.83, 0.0)
+    snap = robot.evaluate(np.concatenate([q, np.zeros(robot.nv)]))
+    gait = GaitConfig(num_steps=2, zmp_back=-0.035, zmp_front=0.135)
+    schedule = GaitSchedule(gait, snap.soles["left"].pose[0], snap.soles["right"].pose[0])
+    mpc = MpcConfig(com_height=float(snap.com[1]))
+    clf = ClfQpConfig(zmp_back=-0.035, zmp_front=0.135, torque_limit=30.0)
+    return snap, schedule, mpc, clf
+
+
+def _moving(robot, snap, vx):
+    state = np.concatenate([snap.q, snap.v])
+    state[len(snap.q)] = vx  # base x velocity [m/s] of the planar joint
+    return robot.evaluate(state)
+
+
+def _problem(robot, snap, stance):
+    builder = OutputBuilder(robot, snap).com_z((snap.com[1], 0.0, 0.0))
+    builder.torso_pitch((0.0, 0.0, 0.0))
+    if stance != BOTH:
+        p = snap.soles["right"].pose
+        builder.sole("right", p, np.zeros(3), np.zeros(3))
+    return ClfProblem(stance, builder.build())
+
+
+def _qps(robot, setup, terminal):
+    _, schedule, mpc, clf = setup
+    mpc = dataclasses.replace(mpc, terminal_constraints=terminal)
+    hard = UnifiedQp(clf, robot.B, mpc, schedule, H)
+    soft = UnifiedQp(clf, robot.B, mpc, schedule, H, capture_penalty=PENALTY)
+    return hard, soft
+
+
+@pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
+def test_a_feasible_tick_is_solved_as_with_the_hard_rows(robot, setup, terminal):
+    hard, soft = _qps(robot, setup, terminal)
+    assert soft.num_vars == hard.num_vars + 2 * hard.structure.num_eq
+    snap = _moving(robot, setup[0], 0.4)  # the front bound binds (test_unified_qp.py)
+    a, b = (
+        qp.solve(snap, _problem(robot, snap, BOTH), T_DS, float(snap.com[0])) for qp in (hard, soft)
+    )
+    assert a.ok and b.ok, (a.result.status, b.result.status)
+    np.testing.assert_allclose(b.capture_slack, 0.0, atol=1e-7)
+    np.testing.assert_allclose(a.capture_slack, 0.0, atol=0.0)
+    np.testing.assert_allclose(b.U, a.U, atol=1e-5)
+    np.testing.assert_allclose(b.u, a.u, atol=1e-4)
+
+
+@pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
+def test_an_uncapturable_state_fails_hard_and_is_solved_soft(robot, setup, terminal):
+    """The COM at 1 m/s in single support: no ZMP plan inside the bounds meets the MPC's rows."""
+    hard, soft = _qps(robot, setup, terminal)
+    snap = _moving(robot, setup[0], 1.0)
+    problem = _problem(robot, snap, ("left",))
+    zmp_state = float(snap.com[0])
+    a = hard.solve(snap, problem, T_SS, zmp_state)
+    assert not a.ok and a.result.status.startswith("kInfeasibleConstraints")
+    b = soft.solve(snap, problem, T_SS, zmp_state)
+    assert b.ok, b.result.status  # ok includes the plan's ZMP inside its bounds
+    assert b.com_accel == pytest.approx(b.lipm_accel, abs=1e-6)  # synthesis still exact
+    mpc = b.mpc
+    assert np.max(np.abs(b.capture_slack)) > 1e-3
+    # The rows hold with their slacks: row(U) + (s+ - s-) = b_eq.
+    np.testing.assert_allclose(mpc.A_eq @ b.U + b.capture_slack, mpc.b_eq, atol=1e-7)
+    plan = mpc.predict(b.U)
+    assert np.max(plan[1:, 2] - mpc.zmp_hi) > -1e-4, "the plan leans on the front bound"
+
+
+def test_bad_penalty(robot, setup):
+    _, schedule, mpc, clf = setup
+    for p in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="capture_penalty"):
+            UnifiedQp(clf, robot.B, mpc, schedule, H, capture_penalty=p)
