@@ -19,7 +19,7 @@ DEMO_SCENARIO ?= diagrams/zmp_walking.yaml
 DEMO_OUTPUT ?=
 DEMO_VISUALIZE ?= meshcat
 
-.PHONY: demo test install lint bench models clean python test-latest constraints
+.PHONY: demo test install lint bench models clean python test-latest constraints reproduce
 
 # Creates $(1) with PYTHON unless it exists with the same Python version.
 define make_venv
@@ -85,6 +85,12 @@ lint: $(VENV)/.test-installed
 
 bench: $(VENV)/.installed
 	$(PY) apps/bench.py
+
+# Every figure and table of the chapter next to the chapter's numbers (several walks: minutes),
+# into results/reproduction/ with reproduction.md; REPRODUCE_ARGS e.g. "--quick" or "--only
+# push_compare" (apps/reproduce.py --help).
+reproduce: $(VENV)/.installed
+	$(PY) apps/reproduce.py $(REPRODUCE_ARGS)
 
 # Rewrites models/*.urdf from the parameter tables in drake_biped/model_params.py.
 models: $(VENV)/.installed
