@@ -25,6 +25,7 @@ def test_closed_loop_reports_the_run_and_the_plant_share(tmp_path):
     assert abs(row["sim_time_s"] - 0.05) < 1e-9
     assert row["plant_step_us"] > 0 and row["rest_of_loop_us"] > 0 and row["real_time_factor"] > 0
     assert row["qp_failures"] == 0 and row["fallbacks"] == 0 and not row["fell"]
+    assert 0.0 <= row["off_core_fraction"] <= 1.0
     assert (tmp_path / "summary.json").exists()
 
 
@@ -32,3 +33,12 @@ def test_the_readme_section_is_replaced_between_its_markers():
     text = f"intro\n{tick.TIMING_BEGIN}\nold\n{tick.TIMING_END}\nrest\n"
     new = tick.replace_section(text, "new table\n")
     assert new == f"intro\n{tick.TIMING_BEGIN}\nnew table\n{tick.TIMING_END}\nrest\n"
+
+
+def test_the_summary_gives_the_tail_of_the_ticks_that_kept_their_core():
+    profiler = tick.TickProfiler()
+    quiet = dict.fromkeys(tick.PIECES, 0.0) | {"tick": 3e-4, "switches": 0}
+    profiler.ticks = [quiet] * 190 + [quiet | {"tick": 3e-3, "switches": 1}] * 10
+    row = profiler.summary()
+    assert row["tick_p99_us"] == 3000.0 and row["on_core_p99_us"] == 300.0
+    assert row["off_core_fraction"] == 10 / 199  # the first tick left out

@@ -50,7 +50,8 @@ def test_each_slow_tick_gets_its_cause():
     study = _study()
     ticks = _ticks()
     slow = {10: "preempted", 20: "gc", 30: "mode switch", 40: "re-plan", 50: "iterations",
-            60: "none", 70: "page faults", 80: "fallback", 90: "switched before"}  # fmt: skip
+            60: "none", 70: "page faults", 80: "fallback", 90: "switched before",
+            100: "off CPU"}  # fmt: skip
     for i in slow:
         ticks["wall"][i] = ticks["tick"][i] = 2e-3
         ticks["cpu"][i] = 2e-3
@@ -66,6 +67,7 @@ def test_each_slow_tick_gets_its_cause():
     ticks["faults"][70] = 40
     ticks["fallback"][80] = True
     ticks["switches_before"][90] = 2
+    ticks["cpu"][100] = 300e-6  # no switch counted
     row = study.attribute(ticks, collections, replans)
     first = row["slow"]["first"]
     assert row["slow"]["count"] == len(slow)

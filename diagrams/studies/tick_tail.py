@@ -47,7 +47,7 @@ FACTOR = 2.5  # issue 12: p99 at most 2.5x the median
 AFTER_SWITCH = 3  # ticks counted as "after a mode switch" (the switch's tick included)
 # A tick's causes, in the order its first cause is picked: off the core first (the wall time
 # then is not the tick's work), then what the process did.
-CAUSES = ("preempted", "switched before", "gc", "fallback", "mode switch", "re-plan",
+CAUSES = ("preempted", "off CPU", "switched before", "gc", "fallback", "mode switch", "re-plan",
           "page faults", "iterations")  # fmt: skip
 FIELDS = ("t", "start", "wall", "cpu", "switches", "switches_before", "faults", "mode",
           "iterations", "fallback")  # fmt: skip
@@ -152,7 +152,6 @@ def cause_flags(ticks: dict, collections: np.ndarray, replans: np.ndarray) -> di
     """{cause: a bool per tick} (CAUSES), and "gc generation" (-1: none)."""
     wall, start = ticks["wall"], ticks["start"]
     end = start + wall
-    median = np.median(wall)
     mode = ticks["mode"]
     switch = np.r_[False, mode[1:] != mode[:-1]]
     last_switch = np.maximum.accumulate(np.where(switch, np.arange(len(mode)), -len(mode)))
@@ -162,8 +161,10 @@ def cause_flags(ticks: dict, collections: np.ndarray, replans: np.ndarray) -> di
     iterations = ticks["iterations"]
     generation = _in_collection(start, end, np.asarray(collections, dtype=float).reshape(-1, 3))
     return {
-        # the kernel took the core (or the wall time ran well past the thread's CPU time)
-        "preempted": (ticks["switches"] > 0) | (wall - ticks["cpu"] > 0.5 * median),
+        "preempted": ticks["switches"] > 0,  # the kernel ran another process meanwhile
+        # the wall clock well past the thread's CPU time, with no switch counted (interrupts,
+        # the hypervisor)
+        "off CPU": (ticks["switches"] == 0) & (wall - ticks["cpu"] > 0.5 * np.median(wall)),
         # ... or between the tick before and this one: another process ran on the core (and
         # left the caches cold)
         "switched before": ticks["switches_before"] > 0,

@@ -13,18 +13,22 @@ events pick them up):
   diagnostics).
 
 Only calls inside a controller tick count (the separate LIPM-MPC planner's QP is not the tick's).
-Each wrapper adds about a microsecond. Closed loop: the scenario simulated (figures off); its
-wall time less the ticks' is the rest of the loop, per plant step (the contact solver, the
-planner, the sensors, the loggers); right after, in the same process, the bare plant's step
-time (`bare_plant_step`: the plant alone, the run's torques replayed). Tight loop: the tick
-alone on fixed inputs (`fixed_input_context`: the start pose at t = 0.5 s), its working set in
-cache; closed / tight is the cold-cache factor.
+Each wrapper adds about a microsecond. Each tick's involuntary context switches (getrusage of
+the thread, outside the tick's time) tell the ticks that lost their core to another process: on
+a shared machine they make the wall clock's tail (diagrams/studies/tick_tail.py), so the
+summary gives the p99 of the other ticks beside that of all. Closed loop: the scenario
+simulated (figures off); its wall time less the ticks' is the rest of the loop, per plant step
+(the contact solver, the planner, the sensors, the loggers); right after, in the same process,
+the bare plant's step time (`bare_plant_step`: the plant alone, the run's torques replayed).
+Tight loop: the tick alone on fixed inputs (`fixed_input_context`: the start pose at t = 0.5
+s), its working set in cache; closed / tight is the cold-cache factor.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
+import resource
 import time
 
 import numpy as np
@@ -71,14 +75,18 @@ class TickProfiler:
         return wrapper
 
     def _tick(self, method):
+        thread = resource.RUSAGE_THREAD
+
         @functools.wraps(method)
         def wrapper(controller, context, discrete_state):
             self._current = dict.fromkeys(PIECES, 0.0)
+            switches = resource.getrusage(thread).ru_nivcsw  # 0.7 us
             start = time.perf_counter()
             try:
                 return method(controller, context, discrete_state)
             finally:
                 self._current["tick"] = time.perf_counter() - start
+                self._current["switches"] = resource.getrusage(thread).ru_nivcsw - switches
                 self.ticks.append(self._current)
                 self._current = None
 
@@ -100,13 +108,19 @@ class TickProfiler:
         self._saved.clear()
 
     def summary(self, skip: int = 1) -> dict[str, float]:
-        """Median and p99 of the tick, and each piece's median [us] (bookkeeping: the rest)."""
+        """Median and p99 of the tick, and each piece's median [us] (bookkeeping: the rest);
+        the ticks that lost their core (an involuntary context switch during the tick: the
+        kernel ran another process): their share, and the p99 of the others."""
         ticks = self.ticks[skip:] or self.ticks
         total = np.array([t["tick"] for t in ticks])
+        off = np.array([t["switches"] > 0 for t in ticks])
         row = {
             "tick_median_us": 1e6 * float(np.median(total)),
             "tick_p99_us": 1e6 * float(np.percentile(total, 99)),
+            "off_core_fraction": float(np.mean(off)),
         }
+        kept = total[~off]
+        row["on_core_p99_us"] = 1e6 * float(np.percentile(kept, 99)) if len(kept) else np.nan
         rest = total.copy()
         for piece in PIECES:
             values = np.array([t[piece] for t in ticks])
@@ -318,7 +332,8 @@ def timing_markdown(rows: list[dict], command: str, backend_rows=None) -> str:
         "one controller ran back to back in one process, so compare within a controller). "
         "Medians [us]; closed loop unless marked tight (the tick alone on fixed inputs).",
         "",
-        "| controller | backend | tick median / p99 | evaluate | assemble | update | solve | "
+        "| controller | backend | tick median / p99 (p99 of the ticks that kept their core; "
+        "share that lost it) | evaluate | assemble | update | solve | "
         "bookkeeping | bare plant step | rest of loop per step | tick / plant step | real-time "
         "factor (sim s) | QP failures | fallbacks | tight: tick, evaluate, assemble, update, "
         "solve | cold-cache factor |",
@@ -327,7 +342,8 @@ def timing_markdown(rows: list[dict], command: str, backend_rows=None) -> str:
     for r in rows:
         lines.append(
             f"| {r['controller']} | {r['backend']} | {r['closed_tick_median_us']:.0f} / "
-            f"{r['closed_tick_p99_us']:.0f} | {r['closed_evaluate_us']:.0f} | "
+            f"{r['closed_tick_p99_us']:.0f} ({r['closed_on_core_p99_us']:.0f}; "
+            f"{100 * r['closed_off_core_fraction']:.1f} %) | {r['closed_evaluate_us']:.0f} | "
             f"{r['closed_assemble_us']:.0f} | {r['closed_update_us']:.0f} | "
             f"{r['closed_solve_us']:.0f} | {r['closed_bookkeeping_us']:.0f} | "
             f"{r['closed_plant_step_us']:.0f} | {r['closed_rest_of_loop_us']:.0f} | "
