@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from drake_biped import cli
-from drake_biped.analysis import reproduction
+from drake_biped.analysis import reproduction, reproduction_report
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -38,10 +38,10 @@ def main(argv=None) -> int:
     results = []
     if not args.report_only:
         results = reproduction.run_pieces(args.output, args.only, args.quick, echo)
-    path = reproduction.write_report(args.output)
+    path = reproduction_report.write_report(args.output)
     echo(f"wrote {path}")
     if args.publish is not None:
-        echo(f"wrote {reproduction.publish(args.output, args.publish)}")
+        echo(f"wrote {reproduction_report.publish(args.output, args.publish)}")
     for r in results:
         echo(f"  {r.name:14s} {r.status:6s} {r.seconds:7.1f} s  {r.detail}")
     failed = [r.name for r in results if r.status != "ok"]

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from drake_biped.analysis import reproduction
+from drake_biped.analysis import reproduction, reproduction_report
 from drake_biped.analysis.push_compare import CHAPTER_TABLE2
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -157,7 +157,7 @@ def _summary_row(md: str, title: str) -> str:
 
 
 def test_the_report_reads_ours_from_the_outputs_and_judges_by_its_rules(tmp_path):
-    md = reproduction.build_report(recorded(tmp_path, terminal_chatter=0.5))
+    md = reproduction_report.build_report(recorded(tmp_path, terminal_chatter=0.5))
     # Table 1: the one parameter off the chapter's makes it partly
     assert "**partly**" in _summary_row(md, "Table 1") and "5 of 6" in _summary_row(md, "Table 1")
     # Fig. 2: 0.5 >= 1.5 x 0.268 in all ticks: chattering, the numbers as recorded
@@ -180,7 +180,7 @@ def test_the_report_reads_ours_from_the_outputs_and_judges_by_its_rules(tmp_path
 
 
 def test_no_chattering_when_the_terminal_run_chatters_as_the_other(tmp_path):
-    md = reproduction.build_report(recorded(tmp_path, terminal_chatter=0.269))
+    md = reproduction_report.build_report(recorded(tmp_path, terminal_chatter=0.269))
     assert "**not reproduced**" in _summary_row(md, "Fig. 2")
 
 
@@ -190,7 +190,7 @@ def test_publish_links_an_identical_figure_in_docs_and_copies_a_new_one(tmp_path
     _write(out / "compare_zmp" / "compare_zmp.png", "zmp, new")
     docs = tmp_path / "docs"
     _write(docs / "figures" / "old_torques.png", "png")  # the same bytes as compare_torques.png
-    md = reproduction.publish(out, docs).read_text()
+    md = reproduction_report.publish(out, docs).read_text()
     assert "![compare_torques](figures/old_torques.png)" in md
     assert "![compare_zmp](figures/reproduction/compare_zmp/compare_zmp.png)" in md
     assert (docs / "figures" / "reproduction" / "compare_zmp" / "compare_zmp.png").read_text() == (
