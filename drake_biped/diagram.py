@@ -84,6 +84,11 @@ def make_schedule(plant: MultibodyPlant, q0: np.ndarray, gait: GaitConfig) -> Ga
     return GaitSchedule(gait, x["left"], x["right"])
 
 
+# Signals whose port is not logged in the loop (a Python call every tick) but computed from the
+# state log after the run, to the same bits (records.collect_log): the COM (com_sensor.com_states).
+FROM_STATE_LOG = ("com",)
+
+
 def _logged(signals: list[str] | None, sources: dict) -> list[str]:
     """The names of the scenario's `logging.signals` (None: all of `sources`), in order."""
     if signals is None:
@@ -204,7 +209,12 @@ def build_diagram(
         sources[name] = controller.GetOutputPort(name)
     sources.update(task_sources)
     loggers = {}
-    for name in _logged(scenario.logging.signals, sources):
+    logged = _logged(scenario.logging.signals, sources)
+    for name in logged:
+        if name in FROM_STATE_LOG:
+            if "state" not in logged:
+                raise ScenarioError(f"logging.signals: {name} comes from the state log: add state")
+            continue
         logger = LogVectorOutput(sources[name], builder, scenario.logging.period or period)
         logger.set_name(f"{name}_logger")
         loggers[name] = logger

@@ -59,6 +59,20 @@ def test_state_at_solves_eq_25():
     np.testing.assert_allclose(lipm_state_at(x0, u, DT, OMEGA), A @ x0 + B * u, atol=1e-14)
 
 
+def test_one_instant_in_python_floats_is_the_array_path_to_the_bit():
+    """A float tau (the planner's outputs every tick) takes the Python-float path: the same
+    bits as a 0-d array's, for samples held as arrays (np.float64) or as Python floats."""
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        x = rng.uniform(-0.3, 0.3, 3)
+        u, tau = rng.uniform(-1.0, 1.0), rng.uniform(0.0, DT)
+        expected = lipm_state_at(x, u, np.asarray(tau), OMEGA)
+        for sample in (x, x.tolist()):
+            now = lipm_state_at(sample, u, tau, OMEGA)
+            assert now.shape == (3,) and now.dtype == np.float64
+            np.testing.assert_array_equal(now, expected)
+
+
 @pytest.mark.parametrize("discretization", ["exact", "euler"])
 def test_prediction_matches_step_by_step_rollout(discretization):
     n = 30

@@ -4,9 +4,10 @@ and the human-inspired CLF-QP walk, and two pushed walks (a time trigger on the 
 phase trigger on a chosen step of the human walk), built with today's systems and with the
 ones before the change (tests/loop_before/, frozen at commit 125c078), log the same bits in
 every signal of their records (state, torques, foot wrenches, COM, the planner's references,
-the push force, the task's outputs, the diagnostics less their wall-clock entries). Both walks
-run in this process on the same controller, so the comparison holds whatever the controller's
-code is."""
+the push force, the task's outputs, the diagnostics less their wall-clock entries). Before,
+the COM sensor's `com` output was logged in the loop; now the record computes it from the state
+log after the run (diagram.FROM_STATE_LOG): the same bits. Both walks run in this process on the
+same controller, so the comparison holds whatever the controller's code is."""
 
 import dataclasses
 
@@ -63,13 +64,15 @@ def test_a_short_walk_logs_the_same_bits_as_with_the_systems_before(walk_name, m
             ):
                 if hasattr(module, name):
                     before.setattr(module, name, getattr(frozen, name))
+        before.setattr(drake_biped.diagram, "FROM_STATE_LOG", ())  # the COM logged in the loop
         built = build_diagram(scenario)
+        assert "com" in built.loggers
         assert isinstance(
             built.diagram.GetSubsystemByName("foot_wrench_sensor"),
             foot_wrench_sensor.FootWrenchSensor,
         )
         reference = signals(walk(scenario))
-    assert after.keys() == reference.keys()
+    assert after.keys() == reference.keys() and "com" in after
     if WALKS[walk_name] is not None:  # the push happened
         assert np.max(after["push_force"]) == WALKS[walk_name].force
     assert len(after["t"]) == round(DURATION / scenario.controller.period) + 1

@@ -31,10 +31,16 @@ def human_walk():
 
 def test_by_default_every_signal_is_logged_each_tick(human_walk):
     loggers = build_diagram(human_walk).loggers
-    assert {"state", "actuation", "diagnostics", "foot_wrench", "other_contacts", "com"} <= set(
-        loggers
-    )
+    assert {"state", "actuation", "diagnostics", "foot_wrench", "other_contacts"} <= set(loggers)
     assert set(SWEEP_SIGNALS) <= set(loggers)
+    assert "com" not in loggers  # from the state log (tests/test_loop_identity.py: the same bits)
+
+
+def test_the_com_comes_from_the_state_log_so_it_needs_the_state(human_walk):
+    built = build_diagram(dataclasses.replace(human_walk, logging=LoggingConfig(["state", "com"])))
+    assert list(built.loggers) == ["state"]
+    with pytest.raises(ScenarioError, match="com comes from the state log"):
+        build_diagram(dataclasses.replace(human_walk, logging=LoggingConfig(["com"])))
 
 
 def test_a_sweep_logs_its_three_signals_and_the_same_state(human_walk):

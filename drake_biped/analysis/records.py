@@ -22,6 +22,7 @@ from drake_biped.cli import InputFileError, UserInputError
 from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.model_params import LEGS
 from drake_biped.plant import SOLE_FRAMES
+from drake_biped.systems.com_sensor import com_states
 from drake_biped.systems.foot_wrench_sensor import WRENCH_FIELDS
 
 
@@ -83,12 +84,15 @@ def collect_log(
     loggers: dict, context, plant: MultibodyPlant, model_file: str, tracked: tuple[str, ...]
 ) -> RunLog:
     """Reads the diagram's VectorLogSinks (all sampled at the control period); `tracked`: the
-    names of the controller's output_tracking outputs."""
+    names of the controller's output_tracking outputs. The COM, unless logged, is computed from
+    the state log (diagram.FROM_STATE_LOG)."""
     logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
     length = min(log.num_samples() for log in logs.values())
     data = {name: log.data()[:, :length].T for name, log in logs.items()}
     nq = plant.num_positions()
     state = data["state"]
+    if "com" not in data:
+        data["com"] = com_states(plant, state)
     return RunLog(
         t=logs["state"].sample_times()[:length].copy(),
         q=state[:, :nq].copy(),

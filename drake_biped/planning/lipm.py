@@ -38,13 +38,18 @@ def lipm_state_at(x: np.ndarray, u: float, tau, omega: float) -> np.ndarray:
     a scalar tau, else (len(tau), 3).
     """
     xc, vc, xz = x[0], x[1], x[2]
-    tau = np.asarray(tau, dtype=float)
-    ch, sh = np.cosh(omega * tau), np.sinh(omega * tau)
+    one = isinstance(tau, float)
+    if one:  # one instant (the planner's outputs, every control tick): Python floats, whose
+        # operations are numpy's to the bit; numpy's cosh and sinh (math's differ in the last bit)
+        ch, sh = float(np.cosh(omega * tau)), float(np.sinh(omega * tau))
+    else:
+        tau = np.asarray(tau, dtype=float)
+        ch, sh = np.cosh(omega * tau), np.sinh(omega * tau)
     e0, de0 = xc - xz, vc - u
     zmp = xz + u * tau
     com = zmp + e0 * ch + de0 * sh / omega
     vel = u + e0 * omega * sh + de0 * ch
-    return np.stack([com, vel, zmp], axis=-1)
+    return np.array([com, vel, zmp]) if one else np.stack([com, vel, zmp], axis=-1)
 
 
 def discrete_lipm(

@@ -84,6 +84,12 @@ class LipmMpcPlanner(LeafSystem):
         self._counts = self.DeclareDiscreteState(2)  # [plans made, failures]
 
         state_deps = {self.time_ticket(), self.xd_ticket()}
+        # The plan held, in Python floats, read from the state once per plan (not every tick).
+        self._plan_entry = self.DeclareCacheEntry(
+            "the plan held (t_plan, samples, inputs)",
+            ValueProducer(allocate=lambda: AbstractValue.Make(()), calc=self._calc_plan),
+            prerequisites_of_calc={self.xd_ticket()},
+        )
         # The plan now, computed once per context state and time for both outputs (the
         # controller reads com_reference every tick, the loggers zmp_reference).
         self._now_entry = self.DeclareCacheEntry(
@@ -119,8 +125,13 @@ class LipmMpcPlanner(LeafSystem):
     def _now(self, context: Context) -> np.ndarray:
         return self._now_entry.Eval(context)
 
-    def _calc_now(self, context: Context, value: AbstractValue) -> None:
+    def _calc_plan(self, context: Context, value: AbstractValue) -> None:
         t_plan, X, U = self._plan_of(context)
+        value.set_value((t_plan, X.tolist(), U.tolist()))
+
+    def _calc_now(self, context: Context, value: AbstractValue) -> None:
+        # (Python floats: the same operations as on the state's arrays, a third of the time.)
+        t_plan, X, U = self._plan_entry.Eval(context)
         value.set_value(interpolate_plan(X, U, context.get_time() - t_plan, self._dt, self._omega))
 
     def plan_samples(self, context: Context) -> np.ndarray:
