@@ -214,76 +214,157 @@ def equilibrate(H, f, A, lb, ub, Hs, fs, As, lbs, ubs, d):
         ubs[i] = ub[i] / s
 
 
+def _daqp_functions():
+    """DAQP's C functions, by symbol from the daqp package's extension (which links the
+    library in); the structs' layouts are those of daqp 0.11's daqp.pxd."""
+    import daqp
+    import llvmlite.binding
+
+    llvmlite.binding.load_library_permanently(daqp.__file__)
+    p = numba.types.voidptr
+    return (
+        numba.types.ExternalFunction("daqp_quadprog", numba.types.int32(p, p, p)),
+        numba.types.ExternalFunction("daqp_default_settings", numba.types.int32(p)),
+        numba.types.ExternalFunction("daqp_primal_init_active", numba.types.void(p, p)),
+    )
+
+
+_QUADPROG, _DEFAULT_SETTINGS, _PRIMAL_INIT_ACTIVE = _daqp_functions()
+
+
+@NJIT
+def daqp_default_settings(settings):
+    return _DEFAULT_SETTINGS(settings.ctypes)
+
+
+@NJIT
+def daqp_solve(H, f, A, ub, lb, sense0, d, guess, x, work, problem, result, settings):
+    """daqp.solve(H, f, A, ub, lb, sense, primal_start=guess / d) on the scaled QP, x = z d;
+    returns (exitflag, iterations, solve_time). work: (z, lam, start, sense) scratch."""
+    z, lam, start, sense = work
+    n, m = f.shape[0], lb.shape[0]
+    warm = True
+    for i in range(n):
+        start[i] = guess[i] / d[i]
+        if not np.isfinite(start[i]):
+            warm = False
+    for i in range(m):
+        sense[i] = sense0[i]  # DAQP marks its active set in sense: a fresh copy each solve
+    pi, pp = problem.view(np.int32), problem.view(np.uint64)
+    # DAQPProblem: int n, m, ms; double *H, *f, *A, *bupper, *blower; int *sense,
+    # *break_points; int nh, problem_type
+    pi[0], pi[1], pi[2] = n, m, 0
+    pp[2], pp[3], pp[4] = H.ctypes.data, f.ctypes.data, A.ctypes.data
+    pp[5], pp[6], pp[7], pp[8] = ub.ctypes.data, lb.ctypes.data, sense.ctypes.data, 0
+    pi[18], pi[19] = 0, 0
+    if warm:
+        _PRIMAL_INIT_ACTIVE(problem.ctypes, start.ctypes)
+    # DAQPResult: double *x, *lam, fval, soft_slack; int exitflag, iter, nodes; double
+    # solve_time, setup_time
+    rp, ri, rd = result.view(np.uint64), result.view(np.int32), result.view(np.float64)
+    rp[0], rp[1] = z.ctypes.data, lam.ctypes.data
+    _QUADPROG(result.ctypes, problem.ctypes, settings.ctypes)
+    for i in range(n):
+        x[i] = z[i] * d[i]
+    return ri[8], ri[9], rd[6]
+
+
+class _DaqpCall:
+    def __init__(self, n, m):
+        self.work = (np.zeros(n), np.zeros(m), np.zeros(n), np.zeros(m, dtype=np.int32))
+        self.problem, self.result = np.zeros(80, np.uint8), np.zeros(64, np.uint8)
+        self.settings = np.zeros(512, np.uint8)  # more than sizeof(DAQPSettings)
+        daqp_default_settings(self.settings)
+
+
 # --- the compiled path behind the same API (patched in and out for the A/B) ---
 
 KKT_SOLVER = "lapack"  # or "lu" (lu_solve)
 _ORIGINAL = {
     "assemble": clf_qp.ClfQp.assemble,
     "update": qp.ParametricQp.update,
+    "solve_daqp": qp.ParametricQp._solve_daqp,
 }
 
 
-def _compiled_assemble(self, snap, problem):
-    stance = problem.stance
-    if not _STATE["on"]:
-        return _ORIGINAL["assemble"](self, snap, problem)
-    kkt = self._kkt.get(stance)
-    if kkt is None or len(self.terms) > 1:  # the study covers the output CLF alone
-        return _ORIGINAL["assemble"](self, snap, problem)
+@NJIT
+def clf_qp_coefficients(
+    M, bias, J, Jdv, v, Je, bias_e, eta, sol, caps, H, f, A, lb, ub, mode, floats, ints, arrays
+):
+    """contact_dynamics and output_clf_and_wrenches in one call: False if the KKT system is
+    singular. mode = (B, P, PF, PG2, reg, Aw, lbw, ubw), floats = (kd, rate, c, p, p1),
+    ints = (col, r, w0), arrays = (kkt, dgesv ints, ipiv, AL, g)."""
+    B, P, PF, PG2, reg, Aw, lbw, ubw = mode
+    kd, rate, c, p, p1 = floats
+    col, r, w0 = ints
+    kkt, dgesv_ints, ipiv, AL, g = arrays
+    if not contact_dynamics(M, bias, J, Jdv, v, kd, B, kkt, sol, dgesv_ints, ipiv):
+        return False, 0.0
+    V = output_clf_and_wrenches(
+        Je, bias_e, eta, sol, P, PF, PG2, rate, c, p, p1, reg, col, r, Aw, lbw, ubw, w0, caps,
+        H, f, A, lb, ub, AL, g,
+    )  # fmt: skip
+    return True, V
+
+
+def _mode_data(self, stance, outputs):
     nv, nu = self.nv, self.nu
     n = nv + 3 * len(stance)
     lapack = KKT_SOLVER == "lapack" and _DGESV is not None
-    sol = np.empty((n, nu + 1), order="F" if lapack else "C")
-    work = self.__dict__.setdefault("_study_kkt", {})
-    if (stance, lapack) not in work:
-        work[(stance, lapack)] = (
+    clf, out = self.output_clf._clfs[stance], self.output_clf
+    p, p1 = out._relaxation[stance]
+    Aw, lbw, ubw = self._stacked_wrench[len(stance)]
+    clf_rows, w = self._row_indices[stance]
+    return (
+        "F" if lapack else "C",
+        (self.B, clf.P, clf._PF, clf._PG2, self._torque_regularization, Aw, lbw, ubw),
+        (self.config.contact_damping, clf.rate, clf.normalization, p, p1),
+        (self._slack_cols[0], clf_rows[0], w.start),
+        (
             np.empty((n, n), order="F" if lapack else "C"),
             np.zeros(3 if lapack else 0, dtype=np.int64),
             np.zeros(n, dtype=np.int64),
-        )
-    kkt_a, ints, ipiv = work[(stance, lapack)]
-    if stance:
-        J, Jdv = snap.contact_rows(stance)
-    else:
-        J, Jdv = np.zeros((0, nv)), np.zeros(0)
-    if not contact_dynamics(
-        snap.M,
-        snap.bias,
-        J,
-        Jdv,
-        snap.v,
-        self.config.contact_damping,
-        self.B,
-        kkt_a,
-        sol,
-        ints,
-        ipiv,
-    ):
+            np.empty((len(outputs.names), nu + 1)),
+            np.empty(nu + 1),
+        ),
+        np.full(len(stance), np.inf),
+        (clf.num_rd1, clf.num_outputs),
+        {"delta": 1.0 / clf.normalization},
+        (n, nu + 1),
+    )
+
+
+def _compiled_assemble(self, snap, problem):
+    if not _STATE["on"] or len(self.terms) > 1:  # the study covers the output CLF alone
         return _ORIGINAL["assemble"](self, snap, problem)
-    dyn = clf_qp.ContactDynamics.of(sol, nv)
+    stance, outputs = problem.stance, problem.outputs
+    modes = self.__dict__.setdefault("_study_modes", {})
+    data = modes.get(stance)
+    if data is None:
+        if stance not in self._kkt or not stance:
+            return _ORIGINAL["assemble"](self, snap, problem)
+        data = modes[stance] = _mode_data(self, stance, outputs)
+    order, mode, floats, ints, arrays, caps, kinds, scales, shape = data
+    if (outputs.num_rd1, outputs.num_outputs) != kinds:
+        return _ORIGINAL["assemble"](self, snap, problem)
+    if problem.fz_max:
+        fmin = self.config.min_normal_force
+        for i, leg in enumerate(stance):
+            caps[i] = max(problem.fz_max.get(leg, np.inf), fmin)
+    else:
+        caps[:] = np.inf
+    J, Jdv = snap.contact_rows(stance)
+    sol = np.empty(shape, order=order)
     H, f = self._cost[stance]
     A_in, lb, ub = self._templates[stance]
-    clf_rows, w = self._row_indices[stance]
-    out = self.output_clf
-    clf, outputs = out._clfs[stance], problem.outputs
-    if (outputs.num_rd1, outputs.num_outputs) != (clf.num_rd1, clf.num_outputs):
-        return _ORIGINAL["assemble"](self, snap, problem)
-    p, p1 = out._relaxation[stance]
-    Aw, lbw, ubw = self._stacked_wrench[len(stance)]
-    fz = problem.fz_max or {}
-    fmin = self.config.min_normal_force
-    caps = np.array([max(fz.get(leg, np.inf), fmin) for leg in stance])
-    scratch = self.__dict__.setdefault("_study_scratch", {})
-    if stance not in scratch:
-        scratch[stance] = (np.empty((len(outputs.names), nu + 1)), np.empty(nu + 1))
-    AL, g = scratch[stance]
-    col = self._slack_cols[0]
-    V = output_clf_and_wrenches(
-        outputs.J, outputs.bias, outputs.eta, sol, clf.P, clf._PF, clf._PG2, clf.rate,
-        clf.normalization, p, p1, self._torque_regularization, col, clf_rows[0], Aw, lbw, ubw,
-        w.start, caps, H, f, A_in, lb, ub, AL, g,
+    ok, V = clf_qp_coefficients(
+        snap.M, snap.bias, J, Jdv, snap.v, outputs.J, outputs.bias, outputs.eta, sol, caps,
+        H, f, A_in, lb, ub, mode, floats, ints, arrays,
     )  # fmt: skip
-    values, scales = {"delta": V}, {"delta": 1.0 / clf.normalization}
+    if not ok:
+        return _ORIGINAL["assemble"](self, snap, problem)
+    dyn = clf_qp.ContactDynamics.of(sol, self.nv)
+    values = {"delta": V}
     blocks = self._blocks.get(stance)
     if blocks is None:
         blocks = self._blocks[stance] = clf_qp.ClfQpBlocks(
@@ -304,6 +385,32 @@ def _compiled_update(self, H, f, A=None, lb=None, ub=None, A_eq=None, b_eq=None)
     self._scaled = (e.H, e.f, e.A, e.lb, e.ub, e.d)
 
 
+def _compiled_solve_daqp(self, guess):
+    if not _STATE["on"] or self._daqp_settings:
+        return _ORIGINAL["solve_daqp"](self, guess)
+    start = time.perf_counter()
+    call = self.__dict__.get("_study_daqp")
+    if call is None:
+        call = self._study_daqp = _DaqpCall(self.num_vars, self.num_ineq + self.num_eq)
+    H, f, A, lb, ub, d = self._scaled
+    x = np.empty(self.num_vars)
+    exitflag, iterations, solve_time = daqp_solve(
+        H, f, A, ub, lb, self._sense, d, guess, x, call.work, call.problem, call.result,
+        call.settings,
+    )  # fmt: skip
+    if not (exitflag >= 1 and qp.all_finite(x)):
+        return self._solve_fallback(exitflag, start)
+    self._guess = x
+    return qp.QpResult(
+        x=x,
+        ok=True,
+        status=qp._DAQP_STATUS.get(exitflag, f"daqp exitflag {exitflag}"),
+        solve_time=solve_time,
+        wall_time=time.perf_counter() - start,
+        iterations=iterations,
+    )
+
+
 _STATE = {"on": False}
 
 
@@ -312,6 +419,7 @@ def use_compiled(on: bool) -> None:
     if not _STATE.get("installed"):
         clf_qp.ClfQp.assemble = _compiled_assemble
         qp.ParametricQp.update = _compiled_update
+        qp.ParametricQp._solve_daqp = _compiled_solve_daqp
         _STATE["installed"] = True
     _STATE["on"] = on
 
@@ -419,6 +527,41 @@ def closed(scenario, duration: float, rounds: int) -> None:
     print(f"  per-run medians, median over rounds: {a:.0f} / {b:.0f} us ({change:+.1f} %)")
 
 
+def interleaved(scenario, duration: float, block: int) -> None:
+    """One closed-loop run, the path switched every `block` ticks (both versions under the
+    same load, the same walk: their QP data agree to 1e-13)."""
+    import dataclasses
+
+    from drake_biped.bench.tick import TickProfiler
+    from drake_biped.run import simulate
+    from drake_biped.systems.qp_controller import QpController
+
+    use_compiled(True)
+    tick = QpController._tick
+    count = [0]
+    used = []
+
+    def switching(controller, context, discrete_state):
+        count[0] += 1
+        _STATE["on"] = (count[0] // block) % 2 == 1
+        used.append(_STATE["on"])
+        return tick(controller, context, discrete_state)
+
+    QpController._tick = switching
+    try:
+        with TickProfiler() as profiler:
+            sim = simulate(dataclasses.replace(scenario, duration=duration), progress=False)
+    finally:
+        QpController._tick = tick
+        use_compiled(False)
+    rows = {False: [], True: []}
+    for on, row in zip(used[1:], profiler.ticks[1:], strict=True):
+        rows[on].append(row)
+    fails = int(sim.log.diagnostic("num_failures")[-1])
+    print(f"\ninterleaved run: fell {sim.run['fell']}, QP failures {fails}")
+    _table(f"closed loop ({duration} s, switched every {block} ticks)", rows)
+
+
 _FIRST_CALL = """
 import time
 t0 = time.perf_counter()
@@ -464,6 +607,7 @@ def main(argv=None) -> int:
     parser.add_argument("--closed", type=float, default=2.0)
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--first-call", action="store_true")
+    parser.add_argument("--interleave", type=int, default=0, help="switch every N ticks")
     parser.add_argument(
         "--scenario", type=Path, default=ROOT / "diagrams" / "studies" / "zmp_walking_daqp.yaml"
     )
@@ -479,6 +623,8 @@ def main(argv=None) -> int:
     start = time.perf_counter()
     if args.tight:
         tight(scenario, args.tight)
+    if args.closed > 0 and args.interleave > 0:
+        interleaved(scenario, args.closed, args.interleave)
     if args.closed > 0 and args.rounds > 0:
         closed(scenario, args.closed, args.rounds)
     print(f"\n{time.perf_counter() - start:.0f} s, load {os.getloadavg()}")
