@@ -75,6 +75,7 @@ def test_each_slow_tick_gets_its_cause():
     assert row["slow"]["gc_generations"] == {0: 0, 1: 1, 2: 0}  # not the one between ticks
     assert row["slow"]["excess_us"]["tick"] == pytest.approx(2000.0)
     assert row["preempted"] == 1
+    assert row["kept_top1"]["first"]["preempted"] == 0 < row["kept_top1"]["count"]
     # The 1 % slowest of 199 ticks (the first left out): at or above the p99.
     assert row["top1"]["count"] == np.sum(ticks["wall"][1:] >= np.percentile(ticks["wall"][1:], 99))
 

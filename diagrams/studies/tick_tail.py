@@ -12,8 +12,9 @@ process) and since the tick before (another process ran on the core between the 
 its minor page faults (fresh memory touched), the garbage collections that overlapped it
 (gc.callbacks), a planner re-plan since the tick before (the separate LIPM-MPC's update, in the
 same plant step), the controller's contact mode and QP iterations after it, a fallback solve.
-`attribute` flags the slow ticks (above FACTOR x the median, and the 1 % slowest, as the
-bench's p99 counts them) by each cause and gives each its first cause in CAUSES' order.
+`attribute` flags the slow ticks (above FACTOR x the median; the 1 % slowest, as the bench's
+p99 counts them; the 1 % slowest of the ticks that kept their core) by each cause and gives
+each its first cause in CAUSES' order.
 
 Variants (VARIANTS), interleaved round by round in one process: Python's collector as it is,
 frozen after the diagram's build (gc.freeze: the build's objects leave the collections), with a
@@ -181,7 +182,8 @@ def cause_flags(ticks: dict, collections: np.ndarray, replans: np.ndarray) -> di
 def attribute(ticks: dict, collections, replans, skip: int = 1, factor: float = FACTOR) -> dict:
     """The ticks' tail (the first `skip` left out, as TickProfiler.summary does): median and
     p99 of the wall and CPU times [us], and for the slow ticks (wall above `factor` x the
-    median) and the 1 % slowest (at or above the p99): their count, how many have each cause,
+    median), the 1 % slowest (at or above the p99) and the 1 % slowest of the ticks that kept
+    their core (not preempted): their count, how many have each cause,
     how many have it as their first cause (CAUSES' order; "none" when no cause), the
     collections' generations among them, and each piece's median excess over the median tick."""
     flags = cause_flags(ticks, collections, replans)
@@ -189,6 +191,8 @@ def attribute(ticks: dict, collections, replans, skip: int = 1, factor: float = 
     wall, cpu = ticks["wall"][keep], ticks["cpu"][keep]
     flags = {cause: f[keep] for cause, f in flags.items()}
     median, p99 = np.median(wall), np.percentile(wall, 99)
+    kept = ~flags["preempted"]
+    kept_p99 = np.percentile(wall[kept], 99) if kept.any() else np.nan
     out = {
         "ticks": len(wall),
         "wall_median_us": 1e6 * median,
@@ -196,14 +200,19 @@ def attribute(ticks: dict, collections, replans, skip: int = 1, factor: float = 
         "wall_p99_ratio": p99 / median,
         "cpu_median_us": 1e6 * np.median(cpu),
         "cpu_p99_ratio": np.percentile(cpu, 99) / np.median(cpu),
-        "preempted": int(flags["preempted"].sum()),
-        # the tail of the ticks that kept their core (what the tick's own work makes)
-        "kept_core_p99_ratio": np.percentile(wall[~flags["preempted"]], 99) / median,
+        "preempted": int((~kept).sum()),
+        # the tail of the ticks that kept their core: what an idle machine would leave
+        "kept_core_p99_ratio": kept_p99 / median,
     }
     first = np.full(len(wall), "none", dtype=object)
     for cause in reversed(CAUSES):
         first[flags[cause]] = cause
-    for name, sel in (("slow", wall > factor * median), ("top1", wall >= p99)):
+    groups = (
+        ("slow", wall > factor * median),
+        ("top1", wall >= p99),
+        ("kept_top1", kept & (wall >= kept_p99)),
+    )
+    for name, sel in groups:
         group = {"count": int(sel.sum())}
         group["with"] = {c: int((flags[c] & sel).sum()) for c in CAUSES}
         group["first"] = {c: int((first[sel] == c).sum()) for c in (*CAUSES, "none")}
@@ -309,7 +318,10 @@ def main(argv=None) -> int:
                     f"(median us {row['collection_median_us']}), "
                     f"preempted ticks {row['preempted']}, RTF {row['real_time_factor']:.2f}\n"
                     f"  slow (> {FACTOR}x) {slow['count']}: first cause {slow['first']}\n"
-                    f"  top 1 % {top['count']}: with {top['with']}, gc gen "
+                    f"  top 1 % of the ticks that kept their core {row['kept_top1']['count']}: "
+                    f"first cause {row['kept_top1']['first']}, excess [us] "
+                    + ", ".join(f"{p} {v:.0f}" for p, v in row["kept_top1"]["excess_us"].items())
+                    + f"\n  top 1 % {top['count']}: with {top['with']}, gc gen "
                     f"{top['gc_generations']}\n  top 1 %'s excess [us]: "
                     + ", ".join(f"{p} {v:.0f}" for p, v in top["excess_us"].items()),
                     flush=True,
