@@ -204,6 +204,15 @@ def attribute(ticks: dict, collections, replans, skip: int = 1, factor: float = 
         # the tail of the ticks that kept their core: what an idle machine would leave
         "kept_core_p99_ratio": kept_p99 / median,
     }
+    # {contact mode (controller_io.MODES' code): (ticks, median and p99 of those that kept
+    # their core [us])}: a mode that costs more makes a tail of its own
+    modes, out["modes"] = ticks["mode"][keep], {}
+    for mode in np.unique(modes):
+        w = wall[kept & (modes == mode)]
+        if len(w):
+            out["modes"][int(mode)] = (
+                int(np.sum(modes == mode)), 1e6 * np.median(w), 1e6 * np.percentile(w, 99)
+            )  # fmt: skip
     first = np.full(len(wall), "none", dtype=object)
     for cause in reversed(CAUSES):
         first[flags[cause]] = cause
@@ -321,6 +330,11 @@ def main(argv=None) -> int:
                     f"  top 1 % of the ticks that kept their core {row['kept_top1']['count']}: "
                     f"first cause {row['kept_top1']['first']}, excess [us] "
                     + ", ".join(f"{p} {v:.0f}" for p, v in row["kept_top1"]["excess_us"].items())
+                    + "\n  per contact mode (ticks, median, p99 of those that kept their core"
+                    " [us]): "
+                    + ", ".join(
+                        f"{m}: {n}, {a:.0f}, {b:.0f}" for m, (n, a, b) in row["modes"].items()
+                    )
                     + f"\n  top 1 % {top['count']}: with {top['with']}, gc gen "
                     f"{top['gc_generations']}\n  top 1 %'s excess [us]: "
                     + ", ".join(f"{p} {v:.0f}" for p, v in top["excess_us"].items()),
