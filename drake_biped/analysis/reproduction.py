@@ -18,6 +18,7 @@ import dataclasses
 import json
 import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -31,9 +32,9 @@ DIAGRAMS = ROOT / "diagrams"
 SWEEP = DIAGRAMS / "sweeps" / "default.yaml"
 SWEEP_ROWS = ROOT / "docs" / "figures" / "push_maps" / "default" / "rows.csv"
 
-# Short walks of --quick [s]: the ZMP walks' initial double support, two human-inspired steps,
-# the push on step 1 (near 0.76 s) and a step after it.
-QUICK = {"zmp_duration": 1.0, "zmp_steps": 1, "human_duration": 1.2, "push_duration": 1.5}
+# Short walks of --quick [s]: part of the ZMP walks' initial double support, a human-inspired
+# step, the push on step 1 (near 0.76 s) to the touchdown after the pushed step.
+QUICK = {"zmp_duration": 0.6, "zmp_steps": 1, "human_duration": 1.0, "push_duration": 1.5}
 
 
 def scenario_variant(
@@ -237,6 +238,13 @@ class PieceResult:
     seconds: float
     detail: str  # the exit code or the exception's last line
     load: tuple[float, float]  # 1-minute load average at its start and end
+    cpu_seconds: float  # CPU time (user + system) of this process and its children in it
+
+
+def _cpu_seconds() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)  # (the apps, once they ended)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def _run_app(args: list[str], folder: Path, echo: Callable[[str], None]) -> int:
@@ -269,7 +277,7 @@ def run_pieces(
     for i, piece in enumerate(chosen, 1):
         folder = out / piece.name
         echo(f"[{i}/{len(chosen)}] {piece.name}: {piece.makes}")
-        start, load0 = time.perf_counter(), os.getloadavg()[0]
+        start, load0, cpu0 = time.perf_counter(), os.getloadavg()[0], _cpu_seconds()
         try:
             if piece.build is not None:
                 piece.build(folder, quick)
@@ -284,9 +292,9 @@ def run_pieces(
             traceback.print_exc()
             ok, detail = False, f"{type(e).__name__}: {e}"
         seconds = time.perf_counter() - start
-        result = PieceResult(
-            piece.name, "ok" if ok else "failed", seconds, detail, (load0, os.getloadavg()[0])
-        )
+        load = (load0, os.getloadavg()[0])
+        status = "ok" if ok else "failed"
+        result = PieceResult(piece.name, status, seconds, detail, load, _cpu_seconds() - cpu0)
         results.append(result)
         echo(f"[{i}/{len(chosen)}] {piece.name}: {result.status} ({detail}) in {seconds:.1f} s")
     previous = out / "pieces.json"

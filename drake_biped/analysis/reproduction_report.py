@@ -401,6 +401,19 @@ def _fig6(out: Path) -> Section:
     )
     n = len(claims) + 1
     reason = f"rule: the chapter's findings under the push, as measured: {hold} of {n} hold."
+    hip = next((c for name, c in claims.items() if "hip_velocity" in name), None)
+    if hip is not None:
+        from drake_biped.analysis.push_compare import CHAPTER_TABLE2
+
+        table = CHAPTER_TABLE2
+        theirs = 1 - table[("CLF-K-QP", "push")][1] / table[("CLF-QP", "push")][1]
+        ours = 1 - hip["clf_k_qp"] / hip["clf_qp"]
+        reason += (
+            f" The CLF-K-QP's hip-velocity RMS is {_fmt(100 * ours, 2)} % below the CLF-QP's "
+            f"(the chapter's Table 2: {_fmt(100 * theirs, 2)} %); "
+            'README "Push recovery (Table 2)": the impulse decides the hip velocity and the '
+            "sole's CoP bound binds for most of the pushed step in both controllers."
+        )
     return Section(
         "Fig. 6: the perturbed step",
         "fig6",
@@ -563,18 +576,19 @@ def build_report(out: Path, link: Callable[[Path], str] | None = None) -> str:
         f"Commit {record.get('commit', 'unknown')}, {record.get('finished_utc', 'unknown')}"
         f"{', **--quick: short walks, the verdicts are of those**' if quick else ''}.",
         "",
-        "| piece | makes | status | wall time [s] | load (1 min) at start, end |",
-        "|---|---|---|---|---|",
+        "| piece | makes | status | wall time [s] | CPU time [s] | load (1 min) at start, end |",
+        "|---|---|---|---|---|---|",
     ]
     for piece in reproduction.PIECES:  # (looked up here: a test swaps them)
         p = pieces.get(piece.name)
         if p is None:
-            lines.append(f"| {piece.name} | {piece.makes} | not run | | |")
+            lines.append(f"| {piece.name} | {piece.makes} | not run | | | |")
         else:
             load = ", ".join(f"{x:.1f}" for x in p["load"])
             status = p["status"] + ("" if p["status"] == "ok" else f" ({p['detail']})")
+            cpu = _fmt(p.get("cpu_seconds"))
             lines.append(
-                f"| {piece.name} | {piece.makes} | {status} | {p['seconds']:.0f} | {load} |"
+                f"| {piece.name} | {piece.makes} | {status} | {p['seconds']:.0f} | {cpu} | {load} |"
             )
     summary = ["", "| chapter | agreement | why |", "|---|---|---|"]
     body = []
