@@ -159,7 +159,13 @@ def test_the_controller_ticks_on_clarabel_when_daqp_fails(monkeypatch):
     def failing(H, f, A, bupper, blower, sense, **kwargs):
         return np.full(len(f), np.nan), np.nan, -4, {"iterations": 1000, "solve_time": 0.0}
 
+    def failing_compiled(self, H, f, A, lb, ub, sense, d, guess, x):
+        x[:] = np.nan
+        return -4, 1000, 0.0
+
+    # both ways to DAQP: its C function from compiled code (default settings) and daqp.solve
     monkeypatch.setattr(qp_module.daqp, "solve", failing)
+    monkeypatch.setattr(qp_module.compiled.DaqpCall, "solve", failing_compiled)
     controller, ctx = controller_context("daqp")
     sol = controller.solve_for(ctx)
     assert sol.ok and sol.result.fallback

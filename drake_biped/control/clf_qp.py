@@ -38,9 +38,10 @@ import dataclasses
 
 import numpy as np
 
+from drake_biped.control import compiled
 from drake_biped.control.clf import RATE_CONVENTIONS, ResClf
 from drake_biped.control.outputs import OutputStack
-from drake_biped.control.qp import ParametricQp, QpResult, all_finite
+from drake_biped.control.qp import ParametricQp, QpResult
 from drake_biped.control.qp_layout import QpLayout
 from drake_biped.control.robot_model import RobotSnapshot
 
@@ -127,55 +128,37 @@ class ContactDynamics:
         return cls(V_u=V[:, :-1], V_0=V[:, -1], F_u=F[:, :-1], F_0=F[:, -1], V=V, F=F)
 
 
-try:  # the gufunc behind np.linalg.solve, without its per-call checks and wrapping (~6 us)
-    from numpy.linalg._umath_linalg import solve as _lapack_solve
-except ImportError:  # pragma: no cover - a numpy without it: the public function
-    _lapack_solve = np.linalg.solve
-
-
-def solve_kkt(kkt: np.ndarray, rhs: np.ndarray, out=None) -> np.ndarray:
-    """kkt^-1 rhs by one LU factorization (LAPACK gesv, the same call and numbers as
-    np.linalg.solve without its fixed overhead); a singular kkt (a stretched knee makes the
-    contact Jacobian lose rank) gets the least-squares solution."""
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        sol = _lapack_solve(kkt, rhs) if out is None else _lapack_solve(kkt, rhs, out=out)
-    if not all_finite(sol):
-        sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
-        if out is not None:
-            out[:] = sol
-            sol = out
-    return sol
-
-
 class _KktWorkspace:
-    """The KKT system of eq. (34) for one contact mode, its constant blocks filled once:
+    """The KKT system of eq. (34) for one contact mode, solved in compiled code
+    (compiled.contact_dynamics: LAPACK's gesv, np.linalg.solve's call and numbers):
 
     [ M  -J' ] [ V_u  V_0 ]   [ B   -H                  ]
     [ J   0  ] [ F_u  F_0 ] = [ 0   -(Jdot_v + k_d J v) ]
+
+    A singular system (a stretched knee makes the contact Jacobian lose rank) gets the
+    least-squares solution.
     """
 
     def __init__(self, B: np.ndarray, num_contact_rows: int):
         nv, nu = B.shape
         n = nv + num_contact_rows
-        self.nv, self.nu = nv, nu
-        self.kkt = np.zeros((n, n))
-        self.rhs = np.zeros((n, nu + 1))
-        self.rhs[:nv, :nu] = B
+        self.B, self.nv, self.nu = B, nv, nu
+        order = compiled.KKT_ORDER
+        self.kkt, self.rhs = np.zeros((n, n), order=order), np.zeros((n, nu + 1), order=order)
+        self._lu = np.zeros((n, n), order=order)  # overwritten by the LU factors
+        self._ints, self._ipiv = np.zeros(3, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        self._empty = (np.zeros((0, nv)), np.zeros(0))
 
     def solve(self, snap: RobotSnapshot, stance: tuple[str, ...], contact_damping: float):
         """[V_u V_0; F_u F_0] of `snap`, a new array (a solution keeps its dynamics)."""
-        nv, nu, kkt, rhs = self.nv, self.nu, self.kkt, self.rhs
-        kkt[:nv, :nv] = snap.M
-        rhs[:nv, nu] = snap.bias
-        np.negative(rhs[:nv, nu], out=rhs[:nv, nu])
-        if stance:
-            J, Jdv = snap.contact_rows(stance)
-            kkt[nv:, :nv] = J
-            np.negative(J.T, out=kkt[:nv, nv:])
-            rhs[nv:, nu] = J @ snap.v
-            rhs[nv:, nu] *= -contact_damping
-            rhs[nv:, nu] -= Jdv
-        return solve_kkt(kkt, rhs)
+        J, Jdv = snap.contact_rows(stance) if stance else self._empty
+        sol = np.empty(self.rhs.shape, order=compiled.KKT_ORDER)
+        if compiled.contact_dynamics(
+            snap.M, snap.bias, J, Jdv, snap.v, contact_damping, self.B, self.kkt, self.rhs,
+            self._lu, sol, self._ints, self._ipiv,
+        ):  # fmt: skip
+            return sol
+        return np.linalg.lstsq(self.kkt, self.rhs, rcond=None)[0]
 
 
 def contact_constrained_dynamics(
@@ -270,11 +253,15 @@ class OutputClf(ClfTerm):
                 2.0 * config.relaxation_weight / c**2,
                 config.exact_penalty * clf.max_multiplier / c,
             )
+        self._scratch: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
 
     def clf(self, stance: tuple[str, ...]) -> ResClf:
         return self._clfs[stance]
 
-    def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
+    def write(self, dyn: ContactDynamics, problem: ClfProblem, reg, H_uu, f_u, a):
+        """The row and cost into the caller's arrays (compiled.output_clf): H_uu = reg + 2 A'A,
+        f_u = 2 A'L_f (the tracking cost |A u + L_f|^2 of eq. 35) and the row's a; returns
+        (V, the row's bound)."""
         clf, outputs = self._clfs[problem.stance], problem.outputs
         if (outputs.num_rd1, outputs.num_outputs) != (clf.num_rd1, clf.num_outputs):
             raise ValueError(
@@ -282,30 +269,35 @@ class OutputClf(ClfTerm):
                 f"(relative degree one + two), got {outputs.num_rd1} + {outputs.num_outputs}"
             )
         # [A L_f] = J_e [V_u V_0] + [0 bias_e]: the torque columns and the constant at once.
-        if dyn.V is not None:
-            AL = outputs.J @ dyn.V
-        else:  # dynamics made by hand
-            AL = np.column_stack([outputs.J @ dyn.V_u, outputs.J @ dyn.V_0])
-        AL[:, -1] += outputs.bias
-        V, LfV, LgV = clf.evaluate(outputs.eta)
+        V_dyn = dyn.V if dyn.V is not None else np.column_stack([dyn.V_u, dyn.V_0])
+        scratch = self._scratch.get(problem.stance)
+        if scratch is None or scratch[0].shape[1] != V_dyn.shape[1]:
+            AL, g = np.empty((outputs.J.shape[0], V_dyn.shape[1])), np.empty(V_dyn.shape[1])
+            scratch = self._scratch[problem.stance] = (AL, g)
         # RES-CLF (eq. 33): LgV A u - delta <= -rate V - LfV - LgV L_f.
         # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
         # the raw row grows like epsilon^2, and an interior-point solver then misreads a
         # feasible QP as infeasible. The solver's delta is a rate of that normalized V.
-        c = clf.normalization
+        return compiled.output_clf(
+            outputs.J, outputs.bias, outputs.eta, V_dyn, clf.P, clf._PF, clf._PG2, clf.rate,
+            clf.normalization, reg, H_uu, f_u, a, *scratch,
+        )  # fmt: skip
+
+    def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
+        nu = dyn.V_u.shape[1]
+        H_u, f_u, a = np.empty((nu, nu)), np.empty(nu), np.empty(nu)
+        V, ub = self.write(dyn, problem, np.zeros((nu, nu)), H_u, f_u, a)
         p, p_1 = self._relaxation[problem.stance]
-        g = LgV @ AL  # [LgV A, LgV L_f]
-        G = AL.T @ AL  # [A'A A'L_f; L_f'A L_f'L_f]: the tracking cost's blocks (eq. 35)
-        G *= 2.0
+        clf = self._clfs[problem.stance]
         return ClfRow(
             V=V,
-            a=c * g[:-1],
-            ub=-c * (clf.rate * V + LfV + g[-1]),
+            a=a,
+            ub=ub,
             slack_hessian=p,
             slack_linear=p_1,
-            slack_scale=1.0 / c,
-            H_u=G[:-1, :-1],
-            f_u=G[:-1, -1],
+            slack_scale=1.0 / clf.normalization,
+            H_u=H_u,
+            f_u=f_u,
         )
 
 
@@ -471,6 +463,7 @@ class ClfQp:
         self._kkt: dict[tuple[str, ...], _KktWorkspace] = {}
         self._cost: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
         self._blocks: dict[tuple[str, ...], ClfQpBlocks] = {}
+        self._views: dict[tuple[str, ...], tuple] = {}
         self._torque_regularization = 2.0 * config.torque_regularization * np.eye(self.nu)
         Aw, lbw, ubw = self._wrench
         self._stacked_wrench = {
@@ -498,7 +491,13 @@ class ClfQp:
             self._templates[stance] = self._constant_rows(rows)
             self._kkt[stance] = _KktWorkspace(B, WRENCH_SIZE * len(stance))
             n = self.layout.size
-            self._cost[stance] = (np.zeros((n, n)), np.zeros(n))
+            self._cost[stance] = H, f = (np.zeros((n, n)), np.zeros(n))
+            A_in, lb, ub = self._templates[stance]
+            u, w = self._u, rows["wrench"]
+            self._views[stance] = (  # what the compiled kernels write into (views)
+                H[u, u], f[u], A_in[clf_rows[0], u], A_in[w, u], lb[w], ub[w],
+                np.full(len(stance), np.inf),
+            )  # fmt: skip
 
     def _constant_rows(self, rows: QpLayout):
         """Rows that never change (slack >= 0, torque limits), room for the others."""
@@ -551,43 +550,34 @@ class ClfQp:
         if kkt is None:
             raise ValueError(f"unknown contact mode {stance}: choose one of {list(self._qps)}")
         dyn = ContactDynamics.of(kkt.solve(snap, stance, cfg.contact_damping), self.nv)
-        u = self._u
         H, f = self._cost[stance]
-        H_uu, f_u = H[u, u], f[u]
         A_in, lb, ub = self._templates[stance]
-        clf_rows, w = self._row_indices[stance]
-        values, scales = {}, {}
-        first = True  # the first term with a cost on u writes H_uu and f_u, the others add
-        for term, col, r in zip(self.terms, self._slack_cols, clf_rows, strict=True):
+        clf_rows, _ = self._row_indices[stance]
+        H_uu, f_u, a_clf, A_w, lb_w, ub_w, caps = self._views[stance]
+        # The output CLF (always the first term) writes H_uu and f_u, the other terms add.
+        out, col, r = self.output_clf, self._slack_cols[0], clf_rows[0]
+        V, ub[r] = out.write(dyn, problem, self._torque_regularization, H_uu, f_u, a_clf)
+        H[col, col], f[col] = out._relaxation[stance]
+        values, scales = {"delta": V}, {"delta": 1.0 / out.clf(stance).normalization}
+        for term, col, r in zip(self.terms[1:], self._slack_cols[1:], clf_rows[1:], strict=True):
             row = term.row(snap, dyn, problem)
             values[term.slack], scales[term.slack] = row.V, row.slack_scale
             if row.H_u is not None:
-                if first:
-                    np.add(self._torque_regularization, row.H_u, out=H_uu)
-                    f_u[:] = row.f_u
-                    first = False
-                else:
-                    H_uu += row.H_u
-                    f_u += row.f_u
+                H_uu += row.H_u
+                f_u += row.f_u
             H[col, col], f[col] = row.slack_hessian, row.slack_linear
-            A_in[r, u] = row.a
+            A_in[r, self._u] = row.a
             ub[r] = row.ub
-        if first:  # no term has a cost on u: the regularization alone
-            H_uu[:] = self._torque_regularization
-            f_u[:] = 0.0
         # Wrench rows of each sole, F_i = F_u,i u + F_0,i (eq. 21, friction, normal force):
-        # one product of the rows' block diagonal with [F_u F_0] gives the rows and offsets.
-        Aw, lbw, ubw = self._stacked_wrench[len(stance)]
-        AwF = Aw @ dyn.F
-        offset = AwF[:, -1]
-        A_in[w, u] = AwF[:, :-1]
-        np.subtract(lbw, offset, out=lb[w])
-        np.subtract(ubw, offset, out=ub[w])
+        # the rows' block diagonal times [F_u F_0] gives the rows and offsets, each sole's
+        # first row (Fz <= F_max) capped while switching contact.
         if problem.fz_max:
-            m, w0 = len(self._wrench[1]), w.start
-            for i, leg in enumerate(stance):  # row 0 of each sole's block: Fz <= F_max
-                cap = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force)
-                ub[w0 + m * i] = cap - offset[m * i]
+            for i, leg in enumerate(stance):
+                caps[i] = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force)
+        else:
+            caps[:] = np.inf
+        Aw, lbw, ubw = self._stacked_wrench[len(stance)]
+        compiled.wrench_rows(Aw, lbw, ubw, dyn.F, caps, A_w, lb_w, ub_w)
 
         blocks = self._blocks.get(stance)
         if blocks is None:

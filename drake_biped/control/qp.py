@@ -39,6 +39,8 @@ from pydrake.solvers import (
     SolverOptions,
 )
 
+from drake_biped.control import compiled
+
 QP_SOLVERS: tuple[str, ...] = ("daqp", "osqp", "clarabel")
 MATHEMATICAL_PROGRAM_SOLVERS: tuple[str, ...] = ("osqp", "clarabel")
 DEFAULT_QP_SOLVER = "daqp"
@@ -144,37 +146,18 @@ def equilibrate(
     return H * np.outer(d, d), f * d, A_z, lb / norms, ub / norms, d
 
 
-try:  # np.einsum's C function, without its Python-level argument parsing (~1 us a call)
-    from numpy._core._multiarray_umath import c_einsum as _einsum
-except ImportError:  # pragma: no cover - another numpy layout: the public function
-    _einsum = np.einsum
-
-
 class _Equilibrator:
-    """`equilibrate` into arrays kept from tick to tick (no allocation but numpy's temporaries),
-    in as few numpy calls as the arithmetic allows (each costs about a microsecond here)."""
+    """`equilibrate` into arrays kept from tick to tick, in one compiled call
+    (compiled.equilibrate)."""
 
     def __init__(self, n: int, m: int):
         self.H, self.f, self.d = np.zeros((n, n)), np.zeros(n), np.ones(n)
         self.A, self.lb, self.ub = np.zeros((m, n)), np.zeros(m), np.zeros(m)
-        self._norms = np.zeros(m)
-        self._dd = np.zeros((n, n))
+        self._scaled = (self.H, self.f, self.A, self.lb, self.ub, self.d)
 
     def __call__(self, H, f, A, lb, ub):
-        d, norms = self.d, self._norms
-        np.sqrt(H.diagonal(), out=d)
-        d[~(d > 0.0)] = 1.0  # diag(H) <= 0 (or NaN) keeps its column as it is
-        np.divide(1.0, d, out=d)
-        np.multiply(H, np.multiply(d[:, None], d, out=self._dd), out=self.H)  # D H D
-        np.multiply(f, d, out=self.f)
-        np.multiply(A, d, out=self.A)
-        _einsum("ij,ij->i", self.A, self.A, out=norms)
-        np.sqrt(norms, out=norms)
-        norms[norms == 0.0] = 1.0
-        self.A /= norms[:, None]
-        np.divide(lb, norms, out=self.lb)
-        np.divide(ub, norms, out=self.ub)
-        return self.H, self.f, self.A, self.lb, self.ub, d
+        compiled.equilibrate(H, f, A, lb, ub, *self._scaled)
+        return self._scaled
 
 
 _sum = np.add.reduce  # ndarray.sum without its Python-level wrapper
@@ -240,6 +223,12 @@ class ParametricQp:
             self._sense[num_ineq:] = _DAQP_EQUALITY
             self._H = self._f = self._scaled = None
             self._equilibrate = _Equilibrator(num_vars, m)
+            # DAQP's C function from compiled code (its default settings; others: daqp.solve)
+            self._daqp = (
+                compiled.DaqpCall(num_vars, m)
+                if compiled.HAVE_DAQP and not self._daqp_settings
+                else None
+            )
             return
         self._solver, self._options = make_solver(solver, solver_options)
         self.prog = MathematicalProgram()
@@ -342,22 +331,29 @@ class ParametricQp:
     def _solve_daqp(self, guess: np.ndarray) -> QpResult:
         start = time.perf_counter()
         H, f, A, lb, ub, d = self._scaled
-        primal_start = guess / d if all_finite(guess) else None
-        z, _, exitflag, info = daqp.solve(
-            H, f, A, ub, lb, self._sense, primal_start=primal_start, **self._daqp_settings
-        )
-        x = z * d
-        ok = exitflag >= 1 and all_finite(x)
-        if not ok:
+        if self._daqp is not None:
+            x = np.empty(self.num_vars)
+            exitflag, iterations, solve_time = self._daqp.solve(
+                H, f, A, lb, ub, self._sense, d, guess, x
+            )
+        else:
+            primal_start = guess / d if all_finite(guess) else None
+            z, _, exitflag, info = daqp.solve(
+                H, f, A, ub, lb, self._sense, primal_start=primal_start, **self._daqp_settings
+            )
+            x = z * d
+            iterations, solve_time = info["iterations"], info["solve_time"]
+            exitflag = exitflag if all_finite(x) else min(exitflag, 0)
+        if exitflag < 1:
             return self._solve_fallback(exitflag, start)
         self._guess = x
         return QpResult(
             x=x,
             ok=True,
             status=_DAQP_STATUS.get(exitflag, f"daqp exitflag {exitflag}"),
-            solve_time=float(info["solve_time"]),
+            solve_time=float(solve_time),
             wall_time=time.perf_counter() - start,
-            iterations=int(info["iterations"]),
+            iterations=int(iterations),
         )
 
     def _solve_fallback(self, exitflag: int, start: float) -> QpResult:

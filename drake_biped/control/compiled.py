@@ -1,0 +1,303 @@
+"""The CLF-QP tick's numeric core, compiled (numba, `cache=True`): the KKT solve of eq. (34),
+the output CLF's row and tracking cost, the wrench rows, DAQP's scaling and DAQP's C call.
+
+Why compiled: the tick's numbers are small (a 13 x 13 KKT system, 7 x 18 QP rows), so numpy
+spent it in 150-200 calls of 0.3-2 us each, not in arithmetic; one compiled call per piece
+takes 25-30 % off the ZMP walk's closed-loop tick (README "Timing", "A compiled numeric core";
+diagrams/studies/compiled_tick.py measured it). The math is each caller's (clf_qp.py,
+qp.py say what each kernel computes); the kernels keep numpy's order of operations where it
+matters, and the KKT solve is LAPACK's dgesv from the OpenBLAS numpy ships, the very call
+np.linalg.solve makes, so the QP data match the numpy code's to 1e-13
+(tests/test_tick_reference.py).
+
+External C functions are bound by symbol (numba's cache keeps a symbol, not a ctypes pointer):
+the libraries are loaded into the process before any kernel is compiled or loaded from its
+cache. The cache sits in drake_biped/control/__pycache__ (numba's in-tree cache; numba falls
+back to a per-user cache directory where the package's folder is read-only), or in
+$NUMBA_CACHE_DIR. A fresh clone compiles once, a few seconds; later processes load it.
+"""
+
+from __future__ import annotations
+
+import glob
+import importlib.metadata
+from pathlib import Path
+
+import daqp
+import llvmlite.binding
+import numba
+import numpy as np
+
+_NJIT = numba.njit(cache=True, nogil=True)
+_ptr = numba.types.voidptr
+
+
+def _load(path: str) -> None:
+    llvmlite.binding.load_library_permanently(path)
+
+
+def _numpy_dgesv():
+    """LAPACK's dgesv from numpy's bundled OpenBLAS (ILP64, `scipy_` prefix), or None."""
+    root = Path(np.__file__).parent
+    for pattern in ("../numpy.libs/libscipy_openblas64_*", ".dylibs/libscipy_openblas64_*"):
+        for path in sorted(glob.glob(str(root / pattern))):
+            _load(path)
+            return numba.types.ExternalFunction("scipy_dgesv_64_", numba.types.void(*[_ptr] * 8))
+    return None
+
+
+_DGESV = _numpy_dgesv()
+HAVE_LAPACK = _DGESV is not None
+# DAQP's structs (DAQPProblem, DAQPResult) as daqp 0.11's daqp.pxd declares them; another
+# version's layout is not assumed: its QPs go through daqp.solve.
+HAVE_DAQP = importlib.metadata.version("daqp").startswith("0.11.")
+if HAVE_DAQP:
+    _load(daqp.__file__)  # the extension links the C library in
+    _QUADPROG = numba.types.ExternalFunction("daqp_quadprog", numba.types.int32(*[_ptr] * 3))
+    _DEFAULT_SETTINGS = numba.types.ExternalFunction(
+        "daqp_default_settings", numba.types.int32(_ptr)
+    )
+    _PRIMAL_INIT_ACTIVE = numba.types.ExternalFunction(
+        "daqp_primal_init_active", numba.types.void(_ptr, _ptr)
+    )
+
+
+@_NJIT
+def lu_solve(a, b):
+    """a^-1 b in place by LU with partial pivoting (b gets the solution); False if a pivot is
+    zero or not finite. Where numpy ships no OpenBLAS to bind: the same solution to rounding."""
+    n, m = a.shape[0], b.shape[1]
+    for k in range(n):
+        p, best = k, abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > best:
+                p, best = i, abs(a[i, k])
+        if not (best > 0.0 and best < np.inf):
+            return False
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            for j in range(m):
+                b[k, j], b[p, j] = b[p, j], b[k, j]
+        for i in range(k + 1, n):
+            lik = a[i, k] / a[k, k]
+            a[i, k] = lik
+            for j in range(k + 1, n):
+                a[i, j] -= lik * a[k, j]
+            for j in range(m):
+                b[i, j] -= lik * b[k, j]
+    for k in range(n - 1, -1, -1):
+        for j in range(m):
+            s = b[k, j]
+            for i in range(k + 1, n):
+                s -= a[k, i] * b[i, j]
+            b[k, j] = s / a[k, k]
+    return True
+
+
+if HAVE_LAPACK:
+
+    @_NJIT
+    def _solve(a, b, ints, ipiv):
+        """dgesv on Fortran-ordered a (n, n), b (n, m); ints = [n, m, info]."""
+        n, m, info = ints[0:].ctypes, ints[1:].ctypes, ints[2:].ctypes
+        _DGESV(n, m, a.ctypes, n, ipiv.ctypes, b.ctypes, n, info)
+        if ints[2] != 0:
+            return False
+        for j in range(b.shape[1]):
+            for i in range(b.shape[0]):
+                if not np.isfinite(b[i, j]):
+                    return False
+        return True
+
+else:  # pragma: no cover - a numpy without its OpenBLAS in numpy.libs
+
+    @_NJIT
+    def _solve(a, b, ints, ipiv):
+        return lu_solve(a, b)
+
+
+KKT_ORDER = "F" if HAVE_LAPACK else "C"  # the KKT arrays' memory order (LAPACK's)
+
+
+@_NJIT
+def contact_dynamics(M, bias, J, Jdv, v, kd, B, kkt, rhs, lu, sol, ints, ipiv):
+    """Fills the KKT system of eq. (34) (clf_qp._KktWorkspace), kkt [V_u V_0; F_u F_0] = rhs,
+    and solves it: sol (nv + nc, nu + 1) gets [V_u V_0; F_u F_0]; lu (kkt's LU factors
+    after), ints (3,) and ipiv (nv + nc,) are scratch. False if the system is singular (the
+    caller takes the least-squares solution of kkt and rhs)."""
+    nv, nu = B.shape
+    nc = J.shape[0]
+    for i in range(nv):
+        for j in range(nv):
+            kkt[i, j] = M[i, j]
+        for j in range(nc):
+            kkt[i, nv + j] = -J[j, i]
+        for j in range(nu):
+            rhs[i, j] = B[i, j]
+        rhs[i, nu] = -bias[i]
+    for i in range(nc):
+        s = 0.0
+        for j in range(nv):
+            kkt[nv + i, j] = J[i, j]
+            s += J[i, j] * v[j]
+        for j in range(nc):
+            kkt[nv + i, nv + j] = 0.0
+        for j in range(nu):
+            rhs[nv + i, j] = 0.0
+        rhs[nv + i, nu] = s * -kd - Jdv[i]  # -(Jdot_v + k_d J v)
+    lu[:, :] = kkt
+    sol[:, :] = rhs
+    ints[0], ints[1] = nv + nc, nu + 1
+    return _solve(lu, sol, ints, ipiv)
+
+
+@_NJIT
+def output_clf(Je, bias_e, eta, V_dyn, P, PF, PG2, rate, c, reg, H_uu, f_u, a, AL, g):
+    """The output CLF's row and tracking cost (clf_qp.OutputClf): with [A L_f] = J_e [V_u V_0]
+    + [0 bias_e] and g = L_g V [A L_f], writes H_uu = reg + 2 A'A, f_u = 2 A'L_f and the row's
+    a = c L_g V A; returns (V, the row's bound -c (rate V + L_f V + L_g V L_f)).
+    AL (k, nu + 1) and g (nu + 1,) are scratch."""
+    k, nv = Je.shape
+    nu = V_dyn.shape[1] - 1
+    for i in range(k):
+        for j in range(nu + 1):
+            s = 0.0
+            for m in range(nv):
+                s += Je[i, m] * V_dyn[m, j]
+            AL[i, j] = s
+        AL[i, nu] += bias_e[i]
+    ne = eta.shape[0]
+    V = LfV = 0.0
+    for i in range(ne):
+        s = t = 0.0
+        for j in range(ne):
+            s += P[i, j] * eta[j]
+            t += PF[i, j] * eta[j]
+        V += eta[i] * s
+        LfV += eta[i] * t
+    for j in range(nu + 1):
+        s = 0.0
+        for i in range(k):
+            lg = 0.0  # L_g V = eta' (2 P G)
+            for m in range(ne):
+                lg += eta[m] * PG2[m, i]
+            s += lg * AL[i, j]
+        g[j] = s
+    for i in range(nu):
+        for j in range(i, nu + 1):
+            s = 0.0
+            for m in range(k):
+                s += AL[m, i] * AL[m, j]
+            s *= 2.0
+            if j < nu:
+                H_uu[i, j] = reg[i, j] + s
+                H_uu[j, i] = reg[j, i] + s
+            else:
+                f_u[i] = s
+        a[i] = c * g[i]
+    return V, -c * (rate * V + LfV + g[nu])
+
+
+@_NJIT
+def wrench_rows(Aw, lbw, ubw, F, caps, A, lb, ub):
+    """The wrench rows (clf_qp.ClfQp.assemble): A = Aw F_u, lb/ub = lbw/ubw - Aw F_0 with F =
+    [F_u F_0], each sole's first row (Fz <= cap) bounded by caps[sole] - its offset."""
+    nw, nu = Aw.shape[0], F.shape[1] - 1
+    per = nw // caps.shape[0]
+    for i in range(nw):
+        for j in range(nu + 1):
+            s = 0.0
+            for m in range(Aw.shape[1]):
+                s += Aw[i, m] * F[m, j]
+            if j < nu:
+                A[i, j] = s
+            else:
+                lb[i] = lbw[i] - s
+                ub[i] = (caps[i // per] if i % per == 0 else ubw[i]) - s
+
+
+@_NJIT
+def equilibrate(H, f, A, lb, ub, Hs, fs, As, lbs, ubs, d):
+    """qp.equilibrate into kept arrays: d = diag(H)^-1/2 (1 where diag(H) <= 0), Hs = D H D,
+    fs = D f, each row of A D and its bounds divided by its norm (1 for a zero row)."""
+    n, m = f.shape[0], lb.shape[0]
+    for i in range(n):
+        x = np.sqrt(H[i, i])
+        d[i] = 1.0 / x if x > 0.0 else 1.0
+    for i in range(n):
+        for j in range(n):
+            Hs[i, j] = H[i, j] * (d[i] * d[j])
+        fs[i] = f[i] * d[i]
+    for i in range(m):
+        s = 0.0
+        for j in range(n):
+            x = A[i, j] * d[j]
+            As[i, j] = x
+            s += x * x
+        s = np.sqrt(s)
+        if s == 0.0:
+            s = 1.0
+        for j in range(n):
+            As[i, j] /= s
+        lbs[i] = lb[i] / s
+        ubs[i] = ub[i] / s
+
+
+if HAVE_DAQP:
+
+    @_NJIT
+    def _default_settings(settings):
+        return _DEFAULT_SETTINGS(settings.ctypes)
+
+    @_NJIT
+    def _daqp_solve(H, f, A, ub, lb, sense0, d, guess, x, z, lam, start, sense, problem, result):
+        n, m = f.shape[0], lb.shape[0]
+        warm = True
+        for i in range(n):
+            start[i] = guess[i] / d[i]
+            warm = warm and np.isfinite(start[i])
+        for i in range(m):
+            sense[i] = sense0[i]  # DAQP marks its active set in sense: a fresh copy each solve
+        # DAQPProblem: int n, m, ms; double *H, *f, *A, *bupper, *blower; int *sense,
+        # *break_points; int nh, problem_type
+        pi, pp = problem.view(np.int32), problem.view(np.uint64)
+        pi[0], pi[1], pi[2] = n, m, 0
+        pp[2], pp[3], pp[4] = H.ctypes.data, f.ctypes.data, A.ctypes.data
+        pp[5], pp[6], pp[7], pp[8] = ub.ctypes.data, lb.ctypes.data, sense.ctypes.data, 0
+        pi[18], pi[19] = 0, 0
+        if warm:  # the initial active set: the rows active at the start (daqp.solve's)
+            _PRIMAL_INIT_ACTIVE(problem.ctypes, start.ctypes)
+        # DAQPResult: double *x, *lam, fval, soft_slack; int exitflag, iter, nodes; double
+        # solve_time, setup_time
+        rp, ri, rd = result.view(np.uint64), result.view(np.int32), result.view(np.float64)
+        rp[0], rp[1] = z.ctypes.data, lam.ctypes.data
+        _QUADPROG(result.ctypes, problem.ctypes, result[64:].ctypes)
+        finite = True
+        for i in range(n):
+            x[i] = z[i] * d[i]
+            finite = finite and np.isfinite(x[i])
+        return ri[8] if finite else min(ri[8], 0), ri[9], rd[6]
+
+
+class DaqpCall:
+    """DAQP on a scaled QP of n variables and m rows from compiled code, as
+    daqp.solve(H, f, A, ub, lb, sense, primal_start=guess / d) with DAQP's default settings
+    (qp.ParametricQp, whose scaling gives H, f, A, lb, ub and d), x = d z.
+
+    `solve` returns (exitflag, iterations, solve_time [s]); the exit flag is at most 0 when
+    x is not finite."""
+
+    def __init__(self, n: int, m: int):
+        self._z, self._lam = np.zeros(n), np.zeros(m)
+        self._start, self._sense = np.zeros(n), np.zeros(m, dtype=np.int32)
+        self._problem = np.zeros(80, dtype=np.uint8)  # sizeof(DAQPProblem)
+        # DAQPResult (64 bytes), then room for DAQPSettings, filled by DAQP itself
+        self._result = np.zeros(64 + 512, dtype=np.uint8)
+        _default_settings(self._result[64:])
+
+    def solve(self, H, f, A, lb, ub, sense, d, guess, x) -> tuple[int, int, float]:
+        return _daqp_solve(
+            H, f, A, ub, lb, sense, d, guess, x, self._z, self._lam, self._start, self._sense,
+            self._problem, self._result,
+        )  # fmt: skip

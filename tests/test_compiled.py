@@ -1,0 +1,91 @@
+"""The compiled numeric core (drake_biped/control/compiled.py) computes what the numpy calls it
+replaced computed: DAQP's C call gives daqp.solve's solutions on the recorded QPs, the KKT solve
+np.linalg.solve's (least squares when singular). (The QP data of whole ticks against the
+numpy code's: tests/test_tick_reference.py; the scaling: tests/test_qp_backends.py.)"""
+
+from pathlib import Path
+
+import daqp
+import numpy as np
+import pytest
+
+from drake_biped.bench.qp_backends import load_qps
+from drake_biped.control import compiled
+from drake_biped.control.clf_qp import _KktWorkspace
+from drake_biped.control.qp import ParametricQp
+
+SNAPSHOTS = load_qps(Path(__file__).parent / "data" / "qp_snapshots.npz")
+
+
+@pytest.mark.skipif(not compiled.HAVE_DAQP, reason="another daqp than 0.11: daqp.solve only")
+def test_the_compiled_daqp_call_gives_daqp_solve_s_solutions_cold_and_warm():
+    programs: dict = {}
+    warm = 0
+    for i, qp in enumerate(SNAPSHOTS):
+        n_eq = len(qp.b_eq)
+        p = programs.setdefault(qp.key(), ParametricQp(*qp.key(), solver="daqp", fallback=None))
+        assert p._daqp is not None
+        guess = p._guess.copy()  # the last solution of this shape: the warm start
+        p.update(
+            qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None
+        )
+        H, f, A, lb, ub, d = p._scaled
+        start = guess / d
+        warm += bool(np.any(guess))
+        z, _, exitflag, _ = daqp.solve(H, f, A, ub, lb, p._sense.copy(), primal_start=start)
+        result = p.solve()
+        assert result.ok and exitflag == 1, (i, result.status, exitflag)
+        np.testing.assert_allclose(result.x, z * d, rtol=1e-9, atol=1e-9, err_msg=str(i))
+    assert warm > len(SNAPSHOTS) // 2
+
+
+def _kkt_case(rng, nv=7, nu=4, nc=6, rank=None):
+    M = rng.standard_normal((nv, nv))
+    M = M @ M.T + nv * np.eye(nv)
+    J = rng.standard_normal((nc, nv))
+    if rank is not None:  # dependent contact rows: the system is singular
+        J[rank:] = J[:1]
+    return M, rng.standard_normal(nv), J, rng.standard_normal(nc), rng.standard_normal(nv)
+
+
+def _numpy_kkt(M, bias, J, Jdv, v, B, kd):
+    nv, nu, nc = M.shape[0], B.shape[1], J.shape[0]
+    kkt = np.block([[M, -J.T], [J, np.zeros((nc, nc))]])
+    rhs = np.zeros((nv + nc, nu + 1))
+    rhs[:nv, :nu], rhs[:nv, nu] = B, -bias
+    rhs[nv:, nu] = -(Jdv + kd * (J @ v))
+    return kkt, rhs
+
+
+class _Snap:
+    def __init__(self, M, bias, J, Jdv, v):
+        self.M, self.bias, self.v, self._rows = M, bias, v, (J, Jdv)
+
+    def contact_rows(self, stance):
+        return self._rows
+
+
+def test_the_kkt_solve_is_np_linalg_solve_and_least_squares_when_singular():
+    rng = np.random.default_rng(3)
+    B = np.vstack([np.zeros((3, 4)), np.eye(4)])
+    for rank in (None, 2):
+        M, bias, J, Jdv, v = _kkt_case(rng, rank=rank)
+        kkt, rhs = _numpy_kkt(M, bias, J, Jdv, v, B, 20.0)
+        got = _KktWorkspace(B, 6).solve(_Snap(M, bias, J, Jdv, v), ("left", "right"), 20.0)
+        if rank is None:
+            want = np.linalg.solve(kkt, rhs)
+            np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
+        else:
+            want = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+            np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
+            assert np.all(np.isfinite(got))
+
+
+def test_the_lu_fallback_solves_as_np_linalg_solve():
+    rng = np.random.default_rng(4)
+    B = np.vstack([np.zeros((3, 4)), np.eye(4)])
+    kkt, rhs = _numpy_kkt(*_kkt_case(rng), B, 20.0)
+    a, b = kkt.copy(), rhs.copy()
+    assert compiled.lu_solve(a, b)
+    np.testing.assert_allclose(b, np.linalg.solve(kkt, rhs), rtol=1e-11, atol=1e-11)
+    assert not compiled.lu_solve(np.zeros((3, 3)), np.ones((3, 1)))
