@@ -573,8 +573,9 @@ def build_report(out: Path, link: Callable[[Path], str] | None = None) -> str:
         "",
         "Written by `python apps/reproduce.py` (drake_biped/analysis/reproduction.py) from the "
         'outputs of the apps it ran; every number of "ours" is read from those outputs. '
-        f"Commit {record.get('commit', 'unknown')}, {record.get('finished_utc', 'unknown')}"
-        f"{', **--quick: short walks, the verdicts are of those**' if quick else ''}.",
+        f"Commit {record.get('commit', 'unknown')}, finished {record.get('finished_utc', '?')} "
+        f"on {record.get('cpus', '?')} CPUs (the wall times depend on the load beside them)"
+        f"{'; **--quick: short walks, the verdicts are of those**' if quick else ''}.",
         "",
         "| piece | makes | status | wall time [s] | CPU time [s] | load (1 min) at start, end |",
         "|---|---|---|---|---|---|",
