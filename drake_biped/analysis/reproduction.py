@@ -191,7 +191,7 @@ def write_model_coordinates(folder: Path, quick: bool) -> None:
         ax.annotate(
             f"{joint['name']} ({joint['type']}, {joint['positions']})",
             (xyz[0], xyz[2]),
-            xytext=(8 * side, 4 if joint["parent"] == "world" else 0),
+            xytext=(8 * side, 12 if joint["parent"] == "world" else 0),
             textcoords="offset points",
             ha="left" if side > 0 else "right",
             fontsize=7,
@@ -300,11 +300,11 @@ def run_pieces(
     previous = out / "pieces.json"
     record = json.loads(previous.read_text()) if previous.is_file() else {"pieces": {}}
     record["quick"] = quick
-    record["commit"] = _commit()
+    record["commit"] = commit = _commit()
     record["finished_utc"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     record["cpus"] = os.cpu_count()
     for r in results:
-        record["pieces"][r.name] = dataclasses.asdict(r)
+        record["pieces"][r.name] = {**dataclasses.asdict(r), "commit": commit, "quick": quick}
     (out / "pieces.json").write_text(json.dumps(record, indent=1))
     return results
 

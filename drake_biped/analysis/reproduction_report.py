@@ -567,13 +567,15 @@ def build_report(out: Path, link: Callable[[Path], str] | None = None) -> str:
     link = link or (lambda p: _relative(p, out))
     record = _read_json(out / "pieces.json") or {"pieces": {}}
     pieces = record["pieces"]
-    quick = record.get("quick")
+    quick = any(p.get("quick", record.get("quick")) for p in pieces.values())
+    # the commit of each piece's run (--only runs one piece again, maybe on a later commit)
+    commits = ", ".join(sorted({p.get("commit", "unknown") for p in pieces.values()})) or "none"
     lines = [
         "# The chapter's figures and tables, reproduced",
         "",
         "Written by `python apps/reproduce.py` (drake_biped/analysis/reproduction.py) from the "
         'outputs of the apps it ran; every number of "ours" is read from those outputs. '
-        f"Commit {record.get('commit', 'unknown')}, finished {record.get('finished_utc', '?')} "
+        f"Commit {commits}, finished {record.get('finished_utc', '?')} "
         f"on {record.get('cpus', '?')} CPUs (the wall times depend on the load beside them)"
         f"{'; **--quick: short walks, the verdicts are of those**' if quick else ''}.",
         "",
