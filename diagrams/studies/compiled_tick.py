@@ -1,8 +1,16 @@
 """Does a compiled numeric core pay for the CLF-QP tick (issue 12)? numba `@njit(cache=True)`
-versions of the hot numeric path, A/B against the numpy code in one process, interleaved:
+versions of the hot numeric path, A/B against the numpy code in one process, interleaved.
 
-- the KKT solve of eq. (34) (`clf_qp._KktWorkspace`): the system filled and solved by an LU
-  with partial pivoting (LAPACK's unblocked dgetf2 order; no scipy, so no numba np.linalg);
+It measured the numpy code it patches, on the tree of commit 7a5c685~1 (`git worktree add
+/tmp/before 7a5c685~1`, run there with PYTHONPATH=.); it paid, and
+drake_biped/control/compiled.py now holds these kernels (the numpy side is gone from
+control/*, so on later trees the study refuses to run: compare versions with
+diagrams/studies/tick_pieces_ab.py). The kernels:
+
+- the KKT solve of eq. (34) (`clf_qp._KktWorkspace`): the system filled and solved by
+  LAPACK's dgesv from numpy's OpenBLAS, bound by symbol (numba's np.linalg needs scipy), or
+  (`KKT_SOLVER = "lu"`) an LU with partial pivoting in numba (QP data 9e-13 from numpy's);
+- DAQP's C function (daqp_quadprog, with daqp_primal_init_active for the warm start);
 - the output CLF's row and tracking cost (`clf_qp.OutputClf.row`) and the wrench rows, written
   straight into the mode's QP arrays (`ClfQp.assemble`);
 - DAQP's scaling (`qp._Equilibrator`), into the backend's arrays (`ParametricQp.update`).
@@ -14,8 +22,9 @@ versions of the hot numeric path, A/B against the numpy code in one process, int
 the ZMP walk and the stand), largest relative difference. The tight loop: `--tight` ticks on
 fixed inputs (bench.tick.fixed_input_context), the two versions alternating in blocks of 100
 ticks. The closed loop: the first `--closed` s of the scenario, each version in turn, `--rounds`
-rounds alternating which goes first. Also the JIT's first-call time: a fresh interpreter with
-the cache (NUMBA_CACHE_DIR) empty, then warm.
+rounds alternating which goes first; --interleave N: one closed-loop run, the path switched
+every N ticks (both under the same load). --first-call: the JIT's first-call time, a fresh
+interpreter with the cache (NUMBA_CACHE_DIR) empty, then warm.
 """
 
 import argparse
@@ -612,6 +621,11 @@ def main(argv=None) -> int:
         "--scenario", type=Path, default=ROOT / "diagrams" / "studies" / "zmp_walking_daqp.yaml"
     )
     args = parser.parse_args(argv)
+    import importlib.util
+
+    if importlib.util.find_spec("drake_biped.control.compiled") is not None:
+        print("this tree ships the compiled core: run the study on 7a5c685~1 (docstring)")
+        return 2
     from drake_biped.scenario import load_scenario
 
     print(f"numba {numba.__version__}, numpy {np.__version__}, load {os.getloadavg()}")
