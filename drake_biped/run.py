@@ -97,6 +97,8 @@ class RunMonitor:
         self._pitch = plant.GetPositionNames(add_model_instance_prefix=False).index("base_qz")
         self._sensor = built.diagram.GetSubsystemByName("foot_wrench_sensor")
         self._other_contacts = self._sensor.GetOutputPort("other_contacts")  # (by name: 1.6 us)
+        self._root = None  # the root context whose subsystem contexts are these (each call's)
+        self._plant_context = self._sensor_context = None
         self._threshold = built.scenario.metrics.fall_hip_height
         if push is not None:
             self._injector = built.diagram.GetSubsystemByName("push_injector")
@@ -116,14 +118,17 @@ class RunMonitor:
         return self._stop(reason)
 
     def __call__(self, root_context) -> EventStatus:
+        if root_context is not self._root:  # (the same root every step: looked up once)
+            self._root = root_context
+            self._plant_context = self.built.plant.GetMyContextFromRoot(root_context)
+            self._sensor_context = self._sensor.GetMyContextFromRoot(root_context)
         t = root_context.get_time()
-        q = self.built.plant.GetPositions(self.built.plant.GetMyContextFromRoot(root_context))
+        q = self.built.plant.GetPositions(self._plant_context)
         hip_z = q[self._base_z]
         if hip_z < self._threshold:
             self.fall = {"time": t, "reason": f"hip height {hip_z:.3f} m below {self._threshold} m"}
         else:
-            sensor_context = self._sensor.GetMyContextFromRoot(root_context)
-            others = self._other_contacts.Eval(sensor_context)[0]
+            others = self._other_contacts.Eval(self._sensor_context)[0]
             if others > 0:
                 self.fall = {
                     "time": t,

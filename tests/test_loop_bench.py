@@ -28,8 +28,12 @@ def test_the_wall_time_per_step_is_the_tick_the_pieces_and_the_rest(walk):
 
 def test_without_loggers_or_monitor_their_pieces_are_not_called():
     stand = load_scenario(DIAGRAMS / "stand.yaml")  # no planner: the COM is for its logger
-    assert loop.loop_breakdown(stand, 0.02, bare=False)["COM sensor [calls]"] == 21  # each tick
-    row = loop.loop_breakdown(stand, 0.02, loggers="none", monitor=False, bare=False)
+    row = loop.loop_breakdown(stand, 0.02)
+    assert "COM sensor [calls]" not in row  # the record's COM comes from the state log
+    assert row["COM after the run [us/step]"] > 0.0
+    with loop.com_logged_in_loop():
+        assert loop.loop_breakdown(stand, 0.02, bare=False)["COM sensor [calls]"] == 21  # a tick
+        row = loop.loop_breakdown(stand, 0.02, loggers="none", monitor=False, bare=False)
     assert row["COM sensor [calls]"] == 1  # the silenced logger's one sample, at t = 0
     assert "run monitor [us/step]" not in row
 

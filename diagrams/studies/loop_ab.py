@@ -1,8 +1,10 @@
 """The loop around the controller tick before and after it was made cheaper (issue 12), A/B in
-one process: each round simulates every scenario's first seconds with the loop's systems
-frozen at commit 125c078 (tests/loop_before/) and with today's (the same controller, the same
-trajectory to the bit: tests/test_loop_identity.py), alternating which goes first, then today's
-without loggers and without the run monitor (what they cost). Prints, per scenario and
+one process: each round simulates every scenario's first seconds with the loop's systems of
+another version (`--before`: by default frozen at commit 125c078, tests/loop_before/; their COM
+logged in the loop, as before the record computed it from the state log) and with today's (the
+same controller, the same trajectory to the bit: tests/test_loop_identity.py), alternating
+which goes first, then today's without loggers and without the run monitor (what they cost);
+today's row also times the record's COM computed after the run. Prints, per scenario and
 variant, the medians over rounds of the CPU time per plant step (this process's: the wall clock
 of a shared machine also counts the other jobs' turns), the tick's share, the rest of the loop
 and its pieces (drake_biped/bench/loop.py), the bare plant's step [us], and the real-time
@@ -10,6 +12,9 @@ factor (wall clock).
 
     python diagrams/studies/loop_ab.py [--rounds 2] [--scenarios studies/zmp_walking_daqp:5 ...]
     python diagrams/studies/loop_ab.py --tight   # the pieces alone, on fixed inputs
+    python diagrams/studies/loop_ab.py --before DIR   # DIR: another version's systems, e.g.
+        # git archive 957d27b drake_biped/systems | tar -x -C /tmp/r2 (the session's start);
+        # DIR = /tmp/r2/drake_biped/systems
 
 --tight: the pieces called alone, the two versions interleaved batch by batch, in a pushed
 ZMP walk at t = 1.2 s (a 60 N push from 1.0 s for 0.5 s, so the push injector's output is
@@ -26,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_biped.bench.loop import loop_breakdown, systems_from, tight_ab
+from drake_biped.bench.loop import com_logged_in_loop, loop_breakdown, systems_from, tight_ab
 from drake_biped.scenario import AtTime, PushConfig, load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -34,9 +39,9 @@ DEFAULT = ("studies/zmp_walking_daqp:5", "zmp_walking:3", "unified_qp:3", "nomin
 VARIANTS = ("before", "after", "after, no loggers", "after, no monitor")
 
 
-def measure(scenario, duration: float, variant: str) -> dict:
+def measure(scenario, duration: float, variant: str, before: str = "loop_before") -> dict:
     if variant == "before":
-        with systems_from("loop_before") as callbacks:
+        with com_logged_in_loop(), systems_from(before) as callbacks:
             return loop_breakdown(scenario, duration, bare=False, callbacks=callbacks)
     return loop_breakdown(
         scenario,
@@ -53,12 +58,20 @@ def main(argv=None) -> int:
     parser.add_argument("--scenarios", nargs="+", default=DEFAULT, help="STEM:SECONDS ...")
     parser.add_argument("--output", type=Path, default=Path("results/loop_ab.json"))
     parser.add_argument("--tight", action="store_true", help="the pieces alone, A/B")
+    parser.add_argument(
+        "--before",
+        type=Path,
+        default=ROOT / "tests" / "loop_before",
+        help="a folder with the 'before' version's com_sensor.py, foot_wrench_sensor.py, "
+        "lipm_mpc_planner.py and push_injector.py",
+    )
     args = parser.parse_args(argv)
-    sys.path.insert(0, str(ROOT / "tests"))  # tests/loop_before: the systems before
+    sys.path.insert(0, str(args.before.resolve().parent))  # the 'before' systems' package
+    before = args.before.resolve().name
     if args.tight:
         scenario = load_scenario(ROOT / "diagrams" / "studies" / "zmp_walking_daqp.yaml")
         scenario = dataclasses.replace(scenario, push=PushConfig(60.0, AtTime(1.0), 0.5))
-        variants = {"before": lambda: systems_from("loop_before"), "after": contextlib.nullcontext}
+        variants = {"before": lambda: systems_from(before), "after": contextlib.nullcontext}
         load = os.getloadavg()[0]
         result = tight_ab(scenario, 1.2, variants)
         print(f"1-minute load average {load:.1f}; median CPU us per call\n")
@@ -75,7 +88,7 @@ def main(argv=None) -> int:
             order = VARIANTS if k % 2 == 0 else (VARIANTS[1], VARIANTS[0], *VARIANTS[2:])
             for variant in order:
                 loads.append(os.getloadavg()[0])
-                row = measure(scenario, seconds, variant)
+                row = measure(scenario, seconds, variant, before)
                 rows.setdefault((stem, variant), []).append(row)
                 print(f"round {k} {stem} {variant}: {json.dumps(row)}", file=sys.stderr)
     print(

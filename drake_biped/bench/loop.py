@@ -26,6 +26,8 @@ import functools
 import math
 import time
 
+import numpy as np
+
 from drake_biped.bench.tick import bare_plant_step
 
 TICK = "controller tick"
@@ -165,10 +167,15 @@ def loop_breakdown(
     row["real_time_factor"] = sim_time / wall
     if bare and loggers == "all":
         from drake_biped.analysis.records import collect_log
+        from drake_biped.systems.com_sensor import com_states
 
         log = collect_log(
             built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
         )
+        if "com" not in built.loggers:  # the record's COM, computed after the run
+            start = total_clock()
+            com_states(built.plant, np.hstack([log.q, log.v]))
+            row["COM after the run [us/step]"] = (total_clock() - start) * per_step
         row["bare_plant_step_us"] = bare_plant_step(scenario, log, min(sim_time, 2.0), total_clock)
     return row
 
@@ -176,6 +183,20 @@ def loop_breakdown(
 # Where build_diagram (and the task registry, for the planner) looks the loop's systems up.
 _BUILDERS = ("drake_biped.diagram", "drake_biped.tasks.registry")
 SYSTEMS = ("CenterOfMassSensor", "FootWrenchSensor", "LipmMpcPlanner", "PushInjector")
+
+
+@contextlib.contextmanager
+def com_logged_in_loop():
+    """While active, build_diagram logs the COM sensor's `com` output in the loop (a Python call
+    every tick), as every version before the record computed it from the state log."""
+    import drake_biped.diagram as diagram
+
+    saved = diagram.FROM_STATE_LOG
+    diagram.FROM_STATE_LOG = ()
+    try:
+        yield
+    finally:
+        diagram.FROM_STATE_LOG = saved
 
 
 @contextlib.contextmanager
@@ -291,8 +312,6 @@ def tight_ab(scenario, t: float, variants: dict, batches: int = 20, size: int = 
                 for _ in range(size):
                     call()
                 times[name][piece].append(1e6 * (time.process_time() - start) / size)
-    import numpy as np
-
     return {
         name: {piece: float(np.median(values)) for piece, values in pieces.items()}
         for name, pieces in times.items()

@@ -70,15 +70,9 @@ class FootWrenchSensor(LeafSystem):
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
-    def _forces(self, results: ContactResults):
-        """Yields (body index, Fx, Fz, x, z, My) of every contact force on a body: the force
-        [N] at the point (x, z) [m] in world, plus a moment My [N m] (hydroelastic)."""
-        for i in range(results.num_point_pair_contacts()):
-            info = results.point_pair_contact_info(i)
-            fx, _, fz = info.contact_force().tolist()  # on body B
-            px, _, pz = info.contact_point().tolist()
-            yield int(info.bodyB_index()), fx, fz, px, pz, 0.0
-            yield int(info.bodyA_index()), -fx, -fz, px, pz, 0.0
+    def _hydroelastic_forces(self, results: ContactResults):
+        """Yields (body index, Fx, Fz, x, z, My) of every hydroelastic contact force on a body:
+        the force [N] at the surface's centroid (x, z) [m] in world, plus a moment My [N m]."""
         for i in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(i)
             surface = info.contact_surface()
@@ -89,21 +83,42 @@ class FootWrenchSensor(LeafSystem):
             yield self._geometry_body[surface.id_M()], fx, fz, cx, cz, my
             yield self._geometry_body[surface.id_N()], -fx, -fz, cx, cz, -my
 
+    def _forces(self, results: ContactResults):
+        """Yields (body index, Fx, Fz, x, z, My) of every contact force on a body: the force
+        [N] at the point (x, z) [m] in world, plus a moment My [N m] (hydroelastic)."""
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            fx, _, fz = info.contact_force().tolist()  # on body B
+            px, _, pz = info.contact_point().tolist()
+            yield int(info.bodyB_index()), fx, fz, px, pz, 0.0
+            yield int(info.bodyA_index()), -fx, -fz, px, pz, 0.0
+        if results.num_hydroelastic_contacts():
+            yield from self._hydroelastic_forces(results)
+
     def _update(self, context, discrete_state):
         # Python floats throughout (numpy scalars and small arrays cost a microsecond an
         # operation): the same IEEE operations in the same order as numpy's, so the same bits.
         wrench = [0.0] * (3 * len(LEGS))
         others = 0
-        soles = None  # the sole points in world, [(x, z)] per leg: evaluated on a foot contact
+        feet, world = self._foot_index, self._world_index
+        soles = [None] * len(LEGS)  # (x, z) of a sole point in world: on its foot's first contact
+        kinematics = False  # the sensor's plant context set to robot_state
         for body, fx, fz, x, z, my in self._forces(self._contacts.Eval(context)):
-            k = self._foot_index.get(body)
+            k = feet.get(body)
             if k is None:
-                others += body != self._world_index
+                others += body != world
                 continue
-            if soles is None:
-                soles = self._sole_points(context)
-            sx, sz = soles[k]
-            moment_y = (z - sz) * fx - (x - sx) * fz  # about the sole point
+            sole = soles[k]
+            if sole is None:
+                if not kinematics:
+                    self._plant.SetPositionsAndVelocities(
+                        self._plant_context, self._state.Eval(context)
+                    )
+                    kinematics = True
+                pose = self._soles[k].CalcPoseInWorld(self._plant_context)
+                x_s, _, z_s = pose.translation().tolist()
+                sole = soles[k] = (x_s, z_s)
+            moment_y = (z - sole[1]) * fx - (x - sole[0]) * fz  # about the sole point
             if my:
                 moment_y += my
             wrench[3 * k] += fx
@@ -111,13 +126,3 @@ class FootWrenchSensor(LeafSystem):
             wrench[3 * k + 2] += moment_y
         discrete_state.get_mutable_vector(self._wrench).SetFromVector(wrench)
         discrete_state.get_mutable_vector(self._other).SetFromVector([float(others)])
-
-    def _sole_points(self, context) -> list[tuple[float, float]]:
-        """(x, z) of each leg's sole point in world [m], at the robot_state input."""
-        ctx = self._plant_context
-        self._plant.SetPositionsAndVelocities(ctx, self._state.Eval(context))
-        points = []
-        for frame in self._soles:
-            x, _, z = frame.CalcPoseInWorld(ctx).translation().tolist()
-            points.append((x, z))
-        return points

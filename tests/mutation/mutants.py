@@ -467,7 +467,13 @@ MUTANTS = [
     (
         "sensor_my_sign",
         D + "systems/foot_wrench_sensor.py",
-        [("moment_y = r[2] * f[0] - r[0] * f[2]", "moment_y = r[0] * f[2] - r[2] * f[0]")],
+        [
+            ("moment_y = r[2] * f[0] - r[0] * f[2]", "moment_y = r[0] * f[2] - r[2] * f[0]"),
+            (
+                "moment_y = (z - sole[1]) * fx - (x - sole[0]) * fz",
+                "moment_y = (x - sole[0]) * fz - (z - sole[1]) * fx",
+            ),
+        ],
         "the foot sensor's My with the wrong sign",
     ),
     # ---- compare.py ---------------------------------------------------------------------------
