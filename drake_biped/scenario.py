@@ -138,8 +138,9 @@ class LoggingConfig:
     task's own (e.g. zmp_reference, centroidal_momentum). A run record (apps/simulate.py,
     records.collect_log) needs state, actuation, diagnostics, foot_wrench and other_contacts;
     a push-robustness run is judged by state, diagnostics and centroidal_momentum
-    (analysis/sweep.py). Fewer loggers cost less per plant step (the COM is computed for its
-    logger alone), and none changes the simulated trajectory.
+    (analysis/sweep.py). The COM is not logged in the loop: the record computes it from the
+    state log (diagram.FROM_STATE_LOG). Fewer loggers cost less per plant step, and none
+    changes the simulated trajectory.
     """
 
     signals: list[str] | None = None  # None: all
