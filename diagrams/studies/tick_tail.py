@@ -19,6 +19,19 @@ each its first cause in CAUSES' order.
 Variants (VARIANTS), interleaved round by round in one process: Python's collector as it is,
 frozen after the diagram's build (gc.freeze: the build's objects leave the collections), with a
 gen-0 threshold ten times the default, and off for the run.
+
+Measured (2026-12-21; this study at 14da057 to 02caa71, the tick before 7a5c685's compiled core;
+the machine shared with the other engineers' jobs at load 3.5 to 8.6 on its 2 cores; the ZMP
+walk and the CLF-K-QP with DAQP, 3 s runs x 4 variants x 3 rounds and 10 s runs x 2 variants x 3
+rounds): p99 / median 6.2 to 29.7 (2.50 and 2.69 in the two runs that lost their core least);
+1901 of the 1920 ticks at or above a run's p99 lost their core during the tick (an involuntary
+context switch). The ticks that kept it: p99 1.3 to 2.6x the median; of their 1 % slowest (10 s
+runs), 823 of 943 had lost the core between the tick before and this one (caches cold: the
+evaluation 170-250 us and the assembly 105-150 us over their medians). Python's collector: about
+3 gen-0 collections a second (60-115 us), 2 gen-1 in 10 s (0.23-1.26 ms; 0.10-0.17 ms frozen),
+no gen-2; inside a tick at or above the p99: 3 of the 1920. Mode switches, re-plans, DAQP
+iterations, fallbacks: 11, 13, 0 and 0 of them. Frozen, with a larger gen-0 threshold or off,
+the collector moved no ratio beyond the runs' spread.
 """
 
 from __future__ import annotations
