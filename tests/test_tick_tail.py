@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import drake_biped.diagram
+import drake_biped.run
 from drake_biped.bench.tick import PIECES
 from drake_biped.control.qp import ParametricQp
 from drake_biped.scenario import load_scenario
@@ -101,14 +103,17 @@ def test_a_mode_switch_marks_its_tick_and_the_next_ones():
     assert not flags["gc"].any() and not flags["re-plan"].any()
 
 
-def test_the_recorder_records_every_tick_and_restores_what_it_wrapped():
+@pytest.mark.parametrize("variant", _study().VARIANTS)
+def test_the_recorder_records_every_tick_and_restores_what_it_wrapped(variant):
     study = _study()
     tick, fallback = QpController.__dict__["_tick"], ParametricQp.__dict__["_solve_fallback"]
-    callbacks = list(gc.callbacks)
+    callbacks, threshold = list(gc.callbacks), gc.get_threshold()
     scenario = load_scenario(ROOT / "diagrams" / "studies" / "zmp_walking_daqp.yaml")
-    row = study.tail_run(scenario, 0.05, "gc frozen")
+    row = study.tail_run(scenario, 0.05, variant)
     assert row["ticks"] == 50  # 51 ticks at 0, 1, ..., 50 ms, the first left out
     assert row["wall_median_us"] > 0 and row["cpu_median_us"] > 0 and not row["fell"]
     assert QpController.__dict__["_tick"] is tick
     assert ParametricQp.__dict__["_solve_fallback"] is fallback
     assert gc.callbacks == callbacks and gc.isenabled() and not gc.get_freeze_count()
+    assert gc.get_threshold() == threshold
+    assert drake_biped.run.build_diagram is drake_biped.diagram.build_diagram
