@@ -569,7 +569,8 @@ def build_report(out: Path, link: Callable[[Path], str] | None = None) -> str:
     pieces = record["pieces"]
     quick = any(p.get("quick", record.get("quick")) for p in pieces.values())
     # the commit of each piece's run (--only runs one piece again, maybe on a later commit)
-    commits = ", ".join(sorted({p.get("commit", "unknown") for p in pieces.values()})) or "none"
+    top = record.get("commit", "unknown")
+    commits = ", ".join(sorted({p.get("commit", top) for p in pieces.values()})) or "none"
     lines = [
         "# The chapter's figures and tables, reproduced",
         "",
