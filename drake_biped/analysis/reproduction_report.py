@@ -154,9 +154,9 @@ def _zmp_table(rows: dict, fields: list[tuple[str, str]]) -> list[str]:
     lines = ["| | " + " | ".join(label for _, label in present) + " |"]
     lines.append("|---|" + "---|" * len(present))
     for column, label in fields:
-        lines.append(
-            f"| {label} | " + " | ".join(_fmt(rows[s].get(column)) for s, _ in present) + " |"
-        )
+        digits = 4 if column == "distance_m" else 3  # (1.001 m, not 1)
+        cells = " | ".join(_fmt(rows[s].get(column), digits) for s, _ in present)
+        lines.append(f"| {label} | {cells} |")
     return lines
 
 
@@ -576,23 +576,24 @@ def build_report(out: Path, link: Callable[[Path], str] | None = None) -> str:
         "",
         "Written by `python apps/reproduce.py` (drake_biped/analysis/reproduction.py) from the "
         'outputs of the apps it ran; every number of "ours" is read from those outputs. '
-        f"Commit {commits}, finished {record.get('finished_utc', '?')} "
-        f"on {record.get('cpus', '?')} CPUs (the wall times depend on the load beside them)"
+        f"Commits {commits} (each piece's below), finished {record.get('finished_utc', '?')} "
+        f"on {record.get('cpus', '?')} CPUs (wall times depend on the load: the 1-minute average)"
         f"{'; **--quick: short walks, the verdicts are of those**' if quick else ''}.",
         "",
-        "| piece | makes | status | wall time [s] | CPU time [s] | load (1 min) at start, end |",
-        "|---|---|---|---|---|---|",
+        "| piece | makes | status | commit | wall time [s] | CPU time [s] | load at start, end |",
+        "|---|---|---|---|---|---|---|",
     ]
     for piece in reproduction.PIECES:  # (looked up here: a test swaps them)
         p = pieces.get(piece.name)
         if p is None:
-            lines.append(f"| {piece.name} | {piece.makes} | not run | | | |")
+            lines.append(f"| {piece.name} | {piece.makes} | not run | | | | |")
         else:
             load = ", ".join(f"{x:.1f}" for x in p["load"])
             status = p["status"] + ("" if p["status"] == "ok" else f" ({p['detail']})")
             cpu = _fmt(p.get("cpu_seconds"))
             lines.append(
-                f"| {piece.name} | {piece.makes} | {status} | {p['seconds']:.0f} | {cpu} | {load} |"
+                f"| {piece.name} | {piece.makes} | {status} | {p.get('commit', top)} | "
+                f"{p['seconds']:.0f} | {cpu} | {load} |"
             )
     summary = ["", "| chapter | agreement | why |", "|---|---|---|"]
     body = []
