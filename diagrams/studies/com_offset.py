@@ -148,6 +148,11 @@ def row_of(run: str, offset_mm: float, nominal_com: dict) -> dict:
     return row
 
 
+def _mm(x: float) -> str:
+    """(the unified QP does not track COM x: its plan starts at the model's COM every tick)"""
+    return "-" if math.isnan(x) else f"{x:+.2f}"
+
+
 def markdown(rows: list[dict]) -> str:
     lines = [
         "| run | offset [mm] | survived | steps | distance [m] | e = model - plant COM x [mm] | "
@@ -161,8 +166,8 @@ def markdown(rows: list[dict]) -> str:
         t_div = r.get("t_diverge")
         lines.append(
             f"| {r['run']} | {r['offset_mm']:g} | {survived} | {r['steps']} | "
-            f"{r['distance_m']:.3f} | {r['e_mm']:+.2f} | {r['model_minus_plan_mm']:+.2f} | "
-            f"{r['plant_minus_plan_mm']:+.2f} | "
+            f"{r['distance_m']:.3f} | {r['e_mm']:+.2f} | {_mm(r['model_minus_plan_mm'])} | "
+            f"{_mm(r['plant_minus_plan_mm'])} | "
             f"{'-' if gap is None else f'{gap:+.1f}'} | "
             f"{'-' if t_div is None else f'{t_div:.2f}'} |"
         )
