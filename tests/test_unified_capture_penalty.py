@@ -92,3 +92,22 @@ def test_bad_penalty(robot, setup):
     for p in (0.0, -1.0, float("nan")):
         with pytest.raises(ValueError, match="capture_penalty"):
             UnifiedQp(clf, robot.B, mpc, schedule, H, capture_penalty=p)
+
+
+def test_the_study_scenario_differs_from_the_walk_only_by_the_penalty():
+    from pathlib import Path
+
+    from drake_biped.diagram import build_diagram
+    from drake_biped.scenario import load_scenario, validate
+
+    root = Path(__file__).resolve().parents[1]
+    study = load_scenario(root / "diagrams" / "studies" / "unified_qp_capture_penalty.yaml")
+    base = load_scenario(root / "diagrams" / "unified_qp.yaml")
+    assert study.task.capture_penalty == PENALTY and base.task.capture_penalty is None
+    hard = dataclasses.replace(study.task, capture_penalty=None)
+    # (repr: Drake's config objects compare by identity)
+    assert repr(dataclasses.replace(study, name=base.name, task=hard)) == repr(base)
+    assert build_diagram(study).controller.task.qp.capture_penalty == PENALTY
+    bad = dataclasses.replace(study, task=dataclasses.replace(study.task, capture_penalty=-1.0))
+    with pytest.raises(ValueError, match="capture_penalty"):
+        validate(bad, "test")
