@@ -978,3 +978,204 @@ SESSION_MUTANTS = [
         "a band's run held over its first two samples only",
     ),
 ]
+
+# ---- the compiled numeric core (engineer B's 7a5c685: control/compiled.py and its glue in
+# clf_qp.py and qp.py), 2026-12-22. Run with run_mutants.py --set compiled --first-only.
+C = D + "control/compiled.py"
+COMPILED_MUTANTS = [
+    # ---- the KKT system of eq. (34) ------------------------------------------------------------
+    (
+        "cc_kkt_wrench_sign",
+        C,
+        [("kkt[i, nv + j] = -J[j, i]", "kkt[i, nv + j] = J[j, i]")],
+        "the contact wrenches enter the dynamics with the wrong sign (+J' in the KKT block)",
+    ),
+    (
+        "cc_kkt_damping_sign",
+        C,
+        [("rhs[nv + i, nu] = s * -kd - Jdv[i]", "rhs[nv + i, nu] = s * kd - Jdv[i]")],
+        "the contact velocity damping with the wrong sign",
+    ),
+    (
+        "cc_kkt_lu_in_place",
+        C,
+        [("return _solve(lu, sol, ints, ipiv)", "return _solve(kkt, sol, ints, ipiv)")],
+        "LU factors written over the KKT matrix (the least-squares fallback solves the factors)",
+    ),
+    (
+        "cc_lapack_info_ignored",
+        C,
+        [
+            (
+                "        if ints[2] != 0:\n            return False\n",
+                "",
+            )
+        ],
+        "dgesv's info > 0 (an exactly singular U) ignored",
+    ),
+    (
+        "cc_lapack_finite_unchecked",
+        C,
+        [
+            (
+                "                if not np.isfinite(b[i, j]):\n                    return False",
+                "                if np.isnan(b[i, j]):\n                    return False",
+            )
+        ],
+        "an infinite KKT solution accepted (only NaN sends it to least squares)",
+    ),
+    (
+        "cc_kkt_c_order",
+        C,
+        [('KKT_ORDER = "F" if HAVE_LAPACK else "C"', 'KKT_ORDER = "C"')],
+        "C-ordered arrays handed to LAPACK (the transposed system solved)",
+    ),
+    (
+        "cc_singular_returns_gesv",
+        D + "control/clf_qp.py",
+        [
+            (
+                "return np.linalg.lstsq(self.kkt, self.rhs, rcond=None)[0]",
+                "return sol",
+            )
+        ],
+        "a singular KKT system returns dgesv's output instead of the least-squares solution",
+    ),
+    # ---- the output CLF's row and cost -----------------------------------------------------------
+    (
+        "cc_clf_bias_sign",
+        C,
+        [("AL[i, nu] += bias_e[i]", "AL[i, nu] -= bias_e[i]")],
+        "L_f = J_e V_0 - bias_e (the outputs' drift with the wrong sign)",
+    ),
+    (
+        "cc_clf_diag_skipped",
+        C,
+        [("for j in range(i, nu + 1):", "for j in range(i + 1, nu + 1):")],
+        "the tracking Hessian's diagonal never written (off by one: stale from the last tick)",
+    ),
+    (
+        "cc_clf_row_unnormalized",
+        C,
+        [("a[i] = c * g[i]", "a[i] = g[i]")],
+        "the CLF row's a without the normalization its bound has",
+    ),
+    (
+        "cc_clf_LgV_Lf_off_by_one",
+        C,
+        [("LfV + g[nu])", "LfV + g[nu - 1])")],
+        "the bound takes L_g V A's last torque column instead of L_g V L_f (off by one)",
+    ),
+    # ---- the wrench rows -----------------------------------------------------------------------
+    (
+        "cc_wrench_cap_wrong_sole",
+        C,
+        [("(caps[i // per] if i % per == 0", "(caps[0] if i % per == 0")],
+        "the first sole's normal-force cap on both soles",
+    ),
+    (
+        "cc_wrench_cap_wrong_row",
+        C,
+        [("if i % per == 0 else ubw[i]", "if i % per == 1 else ubw[i]")],
+        "the normal-force cap on each sole's second row",
+    ),
+    (
+        "cc_caps_stale",
+        D + "control/clf_qp.py",
+        [("        else:\n            caps[:] = np.inf\n", "")],
+        "the caps of a tick with fz_max kept on the next ticks without (stale workspace)",
+    ),
+    (
+        "cc_views_of_another_mode",
+        D + "control/clf_qp.py",
+        [
+            (
+                "H_uu, f_u, a_clf, A_w, lb_w, ub_w, caps = self._views[stance]",
+                "H_uu, f_u, a_clf, A_w, lb_w, ub_w, caps = self._views[self.modes[0]]",
+            )
+        ],
+        "the kernels write into the first contact mode's arrays (views keyed wrong)",
+    ),
+    # ---- DAQP's scaling ------------------------------------------------------------------------
+    (
+        "cc_scale_last_column_stale",
+        C,
+        [
+            (
+                "    for i in range(n):\n        x = np.sqrt(H[i, i])",
+                "    for i in range(n - 1):\n        x = np.sqrt(H[i, i])",
+            )
+        ],
+        "the last column's scale never updated (off by one: the previous QP's, or 1)",
+    ),
+    (
+        "cc_scale_bounds_unscaled",
+        C,
+        [("lbs[i] = lb[i] / s", "lbs[i] = lb[i]")],
+        "a row's lower bound not divided by the row's norm",
+    ),
+    (
+        "cc_scale_zero_row_nan",
+        C,
+        [("        if s == 0.0:\n            s = 1.0\n", "")],
+        "a zero row divided by its zero norm",
+    ),
+    # ---- DAQP's C call and its glue --------------------------------------------------------------
+    (
+        "cc_daqp_bounds_swapped",
+        C,
+        [
+            (
+                "pp[5], pp[6], pp[7], pp[8] = ub.ctypes.data, lb.ctypes.data,",
+                "pp[5], pp[6], pp[7], pp[8] = lb.ctypes.data, ub.ctypes.data,",
+            )
+        ],
+        "DAQP's upper and lower bounds swapped",
+    ),
+    (
+        "cc_daqp_no_warm_start",
+        C,
+        [("        if warm:  # the initial", "        if False:  # the initial")],
+        "the warm start dropped (DAQP always starts from an empty active set)",
+    ),
+    (
+        "cc_daqp_sense_stale",
+        C,
+        [("sense[i] = sense0[i]  # DAQP", "sense[i] = sense[i]  # DAQP")],
+        "DAQP's active-set marks of the last solve kept in sense (stale workspace)",
+    ),
+    (
+        "cc_daqp_nonfinite_ok",
+        C,
+        [("return ri[8] if finite else min(ri[8], 0), ri[9]", "return ri[8], ri[9]")],
+        "a non-finite x reported with DAQP's exit flag (no fallback on NaN)",
+    ),
+    (
+        "cc_fallback_not_on_zero",
+        D + "control/qp.py",
+        [("        if exitflag < 1:\n", "        if exitflag < 0:\n")],
+        "exit flag 0 (a non-finite x) not sent to the fallback",
+    ),
+    (
+        "cc_daqp_warm_not_kept",
+        D + "control/qp.py",
+        [
+            (
+                "exitflag, start)\n        self._guess = x\n",
+                "exitflag, start)\n",
+            )
+        ],
+        "DAQP's solution not kept as the next solve's warm start",
+    ),
+    (
+        "cc_daqp_settings_ignored",
+        D + "control/qp.py",
+        [
+            (
+                "if compiled.HAVE_DAQP and not self._daqp_settings",
+                "if compiled.HAVE_DAQP",
+            )
+        ],
+        "the compiled call used with the caller's DAQP settings (they are ignored)",
+    ),
+]

@@ -2,7 +2,7 @@
 repository and runs the fast test suite there; a mutant is killed when a test fails.
 
     python tests/mutation/run_mutants.py --copy /tmp/mut-x [--rev HEAD]
-        [--set issue|new|session] [--only id ...] [--first-only]
+        [--set issue|new|session|compiled] [--only id ...] [--first-only]
 
 --copy is a folder for a git worktree of --rev (created if missing; the shared checkout is never
 mutated). Per mutant the test files most likely to kill it run first (stop at the first failure),
@@ -19,13 +19,21 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from mutants import MUTANTS, NEW_MUTANTS, SESSION_MUTANTS  # noqa: E402
+from mutants import COMPILED_MUTANTS, MUTANTS, NEW_MUTANTS, SESSION_MUTANTS  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 # The tests to try first, by the mutated file's name.
 FIRST = {
     "clf.py": ["tests/test_clf.py", "tests/test_clf_qp.py"],
     "clf_qp.py": ["tests/test_clf_qp.py", "tests/test_qp_controller.py"],
+    # the compiled core and its glue: the QP data of recorded ticks, DAQP's call and scaling
+    "compiled.py": [
+        "tests/test_compiled.py",
+        "tests/test_tick_reference.py",
+        "tests/test_qp_backends.py",
+        "tests/test_lean_tick_mutants.py",
+    ],
+    "qp.py": ["tests/test_qp_backends.py", "tests/test_qp.py", "tests/test_compiled.py"],
     "lipm.py": ["tests/test_lipm.py"],
     "lipm_mpc_problem.py": ["tests/test_lipm_mpc.py"],
     "lipm_mpc.py": ["tests/test_lipm_mpc.py"],
@@ -47,7 +55,13 @@ FIRST = {
     "figures.py": ["tests/test_figures.py"],
 }
 FIRST["scenario.py"] = FIRST["scenario.py"] + ["tests/test_fuzz_scenarios.py"]
-SETS = {"issue": MUTANTS, "new": NEW_MUTANTS, "session": SESSION_MUTANTS}
+FIRST["clf_qp.py"] = FIRST["clf_qp.py"] + FIRST["compiled.py"][:2]
+SETS = {
+    "issue": MUTANTS,
+    "new": NEW_MUTANTS,
+    "session": SESSION_MUTANTS,
+    "compiled": COMPILED_MUTANTS,
+}
 
 
 def _pytest(copy: Path, python: str, args: list[str]) -> bool:
