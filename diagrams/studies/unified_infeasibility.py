@@ -36,6 +36,11 @@ results/studies/unified_infeasibility; a re-run skips the rows there) and a tabl
 survived, steps, distance, ZMP excursion, QP failures, and the ticks whose capture-point row
 needed its slack (with the largest |s+ - s-|, undiscounted: the plan's terminal capture point's
 miss).
+
+    nice -n 10 .venv/bin/python diagrams/studies/unified_infeasibility.py --multipliers
+
+The price capture_penalty must beat: the multiplier of r = 0 (Clarabel's dual) on the hard
+nominal walk (diagrams/unified_qp.yaml), every 50th tick's QP over its first 12 s (4 steps).
 """
 
 from __future__ import annotations
@@ -497,13 +502,65 @@ def _walk_label(name: str) -> str:
     return f"{case.impulse:+g} N s at {case.t_push:g} s{limit} ({WALK_STEPS} steps)"
 
 
+def multipliers(duration: float = 12.0, every: int = 50) -> None:
+    from pydrake.solvers import ClarabelSolver, MathematicalProgram
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+    from drake_biped.control.unified_qp import UnifiedQp
+    from drake_biped.diagram import build_diagram
+    from drake_biped.scenario import load_scenario
+
+    scenario = dataclasses.replace(load_scenario(zpl.SCENARIOS["unified"]), duration=duration)
+    built = build_diagram(scenario)
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    built.set_initial_state(simulator.get_mutable_context())
+    qps, count, solution = [], [0], UnifiedQp.solution
+
+    def recording(self, blocks, result, snap, zmp_state):
+        count[0] += 1
+        if count[0] % every == 0:
+            arrays = (blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub, blocks.A_eq, blocks.b_eq)
+            qps.append([np.array(a, copy=True) for a in arrays])
+        return solution(self, blocks, result, snap, zmp_state)
+
+    UnifiedQp.solution = recording
+    try:
+        simulator.Initialize()
+        simulator.AdvanceTo(duration)
+    finally:
+        UnifiedQp.solution = solution
+    duals = []
+    for H, f, A, lb, ub, A_eq, b_eq in qps:
+        prog = MathematicalProgram()
+        z = prog.NewContinuousVariables(len(f), "z")
+        prog.AddQuadraticCost(H, f, z, is_convex=True)
+        finite = np.isfinite(lb) | np.isfinite(ub)
+        prog.AddLinearConstraint(A[finite], lb[finite], ub[finite], z)
+        row = prog.AddLinearEqualityConstraint(A_eq[:1], b_eq[:1], z)  # r = 0
+        prog.AddLinearEqualityConstraint(A_eq[1:], b_eq[1:], z)
+        result = ClarabelSolver().Solve(prog)
+        if result.is_success():
+            duals.append(float(result.GetDualSolution(row)[0]))
+    d = np.abs(np.array(duals))
+    print(
+        f"r = 0's multiplier over {len(d)} ticks of the nominal walk's first {duration:g} s: "
+        f"|lambda| max {d.max():.3g}, 99th percentile {np.percentile(d, 99):.3g}, median "
+        f"{np.median(d):.3g} [1/m]"
+    )
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("cases", nargs="*", help=f"of {', '.join(CASES)} (default: all)")
     parser.add_argument("--limit", type=int, default=100000, help="failed ticks kept per case")
     parser.add_argument("--walks", action="store_true", help="the capture-penalty walk table")
     parser.add_argument("--output", type=Path, default=OUTPUT, help="the walks' rows")
+    parser.add_argument("--multipliers", action="store_true", help="r = 0's multiplier, nominal")
     args = parser.parse_args(argv)
+    if args.multipliers:
+        multipliers()
+        return 0
     if args.walks:
         walks(args.output)
         return 0

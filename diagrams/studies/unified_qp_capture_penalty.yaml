@@ -1,7 +1,8 @@
 # Study (diagrams/studies/unified_infeasibility.py): the unified QP of diagrams/unified_qp.yaml
 # with the MPC's equality row (r = 0, the capture-point condition) priced by L1 slacks instead of
 # hard: capture_penalty p = 1000 1/m, above the row's multiplier on the nominal walk (|lambda| <=
-# 0.77, measured), so the nominal solutions are the hard ones while the row is feasible; after a
+# 0.77 over its first 12 s: unified_infeasibility.py --multipliers), so the nominal solutions
+# are the hard ones while the row is feasible (an exact penalty); after a
 # push the plan comes as close to r = 0 as the ZMP bounds let it and the QP keeps solving.
 # Everything else as unified_qp.yaml.
 #   nice -n 10 .venv/bin/python apps/simulate.py --scenario diagrams/studies/unified_qp_capture_penalty.yaml
