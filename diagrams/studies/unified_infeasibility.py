@@ -23,7 +23,9 @@ Per tick: which single group's removal makes the QP feasible, and a minimal conf
 groups by a deletion filter (drop a group for good when the rest stays infeasible; what is left
 is infeasible and becomes feasible without any one of its groups, an IIS over groups). Then the
 MPC block alone: the reachable range of its capture-point residual r under the ZMP bounds (two
-LPs): r = 0 outside that range means the MPC has no feasible plan whatever the torques.
+LPs): r = 0 outside that range means the MPC has no feasible plan whatever the torques. And the
+MPC's closed loop on the LIPM alone from the robot's state at the push's end: re-planned every
+1, 10, 50 or 100 ticks, and every tick on the sample grid (`aligned_plan`).
 
 Prints one table per case (counts over the failed ticks) and the first failed tick's numbers.
 
@@ -273,6 +275,7 @@ def analyse(name: str, limit: int) -> dict:
             n: lipm_alone(np.array(ticks), case, qp, n)
             for n in (1, 10, 50, round(qp.mpc_config.dt / qp.control_period))
         },
+        lipm_alone_aligned=lipm_alone_aligned(np.array(ticks), case, qp),
     )
 
 
@@ -297,6 +300,72 @@ def lipm_alone(ticks: np.ndarray, case, qp, replan_ticks: int = 1) -> float:
             except InfeasiblePlanError:
                 return float(t)
         tick += 1
+        x_c, v_c, _ = lipm_state_at(np.array([x_c, v_c, x_z0 + lead * U[0]]), 0.0, h, omega)
+        x_z0 += h * U[0]
+        t = round(t + h, 9)
+    return math.nan
+
+
+def aligned_plan(qp, t: float, x0: np.ndarray) -> np.ndarray | None:
+    """U of the MPC's problem (eq. 36 with the COM goal, eq. 28's bounds, r = 0) on the sample
+    grid k dT: its first sample ends at the next grid point after t (or one dT later when that
+    is under half a tick away), the others dT apart; the horizon N samples. None: infeasible.
+    (A study's stand-in for re-planning on the grid, to test that reading on the LIPM alone.)"""
+    from pydrake.solvers import ClarabelSolver, MathematicalProgram
+
+    from drake_biped.planning.lipm import discrete_lipm
+
+    cfg, s, schedule = qp.mpc_config, qp.structure, qp.schedule
+    dt, n, omega = cfg.dt, cfg.horizon_steps, cfg.omega
+    first = (math.floor(t / dt + 1e-9) + 1) * dt - t
+    if first < 0.5 * qp.control_period:
+        first += dt
+    times = t + first + dt * np.arange(n)  # t_1 .. t_N
+    steps = [discrete_lipm(omega, first, cfg.discretization)] + [
+        discrete_lipm(omega, dt, cfg.discretization)
+    ] * (n - 1)
+    A_bar, B_bar = np.zeros((n, 3, 3)), np.zeros((n, 3, n))
+    A_k, B_k = np.eye(3), np.zeros((3, n))
+    for k, (A, B) in enumerate(steps):
+        A_k, B_k = A @ A_k, A @ B_k
+        B_k[:, k] += B
+        A_bar[k], B_bar[k] = A_k, B_k
+    edges = np.concatenate([[t], times, [times[-1] + dt]])
+    lo, hi = schedule.zmp_bounds_over(edges[:-2] + 1e-9, edges[2:] - 1e-9)
+    goal = schedule.desired_zmp(times)
+    xi_tail = float(s.tail_weights @ schedule.desired_zmp(times[-1] + s.tail_offsets))
+    c_xi, c_zeta = np.array([1.0, 1.0 / omega, 0.0]), np.array([1.0, -1.0 / omega, 0.0])
+    discount = math.exp(-omega * (times[-1] - t))
+    prog = MathematicalProgram()
+    U = prog.NewContinuousVariables(n, "U")
+    Z_rows, Z_off = B_bar[:, 2, :], A_bar[:, 2, :] @ x0
+    zeta_row, zeta_off = c_zeta @ B_bar[-1], float(c_zeta @ A_bar[-1] @ x0)
+    prog.AddQuadraticCost(
+        2.0 * (cfg.w1 * np.eye(n) + cfg.w2 * Z_rows.T @ Z_rows)
+        + 2.0 * cfg.w_goal * np.outer(zeta_row, zeta_row),
+        2.0 * cfg.w2 * Z_rows.T @ (Z_off - goal)
+        + 2.0 * cfg.w_goal * (zeta_off - goal[-1]) * zeta_row,
+        U,
+        is_convex=True,
+    )
+    prog.AddLinearConstraint(Z_rows, lo - Z_off, hi - Z_off, U)
+    xi_row, xi_off = c_xi @ B_bar[-1], float(c_xi @ A_bar[-1] @ x0)
+    prog.AddLinearEqualityConstraint(discount * xi_row[None, :], [discount * (xi_tail - xi_off)], U)
+    result = ClarabelSolver().Solve(prog)
+    return result.GetSolution(U) if result.is_success() else None
+
+
+def lipm_alone_aligned(ticks: np.ndarray, case, qp) -> float:
+    """As lipm_alone every tick, with `aligned_plan`'s grid-aligned problem."""
+    from drake_biped.planning.lipm import lipm_state_at
+
+    h, lead, omega = qp.control_period, qp.zmp_lead, qp.mpc_config.omega
+    k = int(np.searchsorted(ticks[:, 0], case.t_push + case.duration))
+    t, x_c, v_c, x_z0 = ticks[k, :4]
+    while t < zpl.END:
+        U = aligned_plan(qp, t, np.array([x_c, v_c, x_z0]))
+        if U is None:
+            return float(t)
         x_c, v_c, _ = lipm_state_at(np.array([x_c, v_c, x_z0 + lead * U[0]]), 0.0, h, omega)
         x_z0 += h * U[0]
         t = round(t + h, 9)
@@ -382,7 +451,8 @@ def report(r: dict) -> None:
     )
     print(
         f"  the MPC on the LIPM alone from the robot's state at the push's end, infeasible from "
-        f"(re-planned {alone})"
+        f"(re-planned {alone}); re-planned every tick on the sample grid (aligned_plan): "
+        + ("never" if math.isnan(r["lipm_alone_aligned"]) else f"{r['lipm_alone_aligned']:.3f} s")
     )
     k0 = kept[0]
     xi0 = k0.x0[0] + k0.x0[1] / r["omega"]
