@@ -356,9 +356,12 @@ def aligned_plan(qp, t: float, x0: np.ndarray) -> np.ndarray | None:
 
 
 def lipm_alone_aligned(ticks: np.ndarray, case, qp) -> float:
-    """As lipm_alone every tick, with `aligned_plan`'s grid-aligned problem."""
+    """As lipm_alone every tick, with `aligned_plan`'s grid-aligned problem (checked against
+    LipmMpc's own plan at the grid points, where the two problems are the same)."""
     from drake_biped.planning.lipm import lipm_state_at
+    from drake_biped.planning.lipm_mpc import LipmMpc
 
+    mpc = LipmMpc(qp.mpc_config, qp.schedule)
     h, lead, omega = qp.control_period, qp.zmp_lead, qp.mpc_config.omega
     k = int(np.searchsorted(ticks[:, 0], case.t_push + case.duration))
     t, x_c, v_c, x_z0 = ticks[k, :4]
@@ -366,6 +369,10 @@ def lipm_alone_aligned(ticks: np.ndarray, case, qp) -> float:
         U = aligned_plan(qp, t, np.array([x_c, v_c, x_z0]))
         if U is None:
             return float(t)
+        if abs(t / qp.mpc_config.dt - round(t / qp.mpc_config.dt)) < 1e-6:  # on the grid
+            own = mpc.plan(t, np.array([x_c, v_c, x_z0])).U
+            if np.max(np.abs(U - own)) > 1e-6:
+                raise RuntimeError(f"aligned_plan differs from LipmMpc's plan at t = {t} s")
         x_c, v_c, _ = lipm_state_at(np.array([x_c, v_c, x_z0 + lead * U[0]]), 0.0, h, omega)
         x_z0 += h * U[0]
         t = round(t + h, 9)
