@@ -103,7 +103,9 @@ class FootWrenchSensor(LeafSystem):
         feet, world = self._foot_index, self._world_index
         soles = [None] * len(LEGS)  # (x, z) of a sole point in world: on its foot's first contact
         kinematics = False  # the sensor's plant context set to robot_state
-        for body, fx, fz, x, z, my in self._forces(self._contacts.Eval(context)):
+        # (through EvalAbstract: half a microsecond less than Eval)
+        results = self._contacts.EvalAbstract(context).get_value()
+        for body, fx, fz, x, z, my in self._forces(results):
             k = feet.get(body)
             if k is None:
                 others += body != world
