@@ -31,7 +31,9 @@ evaluation 170-250 us and the assembly 105-150 us over their medians). Python's 
 3 gen-0 collections a second (60-115 us), 2 gen-1 in 10 s (0.23-1.26 ms; 0.10-0.17 ms frozen),
 no gen-2; inside a tick at or above the p99: 3 of the 1920. Mode switches, re-plans, DAQP
 iterations, fallbacks: 11, 13, 0 and 0 of them. Frozen, with a larger gen-0 threshold or off,
-the collector moved no ratio beyond the runs' spread.
+the collector moved no ratio beyond the runs' spread. Run at nice 0 (the other jobs at nice 10,
+load 3.2; 10 s ZMP walk, the compiled core of 7a5c685): 2.5 % of the ticks lost their core and
+made 90 of the 100 slowest; p99 2.95x, 2.28x for the ticks that kept their core.
 """
 
 from __future__ import annotations
