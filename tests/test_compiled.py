@@ -3,6 +3,9 @@ replaced computed: DAQP's C call gives daqp.solve's solutions on the recorded QP
 np.linalg.solve's (least squares when singular). (The QP data of whole ticks against the
 numpy code's: tests/test_tick_reference.py; the scaling: tests/test_qp_backends.py.)"""
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import daqp
@@ -14,6 +17,7 @@ from drake_biped.control import compiled
 from drake_biped.control.clf_qp import _KktWorkspace
 from drake_biped.control.qp import ParametricQp
 
+REPO = Path(__file__).resolve().parents[1]
 SNAPSHOTS = load_qps(Path(__file__).parent / "data" / "qp_snapshots.npz")
 
 
@@ -89,3 +93,68 @@ def test_the_lu_fallback_solves_as_np_linalg_solve():
     assert compiled.lu_solve(a, b)
     np.testing.assert_allclose(b, np.linalg.solve(kkt, rhs), rtol=1e-11, atol=1e-11)
     assert not compiled.lu_solve(np.zeros((3, 3)), np.ones((3, 1)))
+
+
+def test_a_kkt_solution_that_overflows_goes_to_least_squares():
+    """A pivot that is tiny but not zero: dgesv reports success and the solution is inf."""
+    order = compiled.KKT_ORDER
+    a, b = np.full((1, 1), 1e-300, order=order), np.full((1, 1), 1e300, order=order)
+    assert not compiled._solve(a, b, np.array([1, 1, 0]), np.zeros(1, dtype=np.int64))
+
+
+def _python(code: str, **env) -> subprocess.CompletedProcess:
+    """`code` in a fresh interpreter (this checkout's package, the kernels' cache in a temporary
+    folder unless env says otherwise)."""
+    return subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=REPO,
+        env={**os.environ, "PYTHONPATH": str(REPO), **env},
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+_KKT_CHECK = """
+import numpy as np
+from drake_biped.control import compiled
+print(compiled.HAVE_LAPACK, compiled.KKT_ORDER)
+rng, order, (nv, nu, nc) = np.random.default_rng(5), compiled.KKT_ORDER, (7, 4, 6)
+M = rng.standard_normal((nv, nv))
+M, J = M @ M.T + nv * np.eye(nv), rng.standard_normal((nc, nv))
+bias, Jdv, v = rng.standard_normal(nv), rng.standard_normal(nc), rng.standard_normal(nv)
+B = np.vstack([np.zeros((3, nu)), np.eye(nu)])
+kkt, rhs, lu, sol = (np.zeros((nv + nc, k), order=order) for k in (nv + nc, nu + 1) * 2)
+ints, ipiv = np.zeros(3, dtype=np.int64), np.zeros(nv + nc, dtype=np.int64)
+assert compiled.contact_dynamics(M, bias, J, Jdv, v, 20.0, B, kkt, rhs, lu, sol, ints, ipiv)
+want = np.linalg.solve(np.block([[M, -J.T], [J, np.zeros((nc, nc))]]), rhs)
+np.testing.assert_allclose(sol, want, rtol=1e-11, atol=1e-11)
+a, b = np.full((1, 1), 1e-300, order=order), np.full((1, 1), 1e300, order=order)
+assert not compiled._solve(a, b, np.array([1, 1, 0]), np.zeros(1, dtype=np.int64))
+print("ok")
+"""
+
+
+@pytest.mark.slow  # a fresh interpreter compiles the kernels (10-20 s on the shared machine)
+def test_without_numpy_s_openblas_the_kkt_solve_is_the_compiled_lu(tmp_path):
+    """A numpy that ships no OpenBLAS in numpy.libs (none found by the glob): the LU fallback,
+    C-ordered arrays, the same solutions and the same refusal of an overflowing one."""
+    hide = "import glob; glob.glob = lambda *args, **kwargs: []\n"
+    out = _python(hide + _KKT_CHECK, NUMBA_CACHE_DIR=str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", "C", "ok"]
+
+
+@pytest.mark.slow  # a fresh interpreter compiles the kernels
+def test_without_a_writable_cache_directory_the_kernels_compile_uncached(tmp_path):
+    """numba finds no cache directory (a read-only install and home; here: its locators
+    limited to the zip-file one, which does not apply): a warning, not an ImportError."""
+    out = _python(
+        _KKT_CHECK,
+        NUMBA_CACHE_LOCATOR_CLASSES="numba.core.caching.ZipCacheLocator",
+        NUMBA_CACHE_DIR=str(tmp_path),
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["True", "F", "ok"]
+    assert "compiling without a cache" in out.stderr
+    assert not any(tmp_path.iterdir())

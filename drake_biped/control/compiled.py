@@ -14,13 +14,17 @@ External C functions are bound by symbol (numba's cache keeps a symbol, not a ct
 the libraries are loaded into the process before any kernel is compiled or loaded from its
 cache. The cache sits in drake_biped/control/__pycache__ (numba's in-tree cache; numba falls
 back to a per-user cache directory where the package's folder is read-only), or in
-$NUMBA_CACHE_DIR. A fresh clone compiles once, a few seconds; later processes load it.
+$NUMBA_CACHE_DIR. A fresh clone compiles once, a few seconds; later processes load it (processes
+compiling at once, as a sweep's Ray workers on a fresh clone, each compile; numba writes its
+cache files whole, by rename). With no writable cache directory at all the kernels compile in
+each process, with a warning, instead of failing at import.
 """
 
 from __future__ import annotations
 
 import glob
 import importlib.metadata
+import warnings
 from pathlib import Path
 
 import daqp
@@ -28,8 +32,21 @@ import llvmlite.binding
 import numba
 import numpy as np
 
-_NJIT = numba.njit(cache=True, nogil=True)
 _ptr = numba.types.voidptr
+
+
+def _NJIT(func):
+    """numba.njit, cached on disk where numba finds a writable cache directory."""
+    try:
+        return numba.njit(cache=True, nogil=True)(func)
+    except RuntimeError as error:  # numba: "cannot cache function ...: no locator available"
+        if "no locator available" not in str(error):
+            raise
+        warnings.warn(
+            f"{error}: compiling without a cache in every process (set NUMBA_CACHE_DIR)",
+            stacklevel=2,
+        )
+        return numba.njit(nogil=True)(func)
 
 
 def _load(path: str) -> None:
@@ -95,26 +112,30 @@ def lu_solve(a, b):
     return True
 
 
+@_NJIT
+def _all_finite(b):
+    for j in range(b.shape[1]):
+        for i in range(b.shape[0]):
+            if not np.isfinite(b[i, j]):
+                return False
+    return True
+
+
 if HAVE_LAPACK:
 
     @_NJIT
     def _solve(a, b, ints, ipiv):
-        """dgesv on Fortran-ordered a (n, n), b (n, m); ints = [n, m, info]."""
+        """dgesv on Fortran-ordered a (n, n), b (n, m); ints = [n, m, info]. False if U is
+        singular (info > 0) or the solution overflows."""
         n, m, info = ints[0:].ctypes, ints[1:].ctypes, ints[2:].ctypes
         _DGESV(n, m, a.ctypes, n, ipiv.ctypes, b.ctypes, n, info)
-        if ints[2] != 0:
-            return False
-        for j in range(b.shape[1]):
-            for i in range(b.shape[0]):
-                if not np.isfinite(b[i, j]):
-                    return False
-        return True
+        return ints[2] == 0 and _all_finite(b)
 
-else:  # pragma: no cover - a numpy without its OpenBLAS in numpy.libs
+else:  # a numpy without its OpenBLAS in numpy.libs (tests/test_compiled.py runs it)
 
     @_NJIT
     def _solve(a, b, ints, ipiv):
-        return lu_solve(a, b)
+        return lu_solve(a, b) and _all_finite(b)
 
 
 KKT_ORDER = "F" if HAVE_LAPACK else "C"  # the KKT arrays' memory order (LAPACK's)
