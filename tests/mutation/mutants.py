@@ -1009,7 +1009,8 @@ COMPILED_MUTANTS = [
             (
                 "        if ints[2] != 0:\n            return False\n",
                 "",
-            )
+            ),
+            ("return ints[2] == 0 and _all_finite(b)", "return _all_finite(b)"),
         ],
         "dgesv's info > 0 (an exactly singular U) ignored",
     ),
@@ -1020,7 +1021,11 @@ COMPILED_MUTANTS = [
             (
                 "                if not np.isfinite(b[i, j]):\n                    return False",
                 "                if np.isnan(b[i, j]):\n                    return False",
-            )
+            ),
+            (
+                "            if not np.isfinite(b[i, j]):\n                return False",
+                "            if np.isnan(b[i, j]):\n                return False",
+            ),
         ],
         "an infinite KKT solution accepted (only NaN sends it to least squares)",
     ),
