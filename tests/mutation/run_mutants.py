@@ -29,6 +29,7 @@ FIRST = {
     # the compiled core and its glue: the QP data of recorded ticks, DAQP's call and scaling
     "compiled.py": [
         "tests/test_compiled.py",
+        "tests/test_compiled_mutants.py",
         "tests/test_tick_reference.py",
         "tests/test_qp_backends.py",
         "tests/test_lean_tick_mutants.py",
@@ -55,7 +56,7 @@ FIRST = {
     "figures.py": ["tests/test_figures.py"],
 }
 FIRST["scenario.py"] = FIRST["scenario.py"] + ["tests/test_fuzz_scenarios.py"]
-FIRST["clf_qp.py"] = FIRST["clf_qp.py"] + FIRST["compiled.py"][:2]
+FIRST["clf_qp.py"] = FIRST["clf_qp.py"] + FIRST["compiled.py"][:3]
 SETS = {
     "issue": MUTANTS,
     "new": NEW_MUTANTS,
