@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from drake_biped.analysis.records import collect_log
 from drake_biped.bench.controllers import DIAGRAMS
 from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.diagram import build_diagram
@@ -34,6 +35,20 @@ def test_by_default_every_signal_is_logged_each_tick(human_walk):
     assert {"state", "actuation", "diagnostics", "foot_wrench", "other_contacts"} <= set(loggers)
     assert set(SWEEP_SIGNALS) <= set(loggers)
     assert "com" not in loggers  # from the state log (tests/test_loop_identity.py: the same bits)
+
+
+def test_the_record_s_com_is_the_sensor_s_output_at_each_logged_state(human_walk):
+    built = build_diagram(dataclasses.replace(human_walk, duration=0.05))
+    simulator = Simulator(built.diagram)
+    context = simulator.get_mutable_context()
+    built.set_initial_state(context)
+    simulator.AdvanceTo(0.05)
+    log = collect_log(built.loggers, context, built.plant, human_walk.model, ())
+    sensor = built.diagram.GetSubsystemByName("com_sensor")
+    now = sensor.GetOutputPort("com").Eval(sensor.GetMyContextFromRoot(context))
+    assert log.t[-1] == context.get_time() and log.extra["com"].shape == (len(log.t), 4)
+    np.testing.assert_array_equal(log.extra["com"][-1], now)  # the last sample: this state
+    assert np.any(log.extra["com"][:, 2] != 0.0)  # velocities, not zeros
 
 
 def test_the_com_comes_from_the_state_log_so_it_needs_the_state(human_walk):
