@@ -90,3 +90,18 @@ def _solve(qp, keep=False):
     p.update(qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None)
     result = p.solve()
     return (p, result) if keep else result
+
+
+def test_a_nan_in_the_qp_data_is_not_reported_solved_and_falls_back():
+    """DAQP reports exit flag 1 on a QP whose f holds a NaN, with a NaN in x: not ok, and
+    the fallback is tried (and counted)."""
+    H, f, A = np.eye(2), np.array([np.nan, 0.0]), np.array([[1.0, 1.0]])
+    for fallback in (None, "clarabel"):
+        p = ParametricQp(2, 1, 0, "daqp", fallback=fallback)
+        p.update(H, f, A, np.array([-1.0]), np.array([1.0]))
+        result = p.solve()
+        assert not result.ok
+        if fallback is None:
+            assert not result.fallback and np.all(np.isnan(result.x))
+        else:
+            assert result.fallback and p.num_fallbacks == 1
