@@ -206,12 +206,16 @@ def systems_from(module_prefix: str):
     (e.g. another version's copies: tests/loop_before/); yields CALLBACKS for those modules
     (loop_breakdown's `callbacks`)."""
     import importlib
+    import inspect
 
     files = ("com_sensor", "foot_wrench_sensor", "lipm_mpc_planner", "push_injector")
     classes = {
         name: getattr(importlib.import_module(f"{module_prefix}.{file}"), name)
         for name, file in zip(SYSTEMS, files, strict=True)
     }
+    com = classes["CenterOfMassSensor"]
+    if "plant_context" not in inspect.signature(com).parameters:  # an older one: a plant alone
+        classes["CenterOfMassSensor"] = lambda plant, plant_context=None: com(plant)
     saved = []
     for module in map(importlib.import_module, _BUILDERS):
         for name, cls in classes.items():
