@@ -157,8 +157,12 @@ def build_diagram(
         measured_port = sensor_faults.GetOutputPort("measured_state")
     builder.Connect(measured_port, controller.GetInputPort("robot_state"))
     builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port())
-    com_sensor = builder.AddNamedSystem("com_sensor", CenterOfMassSensor(plant))
-    builder.Connect(state_port, com_sensor.GetInputPort("robot_state"))
+    # The planner's COM: the controller's model at the state it reads (a robot has no other).
+    robot = controller.robot
+    com_sensor = builder.AddNamedSystem(
+        "com_sensor", CenterOfMassSensor(robot.plant, robot.context)
+    )
+    builder.Connect(measured_port, com_sensor.GetInputPort("robot_state"))
     systems, task_sources = entry.wire(
         scenario.task, Wiring(builder, controller, com_sensor, task_context)
     )

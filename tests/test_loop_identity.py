@@ -64,6 +64,13 @@ def test_a_short_walk_logs_the_same_bits_as_with_the_systems_before(walk_name, m
             ):
                 if hasattr(module, name):
                     before.setattr(module, name, getattr(frozen, name))
+        # The frozen COM sensor takes a plant alone; the diagram's is the controller's, whose
+        # context holds its default parameters when there is no model error.
+        before.setattr(
+            drake_biped.diagram,
+            "CenterOfMassSensor",
+            lambda plant, plant_context=None: com_sensor.CenterOfMassSensor(plant),
+        )
         before.setattr(drake_biped.diagram, "FROM_STATE_LOG", ())  # the COM logged in the loop
         built = build_diagram(scenario)
         assert "com" in built.loggers

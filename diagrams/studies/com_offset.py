@@ -1,22 +1,27 @@
-"""Why a 1 mm forward offset of the controller's link COMs fells the separate planner's ZMP walk
-and not the unified QP's (issue F; README, the faults table's com_offset_1mm).
+"""Why a 1 mm forward offset of the controller's link COMs felled the separate planner's ZMP walk
+when it re-planned from the plant's COM, and not the unified QP's (issue F; README, the faults
+table's com_offset_1mm).
 
     nice -n 10 .venv/bin/python diagrams/studies/com_offset.py [--offsets 0 0.25 0.5 1 2]
         [--output results/studies/com_offset] [--table-only]
 
 The reading to test: both ZMP controllers track the COM of their own (wrong) model, and the
-unified QP also plans from it, while the separate planner re-plans every 0.1 s from the plant's
-COM (its COM sensor reads the true state). If the plan starts where the plant's COM is and the QP
-then brings the model's COM, which sits ahead of the plant's by the offset's effect e, onto the
-plan, the plant's COM ends e behind the plan; the next re-plan starts there: the plan loses e
-every re-plan, a drift of e / (0.1 s) backwards that no feedback corrects.
+unified QP also plans from it, while the separate planner re-planned every 0.1 s from the
+plant's COM (its COM sensor read the true state with the plant's model; since issue H it reads
+the measured state with the controller's model, as a robot's would). If the plan starts where
+the plant's COM is and the QP then brings the model's COM, which sits ahead of the plant's by
+the offset's effect e, onto the plan, the plant's COM ends e behind the plan; the next re-plan
+starts there: the plan loses e every re-plan, a drift of e / (0.1 s) backwards that no
+feedback corrects.
 
 Per offset (the `faults:` block's com_offset_x, faults.py's 4-step walks: 20 s) three runs:
 
-    separate      the shipped separate planner (its COM sensor on the plant)
-    separate_fed  the same with the planner fed the model's COM (a study-only switch: the COM
-                  sensor's own plant context given the controller's model error)
-    unified       the unified QP (plans and tracks the model's COM)
+    separate       the shipped separate planner (re-plans from the model's COM: its COM
+                   sensor on the controller's model)
+    separate_true  the same with the planner fed the plant's true COM (a study-only switch: the
+                   COM sensor on the model without its error; the state it reads is the true
+                   one, as these runs have no sensor fault): the planner before issue H
+    unified        the unified QP (plans and tracks the model's COM)
 
 and per run: survived / fall, steps, distance, e (the model's COM x less the plant's, median over
 the run), the QP's tracking error of COM x (the model's COM less the plan's, median), the plant's
@@ -33,7 +38,6 @@ import dataclasses
 import json
 import math
 import sys
-import types
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +49,7 @@ from faults import shortened  # noqa: E402  (the 4-step walks of the fault table
 OUTPUT = ROOT / "results" / "studies" / "com_offset"
 BASES = {
     "separate": ROOT / "diagrams" / "zmp_walking.yaml",
-    "separate_fed": ROOT / "diagrams" / "zmp_walking.yaml",
+    "separate_true": ROOT / "diagrams" / "zmp_walking.yaml",
     "unified": ROOT / "diagrams" / "unified_qp.yaml",
 }
 STEPS = 4
@@ -66,21 +70,14 @@ def scenario_for(run: str, offset_mm: float):
 
 
 @contextlib.contextmanager
-def planner_fed_model_com(faults):
-    """The diagram's COM sensor computes the COM with the controller's model error (its own
-    plant context's inertias changed as fault_injection.apply_model_error changes the
-    controller's): the separate planner re-plans from the model's COM. Study only."""
+def planner_fed_true_com():
+    """The diagram's COM sensor built with its plant's default parameters (the model file's: the
+    simulation plant's, to the bit; tests/test_planner_com.py) instead of the controller's
+    model error: the separate planner re-plans from the plant's true COM. Study only."""
     import drake_biped.diagram as diagram
-    from drake_biped.fault_injection import apply_model_error
 
     original = diagram.CenterOfMassSensor
-
-    def make(plant):
-        sensor = original(plant)
-        apply_model_error(types.SimpleNamespace(plant=plant, context=sensor._plant_context), faults)
-        return sensor
-
-    diagram.CenterOfMassSensor = make
+    diagram.CenterOfMassSensor = lambda plant, plant_context=None: original(plant)
     try:
         yield
     finally:
@@ -91,7 +88,7 @@ def simulate_run(run: str, offset_mm: float):
     from drake_biped.run import simulate
 
     scenario = scenario_for(run, offset_mm)
-    switch = planner_fed_model_com(scenario.faults) if run == "separate_fed" else None
+    switch = planner_fed_true_com() if run == "separate_true" else None
     with switch or contextlib.nullcontext():
         simulation = simulate(scenario, progress=False)
     return scenario, simulation
@@ -193,10 +190,10 @@ def main(argv=None) -> int:
     if not args.table_only:
         for run in args.runs:
             for offset in offsets:
-                if (run, offset) in saved or (run == "separate_fed" and not offset):
+                if (run, offset) in saved or (run == "separate_true" and not offset):
                     continue  # (without an offset the switch changes nothing: separate's row)
                 print(f"running {run} {offset:g} mm ...", file=sys.stderr, flush=True)
-                nominal_run = "separate" if run == "separate_fed" else run
+                nominal_run = "separate" if run == "separate_true" else run
                 nominal = saved.get((nominal_run, 0.0), {}) if offset else {}
                 saved[run, offset] = row_of(run, offset, nominal)
                 with rows_file.open("a") as f:

@@ -1,4 +1,4 @@
-"""The robot's center of mass from the plant's state."""
+"""The robot's center of mass from a state, with a model of the robot."""
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -20,8 +20,9 @@ def com_state(plant: MultibodyPlant, plant_context, state: np.ndarray) -> list[f
 
 
 def com_states(plant: MultibodyPlant, states: np.ndarray) -> np.ndarray:
-    """(T, 4): com_state of each row of `states` (T, nq + nv), e.g. a run's state log: the
-    sensor's `com` output at those states, to the bit (the same calls on the same values)."""
+    """(T, 4): com_state of each row of `states` (T, nq + nv) with `plant`'s default
+    parameters, e.g. the true COM of a run's state log: with no fault, the sensor's `com` output
+    at those states, to the bit (the same calls on the same values)."""
     context = plant.CreateDefaultContext()
     com = np.empty((len(states), 4))
     for k, state in enumerate(states):
@@ -41,20 +42,28 @@ class CenterOfMassSensor(LeafSystem):
         - com_x_state
         - com
 
-    - robot_state: the plant's state (q, v).
+    The diagram builds it as a robot would: on the controller's model, fed the state the
+    controller reads, so the separate planner re-plans from the COM its QP tracks (with a model
+    error the plant's true COM is another; the record's `com` is that one, from the state log).
+
+    - robot_state: a state (q, v) of `plant` (the diagram's: the measured state).
     - com_x_state: [x [m], xdot [m/s]], the partial state the LIPM-MPC is fed (chapter: only the
       COM position and velocity of the full model, never its ZMP).
-    - com: [x, z [m], xdot, zdot [m/s]] (not logged in the loop: records.collect_log computes
-      it from the state log, com_states).
+    - com: [x, z [m], xdot, zdot [m/s]].
 
     Args:
-        plant: a plant of the robot (the sensor keeps its own context of it).
+        plant: a plant of the robot.
+        plant_context: a context of `plant` whose parameters to use (the controller's, with a
+            model error); copied. None: the plant's defaults.
     """
 
-    def __init__(self, plant: MultibodyPlant):
+    def __init__(self, plant: MultibodyPlant, plant_context=None):
         super().__init__()
         self._plant = plant
-        self._plant_context = plant.CreateDefaultContext()
+        if plant_context is None:
+            self._plant_context = plant.CreateDefaultContext()
+        else:
+            self._plant_context = plant_context.Clone()
         self._state = self.DeclareVectorInputPort(
             "robot_state", plant.num_positions() + plant.num_velocities()
         )
