@@ -19,6 +19,7 @@ one), makes the QP push on nothing or fight the ground. The rules:
 """
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -48,7 +49,7 @@ class ContactSwitchConfig:
             raise ValueError("ContactSwitchConfig.late_timeout and late_press_depth must be >= 0")
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(slots=True)  # not frozen: a frozen dataclass's __init__ costs per tick
 class ContactDecision:
     stance: tuple[str, ...]  # the soles the QP holds still
     swing: str | None  # the foot whose sole is tracked, if any
@@ -63,7 +64,8 @@ def on_ground(foot_wrench: np.ndarray | None, config: ContactSwitchConfig):
     measurement (`foot_wrench`: [Fx, Fz, My] of each leg in LEGS order, FootWrenchSensor's)."""
     if foot_wrench is None:
         return None
-    return {leg: foot_wrench[3 * k + 1] > config.contact_force for k, leg in enumerate(LEGS)}
+    fz, threshold = foot_wrench[1::3].tolist(), config.contact_force  # Python floats: cheaper
+    return {leg: fz[k] > threshold for k, leg in enumerate(LEGS)}
 
 
 def _ramp(fraction: float, low: float, high: float) -> float:
@@ -93,7 +95,7 @@ def decide(
         min_normal_force: the QP's minimum normal force [N] (the cap's lower end).
     """
     phase = schedule.phase(t)
-    fz_max = {foot: np.inf for foot in BOTH}
+    fz_max = dict.fromkeys(BOTH, math.inf)
     if phase.kind == "single":
         f = phase.swing
         progress = (t - phase.t_start) / phase.duration

@@ -53,7 +53,7 @@ class OutputStack:
         return len(self.names) - self.num_rd1
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(slots=True)  # not frozen: a frozen dataclass's __init__ costs per tick
 class Phase:
     """A state-based phase variable tau(q) at one state: its value, Jacobian row and bias
     (tau_dot = J v, tau_ddot = J v_dot + Jdot_v), e.g. the normalized hip position of eq. 50."""
@@ -83,13 +83,15 @@ class OutputBuilder:
 
     Rows are kept in the order they are added, in arrays the stack then views (no copies when
     the relative-degree-one outputs come first, as every task adds them; else `build` moves
-    them first)."""
+    them first). A task keeps one builder and `reset`s it every tick (its arrays are reused: a
+    stack is valid until the next reset)."""
 
-    def __init__(self, model: RobotModel, snapshot: RobotSnapshot):
+    def __init__(self, model: RobotModel, snapshot: RobotSnapshot | None = None):
         self._model, self._snap = model, snapshot
         nv = model.nv
         self._names: list[str] = []
         self._rd1: list[int] = []  # the rows of relative degree one
+        self._torso_J = model.torso_pitch_jacobian()
         self._y = np.empty(MAX_OUTPUTS)
         self._y_d = np.empty(MAX_OUTPUTS)
         # eta = [e (every row); e2_dot (the relative-degree-two rows)], filled by `build`
@@ -98,6 +100,11 @@ class OutputBuilder:
         self._rate = np.empty(MAX_OUTPUTS)
         self._J = np.empty((MAX_OUTPUTS, nv))
         self._bias = np.empty(MAX_OUTPUTS)
+
+    def reset(self, snapshot: RobotSnapshot) -> OutputBuilder:
+        """Starts a new stack of `snapshot` in the same arrays (the last stack's are reused)."""
+        self._snap, self._names, self._rd1 = snapshot, [], []
+        return self
 
     def _rows(self, names, relative_degree_one: bool = False) -> slice:
         """The rows of the next outputs `names`."""
@@ -110,12 +117,12 @@ class OutputBuilder:
     def add(self, name, y, J, Jdot_v, target) -> OutputBuilder:
         """A relative-degree-two output y(q) (y_dot = J v) with a target in time
         (y_d, y_d_dot, y_d_ddot)."""
-        i = self._rows((name,)).start
-        self._y[i], self._y_d[i] = y, target[0]
-        self._eta[i] = y - target[0]
-        self._rate[i] = target[1]
+        i = len(self._names)
+        self._names.append(name)
+        y_d, rate, accel = target
+        self._y[i], self._y_d[i], self._eta[i] = y, y_d, y - y_d
+        self._rate[i], self._bias[i] = rate, Jdot_v - accel
         self._J[i] = J
-        self._bias[i] = Jdot_v - target[2]
         return self
 
     def add_phase(self, name, y, J, Jdot_v, phase: Phase, target) -> OutputBuilder:
@@ -161,9 +168,8 @@ class OutputBuilder:
         return self.add("com_z", s.com[1], s.J_com[1], s.com_Jdot_v[1], target)
 
     def torso_pitch(self, target) -> OutputBuilder:
-        J = self._model.torso_pitch_jacobian()
         # The base's planar angle is a coordinate: its Jacobian is constant, Jdot_v = 0.
-        return self.add("torso_pitch", self._snap.torso_pitch, J, 0.0, target)
+        return self.add("torso_pitch", self._snap.torso_pitch, self._torso_J, 0.0, target)
 
     def sole(self, leg: str, p, v, a) -> OutputBuilder:
         """The sole frame's x, z and pitch of `leg` with targets p, v, a (each [x, z, pitch]);

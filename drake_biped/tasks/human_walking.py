@@ -150,6 +150,7 @@ class HumanWalkingTask(Task):
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
+        self.builder = OutputBuilder(robot)  # reset every tick
         nx = robot.indices.nq + robot.indices.nv
         self.outputs = (
             ("phase", 1),
@@ -167,7 +168,14 @@ class HumanWalkingTask(Task):
         geometry = read_geometry(self.gait.model)
         self.human = HumanOutputs(geometry, robot.indices)
         self._cwf = CwfWithDerivatives(self.params.alpha)
-        self._tau_rows = {leg: self.human.hip_row(leg) / self.params.v_hip for leg in LEGS}
+        # Per stance, once: c_p, C2 and tau's row c_p / v_hip (constant; the tick reads them)
+        h, v_hip = self.human, self.params.v_hip
+        self._stance_rows = {
+            leg: (h.hip_row(leg), h.actual_rows(leg), h.hip_row(leg) / v_hip) for leg in LEGS
+        }
+        # Past the step time the targets hold their guard values: (y_d(T), 0, 0), once.
+        zero = np.zeros(len(OUTPUT_NAMES))
+        self._guard_targets = (self._cwf(self.gait.step_time)[0], zero, zero)
         sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
         limits = robot.torque_limits(config.torque_limit)
@@ -175,17 +183,19 @@ class HumanWalkingTask(Task):
         # The ideal states over the step, once (interpolated each tick: surface_state per tick
         # cost more than the QP's solve), stance sole at x = 0.
         self._ideal_tau = np.linspace(0.0, self.gait.step_time, IDEAL_SAMPLES)
+        self._tau_end = float(self._ideal_tau[-1])
         self._ideal = {}
         for leg in LEGS:
             q, v, _ = self.human.surface_states(
                 self._ideal_tau, self.params.v_hip, leg, self.params
             )
             self._ideal[leg] = np.hstack([q, v])
-        # R(tau) and dR/dtau of the ideal states (eq. 46 at each; translation-invariant)
+        # R(tau) and dR/dtau of the ideal states (eq. 46 at each; translation-invariant), as
+        # Python floats (the tick interpolates two entries of each)
         self._R = {}
         for leg, table in self._ideal.items():
             R = np.array([self.momentum.evaluate(robot.evaluate(x)).k for x in table])
-            self._R[leg] = (R, np.gradient(R, self._ideal_tau))
+            self._R[leg] = (R.tolist(), np.gradient(R, self._ideal_tau).tolist())
         return self.qp.layout.size
 
     def stance(self, tick: Tick) -> str:
@@ -207,8 +217,7 @@ class HumanWalkingTask(Task):
         return float(wrench[3 * LEGS.index(other_leg(stance)) + 1])
 
     def phase(self, snap, stance: str) -> Phase:
-        c_p = self.human.hip_row(stance)
-        J = self._tau_rows[stance]  # c_p / v_hip, constant
+        c_p, _, J = self._stance_rows[stance]  # J = c_p / v_hip, constant
         return Phase(tau=self.params.tau(float(c_p @ snap.q)), J=J, Jdot_v=0)
 
     def plan(self, tick: Tick) -> Plan:
@@ -238,14 +247,12 @@ class HumanWalkingTask(Task):
     def stack(self, snap, stance: str, phase: Phase):
         """The outputs of eq. (50) in error coordinates; past the step time the targets hold
         their guard values."""
-        T = self.gait.step_time
-        if phase.tau > T:
-            zero = np.zeros(len(OUTPUT_NAMES))
-            targets = (self._cwf(T)[0], zero, zero)
+        if phase.tau > self.gait.step_time:
+            targets = self._guard_targets
         else:
             targets = self._cwf(phase.tau)  # rows y_d, dy_d/dtau, d2y_d/dtau2
-        c_p, C2 = self.human.hip_row(stance), self.human.actual_rows(stance)
-        builder = OutputBuilder(self.robot, snap)
+        c_p, C2, _ = self._stance_rows[stance]
+        builder = self.builder.reset(snap)
         builder.add_rate("hip_velocity", float(c_p @ snap.v), c_p, 0.0, (self.params.v_hip, 0.0))
         # The five outputs are linear in q: Jdot_v = 0.
         builder.add_phases(OUTPUT_NAMES, C2 @ snap.q, C2, 0.0, phase, targets)
@@ -256,7 +263,7 @@ class HumanWalkingTask(Task):
 
     def _table_point(self, tau: float) -> tuple[int, float]:
         """The ideal tables' interval i and weight w in [0, 1] at tau (clipped to the step)."""
-        s = min(max(tau, 0.0), self.gait.step_time) / self._ideal_tau[-1] * (IDEAL_SAMPLES - 1)
+        s = min(max(tau, 0.0), self.gait.step_time) / self._tau_end * (IDEAL_SAMPLES - 1)
         i = min(int(s), IDEAL_SAMPLES - 2)
         return i, s - i
 

@@ -1,6 +1,7 @@
 """Standing in double support: the COM held where it started, the torso upright."""
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -24,7 +25,7 @@ COM_MEMORY = (("com0_x", np.nan), ("com0_z", np.nan))  # the COM at the first ti
 def capture_com(task: Task, tick: Tick) -> tuple[float, float]:
     """The COM at the first tick, kept in the task's memory (COM_MEMORY), (x, z) [m]."""
     x0 = task.mem(tick, "com0_x")
-    if np.isnan(x0):
+    if math.isnan(x0):  # a Python float: math's test costs a tenth of numpy's
         x0, z0 = tick.snap.com
         task.set_mem(tick, "com0_x", x0)
         task.set_mem(tick, "com0_z", z0)
@@ -41,6 +42,7 @@ class StandTask(Task):
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
+        self.builder = OutputBuilder(robot)  # reset every tick
         self.qp = ClfQp(
             config, robot.B, {BOTH: 3}, torque_limits=robot.torque_limits(config.torque_limit)
         )
@@ -49,7 +51,7 @@ class StandTask(Task):
     def plan(self, tick: Tick) -> Plan:
         x0, z0 = capture_com(self, tick)
         outputs = (
-            OutputBuilder(self.robot, tick.snap)
+            self.builder.reset(tick.snap)
             .com_x((x0, 0.0, 0.0))
             .com_z((z0, 0.0, 0.0))
             .torso_pitch((0.0, 0.0, 0.0))

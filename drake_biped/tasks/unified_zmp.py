@@ -1,6 +1,7 @@
 """ZMP walking with the unified QP of eq. 37: the task plans the COM and controls in one QP."""
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -97,6 +98,7 @@ class UnifiedZmpTask(Task):
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
+        self.builder = OutputBuilder(robot)  # reset every tick
         self.contact = ScheduledContact(self.schedule, self.switching, robot, config)
         self.qp = UnifiedQp(
             config,
@@ -117,11 +119,11 @@ class UnifiedZmpTask(Task):
 
     def plan(self, tick: Tick) -> Plan:
         _, z0 = capture_com(self, tick)
-        if np.isnan(self.mem(tick, "lipm_zmp")):  # the LIPM starts at rest under the COM
+        if math.isnan(self.mem(tick, "lipm_zmp")):  # the LIPM starts at rest under the COM
             self.set_mem(tick, "lipm_zmp", tick.snap.com[0])
             self.set_mem(tick, "lipm_time", tick.t)
         decision = self.contact.decide(self, tick)
-        builder = OutputBuilder(self.robot, tick.snap).com_z((z0, 0.0, 0.0))
+        builder = self.builder.reset(tick.snap).com_z((z0, 0.0, 0.0))
         builder.torso_pitch((0.0, 0.0, 0.0))
         self.contact.add_swing(builder, tick.t, decision)
         problem = ClfProblem(decision.stance, builder.build(), decision.fz_max)

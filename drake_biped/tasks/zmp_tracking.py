@@ -145,6 +145,7 @@ class ZmpTrackingTask(Task):
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
+        self.builder = OutputBuilder(robot)  # reset every tick
         self.contact = ScheduledContact(self.schedule, self.switching, robot, config)
         modes = {BOTH: 3, **{(leg,): 6 for leg in LEGS}}
         limits = robot.torque_limits(config.torque_limit)
@@ -157,7 +158,7 @@ class ZmpTrackingTask(Task):
         decision = self.contact.decide(self, tick)
         com_x = tick.input("com_reference")
         builder = (
-            OutputBuilder(self.robot, tick.snap)
+            self.builder.reset(tick.snap)
             .com_x(com_x if com_x is not None else (x0, 0.0, 0.0))
             .com_z((z0, 0.0, 0.0))
             .torso_pitch((0.0, 0.0, 0.0))
