@@ -120,3 +120,15 @@ def test_the_tracking_blocks_put_each_output_where_tracked_says(names, actual):
     expected[[4 + i for i in actual]] = 10 * y
     expected[[8 + i for i in actual]] = 1.0
     np.testing.assert_array_equal(values, expected)
+
+
+def test_the_com_block_is_com_x_then_com_z_and_a_reset_builder_starts_over(robot):
+    snap = robot.evaluate(_moving_state(robot, 7))
+    x, z = (0.1, 0.2, 0.3), (0.7, -0.1, 0.4)
+    rows = OutputBuilder(robot, snap).com_x(x).com_z(z).torso_pitch((0.0, 0.0, 0.0)).build()
+    builder = OutputBuilder(robot)
+    builder.reset(robot.evaluate(_moving_state(robot, 8))).com(z, x).build()  # another stack
+    block = builder.reset(snap).com(x, z).torso_pitch((0.0, 0.0, 0.0)).build()
+    assert block.names == rows.names
+    for field in ("y", "y_d", "eta", "J", "bias"):
+        np.testing.assert_array_equal(getattr(block, field), getattr(rows, field), err_msg=field)

@@ -75,6 +75,7 @@ def phase_error(y, J, Jdot_v, v, phase: Phase, target) -> tuple[float, float, np
 
 MAX_OUTPUTS = 12  # room for the outputs and the soles' rows (desired_joints.py)
 _SOLE_SIGNS = np.array([1.0, 1.0, -1.0])  # x, z, pitch (about -y: its rate is -wy)
+_COM_NAMES = ("com_x", "com_z")
 _SOLE_NAMES = {leg: tuple(f"{leg}_sole_{axis}" for axis in ("x", "z", "pitch")) for leg in LEGS}
 
 
@@ -166,6 +167,20 @@ class OutputBuilder:
     def com_z(self, target) -> OutputBuilder:
         s = self._snap
         return self.add("com_z", s.com[1], s.J_com[1], s.com_Jdot_v[1], target)
+
+    def com(self, target_x, target_z) -> OutputBuilder:
+        """com_x(target_x) then com_z(target_z), as one block (fewer numpy calls per tick)."""
+        s = self._snap
+        rows = self._rows(_COM_NAMES)
+        (x_d, x_rate, x_accel), (z_d, z_rate, z_accel) = target_x, target_z
+        self._y[rows] = s.com
+        y_d = self._y_d[rows]
+        y_d[:] = x_d, z_d
+        np.subtract(s.com, y_d, out=self._eta[rows])
+        self._rate[rows] = x_rate, z_rate
+        self._J[rows] = s.J_com
+        np.subtract(s.com_Jdot_v, (x_accel, z_accel), out=self._bias[rows])
+        return self
 
     def torso_pitch(self, target) -> OutputBuilder:
         # The base's planar angle is a coordinate: its Jacobian is constant, Jdot_v = 0.

@@ -52,8 +52,7 @@ class StandTask(Task):
         x0, z0 = capture_com(self, tick)
         outputs = (
             self.builder.reset(tick.snap)
-            .com_x((x0, 0.0, 0.0))
-            .com_z((z0, 0.0, 0.0))
+            .com((x0, 0.0, 0.0), (z0, 0.0, 0.0))
             .torso_pitch((0.0, 0.0, 0.0))
             .build()
         )

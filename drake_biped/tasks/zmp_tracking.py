@@ -159,8 +159,7 @@ class ZmpTrackingTask(Task):
         com_x = tick.input("com_reference")
         builder = (
             self.builder.reset(tick.snap)
-            .com_x(com_x if com_x is not None else (x0, 0.0, 0.0))
-            .com_z((z0, 0.0, 0.0))
+            .com(com_x if com_x is not None else (x0, 0.0, 0.0), (z0, 0.0, 0.0))
             .torso_pitch((0.0, 0.0, 0.0))
         )
         self.contact.add_swing(builder, tick.t, decision)
