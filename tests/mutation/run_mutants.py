@@ -34,7 +34,12 @@ FIRST = {
         "tests/test_qp_backends.py",
         "tests/test_lean_tick_mutants.py",
     ],
-    "qp.py": ["tests/test_qp_backends.py", "tests/test_qp.py", "tests/test_compiled.py"],
+    "qp.py": [
+        "tests/test_qp_backends.py",
+        "tests/test_qp.py",
+        "tests/test_compiled.py",
+        "tests/test_compiled_mutants.py",
+    ],
     "lipm.py": ["tests/test_lipm.py"],
     "lipm_mpc_problem.py": ["tests/test_lipm_mpc.py"],
     "lipm_mpc.py": ["tests/test_lipm_mpc.py"],
