@@ -158,3 +158,20 @@ def test_without_a_writable_cache_directory_the_kernels_compile_uncached(tmp_pat
     assert out.stdout.split() == ["True", "F", "ok"]
     assert "compiling without a cache" in out.stderr
     assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.slow  # fresh interpreters compile the kernels (20-40 s on the shared machine)
+def test_processes_compiling_at_once_into_an_empty_cache_leave_a_cache_the_next_one_loads(tmp_path):
+    """A sweep's Ray workers on a fresh clone: two interpreters compile the same kernels into
+    one empty cache directory at once; both solve right, and a third loads every kernel it
+    calls from that cache (numba writes each cache file whole, by rename)."""
+    env = {**os.environ, "PYTHONPATH": str(REPO), "NUMBA_CACHE_DIR": str(tmp_path)}
+    env["NUMBA_DEBUG_CACHE"] = "1"
+    command = [sys.executable, "-c", _KKT_CHECK]
+    both = [subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE, text=True)]
+    both.append(subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE, text=True))
+    outs = [p.communicate(timeout=600)[0] for p in both]
+    assert [p.returncode for p in both] == [0, 0] and all("\nok\n" in o for o in outs)
+    third = _python(_KKT_CHECK, NUMBA_CACHE_DIR=str(tmp_path), NUMBA_DEBUG_CACHE="1")
+    assert third.returncode == 0 and "\nok\n" in third.stdout, third.stderr
+    assert "data loaded" in third.stdout and "data saved" not in third.stdout, third.stdout
