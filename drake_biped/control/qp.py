@@ -402,4 +402,5 @@ _DAQP_STATUS = {
     -4: "daqp iteration limit",
     -5: "daqp nonconvex",
     -6: "daqp overdetermined initial active set",
+    0: "daqp: non-finite solution",  # ours: DAQP said solved, x has a NaN or inf
 }
