@@ -108,8 +108,9 @@ class Faults:
     - The controller's model (its RobotModel, a modified copy: the plant keeps the model
       file's; fault_injection.py): `torso_mass_error`, `com_offset_x`, `com_offset_z`.
     - The measured state (systems/sensor_faults.py, between the plant's state and the
-      controller's robot_state; the COM sensor of the separate planner and the foot wrench
-      sensor read the true state): `velocity_noise`, `delay_ticks`, `nan_times`, `nan_rate`.
+      controller's robot_state; the separate planner's COM sensor reads it too, with the
+      controller's model; the foot wrench sensor and the logged COM read the true state):
+      `velocity_noise`, `delay_ticks`, `nan_times`, `nan_rate`.
     - The plant: `ground_friction` (the controller keeps controller.qp.friction).
     - The solver: `qp_failure_rate` (the controller holds the last torques and counts it as
       a failed solve).
