@@ -57,6 +57,14 @@ def test_under_a_model_error_and_noise_the_planner_is_fed_the_model_s_com_of_the
     assert abs(xdot - true_xdot) > 1e-4 and x != true_x
 
 
+def test_a_nan_reading_at_a_re_plan_is_a_failed_re_plan_not_a_crash(zmp_walk):
+    period = zmp_walk.task.planner.replan_period
+    faults = Faults(nan_times=[period])
+    built, context = _advanced(dataclasses.replace(zmp_walk, faults=faults), 1.5 * period)
+    assert np.isnan(_port(built, "com_sensor", "com", context)).sum() == 0  # a finite tick now
+    assert _port(built, "planner", "num_failures", context)[0] == 1
+
+
 def test_with_no_fault_the_planner_s_com_is_the_plant_s_to_the_bit(zmp_walk):
     built, context = _advanced(zmp_walk, 0.01)
     fed = _port(built, "planner", "com_state", context)

@@ -71,7 +71,10 @@ class CenterOfMassSensor(LeafSystem):
         self.DeclareVectorOutputPort("com", 4, self._calc_com_output)
 
     def _com(self, context) -> list[float]:
-        return com_state(self._plant, self._plant_context, self._state.Eval(context))
+        state = self._state.Eval(context)
+        if not np.isfinite(state).all():  # a faulty reading: NaN out (the planner keeps its plan)
+            return [np.nan] * 4
+        return com_state(self._plant, self._plant_context, state)
 
     def _calc_x_state(self, context, output):
         x, _, xdot, _ = self._com(context)
