@@ -1,7 +1,7 @@
 """The fault table (issue 14): every fault of scenario.Faults on every walking controller.
 
     nice -n 10 python diagrams/studies/faults.py [--controllers zmp unified clf clf_k]
-        [--faults none torso_plus ...] [--zmp-steps 4] [--output results/faults]
+        [--faults none torso_plus ...] [--zmp-steps 4] [--seed 0] [--output results/faults]
         [--table-only]
 
 One scenario per (controller, fault): the controller's base scenario (BASES) with its
@@ -85,10 +85,10 @@ def shortened(scenario, zmp_steps: int):
     )
 
 
-def fault_scenario(controller: str, fault: str, zmp_steps: int = 4):
+def fault_scenario(controller: str, fault: str, zmp_steps: int = 4, seed: int = 0):
     _, path, duration, nan_time = BASES[controller]
     base = load_scenario(path)
-    options = dict(FAULTS[fault][1])
+    options = dict(FAULTS[fault][1], seed=seed)
     if fault == NAN_ONCE:
         options["nan_times"] = [nan_time]
     if duration is None:  # a ZMP walk
@@ -115,8 +115,8 @@ def injected_count(scenario, log) -> int:
     return count
 
 
-def run_row(controller: str, fault: str, zmp_steps: int = 4) -> dict:
-    scenario = fault_scenario(controller, fault, zmp_steps)
+def run_row(controller: str, fault: str, zmp_steps: int = 4, seed: int = 0) -> dict:
+    scenario = fault_scenario(controller, fault, zmp_steps, seed)
     simulation = simulate(scenario, progress=False)
     log, run = simulation.log, simulation.run
     found, _ = judge(log, run_geometry(scenario))
@@ -165,6 +165,7 @@ def main(argv=None) -> int:
     parser.add_argument("--controllers", nargs="+", choices=list(BASES), default=list(BASES))
     parser.add_argument("--faults", nargs="+", choices=list(FAULTS), default=DEFAULT_FAULTS)
     parser.add_argument("--zmp-steps", type=int, default=4, help="steps of the ZMP walks")
+    parser.add_argument("--seed", type=int, default=0, help="the faults' seed (another --output)")
     parser.add_argument("--output", type=Path, default=Path("results/faults"))
     parser.add_argument("--table-only", action="store_true", help="tabulate the saved rows")
     args = parser.parse_args(argv)
@@ -180,7 +181,7 @@ def main(argv=None) -> int:
             for fault in args.faults:
                 if (controller, fault) in saved:
                     continue
-                row = run_row(controller, fault, args.zmp_steps)
+                row = run_row(controller, fault, args.zmp_steps, args.seed)
                 saved[(controller, fault)] = row
                 with rows_file.open("a") as f:
                     f.write(json.dumps(row) + "\n")
