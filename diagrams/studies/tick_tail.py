@@ -58,6 +58,9 @@ from drake_biped.scenario import load_scenario
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 from drake_biped.systems.qp_controller import QpController
 
+# getrusage per thread is Linux's; elsewhere the process's counts (one thread ticks here)
+_RUSAGE_THREAD = getattr(resource, "RUSAGE_THREAD", resource.RUSAGE_SELF)
+
 ROOT = Path(__file__).resolve().parents[2]
 FACTOR = 2.5  # issue 12: p99 at most 2.5x the median
 AFTER_SWITCH = 3  # ticks counted as "after a mode switch" (the switch's tick included)
@@ -80,7 +83,7 @@ class TailRecorder:
         self.replans: list[float] = []  # start times
         self._gc_start = 0.0
         self._fallback = False
-        self._switches = resource.getrusage(resource.RUSAGE_THREAD).ru_nivcsw  # at the last tick
+        self._switches = resource.getrusage(_RUSAGE_THREAD).ru_nivcsw  # at the last tick
         self._stack = contextlib.ExitStack()
 
     def _on_gc(self, phase: str, info: dict) -> None:
@@ -96,7 +99,7 @@ class TailRecorder:
 
     def __enter__(self):
         profiler = self._stack.enter_context(TickProfiler())
-        thread = resource.RUSAGE_THREAD
+        thread = _RUSAGE_THREAD
 
         def tick(method):
             def wrapper(controller, context, discrete_state):

@@ -311,9 +311,12 @@ def run_pieces(
 
 def _commit() -> str:
     try:
-        head = subprocess.run(
+        rev = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
-        ).stdout.strip()
+        )
+        head = rev.stdout.strip()
+        if rev.returncode != 0 or not head:  # not a git checkout (an unpacked archive)
+            return "unknown"
         dirty = subprocess.run(
             ["git", "status", "--porcelain", "--untracked-files=no"],
             cwd=ROOT,

@@ -75,7 +75,7 @@ class TickProfiler:
         return wrapper
 
     def _tick(self, method):
-        thread = resource.RUSAGE_THREAD
+        thread = getattr(resource, "RUSAGE_THREAD", resource.RUSAGE_SELF)
 
         @functools.wraps(method)
         def wrapper(controller, context, discrete_state):

@@ -50,8 +50,10 @@ fixed), and the whole QP then fails whatever the torques (studies/unified_infeas
 With a penalty p [1/m] each such row gets slacks s+, s- >= 0 (row + s+ - s- = its value) and the
 cost p (s+ + s-): an exact penalty, so while p exceeds the row's multiplier the solution is the
 hard one, and past it the plan comes as close to the condition as the bounds let it (the
-solution's `capture_slack`, s+ - s-, says by how much). Its columns carry no quadratic cost:
-meant for Clarabel or OSQP (DAQP wants a positive definite Hessian).
+solution's `capture_slack`, s+ - s-, says by how much). Its columns carry no quadratic cost
+(a semidefinite Hessian): Clarabel and OSQP take it as it is; DAQP solved the soft QP of
+tests/test_unified_capture_penalty.py directly (no fallback), and where it does not, its tick
+falls back to Clarabel.
 
 Conditioning. The solver sees the MPC block in ZMP coordinates y = B_z U (the predicted ZMP
 samples less their free response, X_z = zmp_offset + y), an invertible change of variables
