@@ -65,6 +65,22 @@ def test_a_nan_reading_at_a_re_plan_is_a_failed_re_plan_not_a_crash(zmp_walk):
     assert _port(built, "planner", "num_failures", context)[0] == 1
 
 
+def test_a_nan_first_reading_leaves_a_finite_plan_and_the_walk_goes_on(zmp_walk):
+    """The fault NaNs a joint velocity on the very first tick: the planner's held plan and first
+    plan start from the COM position it still reads, at rest; the re-plan of that tick fails
+    (counted), the next one plans, and the controller keeps ticking."""
+    period = zmp_walk.task.planner.replan_period
+    faults = Faults(nan_times=[0.0])
+    built, context = _advanced(dataclasses.replace(zmp_walk, faults=faults), 1.5 * period)
+    assert np.isfinite(_port(built, "com_sensor", "com", context)).all()
+    planner = built.diagram.GetSubsystemByName("planner").GetMyContextFromRoot(context)
+    for i in range(planner.num_discrete_state_groups()):
+        assert np.isfinite(planner.get_discrete_state(i).value()).all()
+    assert np.isfinite(_port(built, "planner", "com_reference", context)).all()
+    assert _port(built, "planner", "num_failures", context)[0] == 1
+    assert built.planner.num_plans(planner) == 2  # the initialization's and the next re-plan's
+
+
 def test_with_no_fault_the_planner_s_com_is_the_plant_s_to_the_bit(zmp_walk):
     built, context = _advanced(zmp_walk, 0.01)
     fed = _port(built, "planner", "com_state", context)

@@ -11,11 +11,13 @@ _KV = JacobianWrtVariable.kV
 def com_state(plant: MultibodyPlant, plant_context, state: np.ndarray) -> list[float]:
     """[x, z [m], xdot, zdot [m/s]] of the COM at the plant state `state` (q, v), set into
     `plant_context` (one of `plant`'s)."""
-    world = plant.world_frame()
-    plant.SetPositionsAndVelocities(plant_context, state)
+    world, nq = plant.world_frame(), plant.num_positions()
+    # The COM and its Jacobian depend on q alone: v enters through J v, so a non-finite
+    # velocity reading spoils only the COM's velocity.
+    plant.SetPositions(plant_context, state[:nq])
     p = plant.CalcCenterOfMassPositionInWorld(plant_context)
     J = plant.CalcJacobianCenterOfMassTranslationalVelocity(plant_context, _KV, world, world)
-    v = J @ state[plant.num_positions() :]
+    v = J @ state[nq:]
     return [p[0], p[2], v[0], v[2]]
 
 
@@ -64,6 +66,7 @@ class CenterOfMassSensor(LeafSystem):
             self._plant_context = plant.CreateDefaultContext()
         else:
             self._plant_context = plant_context.Clone()
+        self._nq = plant.num_positions()
         self._state = self.DeclareVectorInputPort(
             "robot_state", plant.num_positions() + plant.num_velocities()
         )
@@ -72,8 +75,9 @@ class CenterOfMassSensor(LeafSystem):
 
     def _com(self, context) -> list[float]:
         state = self._state.Eval(context)
-        if not np.isfinite(state).all():  # a faulty reading: NaN out (the planner keeps its plan)
+        if not np.isfinite(state[: self._nq]).all():  # positions unknown: NaN out
             return [np.nan] * 4
+        # (a non-finite velocity gives a non-finite COM velocity: the planner keeps its plan)
         return com_state(self._plant, self._plant_context, state)
 
     def _calc_x_state(self, context, output):

@@ -148,9 +148,13 @@ class LipmMpcPlanner(LeafSystem):
 
     # ---- events -------------------------------------------------------------------------------
     def _initialize(self, context: Context, state: DiscreteValues) -> EventStatus:
-        com = self._com_port.Eval(context)
-        zmp = com[0] if self._initial_zmp is None else self._initial_zmp
-        x0 = np.array([com[0], com[1], zmp])
+        x, xdot = self._com_port.Eval(context)
+        if not math.isfinite(x):
+            raise ValueError(f"LipmMpcPlanner: the COM at t = {context.get_time()} s is not finite")
+        if not math.isfinite(xdot):  # a faulty first reading (scenario faults): the walks start
+            xdot = 0.0  # at rest, and the held plan must be finite
+        zmp = x if self._initial_zmp is None else self._initial_zmp
+        x0 = np.array([x, xdot, zmp])
         # A held plan (x0 at every sample) in case the first plan fails: finite, never NaN.
         state.get_mutable_vector(self._t_plan).SetAtIndex(0, context.get_time())
         state.get_mutable_vector(self._samples).SetFromVector(np.tile(x0, self._n + 1))
