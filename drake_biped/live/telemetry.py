@@ -67,7 +67,9 @@ class Telemetry:
     def update(self, context, rate: float, fall: dict | None, paused: bool, note: str = "") -> None:
         plant = self.built.plant
         plant_context = plant.GetMyContextFromRoot(context)
-        com = self._port("com_sensor", "com", context)
+        # The true COM (the COM sensor's is the controller's: its model, the measured state).
+        p_com = plant.CalcCenterOfMassPositionInWorld(plant_context)
+        com = (p_com[0], p_com[2])
         m = self.meshcat
         m.SetTransform(f"{ROOT}/com", RigidTransform([com[0], 0.0, com[1]]))
         m.SetTransform(f"{ROOT}/com_ground", RigidTransform([com[0], 0.0, GROUND]))
