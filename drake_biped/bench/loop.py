@@ -188,7 +188,9 @@ SYSTEMS = ("CenterOfMassSensor", "FootWrenchSensor", "LipmMpcPlanner", "PushInje
 @contextlib.contextmanager
 def com_logged_in_loop():
     """While active, build_diagram logs the COM sensor's `com` output in the loop (a Python call
-    every tick), as every version before the record computed it from the state log."""
+    every tick), as the versions before the record computed it from the state log did (with no
+    fault the same bits; under model or sensor faults the sensor's is the controller's estimate,
+    the record's the true COM)."""
     import drake_biped.diagram as diagram
 
     saved = diagram.FROM_STATE_LOG
