@@ -58,6 +58,8 @@ class BuiltDiagram:
     meshcat: Meshcat | None = None
     lcm: DrakeLcm | None = None  # owned here: the diagram's LCM systems point to it
     initial_velocities: np.ndarray | None = None  # None: at rest
+    # The logged signals of FROM_STATE_LOG the record computes after the run (collect_log).
+    from_state_log: tuple[str, ...] = ()
 
     def set_initial_state(self, context: Context) -> None:
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
@@ -214,8 +216,9 @@ def build_diagram(
     sources.update(task_sources)
     loggers = {}
     logged = _logged(scenario.logging.signals, sources)
+    from_state_log = tuple(name for name in logged if name in FROM_STATE_LOG)
     for name in logged:
-        if name in FROM_STATE_LOG:
+        if name in from_state_log:
             if "state" not in logged:
                 raise ScenarioError(f"logging.signals: {name} comes from the state log: add state")
             continue
@@ -249,6 +252,7 @@ def build_diagram(
         scenario=scenario,
         initial_positions=q0,
         initial_velocities=v0,
+        from_state_log=from_state_log,
         support=SupportGeometry(*sole_extent(plant, scene_graph)),
         schedule=schedule,
         planner=systems.get("planner"),

@@ -234,7 +234,12 @@ def simulate(
         visualizer.PublishRecording()
     html = meshcat.StaticHtml() if recorders and meshcat is not None else None
     log = collect_log(
-        built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
+        built.loggers,
+        context,
+        built.plant,
+        scenario.model,
+        built.controller.task.tracked,
+        built.from_state_log,
     )
     run = {
         "sim_time_s": sim_time,

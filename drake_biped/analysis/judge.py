@@ -47,7 +47,7 @@ def run_geometry(scenario: Scenario) -> RunGeometry:
 
 def judge(log: RunLog, geometry: RunGeometry) -> tuple[dict, LogKinematics]:
     """(metrics, kinematics) of a log (metrics.evaluate)."""
-    kinematics = log_kinematics(geometry.plant, log.q)
+    kinematics = log_kinematics(geometry.plant, log.q, log.extra.get("com"))  # (computed once)
     found = metrics.evaluate(
         log, kinematics, geometry.schedule, geometry.support, geometry.contact_force
     )

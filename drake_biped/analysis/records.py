@@ -81,17 +81,23 @@ class RunLog:
 
 
 def collect_log(
-    loggers: dict, context, plant: MultibodyPlant, model_file: str, tracked: tuple[str, ...]
+    loggers: dict,
+    context,
+    plant: MultibodyPlant,
+    model_file: str,
+    tracked: tuple[str, ...],
+    from_state_log: tuple[str, ...] = ("com",),
 ) -> RunLog:
     """Reads the diagram's VectorLogSinks (all sampled at the control period); `tracked`: the
-    names of the controller's output_tracking outputs. The COM, unless logged, is computed from
-    the state log (diagram.FROM_STATE_LOG)."""
+    names of the controller's output_tracking outputs. The signals of `from_state_log`
+    (BuiltDiagram.from_state_log: those of diagram.FROM_STATE_LOG the scenario logs; here only
+    the COM, `plant`'s true one) are computed from the state log unless logged in the loop."""
     logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
     length = min(log.num_samples() for log in logs.values())
     data = {name: log.data()[:, :length].T for name, log in logs.items()}
     nq = plant.num_positions()
     state = data["state"]
-    if "com" not in data:
+    if "com" in from_state_log and "com" not in data:
         data["com"] = com_states(plant, state)
     return RunLog(
         t=logs["state"].sample_times()[:length].copy(),
@@ -191,8 +197,14 @@ class LogKinematics:
     soles: np.ndarray  # (T, 2, 3) [left, right] sole x, z [m], pitch [rad]
 
 
-def log_kinematics(plant: MultibodyPlant, q: np.ndarray) -> LogKinematics:
-    return LogKinematics(com=com_trajectory(plant, q), soles=sole_trajectories(plant, q))
+def log_kinematics(
+    plant: MultibodyPlant, q: np.ndarray, com: np.ndarray | None = None
+) -> LogKinematics:
+    """The kinematics of the logged positions `q`; `com`: the log's COM (T, 4) when it has one
+    (collect_log's, from the same states with the same calls: com_trajectory's bits), else
+    computed from q."""
+    com_xz = com_trajectory(plant, q) if com is None else com[:, :2].copy()
+    return LogKinematics(com=com_xz, soles=sole_trajectories(plant, q))
 
 
 TICK_KEYS = ("tick_median_us", "tick_p99_us", "qp_solve_median_us", "qp_solve_p99_us")
