@@ -18,12 +18,23 @@ $NUMBA_CACHE_DIR. A fresh clone compiles once, a few seconds; later processes lo
 compiling at once, as a sweep's Ray workers on a fresh clone, each compile; numba writes its
 cache files whole, by rename). With no writable cache directory at all the kernels compile in
 each process, with a warning, instead of failing at import.
+
+Warm-up (`kernel`, `register`, `warm_up`): numba compiles a kernel (or loads it from its cache)
+on its first call, which would land in a simulation's first tick (8 s on an empty cache, 0.3 s
+loading a filled one, on the 2-core host: a stall in the live app, a tick outlier). Each kernel is registered with
+the argument types of its call sites; `warm_up()` compiles or loads every registered kernel for
+those types, and the controller calls it when it is built (systems/qp_controller.py), not at
+import: a process that imports the package but never ticks (the CLI's checks, plotting a
+record, a test of the scenario parser) pays nothing. tests/test_warm_up.py checks that a built
+controller's first tick makes numba compile or load nothing.
 """
 
 from __future__ import annotations
 
 import glob
 import importlib.metadata
+import sys
+import time
 import warnings
 from pathlib import Path
 
@@ -31,6 +42,7 @@ import daqp
 import llvmlite.binding
 import numba
 import numpy as np
+from numba.core import event as numba_event
 
 _ptr = numba.types.voidptr
 
@@ -47,6 +59,107 @@ def _NJIT(func):
             stacklevel=2,
         )
         return numba.njit(nogil=True)(func)
+
+
+# ---- warm-up: compile (or load) every kernel before the first tick ---------------------------
+def array(ndim: int, layout: str = "C", dtype=numba.float64) -> numba.types.Array:
+    """numba's type of a writable, aligned array: layout "C", "F" or "A" (a view: a slice of
+    columns, a transposed block), for `register`'s example types."""
+    return numba.types.Array(dtype, ndim, layout)
+
+
+_F8 = numba.float64
+_C1, _C2, _F2, _A2 = array(1), array(2), array(2, "F"), array(2, "A")
+_I8, _I4 = array(1, dtype=numba.int64), array(1, dtype=numba.int32)
+_U1 = array(1, dtype=numba.uint8)
+
+# [dispatcher, argument-type tuples or callables giving them, which of them are compiled or loaded]
+_REGISTRY: list[list] = []
+
+
+def register(dispatcher, *examples) -> None:
+    """Records a numba dispatcher with the argument types of its call sites, for `warm_up`.
+
+    Each example is a tuple of numba types (`array(2, "F")`, `numba.float64`) or of example
+    values (their `numba.typeof`), or a callable returning such a tuple (evaluated at warm-up,
+    e.g. where the types depend on a module-level switch). The types must be the call sites'
+    exactly: a C-ordered array where a call passes an F-ordered one leaves a compile in the
+    first tick (tests/test_warm_up.py finds it)."""
+    _REGISTRY.append([dispatcher, examples, set()])
+
+
+def kernel(*examples):
+    """A kernel: numba.njit(cache=True, nogil=True) (`_NJIT`), registered with `examples`
+    (`register`) so that `warm_up` compiles or loads it before the first tick.
+
+        @compiled.kernel((compiled.array(2), numba.float64))
+        def scale(a, s): ...
+    """
+
+    def wrap(func):
+        dispatcher = _NJIT(func)
+        register(dispatcher, *examples)
+        return dispatcher
+
+    return wrap
+
+
+class _CompileReporter(numba_event.Listener):
+    """Says, on stderr, which registered kernel numba compiles (not a cache load: numba raises
+    "numba:compile" only on a cache miss), before the compile starts (the functions it calls,
+    numba's own among them, compile inside it)."""
+
+    def __init__(self):
+        self.compiled: list[str] = []
+        self._kernels = {id(entry[0]) for entry in _REGISTRY}
+
+    def on_start(self, event):
+        dispatcher = event.data["dispatcher"]
+        if id(dispatcher) not in self._kernels:
+            return
+        name = dispatcher.py_func.__qualname__
+        if name in self.compiled:  # another signature of it
+            return
+        if not self.compiled:
+            print(
+                "drake_biped: compiling the controller's numba kernels (an empty cache: once; "
+                "later processes load them) ...",
+                file=sys.stderr,
+                flush=True,
+            )
+        self.compiled.append(name)
+        print(f"  compiling {name}", file=sys.stderr, flush=True)
+
+    def on_end(self, event):
+        pass
+
+
+def _types(example) -> tuple:
+    example = example() if callable(example) else example
+    return tuple(a if isinstance(a, numba.types.Type) else numba.typeof(a) for a in example)
+
+
+def warm_up() -> list[str]:
+    """Compiles, or loads from numba's cache, every registered kernel for its example types
+    (once per process: later calls do only what was registered since). Prints a line per
+    kernel numba compiles (an empty or stale cache), none for a cache load. Returns the
+    names of the kernels compiled (not loaded) in this call."""
+    reporter = _CompileReporter()
+    start = time.perf_counter()
+    with numba_event.install_listener("numba:compile", reporter):
+        for dispatcher, examples, done in _REGISTRY:
+            for i, example in enumerate(examples):
+                if i not in done:
+                    dispatcher.compile(_types(example))
+                    done.add(i)
+    if reporter.compiled:
+        seconds = time.perf_counter() - start
+        print(
+            f"drake_biped: compiled {len(reporter.compiled)} kernels in {seconds:.1f} s",
+            file=sys.stderr,
+            flush=True,
+        )
+    return reporter.compiled
 
 
 def _load(path: str) -> None:
@@ -141,7 +254,11 @@ else:  # a numpy without its OpenBLAS in numpy.libs (tests/test_compiled.py runs
 KKT_ORDER = "F" if HAVE_LAPACK else "C"  # the KKT arrays' memory order (LAPACK's)
 
 
-@_NJIT
+# M and B are Drake's (column-major), the KKT arrays KKT_ORDER
+_K2 = array(2, KKT_ORDER)
+
+
+@kernel((_F2, _C1, _C2, _C1, _C1, _F8, _F2, _K2, _K2, _K2, _K2, _I8, _I8))
 def contact_dynamics(M, bias, J, Jdv, v, kd, B, kkt, rhs, lu, sol, ints, ipiv):
     """Fills the KKT system of eq. (34) (clf_qp._KktWorkspace), kkt [V_u V_0; F_u F_0] = rhs,
     and solves it: sol (nv + nc, nu + 1) gets [V_u V_0; F_u F_0]; lu (kkt's LU factors
@@ -173,7 +290,7 @@ def contact_dynamics(M, bias, J, Jdv, v, kd, B, kkt, rhs, lu, sol, ints, ipiv):
     return _solve(lu, sol, ints, ipiv)
 
 
-@_NJIT
+@kernel((_C2, _C1, _C1, _A2, _C2, _C2, _C2, _F8, _F8, _C2, _A2, _C1, _C1, _C2, _C1))
 def output_clf(Je, bias_e, eta, V_dyn, P, PF, PG2, rate, c, reg, H_uu, f_u, a, AL, g):
     """The output CLF's row and tracking cost (clf_qp.OutputClf): with [A L_f] = J_e [V_u V_0]
     + [0 bias_e] and g = L_g V [A L_f], writes H_uu = reg + 2 A'A, f_u = 2 A'L_f and the row's
@@ -220,7 +337,7 @@ def output_clf(Je, bias_e, eta, V_dyn, P, PF, PG2, rate, c, reg, H_uu, f_u, a, A
     return V, -c * (rate * V + LfV + g[nu])
 
 
-@_NJIT
+@kernel((_C2, _C1, _C1, _A2, _C1, _A2, _C1, _C1))
 def wrench_rows(Aw, lbw, ubw, F, caps, A, lb, ub):
     """The wrench rows (clf_qp.ClfQp.assemble): A = Aw F_u, lb/ub = lbw/ubw - Aw F_0 with F =
     [F_u F_0], each sole's first row (Fz <= cap) bounded by caps[sole] - its offset."""
@@ -238,7 +355,7 @@ def wrench_rows(Aw, lbw, ubw, F, caps, A, lb, ub):
                 ub[i] = (caps[i // per] if i % per == 0 else ubw[i]) - s
 
 
-@_NJIT
+@kernel((_C2, _C1, _C2, _C1, _C1, _C2, _C1, _C2, _C1, _C1, _C1))
 def equilibrate(H, f, A, lb, ub, Hs, fs, As, lbs, ubs, d):
     """qp.equilibrate into kept arrays: d = diag(H)^-1/2 (1 where diag(H) <= 0), Hs = D H D,
     fs = D f, each row of A D and its bounds divided by its norm (1 for a zero row)."""
@@ -267,11 +384,11 @@ def equilibrate(H, f, A, lb, ub, Hs, fs, As, lbs, ubs, d):
 
 if HAVE_DAQP:
 
-    @_NJIT
+    @kernel((_U1,))
     def _default_settings(settings):
         return _DEFAULT_SETTINGS(settings.ctypes)
 
-    @_NJIT
+    @kernel((_C2, _C1, _C2, _C1, _C1, _I4) + (_C1,) * 6 + (_I4, _U1, _U1))
     def _daqp_solve(H, f, A, ub, lb, sense0, d, guess, x, z, lam, start, sense, problem, result):
         n, m = f.shape[0], lb.shape[0]
         warm = True

@@ -7,6 +7,7 @@ import time
 import numpy as np
 from pydrake.systems.framework import Context, DiscreteValues, EventStatus, LeafSystem
 
+from drake_biped.control import compiled
 from drake_biped.control.clf_qp import ClfQpConfig
 from drake_biped.control.controller_io import (
     DIAG,
@@ -97,6 +98,8 @@ class QpController(LeafSystem):
         # and ticks then see the same plant state twice).
         self.DeclareInitializationDiscreteUpdateEvent(self._tick)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._tick)
+        # numba's kernels compiled or loaded now, not in the first tick (compiled.warm_up)
+        compiled.warm_up()
 
     def get_robot_state_input_port(self):
         return self._state_port
