@@ -21,16 +21,18 @@ each process, with a warning, instead of failing at import.
 
 Warm-up (`kernel`, `register`, `warm_up`): numba compiles a kernel (or loads it from its cache)
 on its first call, which would land in a simulation's first tick (8 s on an empty cache, 0.3 s
-loading a filled one, on the 2-core host: a stall in the live app, a tick outlier). Each kernel is registered with
-the argument types of its call sites; `warm_up()` compiles or loads every registered kernel for
-those types, and the controller calls it when it is built (systems/qp_controller.py), not at
-import: a process that imports the package but never ticks (the CLI's checks, plotting a
-record, a test of the scenario parser) pays nothing. tests/test_warm_up.py checks that a built
-controller's first tick makes numba compile or load nothing.
+loading a filled one, on the 2-core host: a stall in the live app, a tick outlier). Each kernel
+is registered with the argument types of its call sites; `warm_up()` compiles or loads every
+registered kernel for those types, and the controller calls it when it is built
+(systems/qp_controller.py), not at import: a process that imports the package but never ticks
+(the CLI's checks, plotting a record, a test of the scenario parser) pays nothing.
+tests/test_warm_up.py checks that a built controller's first tick makes numba compile or load
+nothing.
 """
 
 from __future__ import annotations
 
+import functools
 import glob
 import importlib.metadata
 import sys
@@ -342,6 +344,10 @@ def wrench_rows(Aw, lbw, ubw, F, caps, A, lb, ub):
     """The wrench rows (clf_qp.ClfQp.assemble): A = Aw F_u, lb/ub = lbw/ubw - Aw F_0 with F =
     [F_u F_0], each sole's first row (Fz <= cap) bounded by caps[sole] - its offset."""
     nw, nu = Aw.shape[0], F.shape[1] - 1
+    if caps.shape[0] == 0 or nw % caps.shape[0] != 0:
+        if nw == 0:  # no sole in contact (a flight phase): no wrench rows
+            return
+        raise ValueError("wrench_rows: the rows are not the same number per sole of caps")
     per = nw // caps.shape[0]
     for i in range(nw):
         for j in range(nu + 1):
@@ -424,18 +430,73 @@ class DaqpCall:
     (qp.ParametricQp, whose scaling gives H, f, A, lb, ub and d), x = d z.
 
     `solve` returns (exitflag, iterations, solve_time [s]); the exit flag is at most 0 when
-    x is not finite."""
+    x is not finite. Where the compiled call disagrees with daqp.solve on a reference QP
+    (`daqp_layout_ok`: the installed DAQP's structs are not daqp 0.11's), it is daqp.solve."""
 
-    def __init__(self, n: int, m: int):
+    def __init__(self, n: int, m: int, check: bool = True):
         self._z, self._lam = np.zeros(n), np.zeros(m)
         self._start, self._sense = np.zeros(n), np.zeros(m, dtype=np.int32)
         self._problem = np.zeros(80, dtype=np.uint8)  # sizeof(DAQPProblem)
         # DAQPResult (64 bytes), then room for DAQPSettings, filled by DAQP itself
         self._result = np.zeros(64 + 512, dtype=np.uint8)
         _default_settings(self._result[64:])
+        self.compiled = daqp_layout_ok() if check else True
 
     def solve(self, H, f, A, lb, ub, sense, d, guess, x) -> tuple[int, int, float]:
+        if not self.compiled:
+            return self._daqp_solve_py(H, f, A, lb, ub, sense, d, guess, x)
         return _daqp_solve(
             H, f, A, ub, lb, sense, d, guess, x, self._z, self._lam, self._start, self._sense,
             self._problem, self._result,
         )  # fmt: skip
+
+    def _daqp_solve_py(self, H, f, A, lb, ub, sense, d, guess, x) -> tuple[int, int, float]:
+        start = guess / d
+        start = start if np.isfinite(start).all() else None
+        z, _, exitflag, info = daqp.solve(H, f, A, ub, lb, sense.copy(), primal_start=start)
+        self._lam[:] = info["lam"]
+        np.multiply(z, d, out=x)
+        exitflag = exitflag if np.isfinite(x).all() else min(exitflag, 0)
+        return int(exitflag), int(info["iterations"]), float(info["solve_time"])
+
+
+def _reference_qp():
+    """A small QP that exercises every field the compiled call writes: three variables, an
+    inequality row active at the optimum, an inactive one, an equality row (sense 5), a warm
+    start on the active row (DAQP's initial active set), a scaling d != 1."""
+    H = np.array([[4.0, 1.0, 0.0], [1.0, 3.0, 0.5], [0.0, 0.5, 2.0]])
+    f = np.array([-4.0, -3.0, 1.0])
+    A = np.array([[1.0, 1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 1.0]])
+    ub, lb = np.array([0.5, 2.0, 0.25]), np.array([-np.inf, -2.0, 0.25])
+    sense = np.array([0, 0, 5], dtype=np.int32)
+    d, guess = np.array([1.0, 2.0, 0.5]), np.array([0.25, 0.5, 0.0])
+    return H, f, A, lb, ub, sense, d, guess
+
+
+@functools.cache
+def daqp_layout_ok() -> bool:
+    """Whether DAQP's C call from compiled code (daqp 0.11's struct layout, beyond the version
+    gate HAVE_DAQP) gives daqp.solve's exit flag, iterations, solution, multipliers and cost
+    on `_reference_qp`; if not, a warning, and DaqpCall goes through daqp.solve. Checked at
+    the first DaqpCall (a controller's construction), which warms the kernels up (`warm_up`)."""
+    warm_up()
+    H, f, A, lb, ub, sense, d, guess = _reference_qp()
+    call, x = DaqpCall(len(f), len(lb), check=False), np.zeros(len(f))
+    flag, iterations, _ = call.solve(H, f, A, lb, ub, sense, d, guess, x)
+    fval = call._result.view(np.float64)[2]  # DAQPResult.fval
+    z, ref_fval, ref_flag, info = daqp.solve(H, f, A, ub, lb, sense.copy(), primal_start=guess / d)
+    agree = (
+        flag == ref_flag == 1
+        and iterations == info["iterations"]
+        and np.allclose(x, z * d, rtol=0.0, atol=1e-12)
+        and np.allclose(call._lam, info["lam"], rtol=0.0, atol=1e-12)
+        and abs(fval - ref_fval) <= 1e-12
+    )
+    if not agree:
+        warnings.warn(
+            f"daqp {importlib.metadata.version('daqp')}: the compiled DAQP call disagrees with "
+            f"daqp.solve on a reference QP (exit flag {flag} vs {ref_flag}, x {x} vs {z * d}): "
+            "its struct layout is not daqp 0.11's; solving through daqp.solve",
+            stacklevel=2,
+        )
+    return bool(agree)
