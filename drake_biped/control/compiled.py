@@ -2,12 +2,12 @@
 the output CLF's row and tracking cost, the wrench rows, DAQP's scaling and DAQP's C call.
 
 Why compiled: the tick's numbers are small (a 13 x 13 KKT system, 7 x 18 QP rows), so numpy
-spent it in 150-200 calls of 0.3-2 us each, not in arithmetic; one compiled call per piece
-takes 25-30 % off the ZMP walk's closed-loop tick (README "Timing", "A compiled numeric core";
-diagrams/studies/compiled_tick.py measured it). The math is each caller's (clf_qp.py,
-qp.py say what each kernel computes); the kernels keep numpy's order of operations where it
-matters, and the KKT solve is LAPACK's dgesv from the OpenBLAS numpy ships, the very call
-np.linalg.solve makes, so the QP data match the numpy code's to 1e-13
+spent it in 150-200 calls of 0.3-2 us each, not in arithmetic; one compiled call per piece takes
+25-30 % off the ZMP walk's closed-loop tick (README "Timing", "A compiled numeric core";
+diagrams/studies/compiled_tick.py of commit 7a5c685~1 measured it). The math is each caller's
+(clf_qp.py, qp.py say what each kernel computes); the kernels keep numpy's order of operations
+where it matters, and the KKT solve is LAPACK's dgesv from the OpenBLAS numpy ships, the very
+call np.linalg.solve makes, so the QP data match the numpy code's to 1e-13
 (tests/test_tick_reference.py).
 
 External C functions are bound by symbol (numba's cache keeps a symbol, not a ctypes pointer):
