@@ -77,6 +77,7 @@ import math
 
 import numpy as np
 
+from drake_biped.control import compiled_unified
 from drake_biped.control.clf_qp import (
     ClfProblem,
     ClfQp,
@@ -87,7 +88,7 @@ from drake_biped.control.clf_qp import (
     solver_options,
 )
 from drake_biped.control.contact_mode import BOTH
-from drake_biped.control.qp import ParametricQp, QpResult, all_finite
+from drake_biped.control.qp import ParametricQp, QpResult
 from drake_biped.control.qp_layout import QpLayout
 from drake_biped.control.robot_model import RobotSnapshot
 from drake_biped.model_params import LEGS
@@ -101,7 +102,6 @@ from drake_biped.planning.lipm_mpc_problem import (
 )
 
 SYNTHESIS_ZMP = ("next_tick", "current", "first_sample", "source")
-_all = np.logical_and.reduce  # np.all without its Python-level wrapper
 # tau of x_z = x_z0 + tau U_0 for the "source" reading [s]: U_0 [m/s] stands in the ZMP's slot.
 SOURCE_ZMP_LEAD = 1.0
 # CLF outputs per contact mode with COM x removed: COM z and torso pitch, plus the swing sole's
@@ -247,7 +247,10 @@ class UnifiedQp:
         )
         self.num_vars = self.layout.size
         self._clf_cols = self.clf.layout.indices_in(self.layout)
-        self._clf_ix = np.ix_(self._clf_cols, self._clf_cols)
+        if self.layout["y"].start != self.nu or not np.array_equal(
+            self._clf_cols[: self.nu], np.arange(self.nu)
+        ):
+            raise RuntimeError("the compiled kernels take u first, then y: update UnifiedQp")
 
         self._num_clf_rows: dict[tuple[str, ...], int] = {}
         self._qps: dict[tuple[str, ...], ParametricQp] = {}
@@ -303,11 +306,15 @@ class UnifiedQp:
         self._horizon = _Horizon(s, schedule)
         self._gradient = _gradient_map(s, self._T_inv_t)  # f_y = K [x0; zmp goals; COM goal]
         self._gradient_input = np.zeros(self._gradient.shape[1])
-        self._x0 = np.zeros(3)
+        # The free responses of x0 the tick needs: the ZMP samples', lam^-N xi_N's, zeta_N's.
+        self._x0_rows = np.vstack([s.A_z, s.dcm_x0, s.zeta_x0])
+        self._refs = np.zeros(len(s._ref_offsets))  # x_z^goal over the horizon and the tail
+        self._reference = reference_table(schedule)
         # The CLF-QP's slack columns here and there (their costs, written every tick).
         clf_slacks = [self.clf.layout.index(name) for name in self.clf.layout.names if name != "u"]
         self._slack_here = np.array([self.layout.index(name) for name, _ in slacks], dtype=int)
         self._slack_there = np.array(clf_slacks, dtype=int)
+        self._soft = self.layout["soft"] if "soft" in self.layout else None
 
     def assemble(
         self, snap: RobotSnapshot, problem: ClfProblem, t: float, zmp_state: float
@@ -323,53 +330,33 @@ class UnifiedQp:
                 for the "source" reading, `initial_zmp`).
         """
         stance = problem.stance
-        if stance not in self._arrays:
+        blocks = self._arrays.get(stance)
+        if blocks is None:
             raise ValueError(f"unknown contact mode {stance}: choose one of {list(UNIFIED_MODES)}")
-        blocks = self._arrays[stance]
-        nu, y, s = self.nu, self.layout["y"], self.structure
+        s = self.structure
         clf = self.clf.assemble(snap, problem)
-        m = self._num_clf_rows[stance]  # the CLF-QP's rows come first
         zmp_state = self.initial_zmp(snap, zmp_state)
-        J_x = snap.J_com[0]
-        x0 = np.array([snap.com[0], J_x @ snap.v, zmp_state])
-
-        # The CLF-QP's blocks: its torque columns and its slacks' costs (the rest is constant).
-        H, f, here, there = blocks.H, blocks.f, self._slack_here, self._slack_there
-        H[:nu, :nu] = clf.H[:nu, :nu]
-        H[here, here] = clf.H[there, there]
-        f[:nu] = clf.f[:nu]
-        f[here] = clf.f[there]
-        A, lb, ub = blocks.A, blocks.lb, blocks.ub
-        A[:m, :nu] = clf.A[:, :nu]
-        lb[:m], ub[:m] = clf.lb, clf.ub
-
-        # The MPC's blocks (build_mpc_problem's numbers, in the solver's coordinates): the ZMP
-        # bounds change only when a sample's window crosses a phase boundary (`_Horizon`); the
-        # gradient is linear in x0 and the references (`_gradient_map`).
-        refs = self.schedule.desired_zmp(t + s._ref_offsets)
-        n = self.N
-        zmp_goal, com_goal = refs[:n], float(refs[n - 1])
-        zmp_offset = s.A_z @ x0
+        # The ZMP bounds change only when a sample's window crosses a phase boundary
+        # (`_Horizon`); the rest, one compiled call (compiled_unified.unified_rows):
+        #  - the CLF-QP's torque columns and its slacks' costs (the rest is constant);
+        #  - the MPC's blocks, build_mpc_problem's numbers in the solver's coordinates: the ZMP
+        #    rows' bounds zmp_lo/hi - A_z x0 on y = B_z U, the gradient, linear in x0 and the
+        #    references (`_gradient_map`), and r = 0 (or the terminal rows);
+        #  - synthesis (eq. 37, last row; eq. 25): the full model's COM x acceleration,
+        #    J_x v_dot + Jdot_v_x = J_x V_u u + J_x V_0 + Jdot_v_x, equals omega^2 (x_c - x_z),
+        #    x_z = x_z0 + tau U_0; in the chapter's units (m), divided by omega^2:
+        #      (1/omega^2) J_x V_u u + tau U_0 = x_c - x_z0 - (1/omega^2)(J_x V_0 + Jdot_v_x).
         zmp_lo, zmp_hi = self._horizon.bounds(t)
-        np.subtract(zmp_lo, zmp_offset, out=lb[m : m + n])  # lb <= B_z U = y <= ub
-        np.subtract(zmp_hi, zmp_offset, out=ub[m : m + n])
-        g = self._gradient_input
-        g[:3], g[3 : 3 + n], g[-1] = x0, zmp_goal, com_goal
-        np.matmul(self._gradient, g, out=f[y])
-        dcm = float(s.dcm_x0 @ x0)
-        if self.mpc_config.terminal_constraints:
-            blocks.b_eq[0] = s.discount * com_goal - dcm
-            blocks.b_eq[1] = com_goal - float(s.zeta_x0 @ x0)
-        else:  # -dcm_offset
-            blocks.b_eq[0] = -(dcm - s.discount * float(s.tail_weights @ refs[n:]))
-
-        # Synthesis (eq. 37, last row; eq. 25): the full model's COM x acceleration,
-        # J_x v_dot + Jdot_v_x = J_x V_u u + J_x V_0 + Jdot_v_x, equals omega^2 (x_c - x_z),
-        # x_z = x_z0 + tau U_0; in the chapter's units (m), divided by omega^2:
-        #   (1/omega^2) J_x V_u u + tau U_0 = x_c - x_z0 - (1/omega^2)(J_x V_0 + Jdot_v_x).
-        JV = J_x @ clf.dynamics.V  # [J_x V_u, J_x V_0]
-        np.divide(JV[:-1], self.omega2, out=blocks.A_eq[-1, :nu])
-        blocks.b_eq[-1] = snap.com[0] - zmp_state - (JV[-1] + snap.com_Jdot_v[0]) / self.omega2
+        x0, zmp_offset = np.empty(3), np.empty(self.N)  # the tick's own (a solution keeps x0)
+        J_x = np.ascontiguousarray(snap.J_com[0])  # the kernel's type whatever snap's layout
+        compiled_unified.unified_rows(
+            clf.H, clf.f, clf.A, clf.lb, clf.ub, self._slack_here, self._slack_there,
+            snap.com[0], J_x, snap.v, snap.com_Jdot_v[0], clf.dynamics.V, t, zmp_state,
+            self.omega2, s._ref_offsets, *self._reference, self._x0_rows, self._gradient,
+            s.tail_weights, s.discount, self.mpc_config.terminal_constraints, zmp_lo, zmp_hi,
+            blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub, blocks.A_eq, blocks.b_eq, x0,
+            zmp_offset, self._refs, self._gradient_input,
+        )  # fmt: skip
         blocks.clf, blocks.t, blocks.x0 = clf, t, x0
         blocks.zmp_offset, blocks.zmp_lo, blocks.zmp_hi = zmp_offset, zmp_lo, zmp_hi
         return blocks
@@ -398,31 +385,33 @@ class UnifiedQp:
         self, blocks: UnifiedQpBlocks, result: QpResult, snap: RobotSnapshot, zmp_state: float
     ) -> UnifiedQpSolution:
         """Splits `result` into its parts and checks it (finite, MPC's ZMP inside its bounds)."""
-        x = result.x
-        y = x[self.layout["y"]]
-        U = self._T_inv @ y
+        x, dyn = result.x, blocks.clf.dynamics
+        U = np.empty(self.N)
+        # U = B_z^-1 y, the checks (x finite, the predicted ZMP X_z = zmp_offset + y inside its
+        # bounds, eq. 28) and the full model's COM x acceleration, in one compiled call.
+        finite, inside, com_accel = compiled_unified.unified_split(
+            x, self._T_inv, blocks.zmp_offset, blocks.zmp_lo, blocks.zmp_hi,
+            self.mpc_config.bound_tolerance, dyn.V, np.ascontiguousarray(snap.J_com[0]),
+            snap.com_Jdot_v[0], U,
+        )  # fmt: skip
         clf = blocks.clf.solution(result, x[self._clf_cols])
-        zmp = zmp_state + blocks.zmp_lead * U[0]
+        U_0 = float(U[0])
+        zmp = zmp_state + blocks.zmp_lead * U_0
         capture_slack = np.zeros(self.structure.num_eq)
-        if "soft" in self.layout:
-            soft = x[self.layout["soft"]]
-            capture_slack = soft[: len(capture_slack)] - soft[len(capture_slack) :]
-        ok = result.ok and all_finite(x)
-        if ok:  # the predicted ZMP X_z = zmp_offset + y inside its bounds (eq. 28)
-            X_z = blocks.zmp_offset + y
-            tol = self.mpc_config.bound_tolerance
-            ok = bool(_all(X_z >= blocks.zmp_lo - tol) and _all(X_z <= blocks.zmp_hi + tol))
+        if self._soft is not None:
+            soft, k = x[self._soft], self.structure.num_eq
+            capture_slack = soft[:k] - soft[k:]
         return UnifiedQpSolution(
             u=clf.u,
             U=U,
             delta=clf.delta,
             clf=clf,
-            zmp=float(zmp),
-            com_accel=float(snap.J_com[0] @ clf.v_dot + snap.com_Jdot_v[0]),
-            lipm_accel=self.omega2 * (float(snap.com[0]) - float(zmp)),
-            next_zmp_state=float(zmp_state + self.control_period * U[0]),
+            zmp=zmp,
+            com_accel=com_accel,
+            lipm_accel=self.omega2 * (float(snap.com[0]) - zmp),
+            next_zmp_state=zmp_state + self.control_period * U_0,
             result=result,
-            ok=ok,
+            ok=result.ok and finite and inside,
             structure=blocks.structure,
             schedule=blocks.schedule,
             t=blocks.t,
@@ -475,6 +464,15 @@ class _Horizon:
             t_from = max(t_from, float(np.max(self._starts[i] - offsets)))
             t_until = min(t_until, float(np.min(self._ends[i] - offsets)))
         return t_from + self.MARGIN, t_until - self.MARGIN
+
+
+def reference_table(schedule: GaitSchedule) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(starts, durations, zmp_ends) of the phases, the desired ZMP at every phase boundary
+    (phase i runs from zmp_ends[i] to zmp_ends[i + 1]): GaitSchedule.desired_zmp's table, for
+    compiled_unified.desired_zmp_at."""
+    starts, zmp_ends = schedule.zmp_breakpoints()
+    durations = np.array([p.duration for p in schedule.phases])
+    return np.ascontiguousarray(starts[:-1]), durations, np.ascontiguousarray(zmp_ends)
 
 
 def _gradient_map(structure: MpcStructure, T_inv_t: np.ndarray) -> np.ndarray:
