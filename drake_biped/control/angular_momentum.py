@@ -47,6 +47,7 @@ from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
 
 from drake_biped.control.clf_qp import ClfProblem, ClfRow, ClfTerm, ContactDynamics
 from drake_biped.control.robot_model import RobotModel, RobotSnapshot
+from drake_biped.human_inspired import compiled as human_compiled
 
 
 @dataclasses.dataclass
@@ -62,8 +63,8 @@ class Momentum:
 
 
 class CentroidalMomentumMatrix:
-    """A^G, h^G and A-dot^G v from a RobotSnapshot's M, H and COM (module docstring; a few
-    microseconds, no plant call).
+    """A^G, h^G and A-dot^G v from a RobotSnapshot's M, H and COM (module docstring; one
+    compiled call, no plant call).
 
     Args:
         robot: the controller's RobotModel (its base indices, total mass and gravity).
@@ -77,18 +78,22 @@ class CentroidalMomentumMatrix:
         mass = plant.CalcTotalMass(robot.context)
         g = plant.gravity_field().gravity_vector()
         self._mg = mass * g[::2]  # (x, z) of the weight [N]
+        human_compiled.load()
 
-    def evaluate(self, snap: RobotSnapshot) -> Momentum:
-        x, z, pitch = self._x, self._z, self._pitch
-        M, v = snap.M, snap.v
-        A_l = M[x : z + 1]
-        L = A_l @ v
-        # C v of the base rows: H = C v - tau_g, tau_g = J_com' m g
-        Cv = snap.bias[: pitch + 1] + self._mg @ snap.J_com[:, : pitch + 1]
-        r_x, r_z = snap.com[0] - snap.q[x], snap.com[1] - snap.q[z]
-        A_k = -M[pitch] - (r_z * M[x] - r_x * M[z])
-        bias_k = -Cv[pitch] - (r_z * Cv[x] - r_x * Cv[z])
-        return Momentum(float(A_k @ v), A_k, float(bias_k), L, A_l, Cv[x : z + 1].copy())
+    def evaluate(self, snap: RobotSnapshot, out: Momentum | None = None) -> Momentum:
+        """h^G of `snap` (one compiled call, human_inspired/compiled.centroidal_momentum: C v
+        of the base rows from H = C v - tau_g, tau_g = J_com' m g), into `out`'s arrays when
+        given (the tick's, reused), else a new Momentum."""
+        if out is None:
+            nv = snap.v.shape[0]
+            out = Momentum(0.0, np.empty(nv), 0.0, np.empty(2), snap.M[:2], np.empty(2))
+        else:
+            out.A_l = snap.M[:2]
+        out.k, out.bias_k = human_compiled.centroidal_momentum(
+            snap.M, snap.bias, snap.J_com, snap.com[0], snap.com[1], snap.q, snap.v, self._mg,
+            out.A_k, out.L, out.bias_l,
+        )  # fmt: skip
+        return out
 
 
 class CentroidalMomentum:
@@ -193,13 +198,10 @@ class AngularMomentumClf(ClfTerm):
         if not isinstance(target, MomentumTarget):
             target = MomentumTarget(*target)
         h = target.momentum or self.momentum.evaluate(snap)
-        e = h.k - target.R
-        V = e * e
-        # V_k_dot = 2 e (A_k (V_u u + V_0) + bias_k - R_dot) <= -rate V + delta_k
-        return ClfRow(
-            V=V,
-            a=2.0 * e * (h.A_k @ dyn.V_u),
-            ub=-self.rate * V - 2.0 * e * (h.A_k @ dyn.V_0 + h.bias_k - target.R_dot),
-            slack_hessian=2.0 * self.weight,
-            slack_linear=0.0,
+        # V_k_dot = 2 e (A_k (V_u u + V_0) + bias_k - R_dot) <= -rate V + delta_k, e = k - R
+        V_dyn = dyn.V if dyn.V is not None else np.column_stack([dyn.V_u, dyn.V_0])
+        a = np.empty(V_dyn.shape[1] - 1)
+        V, ub = human_compiled.momentum_row(
+            h.A_k, V_dyn, h.k - target.R, h.bias_k, target.R_dot, self.rate, a
         )
+        return ClfRow(V=V, a=a, ub=ub, slack_hessian=2.0 * self.weight, slack_linear=0.0)

@@ -60,6 +60,8 @@ class CwfWithDerivatives:
         self._sin = np.array([a3, b3, a4 * b3 - a2 * b1])  # and of e s
         self._offset = np.zeros_like(self._cos)
         self._offset[0] = a5
+        # (9, n): the rows the compiled tick reads (human_inspired/compiled.phase_outputs)
+        self.coefficients = np.vstack([self._cos, self._sin, a2, a4, a5])
 
     def __call__(self, t: float) -> np.ndarray:
         w = self._a2 * t

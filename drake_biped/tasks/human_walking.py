@@ -31,11 +31,13 @@ from drake_biped.control.angular_momentum import (
     AngularMomentumClf,
     AngularMomentumRegulation,
     CentroidalMomentumMatrix,
+    Momentum,
     MomentumTarget,
 )
 from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
-from drake_biped.control.outputs import OutputBuilder, Phase
+from drake_biped.control.outputs import OutputStack, Phase
 from drake_biped.control.robot_model import RobotModel
+from drake_biped.human_inspired import compiled
 from drake_biped.human_inspired.cwf import CwfWithDerivatives
 from drake_biped.human_inspired.gait_file import GAITS_DIR, Gait, load_gait
 from drake_biped.human_inspired.geometry import read_geometry
@@ -150,8 +152,8 @@ class HumanWalkingTask(Task):
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
-        self.builder = OutputBuilder(robot)  # reset every tick
-        nx = robot.indices.nq + robot.indices.nv
+        compiled.load()
+        nv, nx = robot.nv, robot.indices.nq + robot.indices.nv
         self.outputs = (
             ("phase", 1),
             ("walking_state", len(WALKING_STATE)),
@@ -168,34 +170,51 @@ class HumanWalkingTask(Task):
         geometry = read_geometry(self.gait.model)
         self.human = HumanOutputs(geometry, robot.indices)
         self._cwf = CwfWithDerivatives(self.params.alpha)
-        # Per stance, once: c_p, C2 and tau's row c_p / v_hip (constant; the tick reads them)
+        # Per stance, once: c_p, tau's row c_p / v_hip and C2 (constant; the tick reads them)
         h, v_hip = self.human, self.params.v_hip
-        self._stance_rows = {
-            leg: (h.hip_row(leg), h.actual_rows(leg), h.hip_row(leg) / v_hip) for leg in LEGS
+        self._rows = {
+            leg: np.vstack([h.hip_row(leg), h.hip_row(leg) / v_hip, h.actual_rows(leg)])
+            for leg in LEGS
         }
         # Past the step time the targets hold their guard values: (y_d(T), 0, 0), once.
-        zero = np.zeros(len(OUTPUT_NAMES))
-        self._guard_targets = (self._cwf(self.gait.step_time)[0], zero, zero)
+        self._guard = self._cwf(self.gait.step_time)[0]
+        # The tick's outputs, target and ideal state: arrays and objects made once, filled in
+        # place every tick (valid until the next; a stack is the same for either stance).
+        k = len(HUMAN_TRACKED)
+        self._stack = OutputStack(
+            names=list(HUMAN_TRACKED),
+            num_rd1=1,
+            y=np.empty(k),
+            y_d=np.empty(k),
+            eta=np.empty(2 * k - 1),
+            J=np.empty((k, nv)),
+            bias=np.empty(k),
+        )
+        self._momentum = Momentum(
+            0.0, np.empty(nv), 0.0, np.empty(2), np.empty((2, nv)), np.empty(2)
+        )
+        self._target = MomentumTarget(0.0, 0.0, self._momentum)
+        self._ideal_x = np.empty(nx)
         sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
         limits = robot.torque_limits(config.torque_limit)
         self.qp = ClfQp(config, robot.B, modes, terms, torque_limits=limits, zmp_bounds=sole)
+        targets = {AngularMomentumClf.slack: self._target} if self.regulation is not None else {}
+        self._problems = {leg: ClfProblem((leg,), self._stack, targets=targets) for leg in LEGS}
         # The ideal states over the step, once (interpolated each tick: surface_state per tick
         # cost more than the QP's solve), stance sole at x = 0.
         self._ideal_tau = np.linspace(0.0, self.gait.step_time, IDEAL_SAMPLES)
-        self._tau_end = float(self._ideal_tau[-1])
         self._ideal = {}
         for leg in LEGS:
             q, v, _ = self.human.surface_states(
                 self._ideal_tau, self.params.v_hip, leg, self.params
             )
             self._ideal[leg] = np.hstack([q, v])
-        # R(tau) and dR/dtau of the ideal states (eq. 46 at each; translation-invariant), as
-        # Python floats (the tick interpolates two entries of each)
+        # R(tau) and dR/dtau of the ideal states (eq. 46 at each; translation-invariant)
         self._R = {}
         for leg, table in self._ideal.items():
             R = np.array([self.momentum.evaluate(robot.evaluate(x)).k for x in table])
-            self._R[leg] = (R.tolist(), np.gradient(R, self._ideal_tau).tolist())
+            self._R[leg] = np.vstack([R, np.gradient(R, self._ideal_tau)])
         return self.qp.layout.size
 
     def stance(self, tick: Tick) -> str:
@@ -216,65 +235,68 @@ class HumanWalkingTask(Task):
         """The measured normal force on the swing sole [N]."""
         return float(wrench[3 * LEGS.index(other_leg(stance)) + 1])
 
+    def tau(self, snap, stance: str) -> float:
+        """The phase tau(q) of eq. (50) over the stance ankle [s]."""
+        return self.params.tau(float(self._rows[stance][0] @ snap.q))
+
     def phase(self, snap, stance: str) -> Phase:
-        c_p, _, J = self._stance_rows[stance]  # J = c_p / v_hip, constant
-        return Phase(tau=self.params.tau(float(c_p @ snap.q)), J=J, Jdot_v=0)
+        J = self._rows[stance][1]  # c_p / v_hip, constant
+        return Phase(tau=self.tau(snap, stance), J=J, Jdot_v=0)
 
     def plan(self, tick: Tick) -> Plan:
         snap, stance = tick.snap, self.stance(tick)
-        phase = self.phase(snap, stance)
-        switched = self.touchdown(tick, stance, phase.tau)
+        tau = self.tau(snap, stance)
+        switched = self.touchdown(tick, stance, tau)
         if switched:
             stance = other_leg(stance)
-            phase = self.phase(snap, stance)  # tau restarts from the new stance ankle
-        outputs = self.stack(snap, stance, phase)
-        target = self.desired_momentum(snap, stance, phase)
-        data = {"stance": stance, "tau": phase.tau, "switched": switched, "momentum": target}
-        targets = {AngularMomentumClf.slack: target} if self.regulation is not None else {}
-        return Plan(ClfProblem((stance,), outputs, targets=targets), data=data)
+            tau = self.tau(snap, stance)  # tau restarts from the new stance ankle
+        tau_dot = self._fill_stack(snap, stance, tau)
+        target = self._fill_target(snap, stance, tau, tau_dot)
+        data = {"stance": stance, "tau": tau, "switched": switched, "momentum": target}
+        return Plan(self._problems[stance], data=data)
 
     def desired_momentum(self, snap, stance: str, phase: Phase) -> MomentumTarget:
         """R and R_dot = dR/dtau tau_dot at the phase (held past the step time), with the
-        measured momentum."""
-        i, w = self._table_point(phase.tau)
-        R_table, dR_table = self._R[stance]
-        R = R_table[i] + w * (R_table[i + 1] - R_table[i])
-        dR = dR_table[i] + w * (dR_table[i + 1] - dR_table[i])
-        in_step = 0.0 <= phase.tau <= self.gait.step_time
-        R_dot = dR * float(phase.J @ snap.v) if in_step else 0.0
-        return MomentumTarget(float(R), R_dot, self.momentum.evaluate(snap))
+        measured momentum (the task's target, refilled every tick)."""
+        return self._fill_target(snap, stance, phase.tau, float(phase.J @ snap.v))
 
-    def stack(self, snap, stance: str, phase: Phase):
-        """The outputs of eq. (50) in error coordinates; past the step time the targets hold
-        their guard values."""
-        if phase.tau > self.gait.step_time:
-            targets = self._guard_targets
-        else:
-            targets = self._cwf(phase.tau)  # rows y_d, dy_d/dtau, d2y_d/dtau2
-        c_p, C2, _ = self._stance_rows[stance]
-        builder = self.builder.reset(snap)
-        builder.add_rate("hip_velocity", float(c_p @ snap.v), c_p, 0.0, (self.params.v_hip, 0.0))
-        # The five outputs are linear in q: Jdot_v = 0.
-        builder.add_phases(OUTPUT_NAMES, C2 @ snap.q, C2, 0.0, phase, targets)
-        return builder.build()
+    def _fill_target(self, snap, stance: str, tau: float, tau_dot: float) -> MomentumTarget:
+        """desired_momentum, with the ideal state at tau into the tick's `_ideal_x`."""
+        target = self._target
+        self.momentum.evaluate(snap, out=self._momentum)
+        target.R, target.R_dot = compiled.ideal_point(
+            self._R[stance], self._ideal[stance], tau, tau_dot, self.gait.step_time,
+            self.robot.indices.base_x, snap.soles[stance].pose[0], self._ideal_x,
+        )  # fmt: skip
+        return target
+
+    def stack(self, snap, stance: str, phase: Phase) -> OutputStack:
+        """The outputs of eq. (50) in error coordinates at the task's phase (its tau is
+        phase.tau); past the step time the targets hold their guard values. The task's stack,
+        refilled every tick."""
+        self._fill_stack(snap, stance, phase.tau)
+        return self._stack
+
+    def _fill_stack(self, snap, stance: str, tau: float) -> float:
+        """`stack` in one compiled call (compiled.phase_outputs); returns tau_dot."""
+        s = self._stack
+        return compiled.phase_outputs(
+            snap.q, snap.v, self._rows[stance], self._cwf.coefficients, self._guard, tau,
+            self.params.v_hip, self.gait.step_time, s.y, s.y_d, s.eta, s.J, s.bias,
+        )  # fmt: skip
 
     def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
         return self.qp.solve(tick.snap, plan.problem, warm)
 
-    def _table_point(self, tau: float) -> tuple[int, float]:
-        """The ideal tables' interval i and weight w in [0, 1] at tau (clipped to the step)."""
-        s = min(max(tau, 0.0), self.gait.step_time) / self._tau_end * (IDEAL_SAMPLES - 1)
-        i = min(int(s), IDEAL_SAMPLES - 2)
-        return i, s - i
-
     def ideal_state(self, snap, stance: str, tau: float) -> np.ndarray:
         """The surface state at tau (clipped to the step) with the hip at v_hip and the stance
         sole at its x: outputs.surface_state, interpolated linearly between IDEAL_SAMPLES
-        phases (within ~1e-5 of it)."""
-        i, w = self._table_point(tau)
-        table = self._ideal[stance]
-        x = table[i] + w * (table[i + 1] - table[i])
-        x[self.robot.indices.base_x] += snap.soles[stance].pose[0]
+        phases (within ~1e-5 of it); a new array."""
+        x = np.empty_like(self._ideal_x)
+        compiled.ideal_point(
+            self._R[stance], self._ideal[stance], tau, 0.0, self.gait.step_time,
+            self.robot.indices.base_x, snap.soles[stance].pose[0], x,
+        )  # fmt: skip
         return x
 
     def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:
@@ -298,7 +320,7 @@ class HumanWalkingTask(Task):
             self.mem(tick, "steps"),
             self.mem(tick, "touchdown_time"),
         )
-        tick.outputs["ideal_state"][:] = self.ideal_state(tick.snap, stance, tau)
+        tick.outputs["ideal_state"][:] = self._ideal_x  # the plan's (at its stance and tau)
         target = plan.data["momentum"]
         tick.outputs["centroidal_momentum"][:] = (target.momentum.k, *target.momentum.L)
         tick.outputs["desired_momentum"][:] = (target.R, target.R_dot)

@@ -1,0 +1,154 @@
+"""The human-inspired tick's numbers, compiled (numba, control/compiled.py's cache): the five
+outputs of eq. (50) with their CWF targets (eq. 49) in error coordinates, the ideal tables'
+point (R of eq. 51's ideal state and the state itself), the centroidal momentum's rows
+(eqs. 46, 53-54) and the CLF-K row (eq. 59).
+
+Why compiled: these are a few dozen numbers (six outputs, nine velocities), which numpy spent
+in some sixty calls of 0.3-2 us each per tick; one call per piece does them
+(diagrams/studies/tick_pieces_ab.py measures it). The math is each caller's
+(tasks/human_walking.py, control/angular_momentum.py say what each kernel computes); the
+kernels keep numpy's order of operations elementwise and sum dot products in index order, so
+the QP data match the numpy code's to rounding (tests/test_tick_reference.py,
+tests/test_human_compiled.py).
+
+The kernels take float64 arrays of any memory layout (numba's "A" arrays): they are compiled,
+or loaded from numba's cache, by `load` when a task is built, for those types only, and then
+locked, so a call converts a C- or F-ordered array instead of compiling for it (the robot's
+snapshot may come from Drake's calls or a compiled kernel, with other layouts): a tick never
+compiles.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from drake_biped.control.compiled import _NJIT
+
+_F8 = numba.float64
+_A1 = numba.types.Array(numba.float64, 1, "A")
+_A2 = numba.types.Array(numba.float64, 2, "A")
+
+
+@_NJIT
+def phase_outputs(q, v, rows, coef, guard, tau, v_hip, step_time, y, y_d, eta, J, bias):
+    """The outputs of eq. (50) in error coordinates (outputs.py's OutputStack arrays, k = n + 1
+    rows: the hip velocity, then the n outputs y2 = C2 q against y_d(tau)); returns tau_dot.
+
+    rows (n + 2, nv): c_p, the phase's row J_tau = c_p / v_hip, then C2. coef (9, n): the
+    CWF's t-free coefficients (cwf.CwfWithDerivatives.coefficients), y_d = e (c0 cos + s0 sin)
+    + a5, y_d' and y_d'' likewise; past step_time the targets are (guard, 0, 0). Per output:
+    e = y - y_d, J_e = C2 - y_d' J_tau, bias = -y_d'' tau_dot^2 and e_dot = J_e v
+    (outputs.phase_error: y2 is linear in q and tau's Jdot_v is zero); the hip velocity's
+    e = c_p v - v_hip with J = c_p and bias 0."""
+    n, nv = rows.shape[0] - 2, v.shape[0]
+    tau_dot = hip = 0.0
+    for j in range(nv):
+        tau_dot += rows[1, j] * v[j]
+        hip += rows[0, j] * v[j]
+        J[0, j] = rows[0, j]
+    y[0], y_d[0], eta[0], bias[0] = hip, v_hip, hip - v_hip, 0.0
+    td2 = tau_dot * tau_dot
+    late = tau > step_time
+    for i in range(n):
+        if late:
+            d, d1, d2 = guard[i], 0.0, 0.0
+        else:
+            w = coef[6, i] * tau
+            c, s, e = np.cos(w), np.sin(w), np.exp(coef[7, i] * tau)
+            d = (coef[0, i] * c + coef[3, i] * s) * e + coef[8, i]
+            d1 = (coef[1, i] * c + coef[4, i] * s) * e
+            d2 = (coef[2, i] * c + coef[5, i] * s) * e
+        r = i + 1
+        ya = e_dot = 0.0
+        for j in range(nv):
+            ya += rows[r + 1, j] * q[j]
+            Jij = rows[r + 1, j] - d1 * rows[1, j]
+            J[r, j] = Jij
+            e_dot += Jij * v[j]
+        y[r], y_d[r], eta[r] = ya, d, ya - d
+        bias[r] = 0.0 - d2 * td2
+        eta[n + 1 + i] = e_dot
+    return tau_dot
+
+
+@_NJIT
+def ideal_point(R, ideal, tau, tau_dot, step_time, base_x, sole_x, x):
+    """R(tau), R_dot and the ideal state x at tau from the tables over the step (rows of R: R
+    and dR/dtau at the table's phases; rows of ideal: the states), linear between the two
+    phases around tau (clipped to the step), the stance sole's x added to the state's base x;
+    R_dot = dR/dtau tau_dot within the step, 0 past it (the targets hold)."""
+    last = ideal.shape[0] - 1
+    s = min(max(tau, 0.0), step_time) / step_time * last
+    i = min(int(s), last - 1)
+    w = s - i
+    for j in range(ideal.shape[1]):
+        x[j] = ideal[i, j] + w * (ideal[i + 1, j] - ideal[i, j])
+    x[base_x] += sole_x
+    value = R[0, i] + w * (R[0, i + 1] - R[0, i])
+    slope = R[1, i] + w * (R[1, i + 1] - R[1, i])
+    return value, slope * tau_dot if 0.0 <= tau <= step_time else 0.0
+
+
+@_NJIT
+def centroidal_momentum(M, bias, J_com, com_x, com_z, q, v, mg, A_k, L, bias_l):
+    """The planar centroidal momentum of eqs. 46, 53-54 (angular_momentum.py's module
+    docstring) from the snapshot's M, H = bias, J_com and COM, the base (x, z, pitch) leading
+    q and v, mg the weight's (x, z): C v of the base rows = H + J_com' m g, A_k = -M_pitch -
+    (r_z M_x - r_x M_z), bias_k likewise from C v, L = M_xz v; writes A_k, L and bias_l = (C v)_xz
+    and returns (k = A_k v, bias_k)."""
+    Cv_x = bias[0] + (mg[0] * J_com[0, 0] + mg[1] * J_com[1, 0])
+    Cv_z = bias[1] + (mg[0] * J_com[0, 1] + mg[1] * J_com[1, 1])
+    Cv_p = bias[2] + (mg[0] * J_com[0, 2] + mg[1] * J_com[1, 2])
+    r_x, r_z = com_x - q[0], com_z - q[1]
+    k = L_x = L_z = 0.0
+    for j in range(v.shape[0]):
+        a = -M[2, j] - (r_z * M[0, j] - r_x * M[1, j])
+        A_k[j] = a
+        k += a * v[j]
+        L_x += M[0, j] * v[j]
+        L_z += M[1, j] * v[j]
+    L[0], L[1] = L_x, L_z
+    bias_l[0], bias_l[1] = Cv_x, Cv_z
+    return k, -Cv_p - (r_z * Cv_x - r_x * Cv_z)
+
+
+@_NJIT
+def momentum_row(A_k, V, e, bias_k, R_dot, rate, a):
+    """The CLF-K row of eq. 59 (angular_momentum.AngularMomentumClf.row) with V = [V_u V_0]
+    (eq. 34) and e = k - R: V_k = e^2, a = 2 e A_k V_u, ub = -rate V_k - 2 e (A_k V_0 + bias_k
+    - R_dot); writes a, returns (V_k, ub)."""
+    nv, nu = V.shape[0], V.shape[1] - 1
+    two_e = 2.0 * e
+    for j in range(nu):
+        s = 0.0
+        for m in range(nv):
+            s += A_k[m] * V[m, j]
+        a[j] = two_e * s
+    s = 0.0
+    for m in range(nv):
+        s += A_k[m] * V[m, nu]
+    V_k = e * e
+    return V_k, -rate * V_k - two_e * (s + bias_k - R_dot)
+
+
+_SIGNATURES = (
+    (phase_outputs, (_A1, _A1, _A2, _A2, _A1, _F8, _F8, _F8, _A1, _A1, _A1, _A2, _A1)),
+    (ideal_point, (_A2, _A2, _F8, _F8, _F8, numba.int64, _F8, _A1)),
+    (centroidal_momentum, (_A2, _A1, _A2, _F8, _F8, _A1, _A1, _A1, _A1, _A1, _A1)),
+    (momentum_row, (_A1, _A2, _F8, _F8, _F8, _F8, _A1)),
+)
+_loaded = False
+
+
+def load() -> None:
+    """Compiles (or loads from numba's cache) every kernel here for float64 arrays of any
+    layout and locks it (later calls convert their arrays, never compile). Once per process;
+    the tasks call it when they are built."""
+    global _loaded
+    if _loaded:
+        return
+    for dispatcher, signature in _SIGNATURES:
+        dispatcher.compile(signature)
+        dispatcher.disable_compile()
+    _loaded = True
