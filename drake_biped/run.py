@@ -25,6 +25,7 @@ from drake_biped.scenario import Scenario
 from drake_biped.tasks.registry import task_entry
 
 PROGRESS_EVERY = 1.0  # [s] of simulated time between progress lines
+_SUCCEEDED = EventStatus.Succeeded()  # (returned by value: one for every step)
 
 
 @dataclasses.dataclass
@@ -93,8 +94,12 @@ class RunMonitor:
         self._next_report = PROGRESS_EVERY
         self._start = time.perf_counter()
         plant = built.plant
+        self._plant = plant
         self._base_z = plant.GetJointByName("base").position_start() + 1
         self._pitch = plant.GetPositionNames(add_model_instance_prefix=False).index("base_qz")
+        # A discrete plant's positions lead its one state group ([q, v]): read entries there
+        # (GetPositions copies q every call); a continuous plant's through GetPositions.
+        self._discrete = plant.num_discrete_state_groups() == 1
         self._sensor = built.diagram.GetSubsystemByName("foot_wrench_sensor")
         self._other_contacts = self._sensor.GetOutputPort("other_contacts")  # (by name: 1.6 us)
         self._root = None  # the root context whose subsystem contexts are these (each call's)
@@ -108,62 +113,70 @@ class RunMonitor:
                 self._count_port = built.controller.GetOutputPort(step_output[0])
                 self._count_index = step_output[1]
             self._count, self._last, self._done_at = None, push.last_rise, None
+            self._injector_context = self._controller_context = None
 
     def _stop(self, reason: str) -> EventStatus:
         # drake 1.58 requires the system that stops the run (1.51 also took None).
         return EventStatus.ReachedTermination(self.built.diagram, reason)
+
+    def _fall_stop(self, t: float, reason: str) -> EventStatus:
+        self.fall = {"time": t, "reason": reason}
+        return self._stop(f"fall at t = {t:.3f} s: {reason}")
 
     def _fell(self, t: float, reason: str) -> EventStatus:
         self.fall = {"time": t, "reason": reason}
         return self._stop(reason)
 
     def __call__(self, root_context) -> EventStatus:
+        # (Called after every plant step: each pybind call here is a microsecond a step.)
         if root_context is not self._root:  # (the same root every step: looked up once)
             self._root = root_context
-            self._plant_context = self.built.plant.GetMyContextFromRoot(root_context)
+            self._plant_context = self._plant.GetMyContextFromRoot(root_context)
             self._sensor_context = self._sensor.GetMyContextFromRoot(root_context)
-        t = root_context.get_time()
-        q = self.built.plant.GetPositions(self._plant_context)
+            if self.push is not None:
+                self._injector_context = self._injector.GetMyContextFromRoot(root_context)
+                self._controller_context = self.built.controller.GetMyContextFromRoot(root_context)
+        if self.fall is not None:  # (a run advanced again after its fall stops again)
+            return self._stop(f"fall at t = {root_context.get_time():.3f} s: {self.fall['reason']}")
+        if self._discrete:
+            q = self._plant_context.get_discrete_state_vector()  # (indexed as q: [q, v])
+        else:
+            q = self._plant.GetPositions(self._plant_context)
         hip_z = q[self._base_z]
         if hip_z < self._threshold:
-            self.fall = {"time": t, "reason": f"hip height {hip_z:.3f} m below {self._threshold} m"}
-        else:
-            others = self._other_contacts.Eval(self._sensor_context)[0]
-            if others > 0:
-                self.fall = {
-                    "time": t,
-                    "reason": f"{int(others)} contact(s) on bodies other than the soles",
-                }
-        if self.fall is not None:
-            return self._stop(f"fall at t = {t:.3f} s: {self.fall['reason']}")
+            reason = f"hip height {hip_z:.3f} m below {self._threshold} m"
+            return self._fall_stop(root_context.get_time(), reason)
+        others = self._other_contacts.Eval(self._sensor_context)[0]
+        if others > 0:
+            reason = f"{int(others)} contact(s) on bodies other than the soles"
+            return self._fall_stop(root_context.get_time(), reason)
         if self.push is not None:
-            status = self._pushed(root_context, t, q)
+            status = self._pushed(root_context.get_time(), q)
             if status is not None:
                 return status
-        if self.progress and t >= self._next_report:
-            wall = time.perf_counter() - self._start
+        if self.progress and root_context.get_time() >= self._next_report:
+            t, wall = root_context.get_time(), time.perf_counter() - self._start
             print(f"  t = {t:5.1f} / {self.duration:.1f} s  (wall {wall:5.1f} s)", file=sys.stderr)
             self._next_report += PROGRESS_EVERY
-        return EventStatus.Succeeded()
+        return _SUCCEEDED
 
-    def _steps_counted(self, root_context) -> int:
-        own = self.built.controller.GetMyContextFromRoot(root_context)
-        return int(round(self._count_port.Eval(own)[self._count_index]))
+    def _steps_counted(self) -> int:
+        return int(round(self._count_port.Eval(self._controller_context)[self._count_index]))
 
-    def _pushed(self, root_context, t: float, q) -> EventStatus | None:
+    def _pushed(self, t: float, q) -> EventStatus | None:
         """The push rules' verdict at time t (None: go on)."""
         rules = self.push
         if rules.until_step:
-            self.reached = self._steps_counted(root_context) >= rules.step
+            self.reached = self._steps_counted() >= rules.step
             return self._stop("the checkpoint's step") if self.reached else None
-        start = self._injector.start_time(self._injector.GetMyContextFromRoot(root_context))
+        start = self._injector.start_time(self._injector_context)
         # A phase trigger's start is NaN until it fires; a time trigger's is its time from t = 0.
         started = not math.isnan(start) and t >= start
         if started and abs(q[self._pitch]) > rules.fall_torso_angle:
             return self._fell(t, f"torso pitch beyond {rules.fall_torso_angle} rad")
         if self._count_port is None:
             return None
-        count = self._steps_counted(root_context)
+        count = self._steps_counted()
         if self._count is None:  # the run's start (a checkpoint's rise: last_rise)
             self._count = count
         if count > self._count:

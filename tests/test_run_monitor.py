@@ -91,6 +91,9 @@ def _built(scenario):
     plant = _Part(
         GetJointByName=lambda name: types.SimpleNamespace(position_start=lambda: 0),
         GetPositionNames=lambda add_model_instance_prefix: NAMES,
+        num_discrete_state_groups=lambda: (
+            0
+        ),  # (GetPositions: a real plant's, tests/test_run_fall.py)
         GetPositions=lambda s: np.array([0.0, s.value(s.hip), s.value(s.pitch), 0.1]),
     )
     entry = task_entry(scenario.task).step_output
