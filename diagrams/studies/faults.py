@@ -2,7 +2,7 @@
 
     nice -n 10 python diagrams/studies/faults.py [--controllers zmp unified clf clf_k]
         [--faults none torso_plus ...] [--zmp-steps 4] [--seed 0] [--output results/faults]
-        [--table-only]
+        [--com-velocity-filter TAU [--low-pass]] [--table-only]
 
 One scenario per (controller, fault): the controller's base scenario (BASES) with its
 `faults:` block set to the fault's (FAULTS), the ZMP walks cut to --zmp-steps steps (the
@@ -19,6 +19,11 @@ ticks the faults made fail, from the same seeded draws), distance walked by the
 COM, the largest stance-sole slip, and each family's own measure: the largest ZMP excursion
 out of the support polygon (ZMP walks) or the steady-state speed against the gait's v_hip
 (human-inspired walks, after the first 5 steps).
+
+--com-velocity-filter TAU: the separate planner re-plans from the COM velocity filtered at the
+control tick (task.planner.com_velocity_time_constant = TAU [s]; the LIPM observer, or with
+--low-pass a plain first-order low-pass: com_velocity_predict false); the other controllers
+are unchanged.
 """
 
 import dataclasses
@@ -85,9 +90,23 @@ def shortened(scenario, zmp_steps: int):
     )
 
 
-def fault_scenario(controller: str, fault: str, zmp_steps: int = 4, seed: int = 0):
+def fault_scenario(
+    controller: str,
+    fault: str,
+    zmp_steps: int = 4,
+    seed: int = 0,
+    velocity_filter: float | None = None,
+    predict: bool = True,
+):
     _, path, duration, nan_time = BASES[controller]
     base = load_scenario(path)
+    if velocity_filter is not None and hasattr(base.task, "planner"):  # the separate planner
+        planner = dataclasses.replace(
+            base.task.planner,
+            com_velocity_time_constant=velocity_filter,
+            com_velocity_predict=predict,
+        )
+        base = dataclasses.replace(base, task=dataclasses.replace(base.task, planner=planner))
     options = dict(FAULTS[fault][1], seed=seed)
     if fault == NAN_ONCE:
         options["nan_times"] = [nan_time]
@@ -115,8 +134,8 @@ def injected_count(scenario, log) -> int:
     return count
 
 
-def run_row(controller: str, fault: str, zmp_steps: int = 4, seed: int = 0) -> dict:
-    scenario = fault_scenario(controller, fault, zmp_steps, seed)
+def run_row(controller: str, fault: str, zmp_steps: int = 4, seed: int = 0, **planner) -> dict:
+    scenario = fault_scenario(controller, fault, zmp_steps, seed, **planner)
     simulation = simulate(scenario, progress=False)
     log, run = simulation.log, simulation.run
     found, _ = judge(log, run_geometry(scenario))
@@ -167,6 +186,15 @@ def main(argv=None) -> int:
     parser.add_argument("--zmp-steps", type=int, default=4, help="steps of the ZMP walks")
     parser.add_argument("--seed", type=int, default=0, help="the faults' seed (another --output)")
     parser.add_argument("--output", type=Path, default=Path("results/faults"))
+    parser.add_argument(
+        "--com-velocity-filter",
+        type=float,
+        metavar="TAU",
+        help="the separate planner's COM velocity filtered, time constant TAU [s]",
+    )
+    parser.add_argument(
+        "--low-pass", action="store_true", help="that filter without the LIPM's prediction"
+    )
     parser.add_argument("--table-only", action="store_true", help="tabulate the saved rows")
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
@@ -181,7 +209,14 @@ def main(argv=None) -> int:
             for fault in args.faults:
                 if (controller, fault) in saved:
                     continue
-                row = run_row(controller, fault, args.zmp_steps, args.seed)
+                row = run_row(
+                    controller,
+                    fault,
+                    args.zmp_steps,
+                    args.seed,
+                    velocity_filter=args.com_velocity_filter,
+                    predict=not args.low_pass,
+                )
                 saved[(controller, fault)] = row
                 with rows_file.open("a") as f:
                     f.write(json.dumps(row) + "\n")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -16,6 +17,33 @@ from pydrake.systems.framework import (
 )
 
 from drake_biped.planning.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
+
+
+@dataclasses.dataclass(frozen=True)
+class ComVelocityFilter:
+    """The COM velocity the planner re-plans from, estimated at every control tick instead of
+    read once per re-plan (a velocity-noise fault samples its noise once and holds the plan):
+    a first-order observer on the COM velocity with the LIPM as its model,
+
+        prediction  v- = v_{k-1} + dt omega^2 (x_k - x_z)   (eq. 25, x_z the plan's ZMP now)
+        correction  v_k = v- + alpha (xdot_k - v-),   alpha = dt / (time_constant + dt),
+
+    x_k, xdot_k the COM input at tick k. The prediction carries the LIPM's acceleration, so
+    the filter adds no lag to the motion the plan itself predicts; only the difference from
+    it (the noise, the full robot's departure from the LIPM) is low-passed with the time
+    constant. predict=False gives the plain low-pass (it lags the walk's COM velocity by about
+    the time constant). A non-finite x skips the prediction, a non-finite xdot the correction.
+    """
+
+    period: float  # the update period [s]: the control tick
+    time_constant: float  # [s]
+    predict: bool = True  # the LIPM's prediction between ticks (False: a plain low-pass)
+
+    def __post_init__(self):
+        for name in ("period", "time_constant"):
+            value = getattr(self, name)
+            if not (value > 0.0 and math.isfinite(value)):
+                raise ValueError(f"ComVelocityFilter.{name} must be positive [s], got {value}")
 
 
 class LipmMpcPlanner(LeafSystem):
@@ -55,6 +83,9 @@ class LipmMpcPlanner(LeafSystem):
             control tick).
         initial_zmp: the planner's ZMP at the initialization [m]; default the COM x read then
             (the LIPM at rest).
+        velocity_filter: re-plan from the COM velocity filtered at every control tick
+            (ComVelocityFilter; its state is one more discrete group, its update one more
+            periodic event); None: from the velocity read at the re-plan.
     """
 
     def __init__(
@@ -62,6 +93,7 @@ class LipmMpcPlanner(LeafSystem):
         mpc: LipmMpc,
         replan_period: float | None = None,
         initial_zmp: float | None = None,
+        velocity_filter: ComVelocityFilter | None = None,
     ):
         super().__init__()
         cfg = mpc.config
@@ -114,6 +146,13 @@ class LipmMpcPlanner(LeafSystem):
         # (0.30000000000000004 s), and the controller's tick at 0.3 s then reads the old plan.
         # The re-plan at t = 0 repeats the initialization's from the same state.
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._replan)
+        self.velocity_filter = velocity_filter
+        if velocity_filter is not None:
+            f = velocity_filter
+            self._alpha = f.period / (f.time_constant + f.period)
+            self._gain = f.period * self._omega**2 if f.predict else 0.0
+            self._v_hat = self.DeclareDiscreteState(1)  # the filtered COM velocity [m/s]
+            self.DeclarePeriodicDiscreteUpdateEvent(f.period, 0.0, self._filter)
 
     # ---- state access -------------------------------------------------------------------------
     def _plan_of(self, context: Context) -> tuple[float, np.ndarray, np.ndarray]:
@@ -142,6 +181,10 @@ class LipmMpcPlanner(LeafSystem):
         """The start time of the plan held in `context` [s]."""
         return context.get_discrete_state(self._t_plan).GetAtIndex(0)
 
+    def com_velocity(self, context: Context) -> float:
+        """The filtered COM velocity held in `context` [m/s] (a velocity_filter only)."""
+        return context.get_discrete_state(self._v_hat).GetAtIndex(0)
+
     def num_plans(self, context: Context) -> int:
         """How many plans succeeded in `context`, the initialization's included."""
         return int(context.get_discrete_state(self._counts).GetAtIndex(0))
@@ -155,12 +198,29 @@ class LipmMpcPlanner(LeafSystem):
             xdot = 0.0  # at rest, and the held plan must be finite
         zmp = x if self._initial_zmp is None else self._initial_zmp
         x0 = np.array([x, xdot, zmp])
+        if self.velocity_filter is not None:  # the observer starts at the first reading
+            state.get_mutable_vector(self._v_hat).SetAtIndex(0, xdot)
         # A held plan (x0 at every sample) in case the first plan fails: finite, never NaN.
         state.get_mutable_vector(self._t_plan).SetAtIndex(0, context.get_time())
         state.get_mutable_vector(self._samples).SetFromVector(np.tile(x0, self._n + 1))
         state.get_mutable_vector(self._inputs).SetFromVector(np.zeros(self._n))
         # A zero warm start, not the solver cache's last solution: the result is the Context's own.
         self._solve(context.get_time(), x0, np.zeros(self._n), state)
+        return EventStatus.Succeeded()
+
+    def _filtered_velocity(self, context: Context) -> float:
+        """The observer's step at this tick (ComVelocityFilter), from the context's estimate
+        and COM input: what `_filter` stores and `_replan` re-plans from at the same tick."""
+        x, xdot = self._com_port.Eval(context)
+        v = context.get_discrete_state(self._v_hat).GetAtIndex(0)
+        if self._gain and math.isfinite(x):
+            v += self._gain * (x - self._now(context)[2])
+        if math.isfinite(xdot):
+            v += self._alpha * (xdot - v)
+        return v
+
+    def _filter(self, context: Context, state: DiscreteValues) -> EventStatus:
+        state.get_mutable_vector(self._v_hat).SetAtIndex(0, self._filtered_velocity(context))
         return EventStatus.Succeeded()
 
     def _replan(self, context: Context, state: DiscreteValues) -> EventStatus:
@@ -171,7 +231,8 @@ class LipmMpcPlanner(LeafSystem):
         # Warm start: the previous inputs shifted to start now, the last one repeated.
         shift = min(int(round((t - t_plan) / self._dt)), self._n)
         guess = np.concatenate([U[shift:], np.full(shift, U[-1])])
-        self._solve(t, np.array([com[0], com[1], zmp]), guess, state)
+        xdot = com[1] if self.velocity_filter is None else self._filtered_velocity(context)
+        self._solve(t, np.array([com[0], xdot, zmp]), guess, state)
         return EventStatus.Succeeded()
 
     def _solve(

@@ -25,7 +25,7 @@ from drake_biped.control.unified_qp import SYNTHESIS_ZMP
 from drake_biped.planning.gait import GaitSchedule
 from drake_biped.planning.lipm_mpc import LipmMpc
 from drake_biped.planning.lipm_mpc_problem import MpcConfig
-from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
+from drake_biped.systems.lipm_mpc_planner import ComVelocityFilter, LipmMpcPlanner
 from drake_biped.tasks.base import Task
 from drake_biped.tasks.human_walking import (
     WALKING_STATE,
@@ -123,6 +123,9 @@ def _check_zmp_walking(task: ZmpWalking, scenario) -> None:
     _check_lipm(task.planner, task.gait, "task.planner", scenario)
     if not task.planner.replan_period > 0:
         raise ValueError("task.planner.replan_period must be positive")
+    tau = task.planner.com_velocity_time_constant
+    if tau is not None and not (tau > 0 and np.isfinite(tau)):
+        raise ValueError(f"task.planner.com_velocity_time_constant must be positive [s], got {tau}")
 
 
 def _check_unified(task: UnifiedZmpWalking, scenario) -> None:
@@ -139,8 +142,13 @@ def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
     """The separate LIPM-MPC: COM sensor -> planner -> controller.com_reference."""
     ctx, builder = wiring.context, wiring.builder
     mpc = LipmMpc(mpc_config(task.planner, ctx), ctx.schedule)
+    tau = task.planner.com_velocity_time_constant
+    options = {}  # off: the planner's construction as before (tests/test_loop_identity.py)
+    if tau is not None:  # the filter ticks with the controller
+        period, predict = ctx.scenario.controller.period, task.planner.com_velocity_predict
+        options["velocity_filter"] = ComVelocityFilter(period, tau, predict)
     planner = builder.AddNamedSystem(
-        "planner", LipmMpcPlanner(mpc, replan_period=task.planner.replan_period)
+        "planner", LipmMpcPlanner(mpc, replan_period=task.planner.replan_period, **options)
     )
     builder.Connect(
         wiring.com_sensor.GetOutputPort("com_x_state"), planner.GetInputPort("com_state")

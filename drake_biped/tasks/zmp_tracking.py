@@ -64,6 +64,11 @@ class PlannerConfig(LipmConfig):
 
     solver: str = "clarabel"  # "clarabel" or "osqp"
     replan_period: float = 0.1  # [s]
+    # Opt-in: re-plan from the COM velocity filtered at every control tick, the time constant
+    # [s] of the planner's observer (systems/lipm_mpc_planner.ComVelocityFilter); None: from
+    # the velocity read at the re-plan. predict: the observer predicts with the LIPM.
+    com_velocity_time_constant: float | None = None
+    com_velocity_predict: bool = True
 
     def mpc_config(self, com_height: float, solver: str | None = None) -> MpcConfig:
         return super().mpc_config(com_height, solver or self.solver)
