@@ -56,6 +56,7 @@ def apply_model_error(robot: RobotModel, faults) -> None:
         body.SetSpatialInertiaInBodyFrame(
             context, SpatialInertia.MakeFromCentralInertia(mass, com + offset, central)
         )
+    robot.parameters_changed()  # its total mass and compiled kernel read the new ones
 
 
 def controller_robot(model: str, faults) -> RobotModel | None:

@@ -12,21 +12,37 @@ base-translation rows are the linear momentum's, M_xz v = m v_com (J_com = M_xz 
 kinetic energy does not depend on the base's position, so Lagrange's equations give
 d/dt (M_xz v) = M_xz v_dot + (C v)_xz (Jdot_com v = (C v)_xz / m); and the gravity forces are
 tau_g = m J_com' g = M_xz' g. (Checked against Drake's own at construction.)
+
+With `compiled` (default COMPILED_DYNAMICS), M, H, the COM and the soles' terms come from one
+compiled call (planar_dynamics.py: the composite rigid body and recursive Newton-Euler
+algorithms in the plane) on the parameters of the model's context, checked against Drake's
+own calls at construction and after `parameters_changed` (a model error). A model the kernel
+does not support, or one where it disagrees with Drake, keeps Drake's calls with a warning
+(not an error: a scenario may name any model file with AMBER 3's joints; it runs, slower).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import warnings
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from drake_biped.control.planar_dynamics import PlanarTree, UnsupportedModel
 from drake_biped.model_params import LEGS
 from drake_biped.plant import SOLE_FRAMES, effort_limits, make_control_plant, robot_indices
 
 # Rows of Drake's 6-row spatial Jacobians / accelerations that the plane keeps: (vx, vz, wy).
 PLANAR_ROWS = np.array([3, 5, 1])
+# Whether RobotModel evaluates with the compiled kernel (planar_dynamics.py) by default. Off
+# for now: its terms agree with Drake's to the last bits (tests/test_planar_dynamics.py), but
+# the CLF-K's bound, 2 (k - R) (...) with k - R a small difference of momenta, turns those
+# bits into 1.5e-12 of the recorded bound, past tests/test_tick_reference.py's 1e-12.
+COMPILED_DYNAMICS = False
+# What PlanarTree.evaluate returns, in order.
+KERNEL_TERMS = ("M", "C v", "tau_g", "COM", "sole Jacobians", "sole Jdot v", "sole positions")
 
 
 @dataclasses.dataclass
@@ -67,13 +83,17 @@ class RobotSnapshot:
 
 
 class RobotModel:
-    """Evaluates `RobotSnapshot`s with a private plant and context built from `model`.
+    """Evaluates `RobotSnapshot`s with a private plant and context built from `model` (the
+    context holds the parameters; the compiled path does not write its state).
 
     Args:
         model: the model file (package URL or path) the simulation uses.
+        compiled: evaluate with the compiled kernel (None: COMPILED_DYNAMICS); a model the
+            kernel does not support keeps Drake's calls either way.
     """
 
-    def __init__(self, model: str):
+    def __init__(self, model: str, compiled: bool | None = None):
+        self.compiled = COMPILED_DYNAMICS if compiled is None else compiled
         self.plant: MultibodyPlant = make_control_plant(model)
         self.context = self.plant.CreateDefaultContext()
         self.indices = robot_indices(self.plant)
@@ -89,8 +109,27 @@ class RobotModel:
         ix = self.indices
         if (ix.base_x, ix.base_z) != (0, 1) or ix.nq != ix.nv:
             raise ValueError("RobotModel: the planar base's x and z must lead q and v")
-        self._inverse_mass = 1.0 / self.plant.CalcTotalMass(self.context)
         self._gravity_xz = self.plant.gravity_field().gravity_vector()[::2].copy()
+        self.parameters_changed()
+
+    def parameters_changed(self) -> None:
+        """Re-reads the model's parameters from `context` (call after changing them, as
+        fault_injection's model error does): the total mass and the compiled kernel's
+        parameters, each checked against Drake's calls."""
+        self._inverse_mass = 1.0 / self.plant.CalcTotalMass(self.context)
+        self.kernel: PlanarTree | None = None
+        if not self.compiled:
+            self._check_com_terms()
+            return
+        try:
+            kernel = PlanarTree(self.plant, self.context, list(self._soles.values()))
+            self._check_kernel(kernel)
+        except UnsupportedModel as error:
+            warnings.warn(
+                f"RobotModel: {error}; evaluating with Drake's calls (slower)", stacklevel=2
+            )
+        else:
+            self.kernel = kernel
         self._check_com_terms()
 
     @property
@@ -104,6 +143,39 @@ class RobotModel:
         return effort_limits(self.plant)
 
     def evaluate(self, state: np.ndarray) -> RobotSnapshot:
+        """The snapshot of x = (q, v) (the context's state is not touched on the kernel path)."""
+        if self.kernel is None:
+            return self._evaluate_plant(state)
+        nq = self.indices.nq
+        q, v = state[:nq], state[nq:]
+        M, Cv, tau_g, com, J_soles, Jdv_soles, points = self.kernel.evaluate(state)
+        soles = {}
+        for k, leg in enumerate(LEGS):
+            rows = slice(3 * k, 3 * k + 3)
+            hip, knee, ankle = self._leg_q[leg]
+            pitch = q[self._torso_pitch_q] + q[hip] + q[knee] + q[ankle]  # as _evaluate_plant
+            soles[leg] = SoleKinematics(
+                pose=np.array([points[k, 0], points[k, 1], pitch]),
+                J=J_soles[rows],
+                Jdot_v=Jdv_soles[rows],
+            )
+        return RobotSnapshot(
+            q=q,
+            v=v,
+            M=M,
+            bias=Cv - tau_g,
+            com=com,
+            J_com=M[:2] * self._inverse_mass,
+            com_Jdot_v=Cv[:2] * self._inverse_mass,
+            torso_pitch=float(q[self._torso_pitch_q]),
+            torso_pitch_rate=float(v[self._torso_pitch_v]),
+            soles=soles,
+            J_soles=J_soles,
+            Jdot_v_soles=Jdv_soles,
+        )
+
+    def _evaluate_plant(self, state: np.ndarray) -> RobotSnapshot:
+        """`evaluate` with Drake's calls on the context (the kernel's reference)."""
         plant, ctx, world, kV = self.plant, self.context, self._world, JacobianWrtVariable.kV
         nq = self.indices.nq
         q, v = state[:nq], state[nq:]
@@ -145,6 +217,31 @@ class RobotModel:
             Jdot_v_soles=Jdv_soles,
         )
 
+    def _check_kernel(self, kernel: PlanarTree) -> None:
+        """The kernel's terms against Drake's (`_evaluate_plant`) at states that move every
+        joint; UnsupportedModel if they differ beyond rounding."""
+        default = self.plant.GetPositionsAndVelocities(self.context)
+        nq, nv = self.indices.nq, self.nv
+        rng = np.random.default_rng(0)
+        states = [np.concatenate([np.linspace(0.1, 0.4, nq), np.linspace(-1.0, 1.0, nv)])]
+        states += [np.concatenate([rng.uniform(-1, 1, nq), rng.normal(0, 2, nv)]) for _ in range(3)]
+        for state in states:
+            ours = kernel.evaluate(state)
+            snap = self._evaluate_plant(state)
+            drakes = (
+                snap.M,
+                self.plant.CalcBiasTerm(self.context),
+                self.plant.CalcGravityGeneralizedForces(self.context),
+                snap.com,
+                snap.J_soles,
+                snap.Jdot_v_soles,
+                np.array([snap.soles[leg].pose[:2] for leg in LEGS]),
+            )
+            for name, a, b in zip(KERNEL_TERMS, ours, drakes, strict=True):
+                if not np.abs(a - b).max() <= 1e-9 * max(1.0, np.abs(b).max()):
+                    raise UnsupportedModel(f"the compiled {name} differs from Drake's")
+        self.plant.SetPositionsAndVelocities(self.context, default)
+
     def _check_com_terms(self) -> None:
         """The COM's terms of `evaluate` against Drake's, at a state that moves every joint."""
         plant, ctx, world, kV = self.plant, self.context, self._world, JacobianWrtVariable.kV
@@ -152,6 +249,7 @@ class RobotModel:
         default = plant.GetPositionsAndVelocities(ctx)
         state = np.concatenate([np.linspace(0.1, 0.4, nq), np.linspace(-1.0, 1.0, self.nv)])
         snap = self.evaluate(state)
+        plant.SetPositionsAndVelocities(ctx, state)  # the kernel path leaves the context alone
         J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)
         com_bias = plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)
         bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)

@@ -1,0 +1,129 @@
+"""The compiled planar kernel (control/planar_dynamics.py) gives Drake's terms: M, H, the COM
+and the soles' J, Jdot v and positions, on random states of both models and of a model with a
+model error; a model it does not support keeps Drake's calls."""
+
+import warnings
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from drake_biped.control.planar_dynamics import PlanarTree, UnsupportedModel
+from drake_biped.control.robot_model import RobotModel
+from drake_biped.fault_injection import apply_model_error
+from drake_biped.model_params import LEGS
+from drake_biped.plant import DEFAULT_MODEL, MODELS_DIR, SOLE_FRAMES, make_control_plant
+from drake_biped.scenario import Faults
+
+HUMAN = DEFAULT_MODEL.replace("amber3.urdf", "amber3_human.urdf")
+MODEL_ERROR = Faults(torso_mass_error=0.2, com_offset_x=0.02, com_offset_z=-0.015)
+
+
+def _robot(kind: str) -> RobotModel:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a fallback to Drake's calls warns: fail on it here
+        robot = RobotModel(HUMAN if kind == "human" else DEFAULT_MODEL, compiled=True)
+        if kind == "model error":
+            apply_model_error(robot, MODEL_ERROR)  # after construction, as controller_robot
+        return robot
+
+
+@pytest.fixture(scope="module", params=["amber3", "human", "model error"])
+def robot(request):
+    return _robot(request.param)
+
+
+def _random_states(robot: RobotModel, count: int, seed: int = 7):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        q = rng.uniform(-np.pi, np.pi, robot.indices.nq)
+        q[:2] = rng.uniform(-2.0, 2.0, 2)  # the base's x, z [m]
+        yield np.concatenate([q, rng.normal(0.0, 3.0, robot.nv)])
+
+
+def _close(actual, expected, what):
+    scale = max(1.0, np.abs(expected).max())
+    assert np.abs(actual - expected).max() <= 1e-12 * scale, what
+
+
+def test_the_kernel_snapshot_is_drakes_on_random_states(robot):
+    assert robot.kernel is not None
+    for state in _random_states(robot, 40):
+        ours, drakes = robot.evaluate(state), robot._evaluate_plant(state)
+        for field in ("M", "bias", "com", "J_com", "com_Jdot_v", "J_soles", "Jdot_v_soles"):
+            _close(getattr(ours, field), getattr(drakes, field), field)
+        for leg in LEGS:
+            for field in ("pose", "J", "Jdot_v"):
+                _close(getattr(ours.soles[leg], field), getattr(drakes.soles[leg], field), field)
+        assert ours.torso_pitch == drakes.torso_pitch
+        assert ours.torso_pitch_rate == drakes.torso_pitch_rate
+        np.testing.assert_array_equal(ours.q, drakes.q)
+        np.testing.assert_array_equal(ours.v, drakes.v)
+
+
+def test_the_kernel_terms_are_drakes_own_calls(robot):
+    """C v and tau_g apart, against the plant's calls (not the snapshot's M_xz-based terms)."""
+    plant, ctx = robot.plant, robot.context
+    for state in _random_states(robot, 10, seed=3):
+        M, Cv, tau_g, com, *_ = robot.kernel.evaluate(state)
+        plant.SetPositionsAndVelocities(ctx, state)
+        _close(M, plant.CalcMassMatrix(ctx), "M")
+        _close(Cv, plant.CalcBiasTerm(ctx), "C v")
+        _close(tau_g, plant.CalcGravityGeneralizedForces(ctx), "tau_g")
+        _close(com, plant.CalcCenterOfMassPositionInWorld(ctx)[::2], "com")
+
+
+def test_the_model_error_reaches_the_kernel_and_the_com_terms():
+    wrong, true = _robot("model error"), _robot("amber3")
+    state = next(_random_states(true, 1))
+    assert not np.allclose(wrong.evaluate(state).M, true.evaluate(state).M)
+    plant, ctx, world = wrong.plant, wrong.context, wrong.plant.world_frame()
+    plant.SetPositionsAndVelocities(ctx, state)
+    kV = JacobianWrtVariable.kV
+    J_com = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)[::2]
+    _close(wrong.evaluate(state).J_com, J_com, "J_com with the torso's mass changed")
+
+
+def test_a_parameter_change_flows_through_parameters_changed():
+    robot = _robot("amber3")
+    state = next(_random_states(robot, 1))
+    foot = robot.plant.GetBodyByName("left_foot")
+    foot.SetMass(robot.context, 3.0 * foot.get_mass(robot.context))
+    stale = robot.evaluate(state).M
+    robot.parameters_changed()
+    assert not np.allclose(robot.evaluate(state).M, stale)
+    _close(robot.evaluate(state).M, robot._evaluate_plant(state).M, "M after the change")
+
+
+def test_an_unsupported_model_keeps_drakes_calls(tmp_path):
+    urdf = (MODELS_DIR / "amber3.urdf").read_text()
+    knee = '<origin xyz="0 0 -0.4064"/><axis xyz="0 -1 0"/>'
+    assert knee in urdf
+    path = tmp_path / "tilted_knee.urdf"
+    path.write_text(urdf.replace(knee, '<origin xyz="0 0 -0.4064"/><axis xyz="1 0 0"/>', 1))
+    plant = make_control_plant(str(path))
+    with pytest.raises(UnsupportedModel, match="axis"):
+        PlanarTree(plant, plant.CreateDefaultContext(), [])
+    with pytest.warns(UserWarning, match="Drake's calls"):
+        robot = RobotModel(str(path), compiled=True)
+    assert robot.kernel is None
+    state = next(_random_states(robot, 1))
+    _close(robot.evaluate(state).M, robot._evaluate_plant(state).M, "M")
+
+
+def test_the_default_and_compiled_false_keep_drakes_calls():
+    from drake_biped.control import robot_model
+
+    assert (RobotModel(DEFAULT_MODEL).kernel is None) == (not robot_model.COMPILED_DYNAMICS)
+    assert RobotModel(DEFAULT_MODEL, compiled=False).kernel is None
+
+
+def test_sole_frames_follow_the_order_given():
+    robot = _robot("amber3")
+    frames = [robot.plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in reversed(LEGS)]
+    tree = PlanarTree(robot.plant, robot.context, frames)
+    state = next(_random_states(robot, 1))
+    *_, J, Jdv, points = tree.evaluate(state)
+    snap = robot.evaluate(state)
+    _close(J, np.vstack([snap.J_soles[3:], snap.J_soles[:3]]), "J")
+    _close(points[0], snap.soles["right"].pose[:2], "right sole")
