@@ -110,12 +110,14 @@ class UnifiedZmpTask(Task):
             torque_limits=robot.torque_limits(config.torque_limit),
             capture_penalty=self.capture_penalty,
         )
+        # The LIPM's memory slots, looked up once (the tick reads and writes them directly).
+        self._lipm = tuple(self._memory_index[n] for n in ("lipm_zmp", "lipm_rate", "lipm_time"))
         return self.qp.num_vars
 
     def lipm_zmp(self, tick: Tick) -> float:
         """x_z0 now [m]: the LIPM's ZMP moves at its last U_0 between solutions."""
-        zmp, rate, t0 = (self.mem(tick, n) for n in ("lipm_zmp", "lipm_rate", "lipm_time"))
-        return float(zmp + (tick.t - t0) * rate)
+        memory, (zmp, rate, t0) = tick.memory, self._lipm
+        return float(memory[zmp] + (tick.t - memory[t0]) * memory[rate])
 
     def plan(self, tick: Tick) -> Plan:
         _, z0 = capture_com(self, tick)
@@ -136,13 +138,14 @@ class UnifiedZmpTask(Task):
     def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:
         if solution.ok:
             # x_z0 + h U_0 = solution.next_zmp_state at the next tick, the synthesis ZMP's time.
-            self.set_mem(tick, "lipm_zmp", plan.data["zmp_state"])
-            self.set_mem(tick, "lipm_time", tick.t)
-            self.set_mem(tick, "lipm_rate", solution.U[0])
+            memory, (zmp, rate, t0) = tick.memory, self._lipm
+            memory[zmp], memory[rate], memory[t0] = plan.data["zmp_state"], solution.U[0], tick.t
             lo, hi = self.schedule.zmp_bounds(tick.t)
-            tick.outputs["zmp_reference"][:] = (solution.zmp, lo, hi)
+            out = tick.outputs["zmp_reference"]
+            out[0], out[1], out[2] = solution.zmp, lo, hi
             x0 = solution.x0  # the MPC's initial state (solution.mpc would build its problem)
-            tick.outputs["com_reference"][:] = (x0[0], x0[1], solution.lipm_accel)
+            out = tick.outputs["com_reference"]
+            out[0], out[1], out[2] = x0[0], x0[1], solution.lipm_accel
         # else: the references hold, the LIPM's ZMP keeps its last rate.
         self.contact.remember(self, tick, plan.data["decision"])
         k = len(self.tracked)
