@@ -31,9 +31,10 @@ _A2 = numba.types.Array(numba.float64, 2, "A")
 
 
 @_NJIT
-def phase_outputs(q, v, rows, coef, guard, tau, v_hip, step_time, y, y_d, eta, J, bias):
+def phase_outputs(q, v, rows, coef, guard, p_hip_plus, v_hip, step_time, y, y_d, eta, J, bias):
     """The outputs of eq. (50) in error coordinates (outputs.py's OutputStack arrays, k = n + 1
-    rows: the hip velocity, then the n outputs y2 = C2 q against y_d(tau)); returns tau_dot.
+    rows: the hip velocity, then the n outputs y2 = C2 q against y_d(tau)) at the phase tau =
+    (c_p q - p_hip^+) / v_hip; returns (tau, tau_dot).
 
     rows (n + 2, nv): c_p, the phase's row J_tau = c_p / v_hip, then C2. coef (9, n): the
     CWF's t-free coefficients (cwf.CwfWithDerivatives.coefficients), y_d = e (c0 cos + s0 sin)
@@ -42,12 +43,14 @@ def phase_outputs(q, v, rows, coef, guard, tau, v_hip, step_time, y, y_d, eta, J
     (outputs.phase_error: y2 is linear in q and tau's Jdot_v is zero); the hip velocity's
     e = c_p v - v_hip with J = c_p and bias 0."""
     n, nv = rows.shape[0] - 2, v.shape[0]
-    tau_dot = hip = 0.0
+    p_hip = tau_dot = hip = 0.0
     for j in range(nv):
+        p_hip += rows[0, j] * q[j]
         tau_dot += rows[1, j] * v[j]
         hip += rows[0, j] * v[j]
         J[0, j] = rows[0, j]
     y[0], y_d[0], eta[0], bias[0] = hip, v_hip, hip - v_hip, 0.0
+    tau = (p_hip - p_hip_plus) / v_hip
     td2 = tau_dot * tau_dot
     late = tau > step_time
     for i in range(n):
@@ -69,7 +72,7 @@ def phase_outputs(q, v, rows, coef, guard, tau, v_hip, step_time, y, y_d, eta, J
         y[r], y_d[r], eta[r] = ya, d, ya - d
         bias[r] = 0.0 - d2 * td2
         eta[n + 1 + i] = e_dot
-    return tau_dot
+    return tau, tau_dot
 
 
 @_NJIT

@@ -195,6 +195,7 @@ class HumanWalkingTask(Task):
         )
         self._target = MomentumTarget(0.0, 0.0, self._momentum)
         self._ideal_x = np.empty(nx)
+        self._base_x = robot.indices.base_x
         sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
         limits = robot.torque_limits(config.torque_limit)
@@ -235,22 +236,18 @@ class HumanWalkingTask(Task):
         """The measured normal force on the swing sole [N]."""
         return float(wrench[3 * LEGS.index(other_leg(stance)) + 1])
 
-    def tau(self, snap, stance: str) -> float:
-        """The phase tau(q) of eq. (50) over the stance ankle [s]."""
-        return self.params.tau(float(self._rows[stance][0] @ snap.q))
-
     def phase(self, snap, stance: str) -> Phase:
-        J = self._rows[stance][1]  # c_p / v_hip, constant
-        return Phase(tau=self.tau(snap, stance), J=J, Jdot_v=0)
+        """tau(q) of eq. (50) over the stance ankle [s] (the tick's own comes from `stack`)."""
+        c_p, J = self._rows[stance][:2]  # J = c_p / v_hip, constant
+        return Phase(tau=self.params.tau(float(c_p @ snap.q)), J=J, Jdot_v=0)
 
     def plan(self, tick: Tick) -> Plan:
         snap, stance = tick.snap, self.stance(tick)
-        tau = self.tau(snap, stance)
+        tau, tau_dot = self._fill_stack(snap, stance)
         switched = self.touchdown(tick, stance, tau)
         if switched:
             stance = other_leg(stance)
-            tau = self.tau(snap, stance)  # tau restarts from the new stance ankle
-        tau_dot = self._fill_stack(snap, stance, tau)
+            tau, tau_dot = self._fill_stack(snap, stance)  # tau from the new stance ankle
         target = self._fill_target(snap, stance, tau, tau_dot)
         data = {"stance": stance, "tau": tau, "switched": switched, "momentum": target}
         return Plan(self._problems[stance], data=data)
@@ -266,23 +263,23 @@ class HumanWalkingTask(Task):
         self.momentum.evaluate(snap, out=self._momentum)
         target.R, target.R_dot = compiled.ideal_point(
             self._R[stance], self._ideal[stance], tau, tau_dot, self.gait.step_time,
-            self.robot.indices.base_x, snap.soles[stance].pose[0], self._ideal_x,
+            self._base_x, snap.soles[stance].pose[0], self._ideal_x,
         )  # fmt: skip
         return target
 
     def stack(self, snap, stance: str, phase: Phase) -> OutputStack:
-        """The outputs of eq. (50) in error coordinates at the task's phase (its tau is
-        phase.tau); past the step time the targets hold their guard values. The task's stack,
-        refilled every tick."""
-        self._fill_stack(snap, stance, phase.tau)
+        """The outputs of eq. (50) in error coordinates at the task's phase of `snap` (`phase`,
+        which the stack computes again); past the step time the targets hold their guard
+        values. The task's stack, refilled every tick."""
+        self._fill_stack(snap, stance)
         return self._stack
 
-    def _fill_stack(self, snap, stance: str, tau: float) -> float:
-        """`stack` in one compiled call (compiled.phase_outputs); returns tau_dot."""
-        s = self._stack
+    def _fill_stack(self, snap, stance: str) -> tuple[float, float]:
+        """`stack` in one compiled call (compiled.phase_outputs); returns (tau, tau_dot)."""
+        s, p = self._stack, self.params
         return compiled.phase_outputs(
-            snap.q, snap.v, self._rows[stance], self._cwf.coefficients, self._guard, tau,
-            self.params.v_hip, self.gait.step_time, s.y, s.y_d, s.eta, s.J, s.bias,
+            snap.q, snap.v, self._rows[stance], self._cwf.coefficients, self._guard,
+            p.p_hip_plus, p.v_hip, self.gait.step_time, s.y, s.y_d, s.eta, s.J, s.bias,
         )  # fmt: skip
 
     def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
@@ -295,7 +292,7 @@ class HumanWalkingTask(Task):
         x = np.empty_like(self._ideal_x)
         compiled.ideal_point(
             self._R[stance], self._ideal[stance], tau, 0.0, self.gait.step_time,
-            self.robot.indices.base_x, snap.soles[stance].pose[0], x,
+            self._base_x, snap.soles[stance].pose[0], x,
         )  # fmt: skip
         return x
 
@@ -313,20 +310,21 @@ class HumanWalkingTask(Task):
                 and self.swing_force(wrench, stance) < self.switching.contact_force
             ):
                 self.set_mem(tick, "swing_lifted", 1.0)
-        tick.outputs["phase"][0] = tau
-        tick.outputs["walking_state"][:] = (
-            tau,
-            float(LEGS.index(stance)),
-            self.mem(tick, "steps"),
-            self.mem(tick, "touchdown_time"),
-        )
-        tick.outputs["ideal_state"][:] = self._ideal_x  # the plan's (at its stance and tau)
-        target = plan.data["momentum"]
-        tick.outputs["centroidal_momentum"][:] = (target.momentum.k, *target.momentum.L)
-        tick.outputs["desired_momentum"][:] = (target.R, target.R_dot)
+        # Entry by entry: a tuple assigned to a slice costs an array conversion each.
+        out, target = tick.outputs, plan.data["momentum"]
+        out["phase"][0] = tau
+        state = out["walking_state"]
+        state[0], state[1] = tau, LEGS.index(stance)
+        state[2], state[3] = self.mem(tick, "steps"), self.mem(tick, "touchdown_time")
+        out["ideal_state"][:] = self._ideal_x  # the plan's (at its stance and tau)
+        momentum = out["centroidal_momentum"]
+        momentum[0], momentum[1:] = target.momentum.k, target.momentum.L
+        desired = out["desired_momentum"]
+        desired[0], desired[1] = target.R, target.R_dot
         slack = AngularMomentumClf.slack
         if slack in solution.values:
-            tick.outputs["momentum_clf"][:] = (solution.values[slack], solution.slacks[slack])
+            clf = out["momentum_clf"]
+            clf[0], clf[1] = solution.values[slack], solution.slacks[slack]
 
 
 def make_human_walking(task: HumanWalking, model: str) -> HumanWalkingTask:
