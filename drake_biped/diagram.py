@@ -9,7 +9,8 @@
     foot wrench sensor, loggers, visualization
 
 Every subsystem is added by name and wired by port name; the diagram exports `robot_state`,
-`actuation` and `foot_wrench` for tests.
+`actuation` and `foot_wrench` for tests (its moments NaN when the scenario's `logging.signals`
+leave foot_wrench out: FootWrenchSensor's `moments`).
 """
 
 from __future__ import annotations
@@ -192,7 +193,11 @@ def build_diagram(
             builder.Connect(source, selector.get_input_port())
             builder.Connect(selector.get_output_port(), injector.GetInputPort("step"))
 
-    sensor = builder.AddNamedSystem("foot_wrench_sensor", FootWrenchSensor(plant, cfg.period))
+    # The moments My only where the record logs the wrench (the controllers read Fz alone).
+    moments = scenario.logging.signals is None or "foot_wrench" in scenario.logging.signals
+    sensor = builder.AddNamedSystem(
+        "foot_wrench_sensor", FootWrenchSensor(plant, cfg.period, moments=moments)
+    )
     builder.Connect(plant.get_contact_results_output_port(), sensor.GetInputPort("contact_results"))
     builder.Connect(state_port, sensor.GetInputPort("robot_state"))
     if controller.HasInputPort("foot_wrench"):

@@ -71,6 +71,12 @@ def test_a_short_walk_logs_the_same_bits_as_with_the_systems_before(walk_name, m
             "CenterOfMassSensor",
             lambda plant, plant_context=None: com_sensor.CenterOfMassSensor(plant),
         )
+        # The frozen foot-wrench sensor always computes the moments (every walk here logs them).
+        before.setattr(
+            drake_biped.diagram,
+            "FootWrenchSensor",
+            lambda plant, period, moments=True: foot_wrench_sensor.FootWrenchSensor(plant, period),
+        )
         before.setattr(drake_biped.diagram, "FROM_STATE_LOG", ())  # the COM logged in the loop
         built = build_diagram(scenario)
         assert "com" in built.loggers

@@ -218,6 +218,9 @@ def systems_from(module_prefix: str):
     com = classes["CenterOfMassSensor"]
     if "plant_context" not in inspect.signature(com).parameters:  # an older one: a plant alone
         classes["CenterOfMassSensor"] = lambda plant, plant_context=None: com(plant)
+    wrench = classes["FootWrenchSensor"]
+    if "moments" not in inspect.signature(wrench).parameters:  # an older one: always moments
+        classes["FootWrenchSensor"] = lambda plant, period, moments=True: wrench(plant, period)
     saved = []
     for module in map(importlib.import_module, _BUILDERS):
         for name, cls in classes.items():

@@ -1,5 +1,7 @@
 """Measured ground reaction wrench of each foot, from the plant's ContactResults."""
 
+import math
+
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
@@ -38,12 +40,16 @@ class FootWrenchSensor(LeafSystem):
     Args:
         plant: the simulation plant (finalized); the sensor keeps its own context of it.
         period: the sampling period [s] (the control period).
+        moments: False leaves My NaN and skips what only it needs (the contact points and the
+            sole points: a third of the update), for a run that reads Fx and Fz alone (the
+            controllers read Fz; the diagram sets it when `foot_wrench` is not logged).
     """
 
-    def __init__(self, plant: MultibodyPlant, period: float = 0.001):
+    def __init__(self, plant: MultibodyPlant, period: float = 0.001, moments: bool = True):
         super().__init__()
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()
+        self._moments = moments
         self._foot_index = {
             int(plant.GetBodyByName(FOOT_BODIES[leg]).index()): k for k, leg in enumerate(LEGS)
         }
@@ -85,11 +91,15 @@ class FootWrenchSensor(LeafSystem):
 
     def _forces(self, results: ContactResults):
         """Yields (body index, Fx, Fz, x, z, My) of every contact force on a body: the force
-        [N] at the point (x, z) [m] in world, plus a moment My [N m] (hydroelastic)."""
+        [N] at the point (x, z) [m] in world (without moments: 0, 0), plus a moment My [N m]
+        (hydroelastic)."""
+        moments = self._moments
+        px = pz = 0.0
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
             fx, _, fz = info.contact_force().tolist()  # on body B
-            px, _, pz = info.contact_point().tolist()
+            if moments:
+                px, _, pz = info.contact_point().tolist()
             yield int(info.bodyB_index()), fx, fz, px, pz, 0.0
             yield int(info.bodyA_index()), -fx, -fz, px, pz, 0.0
         if results.num_hydroelastic_contacts():
@@ -99,6 +109,9 @@ class FootWrenchSensor(LeafSystem):
         # Python floats throughout (numpy scalars and small arrays cost a microsecond an
         # operation): the same IEEE operations in the same order as numpy's, so the same bits.
         wrench = [0.0] * (3 * len(LEGS))
+        moments = self._moments
+        if not moments:
+            wrench[2::3] = [math.nan] * len(LEGS)
         others = 0
         feet, world = self._foot_index, self._world_index
         soles = [None] * len(LEGS)  # (x, z) of a sole point in world: on its foot's first contact
@@ -109,6 +122,10 @@ class FootWrenchSensor(LeafSystem):
             k = feet.get(body)
             if k is None:
                 others += body != world
+                continue
+            wrench[3 * k] += fx
+            wrench[3 * k + 1] += fz
+            if not moments:
                 continue
             sole = soles[k]
             if sole is None:
@@ -123,8 +140,6 @@ class FootWrenchSensor(LeafSystem):
             moment_y = (z - sole[1]) * fx - (x - sole[0]) * fz  # about the sole point
             if my:
                 moment_y += my
-            wrench[3 * k] += fx
-            wrench[3 * k + 1] += fz
             wrench[3 * k + 2] += moment_y
         discrete_state.set_value(self._wrench, wrench)  # (one call: a microsecond less each)
         discrete_state.get_mutable_vector(self._other).SetAtIndex(0, float(others))
