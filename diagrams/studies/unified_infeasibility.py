@@ -57,6 +57,8 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_biped.bench.qp_backends import RecordedQp
+
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import zmp_push_limits as zpl  # noqa: E402  (the push cases and their scenarios)
@@ -69,17 +71,12 @@ WALK_STEPS = 4  # the pushed walks' steps (faults.py's default)
 
 @dataclasses.dataclass
 class KeptQp:
-    """One failed tick's QP, copied: min 1/2 z'Hz + f'z, lb <= A z <= ub, A_eq z = b_eq."""
+    """One failed tick's QP, copied (a RecordedQp: min 1/2 z'Hz + f'z, lb <= A z <= ub,
+    A_eq z = b_eq), with its row groups and the MPC's state."""
 
     t: float
     status: str
-    H: np.ndarray
-    f: np.ndarray
-    A: np.ndarray
-    lb: np.ndarray
-    ub: np.ndarray
-    A_eq: np.ndarray
-    b_eq: np.ndarray
+    qp: RecordedQp
     ineq_groups: dict[str, np.ndarray]
     eq_groups: dict[str, np.ndarray]
     always_eq: np.ndarray  # the lifted variable's definition
@@ -87,6 +84,12 @@ class KeptQp:
     zmp_lo: np.ndarray
     zmp_hi: np.ndarray
     y: slice  # the MPC's columns
+
+
+def recorded(blocks) -> RecordedQp:
+    """A copy of the unified QP of one tick (UnifiedQpBlocks: its arrays are the next tick's)."""
+    arrays = (blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub, blocks.A_eq, blocks.b_eq)
+    return RecordedQp(*(np.array(a, copy=True) for a in arrays))
 
 
 def row_groups(qp, stance) -> tuple[dict, dict, np.ndarray]:
@@ -132,9 +135,7 @@ def keep_failed_qps(limit: int):
                 KeptQp(
                     blocks.t,
                     result.status if not result.ok else "ZMP bound check",
-                    *(np.array(a, copy=True) for a in (blocks.H, blocks.f, blocks.A)),
-                    *(np.array(a, copy=True) for a in (blocks.lb, blocks.ub)),
-                    *(np.array(a, copy=True) for a in (blocks.A_eq, blocks.b_eq)),
+                    recorded(blocks),
                     ineq,
                     eq,
                     always,
@@ -159,24 +160,24 @@ def solve(kept: KeptQp, drop: set[str], linear: np.ndarray | None = None, extra_
     MathematicalProgramResult."""
     from pydrake.solvers import ClarabelSolver, MathematicalProgram
 
+    qp = kept.qp
     prog = MathematicalProgram()
-    n = len(kept.f)
-    z = prog.NewContinuousVariables(n, "z")
+    z = prog.NewContinuousVariables(len(qp.f), "z")
     if linear is None:
-        prog.AddQuadraticCost(kept.H, kept.f, z, is_convex=True)
+        prog.AddQuadraticCost(qp.H, qp.f, z, is_convex=True)
     else:
         prog.AddLinearCost(linear, 0.0, z)
     keep = np.concatenate(
         [v for k, v in kept.ineq_groups.items() if k not in drop] + [np.zeros(0, dtype=int)]
     )
-    lb, ub = kept.lb[keep], kept.ub[keep]
+    lb, ub = qp.lb[keep], qp.ub[keep]
     finite = np.isfinite(lb) | np.isfinite(ub)
     if np.any(finite):
-        prog.AddLinearConstraint(kept.A[keep][finite], lb[finite], ub[finite], z)
+        prog.AddLinearConstraint(qp.A[keep][finite], lb[finite], ub[finite], z)
     eq = [kept.always_eq] + [v for k, v in kept.eq_groups.items() if k not in drop]
     eq = np.concatenate(eq)
     if len(eq):
-        prog.AddLinearEqualityConstraint(kept.A_eq[eq], kept.b_eq[eq], z)
+        prog.AddLinearEqualityConstraint(qp.A_eq[eq], qp.b_eq[eq], z)
     if extra_eq is not None:
         prog.AddLinearEqualityConstraint(*extra_eq, z)
     return ClarabelSolver().Solve(prog)
@@ -218,12 +219,13 @@ def mpc_alone(kept: KeptQp) -> tuple[float, float]:
     residual, less its target) under the MPC's ZMP bounds alone: min and max of A_eq[0] z - b_eq[0]
     over the ZMP rows (r = 0 needs 0 inside)."""
     mpc_only = {k for k in groups_of(kept) if k not in ("mpc_zmp1", "mpc_zmp")}
+    row, target = kept.qp.A_eq[0], kept.qp.b_eq[0]
     out = []
     for sign in (1.0, -1.0):
-        res = solve(kept, mpc_only, linear=sign * kept.A_eq[0])
+        res = solve(kept, mpc_only, linear=sign * row)
         if not res.is_success():
             return math.nan, math.nan
-        out.append(float(kept.A_eq[0] @ res.GetSolution() - kept.b_eq[0]))
+        out.append(float(row @ res.GetSolution() - target))
     return min(out), max(out)
 
 
@@ -597,8 +599,7 @@ def multipliers(duration: float = 12.0, every: int = 50) -> None:
     def recording(self, blocks, result, snap, zmp_state):
         count[0] += 1
         if count[0] % every == 0:
-            arrays = (blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub, blocks.A_eq, blocks.b_eq)
-            qps.append([np.array(a, copy=True) for a in arrays])
+            qps.append(recorded(blocks))
         return solution(self, blocks, result, snap, zmp_state)
 
     UnifiedQp.solution = recording
@@ -608,14 +609,14 @@ def multipliers(duration: float = 12.0, every: int = 50) -> None:
     finally:
         UnifiedQp.solution = solution
     duals = []
-    for H, f, A, lb, ub, A_eq, b_eq in qps:
+    for qp in qps:
         prog = MathematicalProgram()
-        z = prog.NewContinuousVariables(len(f), "z")
-        prog.AddQuadraticCost(H, f, z, is_convex=True)
-        finite = np.isfinite(lb) | np.isfinite(ub)
-        prog.AddLinearConstraint(A[finite], lb[finite], ub[finite], z)
-        row = prog.AddLinearEqualityConstraint(A_eq[:1], b_eq[:1], z)  # r = 0
-        prog.AddLinearEqualityConstraint(A_eq[1:], b_eq[1:], z)
+        z = prog.NewContinuousVariables(len(qp.f), "z")
+        prog.AddQuadraticCost(qp.H, qp.f, z, is_convex=True)
+        finite = np.isfinite(qp.lb) | np.isfinite(qp.ub)
+        prog.AddLinearConstraint(qp.A[finite], qp.lb[finite], qp.ub[finite], z)
+        row = prog.AddLinearEqualityConstraint(qp.A_eq[:1], qp.b_eq[:1], z)  # r = 0
+        prog.AddLinearEqualityConstraint(qp.A_eq[1:], qp.b_eq[1:], z)
         result = ClarabelSolver().Solve(prog)
         if result.is_success():
             duals.append(float(result.GetDualSolution(row)[0]))
