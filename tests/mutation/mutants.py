@@ -315,7 +315,11 @@ MUTANTS = [
             (
                 "next_zmp_state=float(zmp_state + self.control_period * U[0])",
                 "next_zmp_state=float(zmp_state + blocks.zmp_lead * U[0])",
-            )
+            ),
+            (
+                "next_zmp_state=zmp_state + self.control_period * U_0",
+                "next_zmp_state=zmp_state + blocks.zmp_lead * U_0",
+            ),
         ],
         "the LIPM's ZMP advanced by the synthesis lead instead of one tick",
     ),
@@ -1182,5 +1186,52 @@ COMPILED_MUTANTS = [
             )
         ],
         "the compiled call used with the caller's DAQP settings (they are ignored)",
+    ),
+    # ---- the unified QP's kernels (control/compiled_unified.py, 2026-12-25) -------------------
+    (
+        "cu_no_com_bias",
+        D + "control/compiled_unified.py",
+        [("x_c - zmp_state - (s + jdot_v_x) / omega2", "x_c - zmp_state - s / omega2")],
+        "the synthesis equality without the COM bias acceleration Jdot v",
+    ),
+    (
+        "cu_x0_no_velocity",
+        D + "control/compiled_unified.py",
+        [
+            (
+                "x0[0], x0[1], x0[2] = x_c, jx_v, zmp_state",
+                "x0[0], x0[1], x0[2] = x_c, 0.0, zmp_state",
+            )
+        ],
+        "the MPC's initial state without the COM velocity",
+    ),
+    (
+        "cu_no_bound_check",
+        D + "control/compiled_unified.py",
+        [
+            (
+                "inside = inside and X_z >= zmp_lo[i] - tol and X_z <= zmp_hi[i] + tol",
+                "inside = inside and X_z >= zmp_lo[i] - tol",
+            )
+        ],
+        "the unified solution's check misses a plan past the ZMP's upper bound",
+    ),
+    (
+        "cu_reference_no_smoothstep",
+        D + "control/compiled_unified.py",
+        [("(zmp_ends[i + 1] - z0) * (s * s * (3.0 - 2.0 * s))", "(zmp_ends[i + 1] - z0) * s")],
+        "the desired ZMP linear, not the smoothstep, in double support",
+    ),
+    (
+        "cu_tail_shifted",
+        D + "control/compiled_unified.py",
+        [("tail += tail_weights[k] * refs[n + k]", "tail += tail_weights[k] * refs[n + k - 1]")],
+        "the DCM tail's reference one sample early (r = 0's target)",
+    ),
+    (
+        "cu_slack_cost_lost",
+        D + "control/compiled_unified.py",
+        [("f[here[k]] = clf_f[there[k]]", "f[here[k]] = 0.0")],
+        "the CLF slack's exact penalty (its linear cost) dropped from the unified QP",
     ),
 ]

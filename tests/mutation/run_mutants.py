@@ -44,6 +44,7 @@ FIRST = {
     "lipm_mpc_problem.py": ["tests/test_lipm_mpc.py"],
     "lipm_mpc.py": ["tests/test_lipm_mpc.py"],
     "unified_qp.py": ["tests/test_unified_qp.py"],
+    "compiled_unified.py": ["tests/test_unified_incremental.py", "tests/test_unified_qp.py"],
     "metrics.py": ["tests/test_metrics.py"],
     "scenario.py": ["tests/test_scenario.py"],
     "contact_mode.py": ["tests/test_contact_mode.py"],
