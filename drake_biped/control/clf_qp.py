@@ -348,6 +348,9 @@ class ClfQpBlocks:
     slack_scales: dict[str, float]  # each slack's raw value per unit of the solver's
     slack_cols: dict[str, int]  # each slack's column (layout.index, looked up once)
 
+    def __post_init__(self):
+        self._u = self.layout["u"]  # looked up once
+
     @property
     def V(self) -> float:
         return self.values["delta"]
@@ -355,18 +358,15 @@ class ClfQpBlocks:
     def solution(self, result: QpResult, x: np.ndarray | None = None) -> ClfQpSolution:
         """The ClfQpSolution of `result`, or of x (this QP's columns) picked from a larger QP."""
         x = result.x if x is None else x
-        scales = self.slack_scales
-        slacks = {name: float(x[col]) * scales[name] for name, col in self.slack_cols.items()}
+        scales, slacks = self.slack_scales, {}
+        for name, col in self.slack_cols.items():
+            slacks[name] = float(x[col]) * scales[name]
+        values = self.values  # a new dict every assemble
+        # (positional: u, delta, V, result, dynamics, stance, slacks, values)
         return ClfQpSolution(
-            u=x[self.layout["u"]].copy(),
-            delta=slacks["delta"],
-            V=self.values["delta"],
-            result=result,
-            dynamics=self.dynamics,
-            stance=self.stance,
-            slacks=slacks,
-            values=self.values,  # a new dict every assemble
-        )
+            x[self._u].copy(), slacks["delta"], values["delta"], result, self.dynamics,
+            self.stance, slacks, values,
+        )  # fmt: skip
 
 
 def solver_options(config: ClfQpConfig) -> dict:

@@ -28,6 +28,7 @@ from drake_biped.planning.gait import GaitSchedule, SupportPhase
 
 BOTH = ("left", "right")
 NO_CONFIRMED_STEP = -1
+_LEFT, _RIGHT = LEGS  # the foot_wrench's order
 
 
 @dataclasses.dataclass
@@ -64,8 +65,9 @@ def on_ground(foot_wrench: np.ndarray | None, config: ContactSwitchConfig):
     measurement (`foot_wrench`: [Fx, Fz, My] of each leg in LEGS order, FootWrenchSensor's)."""
     if foot_wrench is None:
         return None
-    fz, threshold = foot_wrench[1::3].tolist(), config.contact_force  # Python floats: cheaper
-    return {leg: fz[k] > threshold for k, leg in enumerate(LEGS)}
+    _, fz_left, _, _, fz_right, _ = foot_wrench.tolist()  # Python floats: cheaper
+    threshold = config.contact_force
+    return {_LEFT: fz_left > threshold, _RIGHT: fz_right > threshold}
 
 
 def _ramp(fraction: float, low: float, high: float) -> float:

@@ -4,6 +4,7 @@ controller (which writes it) and the records, metrics and figures (which read it
 
 import numpy as np
 
+from drake_biped.control import tick_kernels
 from drake_biped.control.contact_mode import BOTH
 from drake_biped.control.qp import QpResult
 
@@ -26,13 +27,11 @@ DIAGNOSTICS = (
 DIAG = {name: i for i, name in enumerate(DIAGNOSTICS)}
 RELAXED = 1e-6  # a relaxation delta above this counts as relaxed
 AT_LIMIT = 1e-3  # a torque within this of its limit counts as at the limit [N m]
-_max = np.maximum.reduce
 
 
 def relaxed_at_limit(delta: float, u: np.ndarray, limits: np.ndarray) -> bool:
     """Whether the CLF was relaxed with some torque at its limit."""
-    # max(|u| - (limits - AT_LIMIT)) >= 0: any |u| >= limits - AT_LIMIT, in three ufunc calls
-    return delta > RELAXED and bool(_max(np.subtract(np.abs(u), limits - AT_LIMIT)) >= 0.0)
+    return delta > RELAXED and tick_kernels.any_at_limit(u, limits, AT_LIMIT)
 
 
 def write_diagnostics(
@@ -46,18 +45,14 @@ def write_diagnostics(
     tick_time: float,
     at_limit: bool = False,
 ) -> None:
-    """Fills `diag` (the previous tick's, for the failure count) with this tick's entries."""
-    if not ok:
-        diag[DIAG["num_failures"]] += 1
-    diag[DIAG["qp_ok"]] = float(ok)
-    diag[DIAG["qp_solve_time"]] = result.solve_time
-    diag[DIAG["clf_value"]] = V
-    diag[DIAG["clf_relaxation"]] = delta if ok else 0.0
-    diag[DIAG["mode"]] = MODES[stance]
-    diag[DIAG["qp_iterations"]] = result.iterations
-    diag[DIAG["late_touchdown"]] = float(late)
-    diag[DIAG["tick_time"]] = tick_time
-    diag[DIAG["relaxed_at_torque_limit"]] = float(ok and at_limit)
+    """Fills `diag` (the previous tick's, for the failure count) with this tick's entries:
+    qp_ok, the solver's time and iterations, V, delta (0 on a failure), the mode, the late
+    touchdown, the tick's time, relaxed_at_torque_limit (on a good solve only), and one more
+    failure if not ok (one compiled call: tick_kernels.write_diagnostics)."""
+    tick_kernels.write_diagnostics(
+        diag, bool(ok), float(result.solve_time), float(V), float(delta), MODES[stance],
+        int(result.iterations), bool(late), tick_time, bool(at_limit),
+    )  # fmt: skip
 
 
 def tracking_layout(tracked: tuple[str, ...]) -> dict[str, slice]:

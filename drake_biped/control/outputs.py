@@ -23,6 +23,7 @@ import dataclasses
 
 import numpy as np
 
+from drake_biped.control import tick_kernels
 from drake_biped.control.robot_model import RobotModel, RobotSnapshot
 from drake_biped.model_params import LEGS
 
@@ -77,6 +78,7 @@ MAX_OUTPUTS = 12  # room for the outputs and the soles' rows (desired_joints.py)
 _SOLE_SIGNS = np.array([1.0, 1.0, -1.0])  # x, z, pitch (about -y: its rate is -wy)
 _COM_NAMES = ("com_x", "com_z")
 _SOLE_NAMES = {leg: tuple(f"{leg}_sole_{axis}" for axis in ("x", "z", "pitch")) for leg in LEGS}
+_NO_SOLE = (np.zeros(3), np.zeros(3), np.zeros(3))
 
 
 class OutputBuilder:
@@ -84,8 +86,11 @@ class OutputBuilder:
 
     Rows are kept in the order they are added, in arrays the stack then views (no copies when
     the relative-degree-one outputs come first, as every task adds them; else `build` moves
-    them first). A task keeps one builder and `reset`s it every tick (its arrays are reused: a
-    stack is valid until the next reset)."""
+    them first). A task keeps one builder and `reset`s it every tick: its arrays are reused, so
+    a stack it built (and `com_torso_sole`'s) is valid only until the task's next reset (the
+    next tick); copy what must outlive the tick.
+
+    `com_torso_sole` builds the ZMP half's stack (and the stand's) in one compiled call."""
 
     def __init__(self, model: RobotModel, snapshot: RobotSnapshot | None = None):
         self._model, self._snap = model, snapshot
@@ -101,6 +106,12 @@ class OutputBuilder:
         self._rate = np.empty(MAX_OUTPUTS)
         self._J = np.empty((MAX_OUTPUTS, nv))
         self._bias = np.empty(MAX_OUTPUTS)
+        self._arrays = (self._y, self._y_d, self._eta, self._rate, self._J, self._bias)
+        # com_torso_sole's stacks, per swing leg (None: no sole), viewing the arrays above
+        self._standard = {
+            leg: self._view(list(_COM_NAMES + ("torso_pitch",) + _SOLE_NAMES.get(leg, ())), 0)
+            for leg in (None, *LEGS)
+        }
 
     def reset(self, snapshot: RobotSnapshot) -> OutputBuilder:
         """Starts a new stack of `snapshot` in the same arrays (the last stack's are reused)."""
@@ -201,6 +212,41 @@ class OutputBuilder:
         self._bias[rows] -= a
         return self
 
+    def com_torso_sole(self, snapshot: RobotSnapshot, target_x, target_z, target_pitch,
+                       leg: str | None = None, sole_target=None) -> OutputStack:  # fmt: skip
+        """`reset(snapshot).com(target_x, target_z).torso_pitch(target_pitch)`, then
+        `.sole(leg, *sole_target)` unless leg is None, then `build()`: the same stack, bit for
+        bit, in one compiled call (tick_kernels.com_torso_sole). Each target is (y_d, y_d_dot,
+        y_d_ddot) (the sole's: p, v, a, each [x, z, pitch])."""
+        self._snap, self._names, self._rd1 = snapshot, [], []  # as `reset`
+        s = snapshot
+        if leg is None:
+            sole, (p, v, a) = s.soles[LEGS[0]], _NO_SOLE  # placeholders, not read
+        else:
+            sole, (p, v, a) = s.soles[leg], sole_target
+        tick_kernels.com_torso_sole(
+            s.com, s.J_com, s.com_Jdot_v, s.torso_pitch, self._torso_J, s.v,
+            *target_x, *target_z, *target_pitch,
+            leg is not None, sole.pose, sole.J, sole.Jdot_v, p, v, a, *self._arrays,
+        )  # fmt: skip
+        stack = self._standard[leg]
+        self._names = list(stack.names)  # the builder's state as after `build` (a copy: the
+        # stack's own names stay as they are whatever is added next)
+        return stack
+
+    def _view(self, names: list[str], k1: int) -> OutputStack:
+        """The stack of the first len(names) rows, k1 of them of relative degree one."""
+        k = len(names)
+        return OutputStack(
+            names=names,
+            num_rd1=k1,
+            y=self._y[:k],
+            y_d=self._y_d[:k],
+            eta=self._eta[: 2 * k - k1],
+            J=self._J[:k],
+            bias=self._bias[:k],
+        )
+
     def _relative_degree_one_first(self) -> None:
         """Moves the relative-degree-one rows (added after others) to the front, in order."""
         k, rd1 = len(self._names), self._rd1
@@ -217,12 +263,4 @@ class OutputBuilder:
         rd2, e2_dot = slice(k1, k), self._eta[k : 2 * k - k1]
         np.matmul(self._J[rd2], self._snap.v, out=e2_dot)  # one product for all
         e2_dot -= self._rate[rd2]
-        return OutputStack(
-            names=self._names,
-            num_rd1=k1,
-            y=self._y[:k],
-            y_d=self._y_d[:k],
-            eta=self._eta[: 2 * k - k1],
-            J=self._J[:k],
-            bias=self._bias[:k],
-        )
+        return self._view(self._names, k1)

@@ -16,9 +16,12 @@ from drake_biped.control.controller_io import (
     relaxed_at_limit,
     write_diagnostics,
 )
-from drake_biped.control.qp import all_finite
 from drake_biped.control.robot_model import RobotModel
+from drake_biped.control.tick_kernels import all_finite, fill_tracking
 from drake_biped.tasks.base import Plan, Task, Tick
+
+# What every tick returns (Drake copies it: one object for all, not a pybind call a tick).
+_SUCCEEDED = EventStatus.Succeeded()
 
 
 class QpController(LeafSystem):
@@ -139,16 +142,17 @@ class QpController(LeafSystem):
         outputs are the update's own vectors (which start as the current state) when given,
         else copies of the Context's."""
         state = self._state_port.Eval(context)
-        if not all_finite(state):  # NaN or inf anywhere (cheaper than isfinite.all)
+        if not all_finite(state):  # NaN or inf anywhere (compiled: a tenth of numpy's test)
             return None
+        extra = {}
         if discrete_state is None:
             memory = context.get_discrete_state(self._memory).value().copy()
-            extra = {
-                n: context.get_discrete_state(i).value().copy() for n, i in self._extra.items()
-            }
+            for n, i in self._extra.items():
+                extra[n] = context.get_discrete_state(i).value().copy()
         else:
             memory = discrete_state.get_mutable_value(self._memory)
-            extra = {n: discrete_state.get_mutable_value(i) for n, i in self._extra.items()}
+            for n, i in self._extra.items():
+                extra[n] = discrete_state.get_mutable_value(i)
         return Tick(self._task_ports, context, self.robot.evaluate(state), memory, extra)
 
     def _solve(self, tick: Tick, warm: np.ndarray):
@@ -170,6 +174,9 @@ class QpController(LeafSystem):
         if blocks is None:
             blocks = self._tracked_indices[names] = self._tracking_blocks(names)
         actual, desired, active = blocks
+        if isinstance(actual, slice):  # consecutive in `tracked`: one compiled call
+            fill_tracking(values, outputs.y, outputs.y_d, actual.start, len(self.task.tracked))
+            return
         values[:] = 0.0
         values[actual], values[desired], values[active] = outputs.y, outputs.y_d, 1.0
 
@@ -193,7 +200,7 @@ class QpController(LeafSystem):
             # torques, count the failure.
             diag[DIAG["num_failures"]] += 1
             diag[DIAG["qp_ok"]] = 0.0
-            return EventStatus.Succeeded()
+            return _SUCCEEDED
         warm = discrete_state.get_mutable_value(self._warm)  # the last solution, until replaced
         plan, sol = self._solve(tick, warm)
         if self.solve_fault is not None:  # scenario faults: maybe a failed solve instead
@@ -220,7 +227,7 @@ class QpController(LeafSystem):
             time.perf_counter() - start,
             at_limit,
         )
-        return EventStatus.Succeeded()
+        return _SUCCEEDED
 
 
 def _group(state, index: int) -> np.ndarray:

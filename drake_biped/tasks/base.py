@@ -18,6 +18,8 @@ import numpy as np
 from drake_biped.control.clf_qp import ClfProblem, ClfQpConfig
 from drake_biped.control.robot_model import RobotModel, RobotSnapshot
 
+_UNREAD = object()  # an input not read yet this tick
+
 
 @dataclasses.dataclass
 class Plan:
@@ -55,13 +57,12 @@ class Tick:
     def input(self, name: str) -> np.ndarray | None:
         """The value at the task's input port `name`, or None when it is not connected (read
         once per tick: a task may ask several times)."""
-        try:
-            return self._inputs[name]
-        except KeyError:
+        value = self._inputs.get(name, _UNREAD)  # (not try/except: a raise costs 1-2 us)
+        if value is _UNREAD:
             port = self._ports[name]
             value = port.Eval(self._context) if port.HasValue(self._context) else None
             self._inputs[name] = value
-            return value
+        return value
 
 
 class Task(abc.ABC):

@@ -50,11 +50,8 @@ class StandTask(Task):
 
     def plan(self, tick: Tick) -> Plan:
         x0, z0 = capture_com(self, tick)
-        outputs = (
-            self.builder.reset(tick.snap)
-            .com((x0, 0.0, 0.0), (z0, 0.0, 0.0))
-            .torso_pitch((0.0, 0.0, 0.0))
-            .build()
+        outputs = self.builder.com_torso_sole(
+            tick.snap, (x0, 0.0, 0.0), (z0, 0.0, 0.0), (0.0, 0.0, 0.0)
         )
         return Plan(ClfProblem(BOTH, outputs))
 

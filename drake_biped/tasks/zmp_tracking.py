@@ -122,8 +122,14 @@ class ScheduledContact:
         """The swing sole's x, z and pitch on the schedule's polynomials (or pressed down
         while a touchdown is late)."""
         if decision.swing is not None:
-            p, v, a = swing_target(self.schedule, t, decision, self.switching)
-            builder.sole(decision.swing, p, v, a)
+            builder.sole(decision.swing, *self.swing_target(t, decision))
+
+    def swing_target(self, t: float, decision: ContactDecision):
+        """(p, v, a) of the swing sole [x, z, pitch] (contact_mode.swing_target), or None
+        without a swing foot."""
+        if decision.swing is None:
+            return None
+        return swing_target(self.schedule, t, decision, self.switching)
 
 
 class ZmpTrackingTask(Task):
@@ -162,13 +168,15 @@ class ZmpTrackingTask(Task):
         x0, z0 = capture_com(self, tick)
         decision = self.contact.decide(self, tick)
         com_x = tick.input("com_reference")
-        builder = (
-            self.builder.reset(tick.snap)
-            .com(com_x if com_x is not None else (x0, 0.0, 0.0), (z0, 0.0, 0.0))
-            .torso_pitch((0.0, 0.0, 0.0))
+        outputs = self.builder.com_torso_sole(
+            tick.snap,
+            com_x.tolist() if com_x is not None else (x0, 0.0, 0.0),  # floats: cheaper
+            (z0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            decision.swing,
+            self.contact.swing_target(tick.t, decision),
         )
-        self.contact.add_swing(builder, tick.t, decision)
-        problem = ClfProblem(decision.stance, builder.build(), decision.fz_max)
+        problem = ClfProblem(decision.stance, outputs, decision.fz_max)
         return Plan(problem, late=decision.late, data={"decision": decision})
 
     def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):

@@ -1,0 +1,132 @@
+"""The compiled bookkeeping (control/tick_kernels.py) gives the bits of the numpy code it
+replaces: the standard stack (COM, torso pitch, swing sole) against the builder's calls one by
+one, the outputs' rates against np.matmul, the finite check, the diagnostics' entries against
+controller_io's and the tracked outputs against the controller's blocks."""
+
+import math
+
+import numpy as np
+import pytest
+
+from drake_biped.control import tick_kernels
+from drake_biped.control.controller_io import AT_LIMIT, DIAG, DIAGNOSTICS, MODES, relaxed_at_limit
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.model_params import LEGS
+from drake_biped.pose import standing_pose
+
+
+def _moving_state(robot, seed):
+    rng = np.random.default_rng(seed)
+    q = standing_pose(robot.plant, 0.80, 0.03)
+    q[robot.indices.base_pitch] = 0.3 * rng.normal()
+    q[3:] += 0.2 * rng.normal(size=len(q) - 3)
+    return np.concatenate([q, rng.normal(size=robot.nv)])
+
+
+@pytest.mark.parametrize("leg", [None, *LEGS])
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_the_standard_stack_is_the_builders_calls_bit_for_bit(robot, leg, seed):
+    snap = robot.evaluate(_moving_state(robot, seed))
+    rng = np.random.default_rng(10 + seed)
+    tx, tz, tp = (tuple(rng.normal(size=3).tolist()) for _ in range(3))
+    sole = tuple(rng.normal(size=3) for _ in range(3)) if leg else None
+    calls = OutputBuilder(robot).reset(snap).com(tx, tz).torso_pitch(tp)
+    if leg:
+        calls.sole(leg, *sole)
+    expected = calls.build()
+    fused = OutputBuilder(robot)
+    fused.com_torso_sole(snap, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3, "left", sole or _sole())
+    stack = fused.com_torso_sole(snap, tx, tz, tp, leg, sole)  # reused arrays overwritten
+    assert stack.names == expected.names and stack.num_rd1 == expected.num_rd1 == 0
+    for field in ("y", "y_d", "eta", "J", "bias"):
+        np.testing.assert_array_equal(getattr(stack, field), getattr(expected, field), field)
+
+
+def _sole():
+    return np.zeros(3), np.zeros(3), np.zeros(3)
+
+
+def test_adding_after_the_standard_stack_leaves_its_names(robot, stance_state):
+    builder = OutputBuilder(robot)
+    snap = robot.evaluate(stance_state)
+    stack = builder.com_torso_sole(snap, (0.0,) * 3, (1.0,) * 3, (0.0,) * 3)
+    names = list(stack.names)
+    builder.add("extra", 0.0, np.zeros(robot.nv), 0.0, (0.0, 0.0, 0.0)).build()
+    assert stack.names == names
+    assert builder.com_torso_sole(snap, (0.0,) * 3, (1.0,) * 3, (0.0,) * 3).names == names
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 6])
+def test_the_rates_are_np_matmuls_bits(k):
+    rng = np.random.default_rng(k)
+    for _ in range(200):
+        J = rng.normal(size=(k, 11)) * 10.0 ** rng.integers(-3, 3, size=(k, 11))
+        v = rng.normal(size=11)
+        ours, numpy = np.empty(k), np.empty(k)
+        tick_kernels.matvec(J, v, ours)
+        np.matmul(J, v, out=numpy)
+        if tick_kernels.HAVE_BLAS:
+            np.testing.assert_array_equal(ours, numpy)
+        else:
+            np.testing.assert_allclose(ours, numpy, rtol=1e-14, atol=1e-14)
+
+
+def test_the_rates_of_a_strided_vector_are_j_v():
+    rng = np.random.default_rng(0)
+    J, v = rng.normal(size=(3, 5)), rng.normal(size=10)[::2]
+    out = np.empty(3)
+    tick_kernels.matvec(J, v, out)
+    np.testing.assert_allclose(out, J @ v, rtol=1e-14)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_the_finite_check_finds_any_non_finite_entry(bad):
+    x = np.ones(22)
+    assert tick_kernels.all_finite(x)
+    for i in (0, 7, 21):
+        y = x.copy()
+        y[i] = bad
+        assert not tick_kernels.all_finite(y)
+
+
+@pytest.mark.parametrize("ok", [True, False])
+@pytest.mark.parametrize("stance", list(MODES))
+def test_the_diagnostics_kernel_writes_every_entry(ok, stance):
+    diag = np.full(len(DIAGNOSTICS), 7.0)
+    tick_kernels.write_diagnostics(diag, ok, 2.5e-5, 3.0, 0.25, MODES[stance], 4, True, 1e-4, True)
+    expected = {
+        "qp_ok": float(ok),
+        "qp_solve_time": 2.5e-5,
+        "tick_time": 1e-4,
+        "clf_value": 3.0,
+        "clf_relaxation": 0.25 if ok else 0.0,
+        "num_failures": 7.0 + (not ok),
+        "mode": MODES[stance],
+        "qp_iterations": 4.0,
+        "late_touchdown": 1.0,
+        "relaxed_at_torque_limit": float(ok),
+    }
+    assert set(expected) == set(DIAGNOSTICS)
+    for name, value in expected.items():
+        assert diag[DIAG[name]] == value, name
+
+
+def test_the_tracking_kernel_fills_the_three_blocks():
+    values = np.full(12, 5.0)
+    tick_kernels.fill_tracking(values, np.array([1.0, 2.0]), np.array([3.0, 4.0]), 1, 4)
+    np.testing.assert_array_equal(values, [0, 1, 2, 0, 0, 3, 4, 0, 0, 1, 1, 0])
+
+
+def test_a_torque_at_its_limit_is_found_within_the_margin():
+    limits = np.array([30.0, 30.0, 71.5])
+    for u, expected in (
+        ([0.0, 29.0, -71.0], False),
+        ([0.0, -29.9995, 0.0], True),  # within AT_LIMIT of -30
+        ([0.0, 0.0, 71.5], True),
+        ([31.0, 0.0, 0.0], True),
+    ):
+        u = np.array(u)
+        numpy = bool(np.max(np.abs(u) - (limits - AT_LIMIT)) >= 0.0)
+        assert tick_kernels.any_at_limit(u, limits, AT_LIMIT) == numpy == expected
+        assert relaxed_at_limit(1.0, u, limits) == expected
+        assert not relaxed_at_limit(0.0, u, limits)  # not relaxed
