@@ -439,6 +439,7 @@ class DaqpCall:
         self._problem = np.zeros(80, dtype=np.uint8)  # sizeof(DAQPProblem)
         # DAQPResult (64 bytes), then room for DAQPSettings, filled by DAQP itself
         self._result = np.zeros(64 + 512, dtype=np.uint8)
+        warm_up()  # DAQP's kernels compiled here, said so, not by their first call
         _default_settings(self._result[64:])
         self.compiled = daqp_layout_ok() if check else True
 
