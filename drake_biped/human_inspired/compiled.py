@@ -4,8 +4,8 @@ point (R of eq. 51's ideal state and the state itself), the centroidal momentum'
 (eqs. 46, 53-54) and the CLF-K row (eq. 59).
 
 Why compiled: these are a few dozen numbers (six outputs, nine velocities), which numpy spent
-in some sixty calls of 0.3-2 us each per tick; one call per piece does them
-(diagrams/studies/tick_pieces_ab.py measures it). The math is each caller's
+in dozens of calls of 0.3-2 us each per tick; one call per piece does them
+(diagrams/studies/tick_pieces_ab.py measures it, README "Timing"). The math is each caller's
 (tasks/human_walking.py, control/angular_momentum.py say what each kernel computes); the
 kernels keep numpy's order of operations elementwise and sum dot products in index order, so
 the QP data match the numpy code's to rounding (tests/test_tick_reference.py,
