@@ -4,16 +4,23 @@ with the same controller; prints the medians over rounds of the CPU time per pla
 tick's share, the rest of the loop and its pieces (drake_biped/bench/loop.loop_breakdown).
 
 A variant is a folder holding com_sensor.py, foot_wrench_sensor.py, lipm_mpc_planner.py and
-push_injector.py (bench.loop.systems_from; e.g. `git archive HEAD drake_biped/systems | tar -x
--C /tmp/v0`: /tmp/v0/drake_biped/systems), or `.` for today's package; every variant's record
-computes the COM after the run (no COM logger in the loop).
+push_injector.py (bench.loop.systems_from; e.g. `git archive HEAD drake_biped/systems
+drake_biped/run.py | tar -x -C /tmp/v0`: /tmp/v0/drake_biped/systems), optionally followed by
+`,RUN_PY`, a run.py whose RunMonitor the variant's run uses (/tmp/v0/drake_biped/run.py), or
+`.` for today's package; every variant's record computes the COM after the run (no COM
+logger in the loop).
 
-    python diagrams/studies/loop_variants.py DIR_A DIR_B ... [--rounds 4]
-        [--scenario studies/zmp_walking_daqp] [--seconds 3]
+    python diagrams/studies/loop_variants.py DIR_A[,RUN_PY_A] DIR_B ... [--rounds 4]
+        [--scenario studies/zmp_walking_daqp] [--seconds 3] [--signals state diagnostics ...]
+
+--signals: the scenario's logging.signals (default: its own; a sweep logs state, diagnostics
+and centroidal_momentum).
 """
 
 import argparse
 import contextlib
+import dataclasses
+import importlib.util
 import json
 import os
 import sys
@@ -22,21 +29,37 @@ from pathlib import Path
 import numpy as np
 
 from drake_biped.bench.loop import loop_breakdown, systems_from
-from drake_biped.scenario import load_scenario
+from drake_biped.scenario import LoggingConfig, load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 KEYS = ("per_step_us", "tick_per_step_us", "rest_of_loop_us")
 
 
-def variant_systems(folder: str):
-    """A context manager building the loop's systems of `folder` (`.`: today's) and the
-    callbacks loop_breakdown times."""
-    if folder == ".":
-        return contextlib.nullcontext(None)
+@contextlib.contextmanager
+def variant_systems(variant: str):
+    """While active, the loop is built with the systems (and the run monitor) of `variant`
+    (`.`: today's); yields the callbacks loop_breakdown times (None: today's)."""
+    if variant == ".":
+        yield None
+        return
+    folder, _, run_file = variant.partition(",")
     path = Path(folder).resolve()
     if str(path.parent) not in sys.path:
         sys.path.insert(0, str(path.parent))
-    return systems_from(path.name)
+    import drake_biped.run as run
+
+    monitor = run.RunMonitor
+    if run_file:
+        name = f"{path.name}_run"
+        spec = importlib.util.spec_from_file_location(name, run_file)
+        module = sys.modules[name] = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        run.RunMonitor = module.RunMonitor  # (loop_breakdown builds run.RunMonitor)
+    try:
+        with systems_from(path.name) as callbacks:
+            yield callbacks
+    finally:
+        run.RunMonitor = monitor
 
 
 def main(argv=None) -> int:
@@ -45,10 +68,14 @@ def main(argv=None) -> int:
     parser.add_argument("--rounds", type=int, default=4)
     parser.add_argument("--scenario", default="studies/zmp_walking_daqp")
     parser.add_argument("--seconds", type=float, default=3.0)
+    parser.add_argument("--signals", nargs="+", help="the logged signals (logging.signals)")
     args = parser.parse_args(argv)
-    if len({Path(v).resolve().name for v in args.variants}) != len(args.variants):
+    if len({Path(v.partition(",")[0]).resolve().name for v in args.variants}) != len(args.variants):
         raise SystemExit("each variant folder needs its own name (they are imported by it)")
     scenario = load_scenario(ROOT / "diagrams" / f"{args.scenario}.yaml")
+    if args.signals:
+        logging = LoggingConfig(args.signals, scenario.logging.period)
+        scenario = dataclasses.replace(scenario, logging=logging)
     rows: dict[str, list[dict]] = {v: [] for v in args.variants}
     loads = []
     for k in range(args.rounds):
@@ -62,9 +89,11 @@ def main(argv=None) -> int:
             print(f"round {k} {variant}: {json.dumps(row)}", file=sys.stderr)
     pieces = sorted({key for runs in rows.values() for r in runs for key in r if "us/step" in key})
     header = ["variant", "CPU", "tick", "rest of loop", *pieces, "unattributed", "real-time factor"]
+    signals = f"signals {' '.join(args.signals)}, " if args.signals else ""
     print(
-        f"{args.scenario}, {args.seconds:g} s, {args.rounds} rounds, 1-minute load average "
-        f"{min(loads):.1f} to {max(loads):.1f}; medians over rounds [CPU us per plant step]\n"
+        f"{args.scenario}, {signals}{args.seconds:g} s, {args.rounds} rounds, 1-minute load "
+        f"average {min(loads):.1f} to {max(loads):.1f}; medians over rounds "
+        "[CPU us per plant step]\n"
     )
     print("| " + " | ".join(header) + " |\n|" + "---|" * len(header))
     for variant, runs in rows.items():
