@@ -62,15 +62,20 @@ def test_the_kernel_snapshot_is_drakes_on_random_states(robot):
 
 
 def test_the_kernel_terms_are_drakes_own_calls(robot):
-    """C v and tau_g apart, against the plant's calls (not the snapshot's M_xz-based terms)."""
-    plant, ctx = robot.plant, robot.context
+    """Against the plant's calls (not the snapshot's M_xz-based COM terms)."""
+    plant, ctx, world = robot.plant, robot.context, robot.plant.world_frame()
+    kV = JacobianWrtVariable.kV
     for state in _random_states(robot, 10, seed=3):
-        M, Cv, tau_g, com, *_ = robot.kernel.evaluate(state)
+        M, bias, com, J_com, com_bias, *_ = robot.kernel.evaluate(state)
         plant.SetPositionsAndVelocities(ctx, state)
         _close(M, plant.CalcMassMatrix(ctx), "M")
-        _close(Cv, plant.CalcBiasTerm(ctx), "C v")
-        _close(tau_g, plant.CalcGravityGeneralizedForces(ctx), "tau_g")
+        H = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+        _close(bias, H, "C v - tau_g")
         _close(com, plant.CalcCenterOfMassPositionInWorld(ctx)[::2], "com")
+        J = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)
+        _close(J_com, J[::2], "J_com")
+        b = plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)
+        _close(com_bias, b[::2], "Jdot_com v")
 
 
 def test_the_model_error_reaches_the_kernel_and_the_com_terms():
@@ -123,7 +128,8 @@ def test_sole_frames_follow_the_order_given():
     frames = [robot.plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in reversed(LEGS)]
     tree = PlanarTree(robot.plant, robot.context, frames)
     state = next(_random_states(robot, 1))
-    *_, J, Jdv, points = tree.evaluate(state)
+    *_, J, Jdv, poses = tree.evaluate(state)
     snap = robot.evaluate(state)
     _close(J, np.vstack([snap.J_soles[3:], snap.J_soles[:3]]), "J")
-    _close(points[0], snap.soles["right"].pose[:2], "right sole")
+    _close(Jdv, np.concatenate([snap.Jdot_v_soles[3:], snap.Jdot_v_soles[:3]]), "Jdot v")
+    _close(poses[0], snap.soles["right"].pose, "right sole")

@@ -42,10 +42,17 @@ from pydrake.multibody.tree import BodyIndex, JointIndex
 from drake_biped.control.compiled import _NJIT
 
 PRISMATIC, REVOLUTE = 0, 1
-# Columns of a link's float parameters (`PlanarTree.links_f`).
-(PHI_PF, T_PF_X, T_PF_Z, AXIS_X, AXIS_Z, PHI_C, T_C_X, T_C_Z, MASS, COM_X, COM_Z, I_YY) = range(12)
+# Columns of a link's float parameters (`PlanarTree.links_f`): the joint frame F on the parent
+# (angle, x, z), the axis (prismatic: its direction in F; revolute: its sign, 0), the link's
+# frame in the joint's moved frame (angle, x, z), the body (mass, COM x, z in its frame, I_yy at
+# the COM) and the actuator's reflected inertia on the link's velocity.
+(PHI_PF, T_PF_X, T_PF_Z, AXIS_X, AXIS_Z, PHI_C, T_C_X, T_C_Z) = range(8)
+(MASS, COM_X, COM_Z, I_YY, REFLECTED) = range(8, 13)
 # Columns of a link's integer parameters (`PlanarTree.links_i`).
 PARENT, KIND, Q_INDEX, V_INDEX = range(4)
+# Columns of the kernel's per-link workspace (module docstring's quantities).
+(W_PHI, W_X, W_Z, W_VX, W_VZ, W_AX, W_AZ, W_W, W_JX, W_JZ, W_DX, W_DZ) = range(12)
+(W_M, W_HX, W_HZ, W_I, W_FX, W_FZ, W_N, W_TRANSLATING) = range(12, 20)
 _EXACT = 1e-12  # how far from a rotation about y a fixed frame may be
 
 
@@ -93,9 +100,11 @@ class PlanarTree:
                 pending.remove(joint)
                 parent = link_of_body[joint.parent_body().index()]
                 for row_f, row_i in self._joint_links(joint, parent, len(links_f), context):
-                    links_f.append(row_f)
+                    links_f.append(row_f + [0.0] * 5)  # the body and the actuator below
                     links_i.append(row_i)
                 link_of_body[joint.child_body().index()] = len(links_f) - 1
+        if sum(row[PARENT] == -1 for row in links_i) != 1:
+            raise UnsupportedModel("more than one tree on the world")
         if len(links_f) != nv or sorted(r[V_INDEX] for r in links_i) != list(range(nv)):
             raise UnsupportedModel("the joints' velocities do not cover v once each")
         for i in range(1, plant.num_bodies()):
@@ -113,23 +122,23 @@ class PlanarTree:
                 com[2],
                 central[1, 1],
             ]
-        self.links_f = np.array(links_f, dtype=float)
-        self.links_i = np.array(links_i, dtype=np.int64)
-        self.sole_link = np.array([link_of_body[f.body().index()] for f in sole_frames])
-        sole_xz = []
-        for frame in sole_frames:
-            X = frame.CalcPoseInBodyFrame(context)
-            _angle_about_y(X.rotation().matrix(), f"frame {frame.name()}")
-            sole_xz.append(X.translation()[::2])
-        self.sole_xz = np.array(sole_xz, dtype=float).reshape(len(sole_frames), 2)
-        self.gravity_xz = plant.gravity_field().gravity_vector()[::2].copy()
-        self.reflected = np.zeros(nv)
+        link_of_velocity = {row[V_INDEX]: k for k, row in enumerate(links_i)}
         for index in plant.GetJointActuatorIndices():
             actuator = plant.get_joint_actuator(index)
-            self.reflected[actuator.joint().velocity_start()] += actuator.calc_reflected_inertia(
-                context
-            )
-        self.total_mass = float(self.links_f[:, MASS].sum())
+            link = link_of_velocity[actuator.joint().velocity_start()]
+            links_f[link][REFLECTED] += actuator.calc_reflected_inertia(context)
+        self.links_f = np.array(links_f, dtype=float)
+        self.links_i = np.array(links_i, dtype=np.int64)
+        self.sole_link = np.array([link_of_body[f.body().index()] for f in sole_frames], np.int64)
+        soles_f = []
+        for frame in sole_frames:
+            X = frame.CalcPoseInBodyFrame(context)
+            phi = _angle_about_y(X.rotation().matrix(), f"frame {frame.name()}")
+            soles_f.append([phi, *X.translation()[::2]])
+        self.soles_f = np.array(soles_f, dtype=float).reshape(len(sole_frames), 3)
+        self.gravity_xz = plant.gravity_field().gravity_vector()[::2].copy()
+        # The kernel's scratch (one evaluate at a time per PlanarTree).
+        self._work = np.empty((len(links_f), W_TRANSLATING + 1))
 
     @staticmethod
     def _joint_links(joint, parent: int, first: int, context):
@@ -173,169 +182,159 @@ class PlanarTree:
         raise UnsupportedModel(f"joint {name} ({kind}) is not a revolute or a planar base")
 
     def evaluate(self, state: np.ndarray):
-        """(M, C v, tau_g, com, J_soles, Jdot_v_soles, sole_xz) at state = (q, v)."""
+        """(M, H, COM, J_com, Jdot_com v, J_soles, Jdot_v_soles, sole poses) at state = (q, v):
+        H = C v - tau_g; COM terms (x, z); the soles' J rows and Jdot v (vx, vz, wy), stacked
+        in `sole_frames` order; their poses (x, z, pitch about -y), one row each."""
         return planar_terms(
-            state,
-            self.links_i,
-            self.links_f,
-            self.sole_link,
-            self.sole_xz,
-            self.gravity_xz,
-            self.reflected,
-        )
+            state, self.links_i, self.links_f, self.sole_link, self.soles_f, self.gravity_xz,
+            self._work,
+        )  # fmt: skip
 
 
 @_NJIT
-def planar_terms(state, links_i, links_f, sole_link, sole_xz, gravity, reflected):
-    """M, C v, tau_g, the COM, the soles' J rows, Jdot v and (x, z) (module docstring)."""
+def planar_terms(state, links_i, links_f, sole_link, soles_f, gravity, work):
+    """`PlanarTree.evaluate`'s terms (module docstring); `work`: (links, 20) scratch."""
     n = links_i.shape[0]
-    nv = reflected.shape[0]
-    # Per link: its frame's angle, origin, origin velocity and bias acceleration (q'' = 0); its
-    # joint's point J (the revolute's axis, the prismatic's displaced origin) and its axis
-    # (s, 0) or direction d; w its angular velocity. In the plane the bias angular
-    # acceleration is 0 and w x (w x r) = -w^2 r.
-    phi = np.empty(n)
-    pos = np.empty((n, 2))
-    vel = np.empty((n, 2))
-    acc = np.empty((n, 2))
-    w = np.empty(n)
-    joint = np.empty((n, 2))
-    axis = np.empty((n, 2))
-    # The subtree below each link, about its J: mass, first moment h = m (c - J), inertia I_J;
-    # the rate of its momentum at q'' = 0 (force F, moment n about J).
-    m_c = np.empty(n)
-    h_c = np.empty((n, 2))
-    i_c = np.empty(n)
-    force = np.empty((n, 2))
-    moment = np.empty(n)
-    translating = np.zeros(n, dtype=np.bool_)  # a prismatic link of the root's chain
+    nv = state.shape[0] // 2
+    # Outward: per link its frame's angle, origin, origin velocity and bias acceleration
+    # (q'' = 0), its joint's point J and axis (s, 0) or direction d, its angular velocity w; and
+    # its body's m, h = m (c - J), I about J, m a_c and its moment about J (I alpha = 0).
     shift_x, shift_z = 0.0, 0.0
+    total = 0.0
     for k in range(n):
-        p = links_i[k, 0]
+        p = links_i[k, PARENT]
         f = links_f[k]
-        qk, vk = state[links_i[k, 2]], state[nv + links_i[k, 3]]
+        qk, vk = state[links_i[k, Q_INDEX]], state[nv + links_i[k, V_INDEX]]
         if p < 0:
             phi_p, px, pz, vx, vz, ax, az, w_p = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         else:
-            phi_p, px, pz, vx, vz = phi[p], pos[p, 0], pos[p, 1], vel[p, 0], vel[p, 1]
-            ax, az, w_p = acc[p, 0], acc[p, 1], w[p]
+            phi_p, px, pz = work[p, W_PHI], work[p, W_X], work[p, W_Z]
+            vx, vz, ax, az = work[p, W_VX], work[p, W_VZ], work[p, W_AX], work[p, W_AZ]
+            w_p = work[p, W_W]
         # The joint's frame F on the parent: R(phi) t = (c tx + s tz, -s tx + c tz).
         c, s = np.cos(phi_p), np.sin(phi_p)
-        phi_f = phi_p + f[0]
-        rx, rz = c * f[1] + s * f[2], -s * f[1] + c * f[2]  # F's origin - the parent's
-        if links_i[k, 1] == 0:  # prismatic along f[3:5] in F
+        phi_f = phi_p + f[PHI_PF]
+        rx, rz = c * f[T_PF_X] + s * f[T_PF_Z], -s * f[T_PF_X] + c * f[T_PF_Z]  # F - parent
+        work[k, W_TRANSLATING] = 0.0
+        if links_i[k, KIND] == PRISMATIC:
             c, s = np.cos(phi_f), np.sin(phi_f)
-            dx, dz = c * f[3] + s * f[4], -s * f[3] + c * f[4]
+            dx, dz = c * f[AXIS_X] + s * f[AXIS_Z], -s * f[AXIS_X] + c * f[AXIS_Z]
             phi_j, w_k = phi_f, w_p
-            if p < 0 or translating[p]:  # the base: O moves with it (module docstring)
-                translating[k] = True
+            if p < 0 or work[p, W_TRANSLATING] > 0.0:  # the base: O moves along (docstring)
+                work[k, W_TRANSLATING] = 1.0
                 shift_x, shift_z = shift_x + dx * qk, shift_z + dz * qk
             else:
                 rx, rz = rx + dx * qk, rz + dz * qk
-            # a_J = a_p - w_p^2 r + 2 w_p x (d q'), v_J = v_p + w_p x r + d q'
+            # v_J = v_p + w_p x r + d q', a_J = a_p - w_p^2 r + 2 w_p x (d q')
             jvx, jvz = vx + w_p * rz + dx * vk, vz - w_p * rx + dz * vk
             jax = ax - w_p * w_p * rx + 2.0 * w_p * dz * vk
             jaz = az - w_p * w_p * rz - 2.0 * w_p * dx * vk
-            axis[k, 0], axis[k, 1] = dx, dz
-        else:  # revolute about f[3] y through F's origin
-            phi_j, w_k = phi_f + f[3] * qk, w_p + f[3] * vk
+            work[k, W_DX], work[k, W_DZ] = dx, dz
+        else:  # revolute about s y through F's origin
+            phi_j, w_k = phi_f + f[AXIS_X] * qk, w_p + f[AXIS_X] * vk
             jvx, jvz = vx + w_p * rz, vz - w_p * rx
             jax, jaz = ax - w_p * w_p * rx, az - w_p * w_p * rz
-            axis[k, 0], axis[k, 1] = f[3], 0.0
+            work[k, W_DX], work[k, W_DZ] = f[AXIS_X], 0.0
         jx, jz = px + rx, pz + rz
-        joint[k, 0], joint[k, 1] = jx, jz
-        # The link's frame: origin J + R(phi_j) t_c; a point's rates from J's.
+        work[k, W_JX], work[k, W_JZ] = jx, jz
+        # The link's frame: origin J + R(phi_j) t_c; its rates from J's.
         c, s = np.cos(phi_j), np.sin(phi_j)
-        rx, rz = c * f[6] + s * f[7], -s * f[6] + c * f[7]
-        phi[k], w[k] = phi_j + f[5], w_k
-        pos[k, 0], pos[k, 1] = jx + rx, jz + rz
-        vel[k, 0], vel[k, 1] = jvx + w_k * rz, jvz - w_k * rx
-        acc[k, 0], acc[k, 1] = jax - w_k * w_k * rx, jaz - w_k * w_k * rz
-        # The link's body: COM c = origin + R(phi) c_local; about J: h, I_J; m a_c and its
-        # moment about J (I alpha = 0).
-        mass = f[8]
-        c, s = np.cos(phi[k]), np.sin(phi[k])
-        ex, ez = rx + c * f[9] + s * f[10], rz - s * f[9] + c * f[10]  # c - J
-        fx = mass * (jax - w_k * w_k * ex)
-        fz = mass * (jaz - w_k * w_k * ez)
-        m_c[k], h_c[k, 0], h_c[k, 1] = mass, mass * ex, mass * ez
-        i_c[k] = f[11] + mass * (ex * ex + ez * ez)
-        force[k, 0], force[k, 1] = fx, fz
-        moment[k] = ez * fx - ex * fz
+        rx, rz = c * f[T_C_X] + s * f[T_C_Z], -s * f[T_C_X] + c * f[T_C_Z]
+        phi = phi_j + f[PHI_C]
+        work[k, W_PHI], work[k, W_W] = phi, w_k
+        work[k, W_X], work[k, W_Z] = jx + rx, jz + rz
+        work[k, W_VX], work[k, W_VZ] = jvx + w_k * rz, jvz - w_k * rx
+        work[k, W_AX], work[k, W_AZ] = jax - w_k * w_k * rx, jaz - w_k * w_k * rz
+        # The body: c - J = (ex, ez).
+        mass = f[MASS]
+        total += mass
+        c, s = np.cos(phi), np.sin(phi)
+        ex, ez = rx + c * f[COM_X] + s * f[COM_Z], rz - s * f[COM_X] + c * f[COM_Z]
+        fx, fz = mass * (jax - w_k * w_k * ex), mass * (jaz - w_k * w_k * ez)
+        work[k, W_M], work[k, W_HX], work[k, W_HZ] = mass, mass * ex, mass * ez
+        work[k, W_I] = f[I_YY] + mass * (ex * ex + ez * ez)
+        work[k, W_FX], work[k, W_FZ], work[k, W_N] = fx, fz, ez * fx - ex * fz
+    # Inward, children first (link k's subtree is complete when k is reached).
     M = np.zeros((nv, nv))
-    Cv = np.empty(nv)
-    tau_g = np.empty(nv)
+    bias = np.empty(nv)
+    J_com = np.empty((2, nv))
+    com = np.empty(2)
+    com_bias = np.empty(2)
     gx, gz = gravity[0], gravity[1]
-    com = np.zeros(2)
-    for k in range(n - 1, -1, -1):  # children first: link k's subtree is complete
-        mass, hx, hz, inertia = m_c[k], h_c[k, 0], h_c[k, 1], i_c[k]
-        jx, jz = joint[k, 0], joint[k, 1]
-        k_v = links_i[k, 3]
-        prismatic = links_i[k, 1] == 0
-        # CRBA: M_ik = S_i' I^c_k S_k for i = k and up the path.
+    for k in range(n - 1, -1, -1):
+        mass, hx, hz, inertia = work[k, W_M], work[k, W_HX], work[k, W_HZ], work[k, W_I]
+        jx, jz, dx, dz = work[k, W_JX], work[k, W_JZ], work[k, W_DX], work[k, W_DZ]
+        k_v = links_i[k, V_INDEX]
+        prismatic = links_i[k, KIND] == PRISMATIC
+        # CRBA's M_kk and (RNEA) C v - tau_g; the COM's column: the subtree's COM velocity
+        # times its share of the mass.
         if prismatic:
-            dx, dz = axis[k, 0], axis[k, 1]
-            M[k_v, k_v] = mass * (dx * dx + dz * dz) + reflected[k_v]
-            Cv[k_v] = dx * force[k, 0] + dz * force[k, 1]
-            tau_g[k_v] = mass * (dx * gx + dz * gz)
-        else:
-            sk = axis[k, 0]
-            M[k_v, k_v] = inertia + reflected[k_v]
-            Cv[k_v] = sk * moment[k]
-            tau_g[k_v] = sk * (hz * gx - hx * gz)
-        i = links_i[k, 0]
+            M[k_v, k_v] = mass * (dx * dx + dz * dz) + links_f[k, REFLECTED]
+            Cv = dx * work[k, W_FX] + dz * work[k, W_FZ]
+            bias[k_v] = Cv - mass * (dx * gx + dz * gz)
+            J_com[0, k_v], J_com[1, k_v] = mass * dx / total, mass * dz / total
+        else:  # dx is s
+            M[k_v, k_v] = inertia + links_f[k, REFLECTED]
+            bias[k_v] = dx * work[k, W_N] - dx * (hz * gx - hx * gz)
+            J_com[0, k_v], J_com[1, k_v] = dx * hz / total, -dx * hx / total
+        # CRBA's M_ik up the path.
+        i = links_i[k, PARENT]
         while i >= 0:
-            i_v = links_i[i, 3]
-            ox, oz = jx - joint[i, 0], jz - joint[i, 1]  # J_k - J_i
+            i_v = links_i[i, V_INDEX]
+            ox, oz = jx - work[i, W_JX], jz - work[i, W_JZ]  # J_k - J_i
+            di_x, di_z = work[i, W_DX], work[i, W_DZ]
             if prismatic:
-                if links_i[i, 1] == 0:
-                    value = mass * (axis[i, 0] * dx + axis[i, 1] * dz)
-                else:  # (c - J_i) x m d
+                if links_i[i, KIND] == PRISMATIC:
+                    value = mass * (di_x * dx + di_z * dz)
+                else:  # s_i ((c - J_i) x m d)_y
                     rx, rz = hx + mass * ox, hz + mass * oz
-                    value = axis[i, 0] * (rz * dx - rx * dz)
-            elif links_i[i, 1] == 0:  # d_i . (y x h)
-                value = sk * (axis[i, 0] * hz - axis[i, 1] * hx)
+                    value = di_x * (rz * dx - rx * dz)
+            elif links_i[i, KIND] == PRISMATIC:  # s_k d_i . (y x h)
+                value = dx * (di_x * hz - di_z * hx)
             else:  # s_i s_k (I + (J_k - J_i) . h)
-                value = axis[i, 0] * sk * (inertia + ox * hx + oz * hz)
+                value = di_x * dx * (inertia + ox * hx + oz * hz)
             M[i_v, k_v] = value
             M[k_v, i_v] = value
-            i = links_i[i, 0]
-        # The subtree into its parent's: about the parent's J.
-        p = links_i[k, 0]
-        if p >= 0:
-            ox, oz = jx - joint[p, 0], jz - joint[p, 1]
-            m_c[p] += mass
-            i_c[p] += inertia + 2.0 * (ox * hx + oz * hz) + mass * (ox * ox + oz * oz)
-            h_c[p, 0] += hx + mass * ox
-            h_c[p, 1] += hz + mass * oz
-            moment[p] += moment[k] + oz * force[k, 0] - ox * force[k, 1]
-            force[p, 0] += force[k, 0]
-            force[p, 1] += force[k, 1]
-        else:
+            i = links_i[i, PARENT]
+        p = links_i[k, PARENT]
+        if p >= 0:  # the subtree into its parent's, about the parent's J
+            ox, oz = jx - work[p, W_JX], jz - work[p, W_JZ]
+            fx, fz = work[k, W_FX], work[k, W_FZ]
+            work[p, W_M] += mass
+            work[p, W_I] += inertia + 2.0 * (ox * hx + oz * hz) + mass * (ox * ox + oz * oz)
+            work[p, W_HX] += hx + mass * ox
+            work[p, W_HZ] += hz + mass * oz
+            work[p, W_N] += work[k, W_N] + oz * fx - ox * fz
+            work[p, W_FX] += fx
+            work[p, W_FZ] += fz
+        else:  # the root: the whole robot (one root: a planar base)
             com[0] = jx + hx / mass + shift_x
             com[1] = jz + hz / mass + shift_z
+            com_bias[0], com_bias[1] = work[k, W_FX] / mass, work[k, W_FZ] / mass
     ns = sole_link.shape[0]
     J = np.zeros((3 * ns, nv))
     Jdv = np.zeros(3 * ns)
-    points = np.empty((ns, 2))
+    poses = np.empty((ns, 3))
     for i in range(ns):
         b = sole_link[i]
-        c, s = np.cos(phi[b]), np.sin(phi[b])
-        rx, rz = c * sole_xz[i, 0] + s * sole_xz[i, 1], -s * sole_xz[i, 0] + c * sole_xz[i, 1]
-        px, pz = pos[b, 0] + rx, pos[b, 1] + rz
-        points[i, 0], points[i, 1] = px + shift_x, pz + shift_z
+        phi, w_b = work[b, W_PHI], work[b, W_W]
+        c, s = np.cos(phi), np.sin(phi)
+        rx = c * soles_f[i, 1] + s * soles_f[i, 2]
+        rz = -s * soles_f[i, 1] + c * soles_f[i, 2]
+        px, pz = work[b, W_X] + rx, work[b, W_Z] + rz
+        poses[i, 0], poses[i, 1] = px + shift_x, pz + shift_z
+        poses[i, 2] = -(phi + soles_f[i, 0])  # the pitch turns about -y
         j = b
-        while j >= 0:  # revolute: s (y x (P - J)) = s (dz, -dx); prismatic: d
-            j_v = links_i[j, 3]
-            if links_i[j, 1] == 0:
-                J[3 * i, j_v], J[3 * i + 1, j_v] = axis[j, 0], axis[j, 1]
+        while j >= 0:  # revolute: s y x (P - J) = s (P_z - J_z, J_x - P_x); prismatic: d
+            j_v = links_i[j, V_INDEX]
+            if links_i[j, KIND] == PRISMATIC:
+                J[3 * i, j_v], J[3 * i + 1, j_v] = work[j, W_DX], work[j, W_DZ]
             else:
-                sj = axis[j, 0]
-                J[3 * i, j_v] = sj * (pz - joint[j, 1])
-                J[3 * i + 1, j_v] = -sj * (px - joint[j, 0])
+                sj = work[j, W_DX]
+                J[3 * i, j_v] = sj * (pz - work[j, W_JZ])
+                J[3 * i + 1, j_v] = -sj * (px - work[j, W_JX])
                 J[3 * i + 2, j_v] = sj
-            j = links_i[j, 0]
-        w_b = w[b]
-        Jdv[3 * i] = acc[b, 0] - w_b * w_b * rx
-        Jdv[3 * i + 1] = acc[b, 1] - w_b * w_b * rz
-    return M, Cv, tau_g, com, J, Jdv, points
+            j = links_i[j, PARENT]
+        Jdv[3 * i] = work[b, W_AX] - w_b * w_b * rx
+        Jdv[3 * i + 1] = work[b, W_AZ] - w_b * w_b * rz
+    return M, bias, com, J_com, com_bias, J, Jdv, poses

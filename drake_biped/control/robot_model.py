@@ -42,7 +42,16 @@ PLANAR_ROWS = np.array([3, 5, 1])
 # bits into 1.5e-12 of the recorded bound, past tests/test_tick_reference.py's 1e-12.
 COMPILED_DYNAMICS = False
 # What PlanarTree.evaluate returns, in order.
-KERNEL_TERMS = ("M", "C v", "tau_g", "COM", "sole Jacobians", "sole Jdot v", "sole positions")
+KERNEL_TERMS = (
+    "M",
+    "H",
+    "COM",
+    "J_com",
+    "Jdot_com v",
+    "sole Jacobians",
+    "sole Jdot v",
+    "sole poses",
+)
 
 
 @dataclasses.dataclass
@@ -106,6 +115,7 @@ class RobotModel:
         self._torso_pitch_row = np.zeros(self.indices.nv)
         self._torso_pitch_row[self._torso_pitch_v] = 1.0
         self._leg_q = {leg: self.indices.joint_q[3 * k : 3 * k + 3] for k, leg in enumerate(LEGS)}
+        self._sole_rows = [(leg, slice(3 * k, 3 * k + 3)) for k, leg in enumerate(LEGS)]
         ix = self.indices
         if (ix.base_x, ix.base_z) != (0, 1) or ix.nq != ix.nv:
             raise ValueError("RobotModel: the planar base's x and z must lead q and v")
@@ -148,25 +158,19 @@ class RobotModel:
             return self._evaluate_plant(state)
         nq = self.indices.nq
         q, v = state[:nq], state[nq:]
-        M, Cv, tau_g, com, J_soles, Jdv_soles, points = self.kernel.evaluate(state)
-        soles = {}
-        for k, leg in enumerate(LEGS):
-            rows = slice(3 * k, 3 * k + 3)
-            hip, knee, ankle = self._leg_q[leg]
-            pitch = q[self._torso_pitch_q] + q[hip] + q[knee] + q[ankle]  # as _evaluate_plant
-            soles[leg] = SoleKinematics(
-                pose=np.array([points[k, 0], points[k, 1], pitch]),
-                J=J_soles[rows],
-                Jdot_v=Jdv_soles[rows],
-            )
+        M, bias, com, J_com, com_Jdot_v, J_soles, Jdv_soles, poses = self.kernel.evaluate(state)
+        soles = {
+            leg: SoleKinematics(pose=poses[k], J=J_soles[rows], Jdot_v=Jdv_soles[rows])
+            for k, (leg, rows) in enumerate(self._sole_rows)
+        }
         return RobotSnapshot(
             q=q,
             v=v,
             M=M,
-            bias=Cv - tau_g,
+            bias=bias,
             com=com,
-            J_com=M[:2] * self._inverse_mass,
-            com_Jdot_v=Cv[:2] * self._inverse_mass,
+            J_com=J_com,
+            com_Jdot_v=com_Jdot_v,
             torso_pitch=float(q[self._torso_pitch_q]),
             torso_pitch_rate=float(v[self._torso_pitch_v]),
             soles=soles,
@@ -228,14 +232,16 @@ class RobotModel:
         for state in states:
             ours = kernel.evaluate(state)
             snap = self._evaluate_plant(state)
+            plant, ctx, world, kV = self.plant, self.context, self._world, JacobianWrtVariable.kV
             drakes = (
                 snap.M,
-                self.plant.CalcBiasTerm(self.context),
-                self.plant.CalcGravityGeneralizedForces(self.context),
+                plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx),
                 snap.com,
+                plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)[::2],
+                plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)[::2],
                 snap.J_soles,
                 snap.Jdot_v_soles,
-                np.array([snap.soles[leg].pose[:2] for leg in LEGS]),
+                np.array([snap.soles[leg].pose for leg in LEGS]),
             )
             for name, a, b in zip(KERNEL_TERMS, ours, drakes, strict=True):
                 if not np.abs(a - b).max() <= 1e-9 * max(1.0, np.abs(b).max()):
