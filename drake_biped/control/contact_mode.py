@@ -97,7 +97,6 @@ def decide(
         min_normal_force: the QP's minimum normal force [N] (the cap's lower end).
     """
     phase = schedule.phase(t)
-    fz_max = dict.fromkeys(BOTH, math.inf)
     if phase.kind == "single":
         f = phase.swing
         progress = (t - phase.t_start) / phase.duration
@@ -105,8 +104,11 @@ def decide(
             if not (on_ground is not None and on_ground[f] and progress > config.early_fraction):
                 return ContactDecision(phase.stance, f, False, confirmed_step, touchdown_time, {})
             confirmed_step, touchdown_time = phase.index, t  # an early touchdown, seen now
+        fz_max = dict.fromkeys(BOTH, math.inf)
         fz_max[f] = _ramp((t - touchdown_time) / config.load_time, min_normal_force, weight)
         return ContactDecision(BOTH, None, False, confirmed_step, touchdown_time, fz_max)
+
+    fz_max = dict.fromkeys(BOTH, math.inf)
 
     previous = schedule.phases[phase.index - 1] if phase.index > 0 else None
     if previous is not None and previous.kind == "single":

@@ -207,7 +207,7 @@ class QpController(LeafSystem):
             sol = self.solve_fault(context.get_time(), sol)
         ok = sol.ok  # solved, every entry finite (and whatever the task's QP checks)
         if ok:
-            discrete_state.get_mutable_value(self._u)[:] = sol.u
+            discrete_state.set_value(self._u, sol.u)  # (one call: a microsecond less)
             warm[:] = sol.result.x
         # else: hold the last good torques (already in the state); the failure is counted.
         tracking = discrete_state.get_mutable_value(self._tracking)
