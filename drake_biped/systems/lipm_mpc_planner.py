@@ -68,7 +68,8 @@ class LipmMpcPlanner(LeafSystem):
     - num_failures: how many re-plans failed (InfeasiblePlanError, or a non-finite COM input:
       the robot has blown up); the last good plan was kept.
 
-    Every `replan_period` (and at initialization) it solves the MPC from the COM input and its own
+    Every `replan_period` (and at initialization) it solves the MPC from the COM input (with a
+    `velocity_filter`, the COM velocity filtered at every control tick) and its own
     predicted ZMP, and stores the plan (start time, samples, inputs) and counters in discrete
     state. Outputs depend on time and state only, never on the input (no algebraic loop); between
     samples they follow the exact continuous LIPM from the plan's sample. On an infeasible plan the
