@@ -71,7 +71,7 @@ def test_a_shove_makes_a_fall_and_the_record_says_so(tmp_path):
     scenario = load_scenario(STAND)
     shove = PushConfig(force=2000.0, trigger=AtTime(time=0.2), duration=0.2)
     scenario = dataclasses.replace(scenario, duration=3.0, push=shove)
-    result = run_scenario(scenario, tmp_path, progress=False)
+    result = run_scenario(scenario, tmp_path, progress=False, save_figures=False)  # (not read)
     assert result.summary["fell"]
     assert result.summary["stopped_early"]
     assert result.summary["fall"]["time"] < 3.0
@@ -84,7 +84,9 @@ def test_meshcat_run_writes_the_static_recording(tmp_path):
 
     scenario = dataclasses.replace(load_scenario(STAND), duration=0.2)
     meshcat = StartMeshcat()
-    result = run_scenario(scenario, tmp_path, visualize="meshcat", meshcat=meshcat, progress=False)
+    result = run_scenario(
+        scenario, tmp_path, visualize="meshcat", meshcat=meshcat, progress=False, save_figures=False
+    )
     html = (tmp_path / "meshcat.html").read_text()
     assert "<html" in html.lower() and len(html) > 10_000
     assert not result.summary["fell"]
@@ -116,7 +118,8 @@ def test_the_heavy_model_stands_on_its_own_torque_limits(tmp_path, limit):
     flag the ticks where the CLF was relaxed with torques at their limit."""
     qp = "" if limit is None else f"controller: {{qp: {{torque_limit: {limit}}}}}\n"
     text = f"model: package://drake_biped/amber3_human.urdf\nduration: 1.0\ntask: !Stand {{}}\n{qp}"
-    summary = run_scenario(load_scenario_string(text), tmp_path, progress=False).summary
+    scenario = load_scenario_string(text)
+    summary = run_scenario(scenario, tmp_path, progress=False, save_figures=False).summary
     assert summary["qp_failures"] == 0
     if limit is None:
         assert not summary["fell"] and summary["relaxed_at_torque_limit_ticks"] == 0

@@ -132,8 +132,10 @@ def test_failed_tick_holds_torques_and_counts(built):
 
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory):
-    # Two forward steps and the closing one: 1 + 3 x 3 + 1 s.
-    return run_scenario(_scenario(2, 11.0), tmp_path_factory.mktemp("unified"), progress=False)
+    # Two forward steps and the closing one: 1 + 3 x 3 + 1 s. No figures: none is checked here
+    # (the record's figures: tests/test_standing.py, the ZMP walk's: tests/test_walking.py).
+    out = tmp_path_factory.mktemp("unified")
+    return run_scenario(_scenario(2, 11.0), out, progress=False, save_figures=False)
 
 
 @pytest.mark.slow
