@@ -125,7 +125,7 @@ class ContactDynamics:
     def of(cls, sol: np.ndarray, nv: int) -> "ContactDynamics":
         """The dynamics of the KKT solution [V_u V_0; F_u F_0] (views, no copies)."""
         V, F = sol[:nv], sol[nv:]
-        return cls(V_u=V[:, :-1], V_0=V[:, -1], F_u=F[:, :-1], F_0=F[:, -1], V=V, F=F)
+        return cls(V[:, :-1], V[:, -1], F[:, :-1], F[:, -1], V, F)  # (positional: cheaper)
 
 
 class _KktWorkspace:
@@ -254,6 +254,15 @@ class OutputClf(ClfTerm):
                 config.exact_penalty * clf.max_multiplier / c,
             )
         self._scratch: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
+        # per mode: the CLF, its sizes and output_clf's constant arguments (looked up once)
+        self._kernel_args = {
+            stance: (
+                clf,
+                (clf.num_rd1, clf.num_outputs),
+                (clf.P, clf._PF, clf._PG2, clf.rate, clf.normalization),
+            )
+            for stance, clf in self._clfs.items()
+        }
 
     def clf(self, stance: tuple[str, ...]) -> ResClf:
         return self._clfs[stance]
@@ -262,8 +271,9 @@ class OutputClf(ClfTerm):
         """The row and cost into the caller's arrays (compiled.output_clf): H_uu = reg + 2 A'A,
         f_u = 2 A'L_f (the tracking cost |A u + L_f|^2 of eq. 35) and the row's a; returns
         (V, the row's bound)."""
-        clf, outputs = self._clfs[problem.stance], problem.outputs
-        if (outputs.num_rd1, outputs.num_outputs) != (clf.num_rd1, clf.num_outputs):
+        clf, sizes, constants = self._kernel_args[problem.stance]
+        outputs = problem.outputs
+        if (outputs.num_rd1, outputs.num_outputs) != sizes:
             raise ValueError(
                 f"mode {problem.stance} tracks {clf.num_rd1} + {clf.num_outputs} outputs "
                 f"(relative degree one + two), got {outputs.num_rd1} + {outputs.num_outputs}"
@@ -279,9 +289,8 @@ class OutputClf(ClfTerm):
         # the raw row grows like epsilon^2, and an interior-point solver then misreads a
         # feasible QP as infeasible. The solver's delta is a rate of that normalized V.
         return compiled.output_clf(
-            outputs.J, outputs.bias, outputs.eta, V_dyn, clf.P, clf._PF, clf._PG2, clf.rate,
-            clf.normalization, reg, H_uu, f_u, a, *scratch,
-        )  # fmt: skip
+            outputs.J, outputs.bias, outputs.eta, V_dyn, *constants, reg, H_uu, f_u, a, *scratch
+        )
 
     def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
         nu = dyn.V_u.shape[1]
