@@ -63,15 +63,25 @@ def test_the_comparison_sees_a_one_ulp_difference():
         assert_bitwise_equal(log, other)
 
 
+# apps/simulate.py's run and record less the figures (drawn from the log after it is written;
+# the app's errors: tests/test_fuzz_scenarios.py, its whole run: CI's `make demo`): 3 s less each.
+_RECORD = """
+import dataclasses, sys
+from drake_biped.run import run_scenario
+from drake_biped.scenario import load_scenario
+scenario = dataclasses.replace(load_scenario(sys.argv[1]), duration=float(sys.argv[2]))
+run_scenario(scenario, sys.argv[3], progress=False, save_figures=False)
+"""
+
+
 def test_two_processes_with_different_hash_seeds_write_identical_logs(tmp_path):
     logs = []
     for hash_seed in ("1", "2"):
         out = tmp_path / f"run{hash_seed}"
         env = dict(os.environ, PYTHONHASHSEED=hash_seed)
         subprocess.run(
-            [sys.executable, str(ROOT / "apps" / "simulate.py")]
-            + ["--scenario", str(ROOT / "diagrams" / "zmp_walking.yaml")]
-            + ["--duration", "1.1", "--output", str(out)],
+            [sys.executable, "-c", _RECORD, str(ROOT / "diagrams" / "zmp_walking.yaml")]
+            + ["1.1", str(out)],
             check=True,
             env=env,
             capture_output=True,
