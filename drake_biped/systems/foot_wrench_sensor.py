@@ -32,7 +32,8 @@ class FootWrenchSensor(LeafSystem):
 
     - contact_results: the simulation plant's ContactResults.
     - robot_state: the plant's state (q, v), for the sole positions.
-    - foot_wrench: [Fx, Fz, My] of the left then the right foot [N, N, N m].
+    - foot_wrench: [Fx, Fz, My] of the left then the right foot [N, N, N m] (My NaN without
+      `moments`).
     - other_contacts: the number of contacts on bodies other than the feet.
 
     Both are sampled every `period` and held (one tick old when the controller reads them).
@@ -41,8 +42,9 @@ class FootWrenchSensor(LeafSystem):
         plant: the simulation plant (finalized); the sensor keeps its own context of it.
         period: the sampling period [s] (the control period).
         moments: False leaves My NaN and skips what only it needs (the contact points and the
-            sole points: a third of the update), for a run that reads Fx and Fz alone (the
-            controllers read Fz; the diagram sets it when `foot_wrench` is not logged).
+            sole points: 13 % of the update alone in single support, 35 % in double), for a
+            run that reads Fx and Fz alone (the controllers read Fz; the diagram sets it when
+            `foot_wrench` is not logged).
     """
 
     def __init__(self, plant: MultibodyPlant, period: float = 0.001, moments: bool = True):
