@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+from numba.core.dispatcher import Dispatcher
 
 from drake_biped.control.compiled import _NJIT
 
@@ -152,6 +153,7 @@ def load() -> None:
     if _loaded:
         return
     for dispatcher, signature in _SIGNATURES:
-        dispatcher.compile(signature)
-        dispatcher.disable_compile()
+        if isinstance(dispatcher, Dispatcher):  # else NUMBA_DISABLE_JIT: plain Python
+            dispatcher.compile(signature)
+            dispatcher.disable_compile()
     _loaded = True
