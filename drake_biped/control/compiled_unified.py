@@ -2,10 +2,11 @@
 compiled.py): the MPC block's rows and gradient, the CLF-QP's torque columns copied in, the
 synthesis row, and the solution's split and bound check.
 
-Why compiled: the unified QP's MPC block is a handful of small products (a 30 x 34 gradient map,
-30 x 3 free responses, the schedule's reference at 66 times) that numpy spent in some fifty
-calls; one compiled call each way does them (diagrams/studies/tick_pieces_ab.py measured it,
-README "Unified QP"). The math is unified_qp.py's (UnifiedQp.assemble says what each entry is);
+Why compiled: the unified QP's MPC block is a handful of small products (an N x (N + 4)
+gradient map, N x 3 free responses, the schedule's reference over the horizon and the DCM tail)
+that numpy spent in many calls of about a microsecond each; one compiled call each way does
+them (diagrams/studies/tick_pieces_ab.py measured it: README "Timing", "The unified QP's tick
+compiled"). The math is unified_qp.py's (UnifiedQp.assemble says what each entry is);
 sums run in index order, so the QP data match numpy's to rounding
 (tests/test_tick_reference.py), and the reference is GaitSchedule.desired_zmp's arithmetic,
 bit for bit (tests/test_unified_incremental.py).
