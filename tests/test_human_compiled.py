@@ -164,3 +164,31 @@ def test_a_kernel_takes_any_layout_without_compiling(task):
     assert k == h.k and bias_k == h.bias_k
     np.testing.assert_array_equal(A_k, h.A_k)
     assert {d: len(d.overloads) for d, _ in compiled._SIGNATURES} == before
+
+
+def test_a_tick_writes_its_own_values_to_the_task_s_ports():
+    """After a controller tick, the momentum ports hold the tick's measured momentum (k, L) and
+    its target (R, R_dot), walking_state and ideal_state the tick's tau, stance and surface
+    state, momentum_clf the CLF-K's V_k and delta_k."""
+    from drake_biped.systems.qp_controller import QpController
+
+    gait = load_task_gait(HumanWalking(), MODEL)
+    task = HumanWalkingTask(gait, angular_momentum=REGULATION)
+    controller = QpController(MODEL, task, ClfQpConfig(min_normal_force=20.0))
+    state = moving_state(task, 0.35, "left", 7)
+    context = controller.CreateDefaultContext()
+    controller.get_robot_state_input_port().FixValue(context, state)
+    values = controller.EvalUniquePeriodicDiscreteUpdate(context)
+    snap = controller.robot.evaluate(state)
+    phase = task.phase(snap, "left")
+    h = task.momentum.evaluate(snap)
+    k, L = h.k, h.L.copy()
+    target = task.desired_momentum(snap, "left", phase)
+    out = {name: controller.output_value(values, name) for name, _ in task.outputs}
+    close(out["centroidal_momentum"], [k, *L])
+    close(out["desired_momentum"], [target.R, target.R_dot])
+    close(out["walking_state"], [phase.tau, LEGS.index("left"), 0.0, 0.0])
+    close(out["phase"], [phase.tau])
+    close(out["ideal_state"], task.ideal_state(snap, "left", phase.tau))
+    assert out["momentum_clf"][0] == pytest.approx((k - target.R) ** 2, rel=1e-12)
+    assert out["momentum_clf"][1] >= 0.0

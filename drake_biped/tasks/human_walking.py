@@ -303,7 +303,7 @@ class HumanWalkingTask(Task):
             self.set_mem(tick, "steps", self.mem(tick, "steps") + 1.0)
             self.set_mem(tick, "touchdown_time", tick.t)
             self.set_mem(tick, "swing_lifted", 0.0)
-        else:
+        elif not self.mem(tick, "swing_lifted"):  # lifted, it stays so until the next switch
             wrench = tick.input("foot_wrench")
             if (
                 wrench is not None
