@@ -23,14 +23,18 @@ def _moving_state(robot, seed):
     return np.concatenate([q, rng.normal(size=robot.nv)])
 
 
+@pytest.mark.parametrize("com_x", [True, False])
 @pytest.mark.parametrize("leg", [None, *LEGS])
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
-def test_the_standard_stack_is_the_builders_calls_bit_for_bit(robot, leg, seed):
+def test_the_standard_stack_is_the_builders_calls_bit_for_bit(robot, leg, seed, com_x):
     snap = robot.evaluate(_moving_state(robot, seed))
     rng = np.random.default_rng(10 + seed)
     tx, tz, tp = (tuple(rng.normal(size=3).tolist()) for _ in range(3))
     sole = tuple(rng.normal(size=3) for _ in range(3)) if leg else None
-    calls = OutputBuilder(robot).reset(snap).com(tx, tz).torso_pitch(tp)
+    calls = OutputBuilder(robot).reset(snap)
+    calls = (calls.com(tx, tz) if com_x else calls.com_z(tz)).torso_pitch(tp)
+    if not com_x:
+        tx = None
     if leg:
         calls.sole(leg, *sole)
     expected = calls.build()

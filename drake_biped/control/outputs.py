@@ -79,6 +79,7 @@ _SOLE_SIGNS = np.array([1.0, 1.0, -1.0])  # x, z, pitch (about -y: its rate is -
 _COM_NAMES = ("com_x", "com_z")
 _SOLE_NAMES = {leg: tuple(f"{leg}_sole_{axis}" for axis in ("x", "z", "pitch")) for leg in LEGS}
 _NO_SOLE = (np.zeros(3), np.zeros(3), np.zeros(3))
+_NO_TARGET = (0.0, 0.0, 0.0)
 
 
 class OutputBuilder:
@@ -107,9 +108,12 @@ class OutputBuilder:
         self._J = np.empty((MAX_OUTPUTS, nv))
         self._bias = np.empty(MAX_OUTPUTS)
         self._arrays = (self._y, self._y_d, self._eta, self._rate, self._J, self._bias)
-        # com_torso_sole's stacks, per swing leg (None: no sole), viewing the arrays above
+        # com_torso_sole's stacks, per (with COM x, swing leg or None), viewing the arrays above
         self._standard = {
-            leg: self._view(list(_COM_NAMES + ("torso_pitch",) + _SOLE_NAMES.get(leg, ())), 0)
+            (x, leg): self._view(
+                list(_COM_NAMES[1 - x :] + ("torso_pitch",) + _SOLE_NAMES.get(leg, ())), 0
+            )
+            for x in (True, False)
             for leg in (None, *LEGS)
         }
 
@@ -214,22 +218,24 @@ class OutputBuilder:
 
     def com_torso_sole(self, snapshot: RobotSnapshot, target_x, target_z, target_pitch,
                        leg: str | None = None, sole_target=None) -> OutputStack:  # fmt: skip
-        """`reset(snapshot).com(target_x, target_z).torso_pitch(target_pitch)`, then
-        `.sole(leg, *sole_target)` unless leg is None, then `build()`: the same stack, bit for
-        bit, in one compiled call (tick_kernels.com_torso_sole). Each target is (y_d, y_d_dot,
-        y_d_ddot) (the sole's: p, v, a, each [x, z, pitch])."""
+        """`reset(snapshot).com(target_x, target_z).torso_pitch(target_pitch)` (`.com_z(target_z)`
+        for the COM's target_x None), then `.sole(leg, *sole_target)` unless leg is None, then
+        `build()`: the same stack, bit for bit, in one compiled call
+        (tick_kernels.com_torso_sole). Each target is (y_d, y_d_dot, y_d_ddot) (the sole's: p,
+        v, a, each [x, z, pitch])."""
         self._snap, self._names, self._rd1 = snapshot, [], []  # as `reset`
         s = snapshot
         if leg is None:
             sole, (p, v, a) = s.soles[LEGS[0]], _NO_SOLE  # placeholders, not read
         else:
             sole, (p, v, a) = s.soles[leg], sole_target
+        with_x = target_x is not None
         tick_kernels.com_torso_sole(
             s.com, s.J_com, s.com_Jdot_v, s.torso_pitch, self._torso_J, s.v,
-            *target_x, *target_z, *target_pitch,
+            with_x, *(target_x if with_x else _NO_TARGET), *target_z, *target_pitch,
             leg is not None, sole.pose, sole.J, sole.Jdot_v, p, v, a, *self._arrays,
         )  # fmt: skip
-        stack = self._standard[leg]
+        stack = self._standard[with_x, leg]
         self._names = list(stack.names)  # the builder's state as after `build` (a copy: the
         # stack's own names stay as they are whatever is added next)
         return stack

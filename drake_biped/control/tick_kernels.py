@@ -89,45 +89,49 @@ def all_finite(x):
 # The snapshot's COM and its Jacobian: from Drake's calls (RobotModel's default) a view (x and
 # z of Drake's 3-vector) and rows of the F-ordered mass matrix, C-ordered from the compiled
 # dynamics (RobotModel(compiled=True)).
-_STANDARD = (_C1, _F8, _C1, _C1) + (_F8,) * 9 + (_B, _C1, _C2, _C1, _C1, _C1, _C1)
+_STANDARD = (_C1, _F8, _C1, _C1, _B) + (_F8,) * 9 + (_B, _C1, _C2, _C1, _C1, _C1, _C1)
 _STANDARD += (_C1, _C1, _C1, _C1, _C2, _C1)
 
 
 @kernel(*((com, J_com, *_STANDARD) for com in (_A1, _C1) for J_com in (array(2, "F"), _C2)))
 def com_torso_sole(
     com, J_com, com_Jdot_v, pitch, torso_J, v,
-    x_d, x_rate, x_accel, z_d, z_rate, z_accel, pitch_d, pitch_rate, pitch_accel,
+    with_com_x, x_d, x_rate, x_accel, z_d, z_rate, z_accel, pitch_d, pitch_rate, pitch_accel,
     with_sole, pose, sole_J, sole_Jdot_v, p, p_rate, p_accel,
     y, y_d, eta, rate, J, bias,
 ):  # fmt: skip
-    """OutputBuilder.com, torso_pitch, sole (if `with_sole`) and build into the builder's
-    arrays (outputs.py says what each row is); the operations are theirs, in their order.
-    Returns the number of outputs k (the stack's rows; eta holds 2 k entries)."""
+    """OutputBuilder.com (or com_z alone, without `with_com_x`), torso_pitch, sole (if
+    `with_sole`) and build into the builder's arrays (outputs.py says what each row is); the
+    operations are theirs, in their order. Returns the number of outputs k (the stack's rows;
+    eta holds 2 k entries)."""
     nv = v.shape[0]
-    for i in range(2):  # com: COM x and z
-        y[i] = com[i]
-        J[i, :nv] = J_com[i]
-    y_d[0], y_d[1] = x_d, z_d
-    eta[0], eta[1] = com[0] - y_d[0], com[1] - y_d[1]
-    rate[0], rate[1] = x_rate, z_rate
-    bias[0], bias[1] = com_Jdot_v[0] - x_accel, com_Jdot_v[1] - z_accel
+    i = 0
+    if with_com_x:
+        y[i], y_d[i], eta[i] = com[0], x_d, com[0] - x_d
+        rate[i], bias[i] = x_rate, com_Jdot_v[0] - x_accel
+        J[i, :nv] = J_com[0]
+        i += 1
+    y[i], y_d[i], eta[i] = com[1], z_d, com[1] - z_d
+    rate[i], bias[i] = z_rate, com_Jdot_v[1] - z_accel
+    J[i, :nv] = J_com[1]
+    i += 1
     # torso_pitch: a planar coordinate, Jdot_v = 0
-    y[2], y_d[2], eta[2] = pitch, pitch_d, pitch - pitch_d
-    rate[2], bias[2] = pitch_rate, 0.0 - pitch_accel
-    J[2, :nv] = torso_J
-    k = 3
+    y[i], y_d[i], eta[i] = pitch, pitch_d, pitch - pitch_d
+    rate[i], bias[i] = pitch_rate, 0.0 - pitch_accel
+    J[i, :nv] = torso_J
+    i += 1
     if with_sole:  # x, z, pitch; the pitch turns about -y: its rate is -wy
         for r in range(3):
             sign = -1.0 if r == 2 else 1.0
-            i = 3 + r
             y[i], y_d[i], eta[i] = pose[r], p[r], pose[r] - p[r]
             rate[i] = p_rate[r]
             for j in range(nv):
                 J[i, j] = sole_J[r, j] * sign
             bias[i] = sole_Jdot_v[r] * sign
             bias[i] -= p_accel[r]
-        k = 6
+            i += 1
     # build: e2_dot = J_e v - the targets' rates (every row of relative degree two)
+    k = i
     e2_dot = eta[k : 2 * k]
     matvec(J[:k], v, e2_dot)
     for i in range(k):
