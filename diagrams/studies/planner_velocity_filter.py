@@ -2,7 +2,7 @@
 COM velocity filter (systems/lipm_mpc_planner.ComVelocityFilter), under joint-velocity noise.
 
     nice -n 10 python diagrams/studies/planner_velocity_filter.py [--noise 0.05] [--seeds 0 1 2]
-        [--duration 8] [--tau 0.05]
+        [--duration 8] [--tau 0.05] [--cost ROUNDS]
 
 The ZMP walk cut to 4 steps (as diagrams/studies/faults.py), its faults block set to the noise
 (and seed); for each planner (the reading, the LIPM observer, the plain low-pass, both with time
@@ -10,10 +10,18 @@ constant --tau), the first --duration s: at every re-plan the velocity the plan 
 against the plant's true COM velocity at that instant, and at every control tick (the filters
 only) the filter's estimate against it. Printed: RMS and largest error of each, and whether the
 walk stood for the whole duration (a fall ends the run early: its errors are up to the fall).
+
+--cost ROUNDS instead: the filter's price, the fault-free walk's first 2 s simulated with the
+reading and with the observer in turn (the order alternating each round, one process, after an
+untimed round), the
+median wall time of each and their difference per control tick (within the run-to-run noise
+here), and the filter's step itself timed at every tick (its event's dispatch not included).
 """
 
 import dataclasses
+import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -80,6 +88,43 @@ def measure(seed: int, noise: float, duration: float, tau: float, predict: bool 
     return {"fell_at": fell_at, "replan": stats(replans), "tick": stats(ticks)}
 
 
+def cost(rounds: int, tau: float) -> None:
+    walls: dict[str, list[float]] = {"reading": [], "observer": []}
+    steps: list[float] = []
+    for r in range(-1, rounds):  # round -1: both once, untimed (the process's first-run costs)
+        for mode in list(walls)[:: 1 if r % 2 == 0 else -1]:
+            tc = None if mode == "reading" else tau
+            scenario = fault_scenario("zmp", "none", velocity_filter=tc)
+            scenario = dataclasses.replace(scenario, duration=2.0)
+            built = build_diagram(scenario)
+            simulator = Simulator(built.diagram)
+            ApplySimulatorConfig(scenario.simulator_config, simulator)
+            built.set_initial_state(simulator.get_mutable_context())
+            if tc is not None:  # the filter's step timed inside the loop, at every tick
+                step = built.planner._filtered_velocity
+
+                def timed(context, step=step):
+                    t0 = time.perf_counter()
+                    v = step(context)
+                    steps.append(time.perf_counter() - t0)
+                    return v
+
+                built.planner._filtered_velocity = timed
+            simulator.Initialize()
+            start = time.perf_counter()
+            simulator.AdvanceTo(scenario.duration)
+            if r >= 0:
+                walls[mode].append(time.perf_counter() - start)
+    ticks = round(2.0 / 0.001)
+    median = {mode: float(np.median(w)) for mode, w in walls.items()}
+    print(
+        f"2 s of walk, median of {rounds}: reading {median['reading']:.2f} s, observer "
+        f"{median['observer']:.2f} s: {1e6 * (median['observer'] - median['reading']) / ticks:+.1f}"
+        f" us per tick (load {os.getloadavg()[0]:.1f}); walls {walls}; the filter's step "
+        f"itself: median {1e6 * np.median(steps):.1f} us, mean {1e6 * np.mean(steps):.1f} us"
+    )
+
+
 def main(argv=None) -> int:
     parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--noise", type=float, default=0.05, help="[rad/s]")
@@ -87,7 +132,11 @@ def main(argv=None) -> int:
     parser.add_argument("--duration", type=float, default=8.0, help="[s]")
     parser.add_argument("--tau", type=float, default=0.05, help="the filters' time constant [s]")
     parser.add_argument("--modes", nargs="+", choices=list(MODES), default=list(MODES))
+    parser.add_argument("--cost", type=int, metavar="ROUNDS", help="the filter's time instead")
     args = parser.parse_args(argv)
+    if args.cost:
+        cost(args.cost, args.tau)
+        return 0
     print("| planner | seed | stood | re-plan velocity error RMS / max [mm/s] | "
           "estimate error each tick RMS / max [mm/s] |")  # fmt: skip
     print("|---|---|---|---|---|")
