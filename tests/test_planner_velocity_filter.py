@@ -114,6 +114,10 @@ def test_the_scenario_field_wires_the_filter_and_is_checked():
     assert build_diagram(on).planner.velocity_filter == ComVelocityFilter(
         scenario.controller.period, 0.05, predict=False
     )
+    slow = validate(with_planner(com_velocity_time_constant=0.05, com_velocity_period=0.01), "t")
+    assert build_diagram(slow).planner.velocity_filter == ComVelocityFilter(0.01, 0.05)
     for bad in (-1.0, 0.0, math.nan):
         with pytest.raises(ScenarioError, match="com_velocity_time_constant must be positive"):
             validate(with_planner(com_velocity_time_constant=bad), "t")
+        with pytest.raises(ScenarioError, match="com_velocity_period must be positive"):
+            validate(with_planner(com_velocity_time_constant=0.05, com_velocity_period=bad), "t")

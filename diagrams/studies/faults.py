@@ -22,8 +22,8 @@ out of the support polygon (ZMP walks) or the steady-state speed against the gai
 
 --com-velocity-filter TAU: the separate planner re-plans from the COM velocity filtered at the
 control tick (task.planner.com_velocity_time_constant = TAU [s]; the LIPM observer, or with
---low-pass a plain first-order low-pass: com_velocity_predict false); the other controllers
-are unchanged.
+--low-pass a plain first-order low-pass: com_velocity_predict false), updated every control
+tick or every --com-velocity-period P [s]; the other controllers are unchanged.
 """
 
 import dataclasses
@@ -97,6 +97,7 @@ def fault_scenario(
     seed: int = 0,
     velocity_filter: float | None = None,
     predict: bool = True,
+    filter_period: float | None = None,
 ):
     _, path, duration, nan_time = BASES[controller]
     base = load_scenario(path)
@@ -105,6 +106,7 @@ def fault_scenario(
             base.task.planner,
             com_velocity_time_constant=velocity_filter,
             com_velocity_predict=predict,
+            com_velocity_period=filter_period,
         )
         base = dataclasses.replace(base, task=dataclasses.replace(base.task, planner=planner))
     options = dict(FAULTS[fault][1], seed=seed)
@@ -195,6 +197,9 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--low-pass", action="store_true", help="that filter without the LIPM's prediction"
     )
+    parser.add_argument(
+        "--com-velocity-period", type=float, metavar="P", help="that filter's period [s]"
+    )
     parser.add_argument("--table-only", action="store_true", help="tabulate the saved rows")
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
@@ -216,6 +221,7 @@ def main(argv=None) -> int:
                     args.seed,
                     velocity_filter=args.com_velocity_filter,
                     predict=not args.low_pass,
+                    filter_period=args.com_velocity_period,
                 )
                 saved[(controller, fault)] = row
                 with rows_file.open("a") as f:

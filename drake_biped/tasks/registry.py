@@ -126,6 +126,9 @@ def _check_zmp_walking(task: ZmpWalking, scenario) -> None:
     tau = task.planner.com_velocity_time_constant
     if tau is not None and not (tau > 0 and np.isfinite(tau)):
         raise ValueError(f"task.planner.com_velocity_time_constant must be positive [s], got {tau}")
+    period = task.planner.com_velocity_period
+    if period is not None and not (period > 0 and np.isfinite(period)):
+        raise ValueError(f"task.planner.com_velocity_period must be positive [s], got {period}")
 
 
 def _check_unified(task: UnifiedZmpWalking, scenario) -> None:
@@ -144,8 +147,9 @@ def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
     mpc = LipmMpc(mpc_config(task.planner, ctx), ctx.schedule)
     tau = task.planner.com_velocity_time_constant
     options = {}  # off: the planner's construction as before (tests/test_loop_identity.py)
-    if tau is not None:  # the filter ticks with the controller
-        period, predict = ctx.scenario.controller.period, task.planner.com_velocity_predict
+    if tau is not None:  # the filter ticks with the controller unless given its own period
+        period = task.planner.com_velocity_period or ctx.scenario.controller.period
+        predict = task.planner.com_velocity_predict
         options["velocity_filter"] = ComVelocityFilter(period, tau, predict)
     planner = builder.AddNamedSystem(
         "planner", LipmMpcPlanner(mpc, replan_period=task.planner.replan_period, **options)

@@ -69,6 +69,7 @@ class PlannerConfig(LipmConfig):
     # the velocity read at the re-plan. predict: the observer predicts with the LIPM.
     com_velocity_time_constant: float | None = None
     com_velocity_predict: bool = True
+    com_velocity_period: float | None = None  # [s] the filter's update period; None: the tick
 
     def mpc_config(self, com_height: float, solver: str | None = None) -> MpcConfig:
         return super().mpc_config(com_height, solver or self.solver)
