@@ -47,7 +47,9 @@ def _run(name: str, duration: float) -> RunLog:
     return simulate(dataclasses.replace(scenario, duration=duration), progress=False).log
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
+@pytest.mark.parametrize(  # the walks slow-marked (CI runs them), the 0.3 s stand not
+    "name", [pytest.param(n, marks=() if n == "stand" else pytest.mark.slow) for n in sorted(CASES)]
+)
 def test_same_scenario_twice_in_one_process_is_bitwise_identical(name):
     first = _run(name, CASES[name])
     second = _run(name, CASES[name])
@@ -74,6 +76,7 @@ run_scenario(scenario, sys.argv[3], progress=False, save_figures=False)
 """
 
 
+@pytest.mark.slow  # two walks of 1.1 s in fresh interpreters
 def test_two_processes_with_different_hash_seeds_write_identical_logs(tmp_path):
     logs = []
     for hash_seed in ("1", "2"):
