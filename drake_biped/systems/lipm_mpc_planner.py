@@ -21,9 +21,9 @@ from drake_biped.planning.lipm_mpc import InfeasiblePlanError, LipmMpc, interpol
 
 @dataclasses.dataclass(frozen=True)
 class ComVelocityFilter:
-    """The COM velocity the planner re-plans from, estimated at every control tick instead of
-    read once per re-plan (a velocity-noise fault samples its noise once and holds the plan):
-    a first-order observer on the COM velocity with the LIPM as its model,
+    """The COM velocity the planner re-plans from, estimated every `period` (the control tick)
+    instead of read once per re-plan (a velocity-noise fault samples its noise once and holds
+    the plan): a first-order observer on the COM velocity with the LIPM as its model,
 
         prediction  v- = v_{k-1} + dt omega^2 (x_k - x_z)   (eq. 25, x_z the plan's ZMP now)
         correction  v_k = v- + alpha (xdot_k - v-),   alpha = dt / (time_constant + dt),
@@ -35,7 +35,7 @@ class ComVelocityFilter:
     the time constant). A non-finite x skips the prediction, a non-finite xdot the correction.
     """
 
-    period: float  # the update period [s]: the control tick
+    period: float  # the update period [s]: the control tick, or a multiple (cheaper, noisier)
     time_constant: float  # [s]
     predict: bool = True  # the LIPM's prediction between ticks (False: a plain low-pass)
 
