@@ -133,3 +133,16 @@ def test_sole_frames_follow_the_order_given():
     _close(J, np.vstack([snap.J_soles[3:], snap.J_soles[:3]]), "J")
     _close(Jdv, np.concatenate([snap.Jdot_v_soles[3:], snap.Jdot_v_soles[:3]]), "Jdot v")
     _close(poses[0], snap.soles["right"].pose, "right sole")
+
+
+def test_the_snapshot_arrays_keep_drakes_layouts(robot):
+    """The compiled kernels' signatures take the snapshot's arrays (M in Fortran order, as
+    Drake returns it): the same layouts, or numba compiles new overloads in the first tick."""
+    state = next(_random_states(robot, 1))
+    ours, drakes = robot.evaluate(state), robot._evaluate_plant(state)
+    for field in ("M", "J_com", "J_soles", "bias", "com_Jdot_v", "Jdot_v_soles"):
+        a, b = getattr(ours, field), getattr(drakes, field)
+        assert (a.flags.c_contiguous, a.flags.f_contiguous) == (
+            b.flags.c_contiguous,
+            b.flags.f_contiguous,
+        ), field

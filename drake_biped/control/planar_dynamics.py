@@ -257,7 +257,7 @@ def planar_terms(state, links_i, links_f, sole_link, soles_f, gravity, work):
     # Inward, children first (link k's subtree is complete when k is reached).
     M = np.zeros((nv, nv))
     bias = np.empty(nv)
-    J_com = np.empty((2, nv))
+    J_com_t = np.empty((nv, 2))  # returned transposed: Fortran order, as Drake's M and M[:2]
     com = np.empty(2)
     com_bias = np.empty(2)
     gx, gz = gravity[0], gravity[1]
@@ -272,11 +272,11 @@ def planar_terms(state, links_i, links_f, sole_link, soles_f, gravity, work):
             M[k_v, k_v] = mass * (dx * dx + dz * dz) + links_f[k, REFLECTED]
             Cv = dx * work[k, W_FX] + dz * work[k, W_FZ]
             bias[k_v] = Cv - mass * (dx * gx + dz * gz)
-            J_com[0, k_v], J_com[1, k_v] = mass * dx / total, mass * dz / total
+            J_com_t[k_v, 0], J_com_t[k_v, 1] = mass * dx / total, mass * dz / total
         else:  # dx is s
             M[k_v, k_v] = inertia + links_f[k, REFLECTED]
             bias[k_v] = dx * work[k, W_N] - dx * (hz * gx - hx * gz)
-            J_com[0, k_v], J_com[1, k_v] = dx * hz / total, -dx * hx / total
+            J_com_t[k_v, 0], J_com_t[k_v, 1] = dx * hz / total, -dx * hx / total
         # CRBA's M_ik up the path.
         i = links_i[k, PARENT]
         while i >= 0:
@@ -337,4 +337,6 @@ def planar_terms(state, links_i, links_f, sole_link, soles_f, gravity, work):
             j = links_i[j, PARENT]
         Jdv[3 * i] = work[b, W_AX] - w_b * w_b * rx
         Jdv[3 * i + 1] = work[b, W_AZ] - w_b * w_b * rz
-    return M, bias, com, J_com, com_bias, J, Jdv, poses
+    # M is symmetric: M.T is M in Fortran order, the layout of Drake's (and so of the numba
+    # kernels' signatures that take it).
+    return M.T, bias, com, J_com_t.T, com_bias, J, Jdv, poses
