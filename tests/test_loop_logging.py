@@ -30,6 +30,13 @@ def human_walk():
     return load_scenario(DIAGRAMS / "nominal_clf_k_qp.yaml")
 
 
+@pytest.fixture(scope="module")
+def every_signal(human_walk):
+    """0.3 s of the walk logging every signal each tick: what the two runs logging less are
+    compared to (one simulation for both tests)."""
+    return logs_of(human_walk, 0.3)
+
+
 def test_by_default_every_signal_is_logged_each_tick(human_walk):
     loggers = build_diagram(human_walk).loggers
     assert {"state", "actuation", "diagnostics", "foot_wrench", "other_contacts"} <= set(loggers)
@@ -58,8 +65,8 @@ def test_the_com_comes_from_the_state_log_so_it_needs_the_state(human_walk):
         build_diagram(dataclasses.replace(human_walk, logging=LoggingConfig(["com"])))
 
 
-def test_a_sweep_logs_its_three_signals_and_the_same_state(human_walk):
-    every = logs_of(human_walk, 0.3)
+def test_a_sweep_logs_its_three_signals_and_the_same_state(human_walk, every_signal):
+    every = every_signal
     few = logs_of(dataclasses.replace(human_walk, logging=LoggingConfig(SWEEP_SIGNALS)), 0.3)
     assert list(few) == SWEEP_SIGNALS
     wall_clock = ("qp_solve_time", "tick_time")
@@ -70,8 +77,8 @@ def test_a_sweep_logs_its_three_signals_and_the_same_state(human_walk):
         np.testing.assert_array_equal(few[name].data()[rows], every[name].data()[rows])
 
 
-def test_a_longer_period_samples_the_same_trajectory_less_often(human_walk):
-    every = logs_of(human_walk, 0.3)["state"]
+def test_a_longer_period_samples_the_same_trajectory_less_often(human_walk, every_signal):
+    every = every_signal["state"]
     coarse = logs_of(dataclasses.replace(human_walk, logging=LoggingConfig(["state"], 0.01)), 0.3)
     coarse = coarse["state"]
     assert coarse.num_samples() == 31  # t = 0, 0.01, ..., 0.3
