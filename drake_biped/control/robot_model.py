@@ -36,11 +36,13 @@ from drake_biped.plant import SOLE_FRAMES, effort_limits, make_control_plant, ro
 
 # Rows of Drake's 6-row spatial Jacobians / accelerations that the plane keeps: (vx, vz, wy).
 PLANAR_ROWS = np.array([3, 5, 1])
-# Whether RobotModel evaluates with the compiled kernel (planar_dynamics.py) by default. Off
-# for now: its terms agree with Drake's to the last bits (tests/test_planar_dynamics.py), but
-# the CLF-K's bound, 2 (k - R) (...) with k - R a small difference of momenta, turns those
-# bits into 1.5e-12 of the recorded bound, past tests/test_tick_reference.py's 1e-12.
-COMPILED_DYNAMICS = False
+# Whether RobotModel evaluates with the compiled kernel (planar_dynamics.py) by default. Its
+# terms agree with Drake's to the last bits (tests/test_planar_dynamics.py: 2e-15 relative),
+# about 75 us less per tick. The QP data then differ from a recording made with Drake's calls by
+# rounding that small differences amplify (the CLF-K bound, 2 (k - R)(...) with k - R a small
+# difference of momenta: 1.5e-12): tests/test_tick_reference.py checks the assembly with
+# Drake's calls at 1e-12 and the kernel's QP data against Drake's path separately.
+COMPILED_DYNAMICS = True
 # What PlanarTree.evaluate returns, in order.
 KERNEL_TERMS = (
     "M",
