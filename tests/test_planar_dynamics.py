@@ -146,3 +146,13 @@ def test_the_snapshot_arrays_keep_drakes_layouts(robot):
             b.flags.c_contiguous,
             b.flags.f_contiguous,
         ), field
+
+
+@pytest.mark.parametrize("size", [17, 19, 20])
+def test_a_state_of_the_wrong_size_raises_on_the_kernel_path(size):
+    """The kernel indexes without bounds checks: a wrong size would read or write out of
+    bounds (review: 17 entries aborted the process), so evaluate refuses it as Drake does."""
+    robot = RobotModel(DEFAULT_MODEL, compiled=True)
+    assert robot.kernel is not None
+    with pytest.raises(ValueError, match="shape"):
+        robot.evaluate(np.zeros(size))

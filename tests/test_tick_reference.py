@@ -6,11 +6,11 @@ human-inspired walks (CLF-QP and CLF-K-QP), the Hessian, gradient, rows and boun
 Drake's calls as when they were recorded.
 
 The compiled planar dynamics (control/planar_dynamics.py, the default) is checked apart: its
-QP data against Drake's path on the same ticks, to 1e-10. Its terms agree with Drake's to
+QP data against Drake's path on the same ticks, to 1e-11. Its terms agree with Drake's to
 2e-15 relative (tests/test_planar_dynamics.py checks 1e-12 term by term); the QP's entries that
-are small differences of large terms amplify that rounding (the CLF-K bound 2 (k - R)(...),
-k - R = -0.006 of momenta of 0.26: 1.5e-12 at worst, measured), and a wrong term moves them by
-far more than 1e-10."""
+are small differences of large terms amplify that rounding (measured, kernel against Drake's
+path: the stand 2.3e-14, the walks' gradients f 0.7-1.4e-12, the CLF-K bound 2 (k - R)(...)
+with k - R = -0.006 of momenta of 0.26 1.6e-12), and a wrong term moves them far more."""
 
 from pathlib import Path
 
@@ -74,4 +74,4 @@ def test_the_compiled_dynamics_give_drakes_qp_data(recorded):
         data = qp_reference.replay(controller, row)
         for key in qp_reference.COEFFICIENTS:
             error = _relative_error(drakes[key], data[key], (stem, row["t"], key))
-            assert error <= 1e-10, (stem, row["t"], key, error)
+            assert error <= 1e-11, (stem, row["t"], key, error)

@@ -159,6 +159,9 @@ class RobotModel:
         if self.kernel is None:
             return self._evaluate_plant(state)
         nq = self.indices.nq
+        nx = nq + self.indices.nv
+        if state.shape != (nx,):  # the kernel indexes without bounds checks
+            raise ValueError(f"RobotModel.evaluate: a state of shape {state.shape}, not ({nx},)")
         q, v = state[:nq], state[nq:]
         M, bias, com, J_com, com_Jdot_v, J_soles, Jdv_soles, poses = self.kernel.evaluate(state)
         soles = {
