@@ -215,12 +215,18 @@ def systems_from(module_prefix: str):
         name: getattr(importlib.import_module(f"{module_prefix}.{file}"), name)
         for name, file in zip(SYSTEMS, files, strict=True)
     }
+    # An older version's constructor behind today's signature; functools.wraps keeps the
+    # class's module and name on the factory (what build_diagram's callers and tests see).
     com = classes["CenterOfMassSensor"]
     if "plant_context" not in inspect.signature(com).parameters:  # an older one: a plant alone
-        classes["CenterOfMassSensor"] = lambda plant, plant_context=None: com(plant)
+        classes["CenterOfMassSensor"] = functools.wraps(com, updated=())(
+            lambda plant, plant_context=None: com(plant)
+        )
     wrench = classes["FootWrenchSensor"]
     if "moments" not in inspect.signature(wrench).parameters:  # an older one: always moments
-        classes["FootWrenchSensor"] = lambda plant, period, moments=True: wrench(plant, period)
+        classes["FootWrenchSensor"] = functools.wraps(wrench, updated=())(
+            lambda plant, period, moments=True: wrench(plant, period)
+        )
     saved = []
     for module in map(importlib.import_module, _BUILDERS):
         for name, cls in classes.items():
