@@ -81,14 +81,17 @@ def test_the_re_plan_starts_from_the_filtered_velocity(mpc, filtered):
     velocity_filter = ComVelocityFilter(DT, 10.0, predict=False) if filtered else None
     planner = LipmMpcPlanner(mpc, replan_period=0.1, velocity_filter=velocity_filter)
     simulator, context = _start(planner, [0.03, 0.0], [0.03, 0.3])
-    simulator.AdvanceTo(0.1 + DT / 2)  # the re-plan at 0.1 s
-    assert planner.plan_start_time(context) == pytest.approx(0.1)
-    start = planner.plan_samples(context)[0, 1]
-    if filtered:  # the estimate after the ticks 0 .. 0.1 s
-        assert start == pytest.approx(planner.com_velocity(context), rel=1e-12)
-        assert 0.0 < start < 0.01
-    else:
-        assert start == 0.3
+    # 0.3 and 0.6 s: the re-plan lands a rounding error after the filter's tick (review: it
+    # took the step a second time there).
+    for t in (0.1, 0.2, 0.3, 0.6):
+        simulator.AdvanceTo(t + DT / 2)  # the re-plan at t
+        assert planner.plan_start_time(context) == pytest.approx(t)
+        start = planner.plan_samples(context)[0, 1]
+        if filtered:  # the estimate after the ticks 0 .. t
+            assert start == pytest.approx(planner.com_velocity(context), rel=1e-12), t
+            assert 0.0 < start < 0.02
+        else:
+            assert start == 0.3
 
 
 def test_the_filter_s_periods_must_be_positive():

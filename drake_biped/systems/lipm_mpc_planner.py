@@ -152,7 +152,8 @@ class LipmMpcPlanner(LeafSystem):
             f = velocity_filter
             self._alpha = f.period / (f.time_constant + f.period)
             self._gain = f.period * self._omega**2 if f.predict else 0.0
-            self._v_hat = self.DeclareDiscreteState(1)  # the filtered COM velocity [m/s]
+            # The filtered COM velocity [m/s] and the time of its last step [s].
+            self._v_hat = self.DeclareDiscreteState(2)
             self.DeclarePeriodicDiscreteUpdateEvent(f.period, 0.0, self._filter)
 
     # ---- state access -------------------------------------------------------------------------
@@ -200,7 +201,7 @@ class LipmMpcPlanner(LeafSystem):
         zmp = x if self._initial_zmp is None else self._initial_zmp
         x0 = np.array([x, xdot, zmp])
         if self.velocity_filter is not None:  # the observer starts at the first reading
-            state.get_mutable_vector(self._v_hat).SetAtIndex(0, xdot)
+            state.get_mutable_vector(self._v_hat).SetFromVector([xdot, context.get_time()])
         # A held plan (x0 at every sample) in case the first plan fails: finite, never NaN.
         state.get_mutable_vector(self._t_plan).SetAtIndex(0, context.get_time())
         state.get_mutable_vector(self._samples).SetFromVector(np.tile(x0, self._n + 1))
@@ -213,7 +214,12 @@ class LipmMpcPlanner(LeafSystem):
         """The observer's step at this tick (ComVelocityFilter), from the context's estimate
         and COM input: what `_filter` stores and `_replan` re-plans from at the same tick."""
         x, xdot = self._com_port.Eval(context)
-        v = context.get_discrete_state(self._v_hat).GetAtIndex(0)
+        v, t_step = context.get_discrete_state(self._v_hat).value()
+        t = context.get_time()
+        if t_step < t < t_step + 0.5 * self.velocity_filter.period:
+            # A re-plan a rounding error after this tick's step (3 x 0.1 s lands past 300 x
+            # 0.001 s on Drake's grids): the step is taken, not taken twice.
+            return v
         if self._gain and math.isfinite(x):
             v += self._gain * (x - self._now(context)[2])
         if math.isfinite(xdot):
@@ -221,7 +227,9 @@ class LipmMpcPlanner(LeafSystem):
         return v
 
     def _filter(self, context: Context, state: DiscreteValues) -> EventStatus:
-        state.get_mutable_vector(self._v_hat).SetAtIndex(0, self._filtered_velocity(context))
+        state.get_mutable_vector(self._v_hat).SetFromVector(
+            [self._filtered_velocity(context), context.get_time()]
+        )
         return EventStatus.Succeeded()
 
     def _replan(self, context: Context, state: DiscreteValues) -> EventStatus:
