@@ -5,6 +5,7 @@ scripted runs)."""
 
 import dataclasses
 
+import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
@@ -50,3 +51,40 @@ def test_the_torso_rule_reads_the_plant_s_pitch_from_the_push_on(walk):
     ]
     assert monitor.fall["reason"] == "torso pitch beyond 1e-09 rad" and abs(pitch) > 1e-9
     assert monitor.fall["time"] == pytest.approx(0.05) == context.get_time()
+
+
+def test_the_torso_rule_stops_at_the_tick_the_pitch_crosses_its_angle(walk):
+    """The rule reads the pitch entry itself (review: a threshold of 1e-9 rad tripped on any
+    entry): a threshold the pitch crosses some ticks after the push, which the joints' entries
+    beside it exceed at once, stops the run at that crossing."""
+    pushed = dataclasses.replace(walk, push=PushConfig(10.0, AtTime(0.05), 0.01))
+
+    def run(angle):
+        built = build_diagram(pushed)
+        simulator = Simulator(built.diagram)
+        context = simulator.get_mutable_context()
+        built.set_initial_state(context)
+        rules = PushRules(step=0, touchdowns=100, min_step_time=0.25, fall_torso_angle=angle)
+        monitor = RunMonitor(built, pushed.duration, push=rules)
+        plant = built.plant
+        i = plant.GetJointByName("base").position_start() + 2  # the pitch
+        trace = []
+
+        def recording(root):
+            q = plant.GetPositions(plant.GetMyContextFromRoot(root))
+            trace.append((root.get_time(), abs(q[i]), float(np.min(np.abs(q[i + 1 : i + 7])))))
+            return monitor(root)
+
+        simulator.set_monitor(recording)
+        simulator.AdvanceTo(pushed.duration)
+        return monitor, np.array(trace)
+
+    _, trace = run(10.0)  # never trips: the pitch's course
+    after = trace[trace[:, 0] >= 0.05 - 1e-9]
+    angle = 0.5 * after[:, 1].max()
+    crossing = after[np.argmax(after[:, 1] > angle), 0]
+    assert crossing > 0.06  # well after the push's start
+    assert after[0, 2] > angle  # every joint entry beside the pitch exceeds it at the push
+    monitor, _ = run(angle)
+    assert monitor.fall["reason"] == f"torso pitch beyond {angle} rad"
+    assert monitor.fall["time"] == pytest.approx(crossing, abs=1e-9)
