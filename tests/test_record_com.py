@@ -52,14 +52,30 @@ def test_the_judge_reuses_the_log_s_com_which_has_com_trajectory_s_bits(walk, mo
     recomputed = records.log_kinematics(geometry.plant, log.q)
     assert np.array_equal(log.extra["com"][:, :2], recomputed.com)
     assert np.ptp(recomputed.com[:, 0]) > 0.0  # the COM moved: a comparison of values
-    with monkeypatch.context() as m:  # the judge does not compute the COM again
-        m.setattr(records, "com_trajectory", _never)
+    first_only = records.com_trajectory
+    with monkeypatch.context() as m:  # the judge does not compute the COM again (its check:
+        m.setattr(  # the first sample alone)
+            records, "com_trajectory", lambda p, q: first_only(p, q) if len(q) == 1 else _never()
+        )
         found, kinematics = judge(log, geometry)
     assert np.array_equal(kinematics.com, recomputed.com)
     assert np.array_equal(kinematics.soles, recomputed.soles)
     without = {name: data for name, data in log.extra.items() if name != "com"}
     again = judge(dataclasses.replace(log, extra=without), geometry)[0]  # it computes it
     assert json.dumps(found, default=str) == json.dumps(again, default=str)  # (NaN: equal)
+
+
+def test_a_log_s_com_that_is_not_the_plant_s_is_computed_again(walk):
+    """Records from before the COM came from the state log logged the controller's estimate
+    (under a model error, the model's COM): the judge does not take that for the plant's."""
+    built, context = simulate(walk)
+    log = collect(built, context)
+    geometry = run_geometry(walk)
+    truth = records.log_kinematics(geometry.plant, log.q).com
+    estimate = log.extra["com"].copy()
+    estimate[:, 0] += 1e-3  # a model's COM 1 mm forward
+    old = dataclasses.replace(log, extra={**log.extra, "com": estimate})
+    assert np.array_equal(judge(old, geometry)[1].com, truth)
 
 
 def test_a_record_without_the_com_in_its_signals_never_computes_its_velocity(walk, monkeypatch):

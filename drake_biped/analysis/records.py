@@ -202,7 +202,12 @@ def log_kinematics(
 ) -> LogKinematics:
     """The kinematics of the logged positions `q`; `com`: the log's COM (T, 4) when it has one
     (collect_log's, from the same states with the same calls: com_trajectory's bits), else
-    computed from q."""
+    computed from q. A log's COM that is not the plant's at the first sample is computed again
+    (records from before diagram.FROM_STATE_LOG logged the controller's estimate: under a
+    model error, the model's COM)."""
+    if com is not None and len(q):
+        if not np.array_equal(com[0, :2], com_trajectory(plant, q[:1])[0]):
+            com = None
     com_xz = com_trajectory(plant, q) if com is None else com[:, :2].copy()
     return LogKinematics(com=com_xz, soles=sole_trajectories(plant, q))
 
