@@ -1235,3 +1235,146 @@ COMPILED_MUTANTS = [
         "the CLF slack's exact penalty (its linear cost) dropped from the unified QP",
     ),
 ]
+
+# ---- helper M (2026-12-25): today's compiled kernels -------------------------------------------
+PD = D + "control/planar_dynamics.py"
+HC = D + "human_inspired/compiled.py"
+TK = D + "control/tick_kernels.py"
+KERNEL_MUTANTS = [
+    (
+        "pd_reflected_inertia_lost",
+        PD,
+        [("M[k_v, k_v] = inertia + links_f[k, REFLECTED]", "M[k_v, k_v] = inertia")],
+        "the revolute joints' actuator reflected inertia left out of M's diagonal",
+    ),
+    (
+        "pd_gravity_sign",
+        PD,
+        [
+            (
+                "bias[k_v] = dx * work[k, W_N] - dx * (hz * gx - hx * gz)",
+                "bias[k_v] = dx * work[k, W_N] + dx * (hz * gx - hx * gz)",
+            )
+        ],
+        "the revolute joints' gravity torque with the wrong sign (H = C v + tau_g)",
+    ),
+    (
+        "pd_central_inertia_lost",
+        PD,
+        [
+            (
+                "work[k, W_I] = f[I_YY] + mass * (ex * ex + ez * ez)",
+                "work[k, W_I] = mass * (ex * ex + ez * ez)",
+            )
+        ],
+        "each body's rotational inertia about its COM dropped (point masses)",
+    ),
+    (
+        "pd_sole_centripetal_lost",
+        PD,
+        [("Jdv[3 * i] = work[b, W_AX] - w_b * w_b * rx", "Jdv[3 * i] = work[b, W_AX]")],
+        "the sole's Jdot v misses the centripetal term -w^2 r along x (a dropped rate term)",
+    ),
+    (
+        "pd_com_jacobian_sign",
+        PD,
+        [
+            (
+                "J_com_t[k_v, 0], J_com_t[k_v, 1] = dx * hz / total, -dx * hx / total",
+                "J_com_t[k_v, 0], J_com_t[k_v, 1] = dx * hz / total, dx * hx / total",
+            )
+        ],
+        "the COM Jacobian's z row of a revolute joint with the wrong sign",
+    ),
+    (
+        "pd_moment_transport_lost",
+        PD,
+        [
+            (
+                "work[p, W_N] += work[k, W_N] + oz * fx - ox * fz",
+                "work[p, W_N] += work[k, W_N]",
+            )
+        ],
+        "a subtree's rate of momentum moved to the parent's joint without its moment arm",
+    ),
+    (
+        "hc_target_accel_sign",
+        HC,
+        [("bias[r] = 0.0 - d2 * td2", "bias[r] = 0.0 + d2 * td2")],
+        "the CWF targets' acceleration y_d'' tau_dot^2 enters the bias with the wrong sign",
+    ),
+    (
+        "hc_phase_rate_lost",
+        HC,
+        [("Jij = rows[r + 1, j] - d1 * rows[1, j]", "Jij = rows[r + 1, j]")],
+        "J_e = C2 without -y_d' J_tau (the phase's rate term dropped)",
+    ),
+    (
+        "hc_ideal_no_stance_x",
+        HC,
+        [("    x[base_x] += sole_x\n", "")],
+        "the ideal state's base x not moved to the stance sole",
+    ),
+    (
+        "hc_momentum_lever_sign",
+        HC,
+        [
+            (
+                "a = -M[2, j] - (r_z * M[0, j] - r_x * M[1, j])",
+                "a = -M[2, j] - (r_z * M[0, j] + r_x * M[1, j])",
+            )
+        ],
+        "A_k's lever arm r x p with the wrong sign on r_x",
+    ),
+    (
+        "hc_clfk_no_target_rate",
+        HC,
+        [("- two_e * (s + bias_k - R_dot)", "- two_e * (s + bias_k)")],
+        "the CLF-K row's bound misses the target's rate R_dot",
+    ),
+    (
+        "tk_sole_pitch_sign_row",
+        TK,
+        [("sign = -1.0 if r == 2 else 1.0", "sign = -1.0 if r == 1 else 1.0")],
+        "the sign flip of the sole's pitch (about -y) put on its z row",
+    ),
+    (
+        "tk_rate_last_row_kept",
+        TK,
+        [
+            (
+                "    for i in range(k):\n        e2_dot[i] -= rate[i]",
+                "    for i in range(k - 1):\n        e2_dot[i] -= rate[i]",
+            )
+        ],
+        "the last output's target rate not subtracted from e2_dot (off by one)",
+    ),
+    (
+        "tk_limit_margin_sign",
+        TK,
+        [("abs(u[i]) - (limits[i] - margin) >= 0.0", "abs(u[i]) - (limits[i] + margin) >= 0.0")],
+        "the torque-limit test's margin added, not subtracted",
+    ),
+    (
+        "tk_tracking_active_offset",
+        TK,
+        [
+            (
+                "values[2 * num_tracked + start + i] = 1.0",
+                "values[2 * num_tracked + i] = 1.0",
+            )
+        ],
+        "output_tracking's active flags ignore the stack's start",
+    ),
+    (
+        "tk_finite_last_skipped",
+        TK,
+        [
+            (
+                "    for i in range(x.shape[0]):\n        if not np",
+                "    for i in range(x.shape[0] - 1):\n        if not np",
+            )
+        ],
+        "the finite check skips the state's last entry",
+    ),
+]

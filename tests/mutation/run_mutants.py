@@ -2,7 +2,7 @@
 repository and runs the fast test suite there; a mutant is killed when a test fails.
 
     python tests/mutation/run_mutants.py --copy /tmp/mut-x [--rev HEAD]
-        [--set issue|new|session|compiled] [--only id ...] [--first-only]
+        [--set issue|new|session|compiled|kernels] [--only id ...] [--first-only]
 
 --copy is a folder for a git worktree of --rev (created if missing; the shared checkout is never
 mutated). Per mutant the test files most likely to kill it run first (stop at the first failure),
@@ -19,7 +19,13 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from mutants import COMPILED_MUTANTS, MUTANTS, NEW_MUTANTS, SESSION_MUTANTS  # noqa: E402
+from mutants import (  # noqa: E402
+    COMPILED_MUTANTS,
+    KERNEL_MUTANTS,
+    MUTANTS,
+    NEW_MUTANTS,
+    SESSION_MUTANTS,
+)
 
 REPO = Path(__file__).resolve().parents[2]
 # The tests to try first, by the mutated file's name.
@@ -60,6 +66,17 @@ FIRST = {
     "push_bisection.py": ["tests/test_run_monitor.py", "tests/test_push_compare_bisection.py"],
     "run_agreement.py": ["tests/test_run_agreement.py"],
     "figures.py": ["tests/test_figures.py"],
+    # today's kernels (by path where a file name is shared: human_inspired/compiled.py)
+    "planar_dynamics.py": [
+        "tests/test_planar_dynamics.py",
+        "tests/test_compiled_kernels_mutants.py",
+    ],
+    "drake_biped/human_inspired/compiled.py": [
+        "tests/test_human_compiled.py",
+        "tests/test_angular_momentum.py",
+        "tests/test_compiled_kernels_mutants.py",
+    ],
+    "tick_kernels.py": ["tests/test_tick_kernels.py", "tests/test_compiled_kernels_mutants.py"],
 }
 FIRST["scenario.py"] = FIRST["scenario.py"] + ["tests/test_fuzz_scenarios.py"]
 FIRST["clf_qp.py"] = FIRST["clf_qp.py"] + FIRST["compiled.py"][:3]
@@ -68,6 +85,7 @@ SETS = {
     "new": NEW_MUTANTS,
     "session": SESSION_MUTANTS,
     "compiled": COMPILED_MUTANTS,
+    "kernels": KERNEL_MUTANTS,
 }
 
 
@@ -105,7 +123,8 @@ def main() -> None:
     chosen = [m for m in SETS[args.set] if not args.only or m[0] in args.only]
 
     def first_of(file: str) -> list[str]:
-        return [f for f in FIRST.get(Path(file).name, []) if (copy / f).exists()]
+        first = FIRST.get(file) or FIRST.get(Path(file).name, [])
+        return [f for f in first if (copy / f).exists()]
 
     baseline = sorted({f for _, file, _, _ in chosen for f in first_of(file)})
     if not _pytest(copy, python, baseline if args.first_only else []):
