@@ -95,19 +95,14 @@ class OutputBuilder:
 
     def __init__(self, model: RobotModel, snapshot: RobotSnapshot | None = None):
         self._model, self._snap = model, snapshot
-        nv = model.nv
         self._names: list[str] = []
         self._rd1: list[int] = []  # the rows of relative degree one
-        self._torso_J = model.torso_pitch_jacobian()
-        self._y = np.empty(MAX_OUTPUTS)
-        self._y_d = np.empty(MAX_OUTPUTS)
-        # eta = [e (every row); e2_dot (the relative-degree-two rows)], filled by `build`
-        self._eta = np.empty(2 * MAX_OUTPUTS)
-        # e2_dot = J_e v - rate: the targets' rates (0 for a phase target, J_e holds it)
-        self._rate = np.empty(MAX_OUTPUTS)
-        self._J = np.empty((MAX_OUTPUTS, nv))
-        self._bias = np.empty(MAX_OUTPUTS)
-        self._arrays = (self._y, self._y_d, self._eta, self._rate, self._J, self._bias)
+        # y, y_d, eta = [e (every row); e2_dot (the relative-degree-two rows)] (filled by
+        # `build`), rate (e2_dot = J_e v - rate: the targets' rates, 0 for a phase target, J_e
+        # holds it), J, bias and the torso's row: views of one array, com_torso_sole's argument
+        arrays = tick_kernels.output_workspace(MAX_OUTPUTS, model.torso_pitch_jacobian())
+        self._work, self._y, self._y_d, self._eta, self._rate, self._J, self._bias = arrays[:7]
+        self._torso_J = arrays[7]
         # com_torso_sole's stacks, per (with COM x, swing leg or None), viewing the arrays above
         self._standard = {
             (x, leg): self._view(
@@ -231,9 +226,9 @@ class OutputBuilder:
             sole, (p, v, a) = s.soles[leg], sole_target
         with_x = target_x is not None
         tick_kernels.com_torso_sole(
-            s.com, s.J_com, s.com_Jdot_v, s.torso_pitch, self._torso_J, s.v,
+            s.com, s.J_com, s.com_Jdot_v, s.torso_pitch, s.v,
             with_x, *(target_x if with_x else _NO_TARGET), *target_z, *target_pitch,
-            leg is not None, sole.pose, sole.J, sole.Jdot_v, p, v, a, *self._arrays,
+            leg is not None, sole.pose, sole.J, sole.Jdot_v, p, v, a, self._work,
         )  # fmt: skip
         stack = self._standard[with_x, leg]
         self._names = list(stack.names)  # the builder's state as after `build` (a copy: the

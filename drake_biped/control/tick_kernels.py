@@ -86,25 +86,49 @@ def all_finite(x):
     return True
 
 
+def output_workspace(max_outputs: int, torso_J: np.ndarray):
+    """One flat array holding an OutputBuilder's arrays, built once: (work, y, y_d, eta, rate,
+    J, bias, torso_J), the rest views of `work` (`com_torso_sole`'s layout; eta holds 2
+    max_outputs entries, J is C-ordered (max_outputs, nv), torso_J a copy of the given row).
+    Why: one argument for seven (numba's dispatch costs ~0.2 us an argument)."""
+    m, nv = max_outputs, torso_J.shape[0]
+    work = np.empty(6 * m + nv + m * nv)
+    y, y_d, eta, rate, bias = (
+        work[a * m : b * m] for a, b in ((0, 1), (1, 2), (2, 4), (4, 5), (5, 6))
+    )
+    row = work[6 * m : 6 * m + nv]
+    row[:] = torso_J
+    J = work[6 * m + nv :].reshape(m, nv)
+    return work, y, y_d, eta, rate, J, bias, row
+
+
 # The snapshot's COM and its Jacobian: from Drake's calls (RobotModel's default) a view (x and
 # z of Drake's 3-vector) and rows of the F-ordered mass matrix, C-ordered from the compiled
 # dynamics (RobotModel(compiled=True)).
-_STANDARD = (_C1, _F8, _C1, _C1, _B) + (_F8,) * 9 + (_B, _C1, _C2, _C1, _C1, _C1, _C1)
-_STANDARD += (_C1, _C1, _C1, _C1, _C2, _C1)
+_STANDARD = (_C1, _F8, _C1, _B) + (_F8,) * 9 + (_B, _C1, _C2, _C1, _C1, _C1, _C1, _C1)
 
 
 @kernel(*((com, J_com, *_STANDARD) for com in (_A1, _C1) for J_com in (array(2, "F"), _C2)))
 def com_torso_sole(
-    com, J_com, com_Jdot_v, pitch, torso_J, v,
+    com, J_com, com_Jdot_v, pitch, v,
     with_com_x, x_d, x_rate, x_accel, z_d, z_rate, z_accel, pitch_d, pitch_rate, pitch_accel,
-    with_sole, pose, sole_J, sole_Jdot_v, p, p_rate, p_accel,
-    y, y_d, eta, rate, J, bias,
+    with_sole, pose, sole_J, sole_Jdot_v, p, p_rate, p_accel, work,
 ):  # fmt: skip
     """OutputBuilder.com (or com_z alone, without `with_com_x`), torso_pitch, sole (if
-    `with_sole`) and build into the builder's arrays (outputs.py says what each row is); the
-    operations are theirs, in their order. Returns the number of outputs k (the stack's rows;
-    eta holds 2 k entries)."""
+    `with_sole`) and build into the builder's arrays, `work` (`output_workspace`'s layout;
+    outputs.py says what each row is); the operations are theirs, in their order. Returns the
+    number of outputs k (the stack's rows; eta holds 2 k entries)."""
     nv = v.shape[0]
+    m = (work.shape[0] - nv) // (6 + nv)
+    y, y_d, eta, rate, bias = (
+        work[:m],
+        work[m : 2 * m],
+        work[2 * m : 4 * m],
+        work[4 * m : 5 * m],
+        work[5 * m : 6 * m],
+    )
+    torso_J = work[6 * m : 6 * m + nv]
+    J = work[6 * m + nv :].reshape((m, nv))
     i = 0
     if with_com_x:
         y[i], y_d[i], eta[i] = com[0], x_d, com[0] - x_d
