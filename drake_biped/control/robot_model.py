@@ -176,8 +176,8 @@ class RobotModel:
             com=com,
             J_com=J_com,
             com_Jdot_v=com_Jdot_v,
-            torso_pitch=float(q[self._torso_pitch_q]),
-            torso_pitch_rate=float(v[self._torso_pitch_v]),
+            torso_pitch=state.item(self._torso_pitch_q),  # Python floats, no numpy scalars
+            torso_pitch_rate=state.item(nq + self._torso_pitch_v),
             soles=soles,
             J_soles=J_soles,
             Jdot_v_soles=Jdv_soles,

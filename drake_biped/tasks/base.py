@@ -85,7 +85,7 @@ class Task(abc.ABC):
         return {name: i for i, (name, _) in enumerate(self.memory)}
 
     def mem(self, tick: Tick, name: str) -> float:
-        return float(tick.memory[self._memory_index[name]])
+        return tick.memory.item(self._memory_index[name])  # a Python float, no numpy scalar
 
     def set_mem(self, tick: Tick, name: str, value: float) -> None:
         tick.memory[self._memory_index[name]] = value
