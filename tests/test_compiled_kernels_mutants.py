@@ -53,6 +53,8 @@ def _check_against_plant(plant, context, seed=11):
             _close(Jdv[3 * i : 3 * i + 3], np.r_[a.translational()[::2], a.rotational()[1]], "Jdv")
             X = plant.CalcRelativeTransform(context, world, frame)
             _close(poses[i, :2], X.translation()[::2], "sole position")
+            R = X.rotation().matrix()  # R_y(-pitch): the pitch turns about -y
+            _close(np.array([np.cos(poses[i, 2]), -np.sin(poses[i, 2])]), R[0, ::2], "pitch")
 
 
 @pytest.mark.parametrize("model", [DEFAULT_MODEL, HUMAN])

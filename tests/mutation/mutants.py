@@ -1377,4 +1377,28 @@ KERNEL_MUTANTS = [
         ],
         "the finite check skips the state's last entry",
     ),
+    (
+        "pd_sole_pitch_sign",
+        PD,
+        [("poses[i, 2] = -(phi + soles_f[i, 0])", "poses[i, 2] = phi + soles_f[i, 0]")],
+        "the sole's pitch about +y, not -y",
+    ),
+    (
+        "pd_com_no_base_shift",
+        PD,
+        [("com[0] = jx + hx / mass + shift_x", "com[0] = jx + hx / mass")],
+        "the COM's x without the base's translation (the distance walked dropped)",
+    ),
+    (
+        "hc_ideal_rate_past_step",
+        HC,
+        [("slope * tau_dot if 0.0 <= tau <= step_time else 0.0", "slope * tau_dot")],
+        "R_dot not held at 0 outside the step (the targets move past the guard)",
+    ),
+    (
+        "tk_relaxed_flag_without_ok",
+        TK,
+        [("diag[9] = 1.0 if ok and at_limit else 0.0", "diag[9] = 1.0 if at_limit else 0.0")],
+        "relaxed_at_torque_limit set on a failed QP",
+    ),
 ]
