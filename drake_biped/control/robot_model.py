@@ -164,9 +164,10 @@ class RobotModel:
             raise ValueError(f"RobotModel.evaluate: a state of shape {state.shape}, not ({nx},)")
         q, v = state[:nq], state[nq:]
         M, bias, com, J_com, com_Jdot_v, J_soles, Jdv_soles, poses = self.kernel.evaluate(state)
+        (left, rows_l), (right, rows_r) = self._sole_rows  # written out: 1 us less a tick
         soles = {
-            leg: SoleKinematics(pose=poses[k], J=J_soles[rows], Jdot_v=Jdv_soles[rows])
-            for k, (leg, rows) in enumerate(self._sole_rows)
+            left: SoleKinematics(poses[0], J_soles[rows_l], Jdv_soles[rows_l]),
+            right: SoleKinematics(poses[1], J_soles[rows_r], Jdv_soles[rows_r]),
         }
         return RobotSnapshot(
             q=q,
