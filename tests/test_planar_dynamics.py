@@ -1,6 +1,9 @@
 """The compiled planar kernel (control/planar_dynamics.py) gives Drake's terms: M, H, the COM
 and the soles' J, Jdot v and positions, on random states of both models and of a model with a
-model error; a model it does not support keeps Drake's calls."""
+model error, through RobotModel and as a PlanarTree built directly on a plant (so a kernel fault
+fails on a number, not only through RobotModel's construction check, which falls back to Drake's
+calls with a warning), and with the actuators' reflected inertia set (the shipped models set
+none); a model it does not support keeps Drake's calls."""
 
 import warnings
 
@@ -33,12 +36,12 @@ def robot(request):
     return _robot(request.param)
 
 
-def _random_states(robot: RobotModel, count: int, seed: int = 7):
+def _random_states(plant, count: int, seed: int = 7):
     rng = np.random.default_rng(seed)
     for _ in range(count):
-        q = rng.uniform(-np.pi, np.pi, robot.indices.nq)
+        q = rng.uniform(-np.pi, np.pi, plant.num_positions())
         q[:2] = rng.uniform(-2.0, 2.0, 2)  # the base's x, z [m]
-        yield np.concatenate([q, rng.normal(0.0, 3.0, robot.nv)])
+        yield np.concatenate([q, rng.normal(0.0, 3.0, plant.num_velocities())])
 
 
 def _close(actual, expected, what):
@@ -48,7 +51,7 @@ def _close(actual, expected, what):
 
 def test_the_kernel_snapshot_is_drakes_on_random_states(robot):
     assert robot.kernel is not None
-    for state in _random_states(robot, 40):
+    for state in _random_states(robot.plant, 40):
         ours, drakes = robot.evaluate(state), robot._evaluate_plant(state)
         for field in ("M", "bias", "com", "J_com", "com_Jdot_v", "J_soles", "Jdot_v_soles"):
             _close(getattr(ours, field), getattr(drakes, field), field)
@@ -61,26 +64,65 @@ def test_the_kernel_snapshot_is_drakes_on_random_states(robot):
         np.testing.assert_array_equal(ours.v, drakes.v)
 
 
+def _check_against_plant(plant, context, tree=None, seed=11):
+    """A PlanarTree's terms (`tree`, or one built here on `plant` and `context`: no RobotModel
+    between, so no fallback to Drake's calls hides a kernel fault) against the plant's own
+    calls at random states."""
+    frames = [plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in LEGS]
+    tree = PlanarTree(plant, context, frames) if tree is None else tree
+    world, kV = plant.world_frame(), JacobianWrtVariable.kV
+    for state in _random_states(plant, 8, seed):
+        M, bias, com, J_com, com_bias, J, Jdv, poses = tree.evaluate(state)
+        plant.SetPositionsAndVelocities(context, state)
+        _close(M, plant.CalcMassMatrix(context), "M")
+        H = plant.CalcBiasTerm(context) - plant.CalcGravityGeneralizedForces(context)
+        _close(bias, H, "C v - tau_g")
+        _close(com, plant.CalcCenterOfMassPositionInWorld(context)[::2], "com")
+        Jc = plant.CalcJacobianCenterOfMassTranslationalVelocity(context, kV, world, world)
+        _close(J_com, Jc[::2], "J_com")
+        bc = plant.CalcBiasCenterOfMassTranslationalAcceleration(context, kV, world, world)
+        _close(com_bias, bc[::2], "Jdot_com v")
+        for i, frame in enumerate(frames):
+            Js = plant.CalcJacobianSpatialVelocity(context, kV, frame, [0, 0, 0], world, world)
+            _close(J[3 * i : 3 * i + 3], Js[[3, 5, 1]], f"J of {frame.name()}")
+            a = plant.CalcBiasSpatialAcceleration(context, kV, frame, [0, 0, 0], world, world)
+            _close(Jdv[3 * i : 3 * i + 3], np.r_[a.translational()[::2], a.rotational()[1]], "Jdv")
+            X = plant.CalcRelativeTransform(context, world, frame)
+            _close(poses[i, :2], X.translation()[::2], "sole position")
+            R = X.rotation().matrix()  # R_y(-pitch): the pitch turns about -y
+            _close(np.array([np.cos(poses[i, 2]), -np.sin(poses[i, 2])]), R[0, ::2], "pitch")
+
+
 def test_the_kernel_terms_are_drakes_own_calls(robot):
     """Against the plant's calls (not the snapshot's M_xz-based COM terms)."""
-    plant, ctx, world = robot.plant, robot.context, robot.plant.world_frame()
-    kV = JacobianWrtVariable.kV
-    for state in _random_states(robot, 10, seed=3):
-        M, bias, com, J_com, com_bias, *_ = robot.kernel.evaluate(state)
-        plant.SetPositionsAndVelocities(ctx, state)
-        _close(M, plant.CalcMassMatrix(ctx), "M")
-        H = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
-        _close(bias, H, "C v - tau_g")
-        _close(com, plant.CalcCenterOfMassPositionInWorld(ctx)[::2], "com")
-        J = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, world, world)
-        _close(J_com, J[::2], "J_com")
-        b = plant.CalcBiasCenterOfMassTranslationalAcceleration(ctx, kV, world, world)
-        _close(com_bias, b[::2], "Jdot_com v")
+    _check_against_plant(robot.plant, robot.context, robot.kernel)
+
+
+def test_a_planar_tree_built_directly_is_the_plants_terms(robot):
+    _check_against_plant(robot.plant, robot.context)
+
+
+def test_the_actuators_reflected_inertia_enters_m_as_drakes_does():
+    plant = make_control_plant(DEFAULT_MODEL)
+    context = plant.CreateDefaultContext()
+    rng = np.random.default_rng(2)
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        actuator.SetRotorInertia(context, float(rng.uniform(1e-5, 1e-4)))
+        actuator.SetGearRatio(context, float(rng.uniform(20.0, 100.0)))
+    assert (
+        min(
+            plant.get_joint_actuator(i).calc_reflected_inertia(context)
+            for i in plant.GetJointActuatorIndices()
+        )
+        > 0.0
+    )
+    _check_against_plant(plant, context)
 
 
 def test_the_model_error_reaches_the_kernel_and_the_com_terms():
     wrong, true = _robot("model error"), _robot("amber3")
-    state = next(_random_states(true, 1))
+    state = next(_random_states(true.plant, 1))
     assert not np.allclose(wrong.evaluate(state).M, true.evaluate(state).M)
     plant, ctx, world = wrong.plant, wrong.context, wrong.plant.world_frame()
     plant.SetPositionsAndVelocities(ctx, state)
@@ -91,7 +133,7 @@ def test_the_model_error_reaches_the_kernel_and_the_com_terms():
 
 def test_a_parameter_change_flows_through_parameters_changed():
     robot = _robot("amber3")
-    state = next(_random_states(robot, 1))
+    state = next(_random_states(robot.plant, 1))
     foot = robot.plant.GetBodyByName("left_foot")
     foot.SetMass(robot.context, 3.0 * foot.get_mass(robot.context))
     stale = robot.evaluate(state).M
@@ -112,7 +154,7 @@ def test_an_unsupported_model_keeps_drakes_calls(tmp_path):
     with pytest.warns(UserWarning, match="Drake's calls"):
         robot = RobotModel(str(path), compiled=True)
     assert robot.kernel is None
-    state = next(_random_states(robot, 1))
+    state = next(_random_states(robot.plant, 1))
     _close(robot.evaluate(state).M, robot._evaluate_plant(state).M, "M")
 
 
@@ -127,7 +169,7 @@ def test_sole_frames_follow_the_order_given():
     robot = _robot("amber3")
     frames = [robot.plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in reversed(LEGS)]
     tree = PlanarTree(robot.plant, robot.context, frames)
-    state = next(_random_states(robot, 1))
+    state = next(_random_states(robot.plant, 1))
     *_, J, Jdv, poses = tree.evaluate(state)
     snap = robot.evaluate(state)
     _close(J, np.vstack([snap.J_soles[3:], snap.J_soles[:3]]), "J")
@@ -138,7 +180,7 @@ def test_sole_frames_follow_the_order_given():
 def test_the_snapshot_arrays_keep_drakes_layouts(robot):
     """The compiled kernels' signatures take the snapshot's arrays (M in Fortran order, as
     Drake returns it): the same layouts, or numba compiles new overloads in the first tick."""
-    state = next(_random_states(robot, 1))
+    state = next(_random_states(robot.plant, 1))
     ours, drakes = robot.evaluate(state), robot._evaluate_plant(state)
     for field in ("M", "J_com", "J_soles", "bias", "com_Jdot_v", "Jdot_v_soles"):
         a, b = getattr(ours, field), getattr(drakes, field)

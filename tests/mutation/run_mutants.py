@@ -67,16 +67,12 @@ FIRST = {
     "run_agreement.py": ["tests/test_run_agreement.py"],
     "figures.py": ["tests/test_figures.py"],
     # today's kernels (by path where a file name is shared: human_inspired/compiled.py)
-    "planar_dynamics.py": [
-        "tests/test_planar_dynamics.py",
-        "tests/test_compiled_kernels_mutants.py",
-    ],
+    "planar_dynamics.py": ["tests/test_planar_dynamics.py"],
     "drake_biped/human_inspired/compiled.py": [
         "tests/test_human_compiled.py",
         "tests/test_angular_momentum.py",
-        "tests/test_compiled_kernels_mutants.py",
     ],
-    "tick_kernels.py": ["tests/test_tick_kernels.py", "tests/test_compiled_kernels_mutants.py"],
+    "tick_kernels.py": ["tests/test_tick_kernels.py"],
 }
 FIRST["scenario.py"] = FIRST["scenario.py"] + ["tests/test_fuzz_scenarios.py"]
 FIRST["clf_qp.py"] = FIRST["clf_qp.py"] + FIRST["compiled.py"][:3]
