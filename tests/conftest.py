@@ -19,6 +19,16 @@ def stance_state(robot) -> np.ndarray:
     return np.concatenate([q, np.zeros(robot.nv)])
 
 
+def moving_state(robot: RobotModel, seed: int) -> np.ndarray:
+    """A standing pose tilted and bent at random (torso pitch, every joint) with a random
+    velocity: a state that moves every term of the robot's evaluation."""
+    rng = np.random.default_rng(seed)
+    q = standing_pose(robot.plant, 0.80, 0.03)
+    q[robot.indices.base_pitch] = 0.3 * rng.normal()
+    q[3:] += 0.2 * rng.normal(size=len(q) - 3)
+    return np.concatenate([q, rng.normal(size=robot.nv)])
+
+
 # Diagnostics that time the machine (wall clock), not the run.
 WALL_CLOCK = ("qp_solve_time", "tick_time")
 

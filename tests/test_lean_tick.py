@@ -5,27 +5,19 @@ task input read once per tick."""
 
 import numpy as np
 import pytest
+from conftest import moving_state
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_biped.control.outputs import OutputBuilder, Phase
 from drake_biped.control.robot_model import RobotModel
 from drake_biped.human_inspired.cwf import CwfWithDerivatives, cwf, cwf_ddot, cwf_dot
 from drake_biped.plant import DEFAULT_MODEL
-from drake_biped.pose import standing_pose
 from drake_biped.tasks.base import Tick
-
-
-def _moving_state(robot, seed):
-    rng = np.random.default_rng(seed)
-    q = standing_pose(robot.plant, 0.80, 0.03)
-    q[robot.indices.base_pitch] = 0.3 * rng.normal()
-    q[3:] += 0.2 * rng.normal(size=len(q) - 3)
-    return np.concatenate([q, rng.normal(size=robot.nv)])
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_the_com_terms_from_the_mass_matrix_are_drakes(robot, seed):
-    state = _moving_state(robot, seed)
+    state = moving_state(robot, seed)
     snap = robot.evaluate(state)
     plant, ctx, world = robot.plant, robot.context, robot.plant.world_frame()
     kV = JacobianWrtVariable.kV
@@ -51,7 +43,7 @@ def test_the_cwf_in_one_pass_is_the_three_functions(t):
 
 
 def test_a_block_of_phase_outputs_is_add_phase_row_by_row(robot):
-    state = _moving_state(robot, 4)
+    state = moving_state(robot, 4)
     snap = robot.evaluate(state)
     rng = np.random.default_rng(5)
     J, y = rng.normal(size=(3, robot.nv)), rng.normal(size=3)
@@ -123,11 +115,11 @@ def test_the_tracking_blocks_put_each_output_where_tracked_says(names, actual):
 
 
 def test_the_com_block_is_com_x_then_com_z_and_a_reset_builder_starts_over(robot):
-    snap = robot.evaluate(_moving_state(robot, 7))
+    snap = robot.evaluate(moving_state(robot, 7))
     x, z = (0.1, 0.2, 0.3), (0.7, -0.1, 0.4)
     rows = OutputBuilder(robot, snap).com_x(x).com_z(z).torso_pitch((0.0, 0.0, 0.0)).build()
     builder = OutputBuilder(robot)
-    builder.reset(robot.evaluate(_moving_state(robot, 8))).com(z, x).build()  # another stack
+    builder.reset(robot.evaluate(moving_state(robot, 8))).com(z, x).build()  # another stack
     block = builder.reset(snap).com(x, z).torso_pitch((0.0, 0.0, 0.0)).build()
     assert block.names == rows.names
     for field in ("y", "y_d", "eta", "J", "bias"):

@@ -7,27 +7,19 @@ import math
 
 import numpy as np
 import pytest
+from conftest import moving_state
 
 from drake_biped.control import tick_kernels
 from drake_biped.control.controller_io import AT_LIMIT, DIAG, DIAGNOSTICS, MODES, relaxed_at_limit
 from drake_biped.control.outputs import OutputBuilder
 from drake_biped.model_params import LEGS
-from drake_biped.pose import standing_pose
-
-
-def _moving_state(robot, seed):
-    rng = np.random.default_rng(seed)
-    q = standing_pose(robot.plant, 0.80, 0.03)
-    q[robot.indices.base_pitch] = 0.3 * rng.normal()
-    q[3:] += 0.2 * rng.normal(size=len(q) - 3)
-    return np.concatenate([q, rng.normal(size=robot.nv)])
 
 
 @pytest.mark.parametrize("com_x", [True, False])
 @pytest.mark.parametrize("leg", [None, *LEGS])
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_the_standard_stack_is_the_builders_calls_bit_for_bit(robot, leg, seed, com_x):
-    snap = robot.evaluate(_moving_state(robot, seed))
+    snap = robot.evaluate(moving_state(robot, seed))
     rng = np.random.default_rng(10 + seed)
     tx, tz, tp = (tuple(rng.normal(size=3).tolist()) for _ in range(3))
     sole = tuple(rng.normal(size=3) for _ in range(3)) if leg else None
