@@ -149,10 +149,18 @@ def test_the_ideal_point_is_the_tables_interpolation(task, tau):
     close(task.ideal_state(snap, leg, tau), x)
 
 
+KERNELS = (
+    compiled.phase_outputs,
+    compiled.ideal_point,
+    compiled.centroidal_momentum,
+    compiled.momentum_row,
+)
+
+
 def test_a_kernel_takes_any_layout_without_compiling(task):
     """Locked after `load`: F-ordered and strided arrays are converted, not compiled for."""
     snap = task.robot.evaluate(moving_state(task, 0.4, "left", 6))
-    before = {d: len(d.overloads) for d, _ in compiled._SIGNATURES}
+    before = {d: len(d.overloads) for d in KERNELS}
     A_k, L, bias_l = np.empty(2 * snap.v.size)[::2], np.empty(2), np.empty(2)
     padded = np.zeros(2 * snap.q.size)
     padded[::2] = snap.q  # a strided q
@@ -163,7 +171,7 @@ def test_a_kernel_takes_any_layout_without_compiling(task):
     h = task.momentum.evaluate(snap)
     assert k == h.k and bias_k == h.bias_k
     np.testing.assert_array_equal(A_k, h.A_k)
-    assert {d: len(d.overloads) for d, _ in compiled._SIGNATURES} == before
+    assert {d: len(d.overloads) for d in KERNELS} == before
 
 
 def test_a_tick_writes_its_own_values_to_the_task_s_ports():

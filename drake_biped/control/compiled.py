@@ -45,6 +45,7 @@ import llvmlite.binding
 import numba
 import numpy as np
 from numba.core import event as numba_event
+from numba.core.dispatcher import Dispatcher
 
 _ptr = numba.types.voidptr
 
@@ -75,22 +76,25 @@ _C1, _C2, _F2, _A2 = array(1), array(2), array(2, "F"), array(2, "A")
 _I8, _I4 = array(1, dtype=numba.int64), array(1, dtype=numba.int32)
 _U1 = array(1, dtype=numba.uint8)
 
-# [dispatcher, argument-type tuples or callables giving them, which of them are compiled or loaded]
+# [dispatcher, argument-type tuples or callables giving them, which of them are compiled or loaded,
+#  whether to lock it after]
 _REGISTRY: list[list] = []
 
 
-def register(dispatcher, *examples) -> None:
+def register(dispatcher, *examples, lock: bool = False) -> None:
     """Records a numba dispatcher with the argument types of its call sites, for `warm_up`.
 
     Each example is a tuple of numba types (`array(2, "F")`, `numba.float64`) or of example
     values (their `numba.typeof`), or a callable returning such a tuple (evaluated at warm-up,
     e.g. where the types depend on a module-level switch). The types must be the call sites'
     exactly: a C-ordered array where a call passes an F-ordered one leaves a compile in the
-    first tick (tests/test_warm_up.py finds it)."""
-    _REGISTRY.append([dispatcher, examples, set()])
+    first tick (tests/test_warm_up.py finds it). With `lock`, warm_up then disables compiling
+    for it: a call converts its arrays to the compiled types (e.g. "A" arrays take any layout)
+    instead of compiling for them."""
+    _REGISTRY.append([dispatcher, examples, set(), lock])
 
 
-def kernel(*examples):
+def kernel(*examples, lock: bool = False):
     """A kernel: numba.njit(cache=True, nogil=True) (`_NJIT`), registered with `examples`
     (`register`) so that `warm_up` compiles or loads it before the first tick.
 
@@ -100,7 +104,7 @@ def kernel(*examples):
 
     def wrap(func):
         dispatcher = _NJIT(func)
-        register(dispatcher, *examples)
+        register(dispatcher, *examples, lock=lock)
         return dispatcher
 
     return wrap
@@ -149,11 +153,15 @@ def warm_up() -> list[str]:
     reporter = _CompileReporter()
     start = time.perf_counter()
     with numba_event.install_listener("numba:compile", reporter):
-        for dispatcher, examples, done in _REGISTRY:
+        for dispatcher, examples, done, lock in _REGISTRY:
+            if not isinstance(dispatcher, Dispatcher):  # NUMBA_DISABLE_JIT: plain Python
+                continue
             for i, example in enumerate(examples):
                 if i not in done:
                     dispatcher.compile(_types(example))
                     done.add(i)
+            if lock:
+                dispatcher.disable_compile()
     if reporter.compiled:
         seconds = time.perf_counter() - start
         print(

@@ -22,16 +22,14 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba.core.dispatcher import Dispatcher
 
-from drake_biped.control.compiled import _NJIT
+from drake_biped.control.compiled import array, kernel, warm_up
 
 _F8 = numba.float64
-_A1 = numba.types.Array(numba.float64, 1, "A")
-_A2 = numba.types.Array(numba.float64, 2, "A")
+_A1, _A2 = array(1, "A"), array(2, "A")
 
 
-@_NJIT
+@kernel((_A1, _A1, _A2, _A2, _A1, _F8, _F8, _F8, _A1, _A1, _A1, _A2, _A1), lock=True)
 def phase_outputs(q, v, rows, coef, guard, p_hip_plus, v_hip, step_time, y, y_d, eta, J, bias):
     """The outputs of eq. (50) in error coordinates (outputs.py's OutputStack arrays, k = n + 1
     rows: the hip velocity, then the n outputs y2 = C2 q against y_d(tau)) at the phase tau =
@@ -76,7 +74,7 @@ def phase_outputs(q, v, rows, coef, guard, p_hip_plus, v_hip, step_time, y, y_d,
     return tau, tau_dot
 
 
-@_NJIT
+@kernel((_A2, _A2, _F8, _F8, _F8, numba.int64, _F8, _A1), lock=True)
 def ideal_point(R, ideal, tau, tau_dot, step_time, base_x, sole_x, x):
     """R(tau), R_dot and the ideal state x at tau from the tables over the step (rows of R: R
     and dR/dtau at the table's phases; rows of ideal: the states), linear between the two
@@ -94,7 +92,7 @@ def ideal_point(R, ideal, tau, tau_dot, step_time, base_x, sole_x, x):
     return value, slope * tau_dot if 0.0 <= tau <= step_time else 0.0
 
 
-@_NJIT
+@kernel((_A2, _A1, _A2, _F8, _F8, _A1, _A1, _A1, _A1, _A1, _A1), lock=True)
 def centroidal_momentum(M, bias, J_com, com_x, com_z, q, v, mg, A_k, L, bias_l):
     """The planar centroidal momentum of eqs. 46, 53-54 (angular_momentum.py's module
     docstring) from the snapshot's M, H = bias, J_com and COM, the base (x, z, pitch) leading
@@ -117,7 +115,7 @@ def centroidal_momentum(M, bias, J_com, com_x, com_z, q, v, mg, A_k, L, bias_l):
     return k, -Cv_p - (r_z * Cv_x - r_x * Cv_z)
 
 
-@_NJIT
+@kernel((_A1, _A2, _F8, _F8, _F8, _F8, _A1), lock=True)
 def momentum_row(A_k, V, e, bias_k, R_dot, rate, a):
     """The CLF-K row of eq. 59 (angular_momentum.AngularMomentumClf.row) with V = [V_u V_0]
     (eq. 34) and e = k - R: V_k = e^2, a = 2 e A_k V_u, ub = -rate V_k - 2 e (A_k V_0 + bias_k
@@ -136,24 +134,8 @@ def momentum_row(A_k, V, e, bias_k, R_dot, rate, a):
     return V_k, -rate * V_k - two_e * (s + bias_k - R_dot)
 
 
-_SIGNATURES = (
-    (phase_outputs, (_A1, _A1, _A2, _A2, _A1, _F8, _F8, _F8, _A1, _A1, _A1, _A2, _A1)),
-    (ideal_point, (_A2, _A2, _F8, _F8, _F8, numba.int64, _F8, _A1)),
-    (centroidal_momentum, (_A2, _A1, _A2, _F8, _F8, _A1, _A1, _A1, _A1, _A1, _A1)),
-    (momentum_row, (_A1, _A2, _F8, _F8, _F8, _F8, _A1)),
-)
-_loaded = False
-
-
 def load() -> None:
     """Compiles (or loads from numba's cache) every kernel here for float64 arrays of any
-    layout and locks it (later calls convert their arrays, never compile). Once per process;
-    the tasks call it when they are built."""
-    global _loaded
-    if _loaded:
-        return
-    for dispatcher, signature in _SIGNATURES:
-        if isinstance(dispatcher, Dispatcher):  # else NUMBA_DISABLE_JIT: plain Python
-            dispatcher.compile(signature)
-            dispatcher.disable_compile()
-    _loaded = True
+    layout and locks it (later calls convert their arrays, never compile): compiled.warm_up,
+    which the tasks call when they are built (once per process for each kernel)."""
+    warm_up()
