@@ -120,12 +120,11 @@ class RunMonitor:
         return EventStatus.ReachedTermination(self.built.diagram, reason)
 
     def _fall_stop(self, t: float, reason: str) -> EventStatus:
-        self.fall = {"time": t, "reason": reason}
-        return self._stop(f"fall at t = {t:.3f} s: {reason}")
+        return self._fell(t, reason, f"fall at t = {t:.3f} s: {reason}")
 
-    def _fell(self, t: float, reason: str) -> EventStatus:
+    def _fell(self, t: float, reason: str, message: str | None = None) -> EventStatus:
         self.fall = {"time": t, "reason": reason}
-        return self._stop(reason)
+        return self._stop(reason if message is None else message)
 
     def __call__(self, root_context) -> EventStatus:
         # (Called after every plant step: each pybind call here is a microsecond a step.)
