@@ -140,6 +140,7 @@ class RobotModel:
             warnings.warn(
                 f"RobotModel: {error}; evaluating with Drake's calls (slower)", stacklevel=2
             )
+            self._check_com_terms()  # Drake's path's COM terms, as with compiled=False
         else:
             self.kernel = kernel
         self._check_com_terms()
