@@ -125,10 +125,17 @@ class UnifiedZmpTask(Task):
             self.set_mem(tick, "lipm_zmp", tick.snap.com[0])
             self.set_mem(tick, "lipm_time", tick.t)
         decision = self.contact.decide(self, tick)
-        builder = self.builder.reset(tick.snap).com_z((z0, 0.0, 0.0))
-        builder.torso_pitch((0.0, 0.0, 0.0))
-        self.contact.add_swing(builder, tick.t, decision)
-        problem = ClfProblem(decision.stance, builder.build(), decision.fz_max)
+        outputs = (
+            self.builder.com_torso_sole(  # COM z alone (target_x None): eq. 37's x is the MPC's
+                tick.snap,
+                None,
+                (z0, 0.0, 0.0),
+                (0.0, 0.0, 0.0),
+                decision.swing,
+                self.contact.swing_target(tick.t, decision),
+            )
+        )
+        problem = ClfProblem(decision.stance, outputs, decision.fz_max)
         data = {"decision": decision, "zmp_state": self.lipm_zmp(tick)}
         return Plan(problem, late=decision.late, data=data)
 

@@ -119,12 +119,6 @@ class ScheduledContact:
         task.set_mem(tick, "confirmed_step", decision.confirmed_step)
         task.set_mem(tick, "touchdown_time", decision.touchdown_time)
 
-    def add_swing(self, builder: OutputBuilder, t: float, decision: ContactDecision) -> None:
-        """The swing sole's x, z and pitch on the schedule's polynomials (or pressed down
-        while a touchdown is late)."""
-        if decision.swing is not None:
-            builder.sole(decision.swing, *self.swing_target(t, decision))
-
     def swing_target(self, t: float, decision: ContactDecision):
         """(p, v, a) of the swing sole [x, z, pitch] (contact_mode.swing_target), or None
         without a swing foot."""
