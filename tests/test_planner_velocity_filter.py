@@ -96,9 +96,9 @@ def test_the_re_plan_starts_from_the_filtered_velocity(mpc, filtered):
 
 def test_the_filter_s_periods_must_be_positive():
     for bad in (0.0, -0.01, math.inf, math.nan):
-        with pytest.raises(ValueError, match="must be positive"):
+        with pytest.raises(ValueError, match="ComVelocityFilter.time_constant must be positive"):
             ComVelocityFilter(DT, bad)
-        with pytest.raises(ValueError, match="must be positive"):
+        with pytest.raises(ValueError, match="ComVelocityFilter.period must be positive"):
             ComVelocityFilter(bad, 0.05)
 
 
@@ -119,8 +119,11 @@ def test_the_scenario_field_wires_the_filter_and_is_checked():
     )
     slow = validate(with_planner(com_velocity_time_constant=0.05, com_velocity_period=0.01), "t")
     assert build_diagram(slow).planner.velocity_filter == ComVelocityFilter(0.01, 0.05)
+    # The filter's own check (ComVelocityFilter.__post_init__), named by the scenario's fields.
+    tau_message = r"task\.planner\.com_velocity_time_constant must be positive \[s\], got"
+    period_message = r"task\.planner\.com_velocity_period must be positive \[s\], got"
     for bad in (-1.0, 0.0, math.nan):
-        with pytest.raises(ScenarioError, match="com_velocity_time_constant must be positive"):
+        with pytest.raises(ScenarioError, match=tau_message):
             validate(with_planner(com_velocity_time_constant=bad), "t")
-        with pytest.raises(ScenarioError, match="com_velocity_period must be positive"):
+        with pytest.raises(ScenarioError, match=period_message):
             validate(with_planner(com_velocity_time_constant=0.05, com_velocity_period=bad), "t")

@@ -35,7 +35,7 @@ from drake_biped.tasks.human_walking import (
 )
 from drake_biped.tasks.stand import Stand, StandTask
 from drake_biped.tasks.unified_zmp import UnifiedZmpTask, UnifiedZmpWalking
-from drake_biped.tasks.zmp_tracking import ZmpTrackingTask, ZmpWalking
+from drake_biped.tasks.zmp_tracking import PlannerConfig, ZmpTrackingTask, ZmpWalking
 
 
 @dataclasses.dataclass
@@ -123,12 +123,23 @@ def _check_zmp_walking(task: ZmpWalking, scenario) -> None:
     _check_lipm(task.planner, task.gait, "task.planner", scenario)
     if not task.planner.replan_period > 0:
         raise ValueError("task.planner.replan_period must be positive")
-    tau = task.planner.com_velocity_time_constant
-    if tau is not None and not (tau > 0 and np.isfinite(tau)):
-        raise ValueError(f"task.planner.com_velocity_time_constant must be positive [s], got {tau}")
-    period = task.planner.com_velocity_period
-    if period is not None and not (period > 0 and np.isfinite(period)):
-        raise ValueError(f"task.planner.com_velocity_period must be positive [s], got {period}")
+    _velocity_filter(task.planner, scenario.controller.period)
+
+
+def _velocity_filter(planner: PlannerConfig, tick: float) -> ComVelocityFilter | None:
+    """The planner's COM velocity filter of the scenario's fields (None: off, its period then
+    unused and unchecked), ticking with the controller unless given its own period. The filter
+    checks its fields itself (ComVelocityFilter.__post_init__); its message is given the
+    scenario's field names."""
+    if planner.com_velocity_time_constant is None:
+        return None
+    period = tick if planner.com_velocity_period is None else planner.com_velocity_period
+    try:
+        return ComVelocityFilter(
+            period, planner.com_velocity_time_constant, planner.com_velocity_predict
+        )
+    except ValueError as e:  # ComVelocityFilter.period -> task.planner.com_velocity_period
+        raise ValueError(str(e).replace("ComVelocityFilter.", "task.planner.com_velocity_")) from e
 
 
 def _check_unified(task: UnifiedZmpWalking, scenario) -> None:
@@ -145,12 +156,10 @@ def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
     """The separate LIPM-MPC: COM sensor -> planner -> controller.com_reference."""
     ctx, builder = wiring.context, wiring.builder
     mpc = LipmMpc(mpc_config(task.planner, ctx), ctx.schedule)
-    tau = task.planner.com_velocity_time_constant
+    velocity_filter = _velocity_filter(task.planner, ctx.scenario.controller.period)
     options = {}  # off: the planner's construction as before (tests/test_loop_identity.py)
-    if tau is not None:  # the filter ticks with the controller unless given its own period
-        period = task.planner.com_velocity_period or ctx.scenario.controller.period
-        predict = task.planner.com_velocity_predict
-        options["velocity_filter"] = ComVelocityFilter(period, tau, predict)
+    if velocity_filter is not None:
+        options["velocity_filter"] = velocity_filter
     planner = builder.AddNamedSystem(
         "planner", LipmMpcPlanner(mpc, replan_period=task.planner.replan_period, **options)
     )
