@@ -35,11 +35,12 @@ construction (RobotModel then keeps Drake's calls).
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, JointIndex
 
-from drake_biped.control.compiled import _NJIT
+from drake_biped.control.compiled import array, kernel, warm_up
 
 PRISMATIC, REVOLUTE = 0, 1
 # Columns of a link's float parameters (`PlanarTree.links_f`): the joint frame F on the parent
@@ -139,6 +140,37 @@ class PlanarTree:
         self.gravity_xz = plant.gravity_field().gravity_vector()[::2].copy()
         # The kernel's scratch (one evaluate at a time per PlanarTree).
         self._work = np.empty((len(links_f), W_TRANSLATING + 1))
+        self.size = buffer_size(nv, len(sole_frames))
+        warm_up()  # planar_terms compiled (said so) or loaded here, not by its first call
+
+    def views(self, buffer: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(q, v, M, H, COM, J_com, Jdot_com v, J_soles, Jdot_v_soles, sole poses): views of a
+        buffer of `size` entries that `evaluate` fills (the layout of `buffer_size`)."""
+        nv, ns = self.links_i.shape[0], self.sole_link.shape[0]
+        sizes = (nv, nv, nv * nv, nv, 2, 2 * nv, 2, 3 * ns * nv, 3 * ns, 3 * ns)
+        ends = np.cumsum(sizes).tolist()
+        q, v, M, H, com, J_com, com_bias, J, Jdv, poses = (
+            buffer[a:b] for a, b in zip([0, *ends[:-1]], ends, strict=True)
+        )
+        # M and J_com Fortran-ordered, as Drake's M and M[:2] (the numba kernels' signatures)
+        M, J_com = M.reshape((nv, nv), order="F"), J_com.reshape((2, nv), order="F")
+        return q, v, M, H, com, J_com, com_bias, J.reshape((3 * ns, nv)), Jdv, poses.reshape(ns, 3)
+
+    def evaluate(self, state: np.ndarray, buffer: np.ndarray | None = None):
+        """(M, H, COM, J_com, Jdot_com v, J_soles, Jdot_v_soles, sole poses) at state = (q, v):
+        H = C v - tau_g; COM terms (x, z); the soles' J rows and Jdot v (vx, vz, wy), stacked
+        in `sole_frames` order; their poses (x, z, pitch about -y), one row each. Views of
+        `buffer` (`views`' layout; q and v first), a new one unless given."""
+        buffer = np.empty(self.size) if buffer is None else buffer
+        self.fill(state, buffer)
+        return self.views(buffer)[2:]
+
+    def fill(self, state: np.ndarray, buffer: np.ndarray) -> None:
+        """`evaluate`'s terms into `buffer` (`views`' layout), one compiled call."""
+        planar_terms(
+            state, self.links_i, self.links_f, self.sole_link, self.soles_f, self.gravity_xz,
+            self._work, buffer,
+        )  # fmt: skip
 
     @staticmethod
     def _joint_links(joint, parent: int, first: int, context):
@@ -181,21 +213,35 @@ class PlanarTree:
             ]  # fmt: skip
         raise UnsupportedModel(f"joint {name} ({kind}) is not a revolute or a planar base")
 
-    def evaluate(self, state: np.ndarray):
-        """(M, H, COM, J_com, Jdot_com v, J_soles, Jdot_v_soles, sole poses) at state = (q, v):
-        H = C v - tau_g; COM terms (x, z); the soles' J rows and Jdot v (vx, vz, wy), stacked
-        in `sole_frames` order; their poses (x, z, pitch about -y), one row each."""
-        return planar_terms(
-            state, self.links_i, self.links_f, self.sole_link, self.soles_f, self.gravity_xz,
-            self._work,
-        )  # fmt: skip
+
+def buffer_size(nv: int, num_soles: int) -> int:
+    """The entries of `planar_terms`' output buffer: q, v, M, H, COM, J_com, Jdot_com v, the
+    soles' J, Jdot v and poses, flat, in this order."""
+    return 2 * nv + nv * nv + nv + 4 + 2 * nv + 3 * num_soles * (nv + 2)
 
 
-@_NJIT
-def planar_terms(state, links_i, links_f, sole_link, soles_f, gravity, work):
-    """`PlanarTree.evaluate`'s terms (module docstring); `work`: (links, 20) scratch."""
+_C1, _C2 = array(1), array(2)
+_I2, _I1 = array(2, dtype=numba.int64), array(1, dtype=numba.int64)
+
+
+@kernel((_C1, _I2, _C2, _I1, _C2, _C1, _C2, _C1))
+def planar_terms(state, links_i, links_f, sole_link, soles_f, gravity, work, out):
+    """`PlanarTree.evaluate`'s terms (module docstring) into `out` (`PlanarTree.views`' layout:
+    one buffer, not eight arrays to return); `work`: (links, 20) scratch."""
     n = links_i.shape[0]
     nv = state.shape[0] // 2
+    ns = sole_link.shape[0]
+    out[: 2 * nv] = state
+    a = 2 * nv
+    M_t = out[a : a + nv * nv].reshape((nv, nv))  # M's transpose in C order: M in Fortran's
+    bias = out[a + nv * nv : a + nv * nv + nv]
+    a += nv * nv + nv
+    com, J_com_t = out[a : a + 2], out[a + 2 : a + 2 + 2 * nv].reshape((nv, 2))
+    com_bias = out[a + 2 + 2 * nv : a + 4 + 2 * nv]
+    a += 4 + 2 * nv
+    J = out[a : a + 3 * ns * nv].reshape((3 * ns, nv))
+    Jdv = out[a + 3 * ns * nv : a + 3 * ns * (nv + 1)]
+    poses = out[a + 3 * ns * (nv + 1) : a + 3 * ns * (nv + 2)].reshape((ns, 3))
     # Outward: per link its frame's angle, origin, origin velocity and bias acceleration
     # (q'' = 0), its joint's point J and axis (s, 0) or direction d, its angular velocity w; and
     # its body's m, h = m (c - J), I about J, m a_c and its moment about J (I alpha = 0).
@@ -255,11 +301,8 @@ def planar_terms(state, links_i, links_f, sole_link, soles_f, gravity, work):
         work[k, W_I] = f[I_YY] + mass * (ex * ex + ez * ez)
         work[k, W_FX], work[k, W_FZ], work[k, W_N] = fx, fz, ez * fx - ex * fz
     # Inward, children first (link k's subtree is complete when k is reached).
-    M = np.zeros((nv, nv))
-    bias = np.empty(nv)
-    J_com_t = np.empty((nv, 2))  # returned transposed: Fortran order, as Drake's M and M[:2]
-    com = np.empty(2)
-    com_bias = np.empty(2)
+    M_t[:, :] = 0.0  # (symmetric: M_t is M, written as such below)
+    M = M_t
     gx, gz = gravity[0], gravity[1]
     for k in range(n - 1, -1, -1):
         mass, hx, hz, inertia = work[k, W_M], work[k, W_HX], work[k, W_HZ], work[k, W_I]
@@ -311,10 +354,7 @@ def planar_terms(state, links_i, links_f, sole_link, soles_f, gravity, work):
             com[0] = jx + hx / mass + shift_x
             com[1] = jz + hz / mass + shift_z
             com_bias[0], com_bias[1] = work[k, W_FX] / mass, work[k, W_FZ] / mass
-    ns = sole_link.shape[0]
-    J = np.zeros((3 * ns, nv))
-    Jdv = np.zeros(3 * ns)
-    poses = np.empty((ns, 3))
+    J[:, :] = 0.0
     for i in range(ns):
         b = sole_link[i]
         phi, w_b = work[b, W_PHI], work[b, W_W]
@@ -337,6 +377,4 @@ def planar_terms(state, links_i, links_f, sole_link, soles_f, gravity, work):
             j = links_i[j, PARENT]
         Jdv[3 * i] = work[b, W_AX] - w_b * w_b * rx
         Jdv[3 * i + 1] = work[b, W_AZ] - w_b * w_b * rz
-    # M is symmetric: M.T is M in Fortran order, the layout of Drake's (and so of the numba
-    # kernels' signatures that take it).
-    return M.T, bias, com, J_com_t.T, com_bias, J, Jdv, poses
+        Jdv[3 * i + 2] = 0.0

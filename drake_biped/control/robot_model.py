@@ -143,6 +143,8 @@ class RobotModel:
             self._check_com_terms()  # Drake's path's COM terms, as with compiled=False
         else:
             self.kernel = kernel
+            self._buffer = np.empty(kernel.size)  # evaluate(reuse=True)'s
+            self._reused = self._snapshot(self._buffer)
         self._check_com_terms()
 
     @property
@@ -155,34 +157,38 @@ class RobotModel:
             return np.full(self.indices.nu, float(limit))
         return effort_limits(self.plant)
 
-    def evaluate(self, state: np.ndarray) -> RobotSnapshot:
-        """The snapshot of x = (q, v) (the context's state is not touched on the kernel path)."""
+    def evaluate(self, state: np.ndarray, reuse: bool = False) -> RobotSnapshot:
+        """The snapshot of x = (q, v) (the context's state is not touched on the kernel path).
+
+        With `reuse` (a controller's tick, whose snapshot lives for the tick) the compiled path
+        returns the model's own snapshot, its arrays (q and v copies of the state's) overwritten
+        in place by the next evaluate(reuse=True): one compiled call, no arrays or objects made
+        (20 us less per tick, closed loop). Without it every snapshot is new."""
         if self.kernel is None:
             return self._evaluate_plant(state)
-        nq = self.indices.nq
-        nx = nq + self.indices.nv
+        nx = self.indices.nq + self.indices.nv
         if state.shape != (nx,):  # the kernel indexes without bounds checks
             raise ValueError(f"RobotModel.evaluate: a state of shape {state.shape}, not ({nx},)")
-        q, v = state[:nq], state[nq:]
-        M, bias, com, J_com, com_Jdot_v, J_soles, Jdv_soles, poses = self.kernel.evaluate(state)
-        (left, rows_l), (right, rows_r) = self._sole_rows  # written out: 1 us less a tick
+        if reuse:
+            snap, buffer = self._reused, self._buffer
+        else:
+            buffer = np.empty(self.kernel.size)
+            snap = self._snapshot(buffer)
+        self.kernel.fill(state, buffer)
+        snap.torso_pitch = state.item(self._torso_pitch_q)  # Python floats, no numpy scalars
+        snap.torso_pitch_rate = state.item(self.indices.nq + self._torso_pitch_v)
+        return snap
+
+    def _snapshot(self, buffer: np.ndarray) -> RobotSnapshot:
+        """A snapshot whose arrays view `buffer` (PlanarTree.views' layout), for `fill`."""
+        q, v, M, bias, com, J_com, com_Jdot_v, J_soles, Jdv_soles, poses = self.kernel.views(buffer)
         soles = {
-            left: SoleKinematics(poses[0], J_soles[rows_l], Jdv_soles[rows_l]),
-            right: SoleKinematics(poses[1], J_soles[rows_r], Jdv_soles[rows_r]),
+            leg: SoleKinematics(poses[k], J_soles[rows], Jdv_soles[rows])
+            for k, (leg, rows) in enumerate(self._sole_rows)
         }
+        # (the torso's pitch and rate: set by `evaluate`)
         return RobotSnapshot(
-            q=q,
-            v=v,
-            M=M,
-            bias=bias,
-            com=com,
-            J_com=J_com,
-            com_Jdot_v=com_Jdot_v,
-            torso_pitch=state.item(self._torso_pitch_q),  # Python floats, no numpy scalars
-            torso_pitch_rate=state.item(nq + self._torso_pitch_v),
-            soles=soles,
-            J_soles=J_soles,
-            Jdot_v_soles=Jdv_soles,
+            q, v, M, bias, com, J_com, com_Jdot_v, 0.0, 0.0, soles, J_soles, Jdv_soles
         )
 
     def _evaluate_plant(self, state: np.ndarray) -> RobotSnapshot:

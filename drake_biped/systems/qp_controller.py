@@ -153,7 +153,8 @@ class QpController(LeafSystem):
             memory = discrete_state.get_mutable_value(self._memory)
             for n, i in self._extra.items():
                 extra[n] = discrete_state.get_mutable_value(i)
-        return Tick(self._task_ports, context, self.robot.evaluate(state), memory, extra)
+        snap = self.robot.evaluate(state, reuse=True)  # the tick's: overwritten by the next
+        return Tick(self._task_ports, context, snap, memory, extra)
 
     def _solve(self, tick: Tick, warm: np.ndarray):
         plan = self.task.plan(tick)
