@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
 
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm import lipm_state_at
 from drake_biped.planning.lipm_mpc import LipmMpc, MpcConfig
-from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
+from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner, reference_outputs
 
 Z0 = 0.8
 N = 30
@@ -30,7 +31,7 @@ def test_ports(mpc):
     planner = LipmMpcPlanner(mpc)
     assert planner.num_input_ports() == 1
     assert planner.GetInputPort("com_state").size() == 2
-    sizes = {"com_reference": 3, "zmp_reference": 3, "num_failures": 1}
+    sizes = {"com_reference": 3, "zmp_reference": 3, "num_failures": 1, "references": 6}
     assert {
         planner.get_output_port(i).get_name() for i in range(planner.num_output_ports())
     } == set(sizes)
@@ -66,6 +67,38 @@ def test_fix_value_and_eval(mpc):
         [xc, vc, mpc.config.omega**2 * (xc - xz)],
         atol=1e-6,
     )
+
+
+def test_reference_outputs_split_the_one_python_output_in_cpp(mpc, monkeypatch):
+    """In a diagram the references come from `references` through a C++ Demultiplexer: the
+    same values as the planner's own two ports, and one Python output evaluated per time."""
+    calls = []
+    calc = LipmMpcPlanner._calc_references
+
+    def counted(self, context, output):
+        calls.append(context.get_time())
+        calc(self, context, output)
+
+    monkeypatch.setattr(LipmMpcPlanner, "_calc_references", counted)
+    builder = DiagramBuilder()
+    planner = builder.AddNamedSystem("planner", LipmMpcPlanner(mpc))
+    ports = reference_outputs(builder, planner)
+    for name, port in ports.items():
+        assert not isinstance(port.get_system(), LipmMpcPlanner), name
+        builder.ExportOutput(port, name)
+    builder.ExportInput(planner.GetInputPort("com_state"), "com_state")
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    diagram.GetInputPort("com_state").FixValue(context, [0.01, 0.02])
+    diagram.ExecuteInitializationEvents(context)
+    own = planner.GetMyContextFromRoot(context)
+    for t in (0.0, 0.137, 0.25):
+        context.SetTime(t)
+        calls.clear()
+        for name in ports:
+            value = diagram.GetOutputPort(name).Eval(context)
+            np.testing.assert_array_equal(value, planner.GetOutputPort(name).Eval(own))
+        assert calls == [t]  # both references, the diagram's and the planner's: one call
 
 
 @pytest.mark.parametrize(

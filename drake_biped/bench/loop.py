@@ -42,7 +42,7 @@ CALLBACKS = (
      ("_update",)),
     ("planner re-plan", "drake_biped.systems.lipm_mpc_planner", "LipmMpcPlanner", ("_replan",)),
     ("planner outputs", "drake_biped.systems.lipm_mpc_planner", "LipmMpcPlanner",
-     ("_calc_com", "_calc_zmp", "_calc_failures")),
+     ("_calc_references", "_calc_com", "_calc_zmp", "_calc_failures")),
     ("push injector", "drake_biped.systems.push_injector", "PushInjector",
      ("_calc_spatial", "_calc_force", "_check_phase", "_check_request")),
     ("run monitor", "drake_biped.run", "RunMonitor", ("__call__",)),

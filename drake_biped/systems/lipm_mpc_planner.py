@@ -10,11 +10,14 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
     BasicVector,
     Context,
+    DiagramBuilder,
     DiscreteValues,
     EventStatus,
     LeafSystem,
+    OutputPort,
     ValueProducer,
 )
+from pydrake.systems.primitives import Demultiplexer
 
 from drake_biped.planning.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
 
@@ -57,6 +60,7 @@ class LipmMpcPlanner(LeafSystem):
         - com_reference
         - zmp_reference
         - num_failures
+        - references
 
     Plans the COM of a walk with the LIPM-MPC (chapter eqs. 25-28, 36) in closed loop.
 
@@ -67,6 +71,8 @@ class LipmMpcPlanner(LeafSystem):
     - zmp_reference: [x_z, lo, hi] [m], the planned ZMP and the schedule's support interval now.
     - num_failures: how many re-plans failed (InfeasiblePlanError, or a non-finite COM input:
       the robot has blown up); the last good plan was kept.
+    - references: com_reference then zmp_reference, the one Python output a diagram evaluates
+      (`reference_outputs` splits it in C++: one Python call a step instead of three).
 
     Every `replan_period` (and at initialization) it solves the MPC from the COM input (with a
     `velocity_filter`, the COM velocity filtered at every control tick) and its own
@@ -123,13 +129,13 @@ class LipmMpcPlanner(LeafSystem):
             ValueProducer(allocate=lambda: AbstractValue.Make(()), calc=self._calc_plan),
             prerequisites_of_calc={self.xd_ticket()},
         )
-        # The plan now, computed once per context state and time for both outputs (the
-        # controller reads com_reference every tick, the loggers zmp_reference).
-        self._now_entry = self.DeclareCacheEntry(
-            "the plan's state now [x_c, xdot_c, x_z]",
-            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(3)), calc=self._calc_now),
-            prerequisites_of_calc=state_deps,
+        # The plan now and the support interval, computed once per context state and time for
+        # both references (the controller reads com_reference every tick, the loggers
+        # zmp_reference): the one Python output of a diagram (reference_outputs).
+        self._references = self.DeclareVectorOutputPort(
+            "references", 6, self._calc_references, prerequisites_of_calc=state_deps
         )
+        # Each reference alone (a planner on its own, tests): a slice of `references`.
         self.DeclareVectorOutputPort(
             "com_reference", 3, self._calc_com, prerequisites_of_calc=state_deps
         )
@@ -163,17 +169,9 @@ class LipmMpcPlanner(LeafSystem):
         U = context.get_discrete_state(self._inputs).get_value()
         return t_plan, X, U
 
-    def _now(self, context: Context) -> np.ndarray:
-        return self._now_entry.Eval(context)
-
     def _calc_plan(self, context: Context, value: AbstractValue) -> None:
         t_plan, X, U = self._plan_of(context)
         value.set_value((t_plan, X.tolist(), U.tolist()))
-
-    def _calc_now(self, context: Context, value: AbstractValue) -> None:
-        # (Python floats: the same operations as on the state's arrays, a third of the time.)
-        t_plan, X, U = self._plan_entry.Eval(context)
-        value.set_value(interpolate_plan(X, U, context.get_time() - t_plan, self._dt, self._omega))
 
     def plan_samples(self, context: Context) -> np.ndarray:
         """The plan held in `context`: its N+1 samples [x_c, xdot_c, x_z], one per row."""
@@ -221,7 +219,7 @@ class LipmMpcPlanner(LeafSystem):
             # 0.001 s on Drake's grids): the step is taken, not taken twice.
             return v
         if self._gain and math.isfinite(x):
-            v += self._gain * (x - self._now(context)[2])
+            v += self._gain * (x - self._references.Eval(context)[3])  # the plan's ZMP now
         if math.isfinite(xdot):
             v += self._alpha * (xdot - v)
         return v
@@ -262,13 +260,31 @@ class LipmMpcPlanner(LeafSystem):
         counts.SetAtIndex(0, counts.GetAtIndex(0) + 1)
 
     # ---- outputs ------------------------------------------------------------------------------
+    def _calc_references(self, context: Context, output: BasicVector) -> None:
+        # (Python floats: the same operations as on the state's arrays, a third of the time.)
+        t = context.get_time()
+        t_plan, X, U = self._plan_entry.Eval(context)
+        xc, vc, xz = interpolate_plan(X, U, t - t_plan, self._dt, self._omega)
+        lo, hi = self.mpc.schedule.zmp_bounds(t)
+        output.SetFromVector([xc, vc, self._omega**2 * (xc - xz), xz, lo, hi])
+
     def _calc_com(self, context: Context, output: BasicVector) -> None:
-        xc, vc, xz = self._now(context)
-        output.SetFromVector([xc, vc, self._omega**2 * (xc - xz)])
+        output.SetFromVector(self._references.Eval(context)[:3])
 
     def _calc_zmp(self, context: Context, output: BasicVector) -> None:
-        lo, hi = self.mpc.schedule.zmp_bounds(context.get_time())
-        output.SetFromVector([self._now(context)[2], lo, hi])
+        output.SetFromVector(self._references.Eval(context)[3:])
 
     def _calc_failures(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, context.get_discrete_state(self._counts).GetAtIndex(1))
+
+
+def reference_outputs(builder: DiagramBuilder, planner: LeafSystem) -> dict[str, OutputPort]:
+    """{"com_reference": port, "zmp_reference": port} of `planner` in `builder`: its
+    `references` output split by a C++ Demultiplexer (added to `builder`), so a step evaluates
+    one Python output however many readers the references have (a planner without it, an older
+    version's: its own two ports)."""
+    if not planner.HasOutputPort("references"):
+        return {name: planner.GetOutputPort(name) for name in ("com_reference", "zmp_reference")}
+    split = builder.AddNamedSystem(f"{planner.get_name()}_references", Demultiplexer([3, 3]))
+    builder.Connect(planner.GetOutputPort("references"), split.get_input_port())
+    return {"com_reference": split.get_output_port(0), "zmp_reference": split.get_output_port(1)}

@@ -25,7 +25,11 @@ from drake_biped.control.unified_qp import SYNTHESIS_ZMP
 from drake_biped.planning.gait import GaitSchedule
 from drake_biped.planning.lipm_mpc import LipmMpc
 from drake_biped.planning.lipm_mpc_problem import MpcConfig
-from drake_biped.systems.lipm_mpc_planner import ComVelocityFilter, LipmMpcPlanner
+from drake_biped.systems.lipm_mpc_planner import (
+    ComVelocityFilter,
+    LipmMpcPlanner,
+    reference_outputs,
+)
 from drake_biped.tasks.base import Task
 from drake_biped.tasks.human_walking import (
     WALKING_STATE,
@@ -166,15 +170,10 @@ def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
     builder.Connect(
         wiring.com_sensor.GetOutputPort("com_x_state"), planner.GetInputPort("com_state")
     )
-    builder.Connect(
-        planner.GetOutputPort("com_reference"),
-        wiring.controller.GetInputPort("com_reference"),
-    )
-    logged = {
-        name: planner.GetOutputPort(name)
-        for name in ("zmp_reference", "com_reference", "num_failures")
-    }
-    logged["mpc_failures"] = logged.pop("num_failures")
+    references = reference_outputs(builder, planner)  # one Python output, split in C++
+    builder.Connect(references["com_reference"], wiring.controller.GetInputPort("com_reference"))
+    logged = {name: references[name] for name in ("zmp_reference", "com_reference")}
+    logged["mpc_failures"] = planner.GetOutputPort("num_failures")
     return {"planner": planner}, logged
 
 
