@@ -111,3 +111,56 @@ def test_early_touchdown_is_read_on_the_swing_foot(schedule):
     swinging = _decide(schedule, 2.8, {"left": True, "right": False})
     assert swinging.stance == ("left",) and swinging.swing == "right"
     assert swinging.confirmed_step == NO_CONFIRMED_STEP
+
+
+@pytest.mark.parametrize("first_swing", ["right", "left"])
+def test_the_compiled_decision_and_swing_target_are_decide_s_and_swing_target_s(first_swing):
+    """contact_mode.walk_contact (ScheduledContact's one call a tick) against `decide` and
+    `swing_target`, bit for bit: every phase, its boundaries, before the start and past the
+    end, without a measurement and with each foot loaded, each memory of the last step."""
+    from drake_biped.control import contact_mode as cm
+
+    schedule = GaitSchedule(GaitConfig(num_steps=3, first_swing=first_swing), 0.013, -0.021)
+    table = cm.phase_table(schedule)
+    params = cm.walk_parameters(CFG, WEIGHT, F_MIN, schedule.config.stride_height)
+    out = np.empty(cm.OUT_SIZE)
+    rng = np.random.default_rng(0)
+    edges = [p.t_start for p in schedule.phases] + [p.t_end for p in schedule.phases]
+    times = np.concatenate([np.linspace(-0.1, schedule.end_time + 0.5, 2001), edges])
+    loads = [None] + [
+        np.array([0.0, left, 0.0, 0.0, right, 0.0])
+        for left, right in ((100, 0), (0, 100), (50, 50), (0, 0))
+    ]
+    swings = 0
+    for t in times.tolist():
+        index = schedule.phase(t).index
+        for wrench in loads:
+            for confirmed in (NO_CONFIRMED_STEP, index - 2, index - 1, index):
+                touchdown = t - rng.uniform(0.0, 0.3)
+                want = decide(
+                    schedule, t, cm.on_ground(wrench, CFG), confirmed, touchdown, CFG, WEIGHT, F_MIN
+                )
+                measured = wrench is not None
+                cm.walk_contact(
+                    t,
+                    wrench if measured else np.zeros(6),
+                    measured,
+                    confirmed,
+                    touchdown,
+                    table,
+                    params,
+                    out,
+                )
+                got = out.tolist()
+                assert cm.STANCES[int(got[cm.OUT_STANCE])] == want.stance, (t, wrench, confirmed)
+                swing = None if got[cm.OUT_SWING] < 0 else cm.LEGS[int(got[cm.OUT_SWING])]
+                assert swing == want.swing and (got[cm.OUT_LATE] > 0) == want.late
+                assert int(got[cm.OUT_CONFIRMED]) == want.confirmed_step
+                assert got[cm.OUT_TOUCHDOWN] == want.touchdown_time
+                caps = dict(zip(cm.LEGS, got[cm.OUT_CAPS : cm.OUT_CAPS + 2], strict=True))
+                assert (caps if got[cm.OUT_CAPPED] else {}) == want.fz_max, (t, wrench, confirmed)
+                if want.swing is not None:
+                    swings += 1
+                    target = np.concatenate(swing_target(schedule, t, want, CFG))
+                    assert got[cm.OUT_TARGET :] == target.tolist(), (t, wrench, confirmed)
+    assert swings > 1000  # the swing targets were compared, late ones among them

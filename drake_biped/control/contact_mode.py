@@ -21,8 +21,10 @@ one), makes the QP push on nothing or fight the ground. The rules:
 import dataclasses
 import math
 
+import numba
 import numpy as np
 
+from drake_biped.control.compiled import _NJIT, array, kernel
 from drake_biped.model_params import LEGS
 from drake_biped.planning.gait import GaitSchedule, SupportPhase
 
@@ -139,3 +141,127 @@ def swing_target(
     phase: SupportPhase = schedule.phases[schedule.phase(t).index - 1]
     p = np.array([phase.landing_x, -config.late_press_depth, 0.0])
     return p, np.zeros(3), np.zeros(3)
+
+
+# ---- compiled: `decide` and `swing_target` in one call a tick ------------------------------
+# Columns of a schedule's phase table (`phase_table`) and entries of the kernel's parameters
+# (`CompiledContact`) and of its output.
+T_START, T_END, SINGLE, SWING, LIFTOFF_X, LANDING_X = range(6)
+(CONTACT_FORCE, EARLY, LATE_TIMEOUT, PRESS, UNLOAD, LOAD, WEIGHT, F_MIN, HEIGHT) = range(9)
+TWO, THREE, NUM_PARAMS = 9, 10, 11  # exponents, read at run time (`_swing_reference`)
+OUT_STANCE, OUT_SWING, OUT_LATE, OUT_CONFIRMED, OUT_TOUCHDOWN, OUT_CAPPED = range(6)
+OUT_CAPS, OUT_TARGET, OUT_SIZE = 6, 8, 17  # caps [left, right]; target p, v, a [x, z, pitch]
+STANCES = (BOTH, (_LEFT,), (_RIGHT,))  # OUT_STANCE's codes: 1 + the supporting leg's index
+
+
+def walk_parameters(
+    config: ContactSwitchConfig, weight: float, min_normal_force: float, stride_height: float
+) -> np.ndarray:
+    """`walk_contact`'s parameters (the columns CONTACT_FORCE ... THREE)."""
+    c = config
+    return np.array([
+        c.contact_force, c.early_fraction, c.late_timeout, c.late_press_depth, c.unload_time,
+        c.load_time, weight, min_normal_force, stride_height, 2.0, 3.0,
+    ])  # fmt: skip
+
+
+def phase_table(schedule: GaitSchedule) -> np.ndarray:
+    """The schedule's phases as rows [t_start, t_end, single, swing leg's index in LEGS (-1:
+    none), lift-off x, landing x] for `walk_contact`."""
+    rows = [
+        [p.t_start, p.t_end, p.kind == "single", LEGS.index(p.swing) if p.swing else -1,
+         p.liftoff_x if p.swing else 0.0, p.landing_x if p.swing else 0.0]
+        for p in schedule.phases
+    ]  # fmt: skip
+    return np.array(rows, dtype=float)
+
+
+_ramp_compiled = _NJIT(_ramp)
+_F8, _B, _I8, _C1 = numba.float64, numba.boolean, numba.int64, array(1)
+
+
+@kernel((_F8, _C1, _B, _I8, _F8, array(2), _C1, _C1))
+def walk_contact(t, wrench, measured, confirmed_step, touchdown_time, phases, params, out):
+    """`decide` and `swing_target` at time t into `out` (OUT_*: the stance's code in STANCES,
+    the swing leg's index or -1, late, the confirmed step and its touchdown time, whether the
+    caps apply (else none, `decide`'s empty fz_max), the caps [left, right], and with a swing
+    leg its target p, v, a), the operations theirs and GaitSchedule.swing_reference's, in
+    their order. `measured`: whether `wrench` ([Fx, Fz, My] per leg) is a measurement."""
+    n = phases.shape[0]
+    lo, hi = 0, n  # bisect.bisect_right of the phases' starts (GaitSchedule._index)
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if t < phases[mid, T_START]:
+            hi = mid
+        else:
+            lo = mid + 1
+    i = max(lo - 1, 0)
+    out[OUT_CAPS], out[OUT_CAPS + 1] = np.inf, np.inf
+    out[OUT_TARGET:] = 0.0
+    f_min, weight = params[F_MIN], params[WEIGHT]
+    t0, t1 = phases[i, T_START], phases[i, T_END]
+    if phases[i, SINGLE] > 0.0:
+        f = int(phases[i, SWING])
+        progress = (t - t0) / (t1 - t0)
+        if confirmed_step != i:
+            down = measured and wrench[3 * f + 1] > params[CONTACT_FORCE]
+            if not (down and progress > params[EARLY]):
+                _swinging(out, 2 - f, f, False, confirmed_step, touchdown_time)
+                _swing_reference(t, phases[i], params, out[OUT_TARGET:])
+                return
+            confirmed_step, touchdown_time = i, t  # an early touchdown, seen now
+        out[OUT_CAPS + f] = _ramp_compiled((t - touchdown_time) / params[LOAD], f_min, weight)
+        _supported(out, confirmed_step, touchdown_time)
+        return
+    if i > 0 and phases[i - 1, SINGLE] > 0.0:
+        f = int(phases[i - 1, SWING])
+        if confirmed_step != i - 1:
+            waiting = measured and not wrench[3 * f + 1] > params[CONTACT_FORCE]
+            if waiting and t - t0 < params[LATE_TIMEOUT]:
+                _swinging(out, 2 - f, f, True, confirmed_step, touchdown_time)
+                out[OUT_TARGET] = phases[i - 1, LANDING_X]  # pressed in, at rest
+                out[OUT_TARGET + 1] = -params[PRESS]
+                return
+            confirmed_step = i - 1
+            touchdown_time = t if measured else t0
+        out[OUT_CAPS + f] = _ramp_compiled((t - touchdown_time) / params[LOAD], f_min, weight)
+    if i + 1 < n and phases[i + 1, SINGLE] > 0.0:
+        cap = _ramp_compiled((t1 - t) / params[UNLOAD], f_min, weight)
+        f = int(phases[i + 1, SWING])
+        out[OUT_CAPS + f] = min(out[OUT_CAPS + f], cap)
+    _supported(out, confirmed_step, touchdown_time)
+
+
+@_NJIT
+def _swinging(out, stance, swing, late, confirmed_step, touchdown_time):
+    out[OUT_STANCE], out[OUT_SWING], out[OUT_LATE] = stance, swing, 1.0 if late else 0.0
+    out[OUT_CONFIRMED], out[OUT_TOUCHDOWN], out[OUT_CAPPED] = confirmed_step, touchdown_time, 0.0
+
+
+@_NJIT
+def _supported(out, confirmed_step, touchdown_time):
+    out[OUT_STANCE], out[OUT_SWING], out[OUT_LATE] = 0.0, -1.0, 0.0
+    out[OUT_CONFIRMED], out[OUT_TOUCHDOWN], out[OUT_CAPPED] = confirmed_step, touchdown_time, 1.0
+
+
+@_NJIT
+def _swing_reference(t, phase, params, target):
+    """GaitSchedule.swing_reference (and gait._quintic) into target [p, v, a]. Its powers
+    x ** 2 and x ** 3 are libm's pow, as Python's: the exponents come from `params`, since
+    LLVM turns pow(x, 2.0) with a constant 2.0 into x * x, at times an ulp off pow's."""
+    h, two, three = params[HEIGHT], params[TWO], params[THREE]
+    duration = phase[T_END] - phase[T_START]
+    s = min(max((t - phase[T_START]) / duration, 0.0), 1.0)
+    dx = phase[LANDING_X] - phase[LIFTOFF_X]
+    s = min(max(s, 0.0), 1.0)  # _quintic's
+    s2 = s * s
+    bx = s2 * s * (10.0 + s * (-15.0 + 6.0 * s))
+    dbx = 30.0 * s2 * math.pow(1.0 - s, two)
+    ddbx = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s)
+    q = s * (1.0 - s)
+    target[0] = phase[LIFTOFF_X] + dx * bx
+    target[1] = 64.0 * h * math.pow(q, three)
+    target[3] = dx * dbx / duration
+    target[4] = 192.0 * h * q * q * (1.0 - 2.0 * s) / duration
+    target[6] = dx * ddbx / math.pow(duration, two)
+    target[7] = 384.0 * h * q * (math.pow(1.0 - 2.0 * s, two) - q) / math.pow(duration, two)

@@ -12,11 +12,15 @@ from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
 from drake_biped.control.contact_mode import (
     BOTH,
     NO_CONFIRMED_STEP,
+    OUT_SIZE,
+    OUT_TARGET,
+    STANCES,
     ContactDecision,
     ContactSwitchConfig,
-    decide,
-    on_ground,
+    phase_table,
     swing_target,
+    walk_contact,
+    walk_parameters,
 )
 from drake_biped.control.outputs import OutputBuilder
 from drake_biped.control.robot_model import RobotModel
@@ -31,6 +35,7 @@ CONTACT_MEMORY = (
     ("confirmed_step", float(NO_CONFIRMED_STEP)),  # the last single-support phase seen landing
     ("touchdown_time", 0.0),  # when that landing was seen [s]
 )
+LEFT, RIGHT = LEGS  # the order of walk_contact's caps
 WRENCH_INPUT = ("foot_wrench", 3 * len(LEGS))  # FootWrenchSensor's [Fx, Fz, My] per leg
 
 
@@ -94,7 +99,8 @@ def swing_tracked_name(output_name: str) -> str:
 
 class ScheduledContact:
     """The gait schedule's contact decision, confirmed by the measured foot wrench, with its
-    memory in a task's (CONTACT_MEMORY)."""
+    memory in a task's (CONTACT_MEMORY): contact_mode's `decide` and `swing_target` in one
+    compiled call (`walk_contact`, the same numbers)."""
 
     def __init__(
         self, schedule: GaitSchedule, switching: ContactSwitchConfig, robot: RobotModel, config
@@ -102,18 +108,41 @@ class ScheduledContact:
         self.schedule, self.switching = schedule, switching
         self.weight = robot.plant.CalcTotalMass(robot.context) * 9.81
         self.min_normal_force = config.min_normal_force
+        self._phases = phase_table(schedule)
+        self._parameters = walk_parameters(
+            switching, self.weight, self.min_normal_force, schedule.config.stride_height
+        )
+        self._out, self._no_wrench = np.zeros(OUT_SIZE), np.zeros(3 * len(LEGS))
+        p, v, a = (self._out[OUT_TARGET + 3 * i : OUT_TARGET + 3 * i + 3] for i in range(3))
+        self._target = (p, v, a)
+        self._decided = (None, None)  # (t, decision) of the last `decide` (its target: _out's)
 
     def decide(self, task: Task, tick: Tick) -> ContactDecision:
-        return decide(
-            self.schedule,
+        wrench = tick.input("foot_wrench")
+        out = self._out
+        walk_contact(
             tick.t,
-            on_ground(tick.input("foot_wrench"), self.switching),
+            self._no_wrench if wrench is None else wrench,
+            wrench is not None,
             int(task.mem(tick, "confirmed_step")),
             task.mem(tick, "touchdown_time"),
-            self.switching,
-            self.weight,
-            self.min_normal_force,
+            self._phases,
+            self._parameters,
+            out,
         )
+        stance, swing, late, confirmed, touchdown, capped, cap_left, cap_right = out[
+            :OUT_TARGET
+        ].tolist()  # Python floats: cheaper
+        decision = ContactDecision(
+            STANCES[int(stance)],
+            None if swing < 0 else LEGS[int(swing)],
+            late > 0.0,
+            int(confirmed),
+            touchdown,
+            {LEFT: cap_left, RIGHT: cap_right} if capped else {},
+        )
+        self._decided = (tick.t, decision)
+        return decision
 
     def remember(self, task: Task, tick: Tick, decision: ContactDecision) -> None:
         task.set_mem(tick, "confirmed_step", decision.confirmed_step)
@@ -124,6 +153,8 @@ class ScheduledContact:
         without a swing foot."""
         if decision.swing is None:
             return None
+        if self._decided[1] is decision and self._decided[0] == t:
+            return self._target  # `decide`'s (views, overwritten by the next decide)
         return swing_target(self.schedule, t, decision, self.switching)
 
 
