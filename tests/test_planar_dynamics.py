@@ -198,3 +198,43 @@ def test_a_state_of_the_wrong_size_raises_on_the_kernel_path(size):
     assert robot.kernel is not None
     with pytest.raises(ValueError, match="shape"):
         robot.evaluate(np.zeros(size))
+
+
+def _with_prismatic_shin(urdf: str) -> str:
+    """amber3.urdf with a slider between the left shin and the ankle: a prismatic joint along
+    a tilted axis in the x-z plane, its frame on the shin turned about y, a link with mass."""
+    ankle = '<parent link="left_shin"/><child link="left_foot"/>'
+    assert ankle in urdf
+    slider = """
+  <link name="left_slide">
+    <inertial><origin xyz="0.01 0 -0.03" rpy="0 0.2 0"/><mass value="0.7"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.001"/></inertial>
+  </link>
+  <joint name="left_slider" type="prismatic">
+    <parent link="left_shin"/><child link="left_slide"/>
+    <origin xyz="0.02 0.01 -0.3" rpy="0 0.3 0"/><axis xyz="0.6 0 -0.8"/>
+    <limit lower="-0.1" upper="0.1" effort="100" velocity="10"/>
+  </joint>
+"""
+    urdf = urdf.replace(ankle, '<parent link="left_slide"/><child link="left_foot"/>')
+    return urdf.replace("</robot>", slider + "</robot>")
+
+
+def test_a_prismatic_joint_below_the_base_is_the_plants_terms():
+    """PlanarTree's prismatic links below the base (the kernel's d . F, d . (y x h) and
+    m d_i . d_k terms, the Coriolis 2 w x d q' across the slider, a sole carried by it) against
+    the plant's calls, on a model no robot ships: a slider in the left shin."""
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import MultibodyPlant
+
+    plant = MultibodyPlant(time_step=0.0)
+    urdf = _with_prismatic_shin((MODELS_DIR / "amber3.urdf").read_text())
+    Parser(plant).AddModelsFromString(urdf, "urdf")
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    slider = plant.GetJointByName("left_slider")
+    assert slider.type_name() == "prismatic" and plant.num_velocities() == 10
+    tree = PlanarTree(plant, context, [plant.GetFrameByName(SOLE_FRAMES[leg]) for leg in LEGS])
+    prismatic = [k for k, row in enumerate(tree.links_i) if row[1] == 0]
+    assert len(prismatic) == 3  # the base's x and z, and the slider below the base
+    _check_against_plant(plant, context, tree)

@@ -28,8 +28,9 @@ planar base (x, z, pitch) is three chained one-dof joints (two prismatic, one re
 massless links, so the tree is a list of one-dof links in topological order.
 
 Supported: a PlanarJoint from the world whose plane is the world's x-z plane, revolute joints
-about +-y whose frames are rotations about y (translations along y are allowed and have no
-effect in the plane), sole frames rotated about y. Anything else raises `UnsupportedModel` at
+about +-y and prismatic joints along an axis in the x-z plane, whose frames are rotations about
+y (translations along y are allowed and have no effect in the plane), sole frames rotated about
+y. Anything else raises `UnsupportedModel` at
 construction (RobotModel then keeps Drake's calls).
 """
 
@@ -189,6 +190,15 @@ class PlanarTree:
             t_PF = X_PF.translation()[::2]
             row = [phi_PF, t_PF[0], t_PF[1], float(np.sign(axis[1])), 0.0, phi_c, *t_c]
             return [(row + [0.0] * 4, [parent, REVOLUTE, q0, v0])]
+        if kind == "prismatic":
+            axis = joint.translation_axis()  # in F (and M), a unit vector
+            if abs(axis[1]) > _EXACT:
+                raise UnsupportedModel(f"joint {name}'s axis {axis} is not in the x-z plane")
+            phi_PF = _angle_about_y(X_PF.rotation().matrix(), f"joint {name}'s parent frame")
+            phi_c, t_c = _inverse(_angle_about_y(R_CM, f"joint {name}'s child frame"), p_CM[::2])
+            t_PF = X_PF.translation()[::2]
+            row = [phi_PF, t_PF[0], t_PF[1], axis[0], axis[2], phi_c, *t_c]
+            return [(row + [0.0] * 4, [parent, PRISMATIC, q0, v0])]
         if kind == "planar" and parent == -1:
             # F's x and y span the world's x-z plane; the joint turns about F's z = s y_W.
             R_WF = X_PF.rotation().matrix()
@@ -211,7 +221,9 @@ class PlanarTree:
                     first + 1, REVOLUTE, q0 + 2, v0 + 2,
                 ]),
             ]  # fmt: skip
-        raise UnsupportedModel(f"joint {name} ({kind}) is not a revolute or a planar base")
+        raise UnsupportedModel(
+            f"joint {name} ({kind}) is not a revolute, a prismatic or a planar base"
+        )
 
 
 def buffer_size(nv: int, num_soles: int) -> int:
