@@ -57,6 +57,54 @@ def test_daqp_agrees_with_clarabel_on_the_recorded_qps():
         assert violation(qp, daqp.x) <= 1e-7, i
 
 
+def _solved_in_order(solver: str, **kwargs) -> list:
+    """Each snapshot solved by `solver`, one program per shape, each warm-started from the
+    previous snapshot's solution of its shape (as a controller from its last tick's)."""
+    programs, last, results = {}, {}, []
+    for qp in SNAPSHOTS:
+        p = programs.get(qp.key())
+        if p is None:
+            p = programs[qp.key()] = ParametricQp(*qp.key(), solver=solver, fallback=None, **kwargs)
+        n_eq = len(qp.b_eq)
+        p.update(
+            qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None
+        )
+        results.append(p.solve(last.get(qp.key())))
+        if results[-1].ok:
+            last[qp.key()] = results[-1].x
+    return results
+
+
+def _exact(qp) -> np.ndarray:
+    """DAQP's active-set solution from a cold start: exact to rounding."""
+    return program(qp, "daqp", fallback=None).solve(np.full(qp.key()[0], np.nan)).x
+
+
+def test_clarabel_on_the_scaled_qps_reaches_its_gap_tolerance():
+    """The project's Clarabel (the QP scaled by `equilibrate`, Clarabel's own scaling off, no
+    iterative refinement: the CLF-QP's options) lands within its gap tolerance (1e-8, relative)
+    of the exact optimum and feasible on every recorded QP."""
+    results = _solved_in_order("clarabel", solver_options={"iterative_refinement_enable": 0})
+    for i, (qp, result) in enumerate(zip(SNAPSHOTS, results, strict=True)):
+        assert result.ok, (i, result.status)
+        J, J_exact = objective(qp, result.x), objective(qp, _exact(qp))
+        assert abs(J - J_exact) <= 1e-8 * max(1.0, abs(J_exact)), (i, J, J_exact)
+        assert violation(qp, result.x) <= 1e-9, i
+
+
+def test_osqp_solves_every_scaled_qp():
+    """Scaled (`equilibrate`), OSQP solves every recorded QP warm-started in order (unscaled it
+    failed 13 of them), to its tolerances (1e-6, SOLVER_DEFAULTS) on the objective and the
+    constraints, within a factor 10 (objective) and 100 (the rows, scaled back to the caller's
+    units)."""
+    results = _solved_in_order("osqp")
+    for i, (qp, result) in enumerate(zip(SNAPSHOTS, results, strict=True)):
+        assert result.ok, (i, result.status)
+        J, J_exact = objective(qp, result.x), objective(qp, _exact(qp))
+        assert abs(J - J_exact) <= 1e-5 * max(1.0, abs(J_exact)), (i, J, J_exact)
+        assert violation(qp, result.x) <= 1e-4, i
+
+
 def test_daqp_solves_the_scaled_qps_in_few_iterations():
     """Unscaled, the CLF-QP's Hessian (2e-6 to 4e8 on its diagonal) took DAQP to its iteration
     limit; `equilibrate` makes each recorded QP a few active-set changes from a cold start."""

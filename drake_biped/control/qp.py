@@ -18,8 +18,11 @@ whose numbers change every tick. Two kinds of backend solve it:
   `num_fallbacks` and flagged in the result. The project's default (README "Timing": why).
 - "clarabel", "osqp": MathematicalProgram, built once; every tick only `UpdateCoefficients` on
   its three bindings (Drake's own advice; see DRAKE_NOTES "QPs through MathematicalProgram").
-  The last solution is passed as the initial guess, which warm-starts OSQP's primal iterate
-  (Drake's Clarabel takes none).
+  The program is the QP scaled as DAQP sees it, in z = x / d: scaled, Clarabel takes 10
+  iterations where it took 13 with its own scaling, and OSQP solves every recorded QP, where it
+  failed some unscaled (diagrams/studies/mp_solver_settings.py, osqp_closed_loop.py). The last
+  solution is passed as the initial guess, which warm-starts OSQP's primal iterate (Drake's
+  Clarabel takes none).
 """
 
 from __future__ import annotations
@@ -77,7 +80,9 @@ class QpResult:
 
 
 # The project's options of each solver, over the solver's own defaults. OSQP 1.0 option names
-# (DRAKE_NOTES); tighter than the defaults, which leave N m errors.
+# (DRAKE_NOTES); tighter than the defaults, which leave N m errors. Clarabel gets the QP already
+# scaled (`equilibrate`), so its own scaling is off: fewer iterations and closer to the exact
+# optimum than with its own (diagrams/studies/mp_solver_settings.py).
 SOLVER_DEFAULTS: dict[str, dict[str, int | float]] = {
     "osqp": {
         "eps_abs": 1e-6,
@@ -87,7 +92,7 @@ SOLVER_DEFAULTS: dict[str, dict[str, int | float]] = {
         "warm_starting": 1,
         "adaptive_rho_interval": 25,
     },
-    "clarabel": {},
+    "clarabel": {"equilibrate_enable": 0},
     "daqp": {},  # DAQP's own settings (daqp.Model().settings)
 }
 
@@ -153,11 +158,11 @@ class _Equilibrator:
     def __init__(self, n: int, m: int):
         self.H, self.f, self.d = np.zeros((n, n)), np.zeros(n), np.ones(n)
         self.A, self.lb, self.ub = np.zeros((m, n)), np.zeros(m), np.zeros(m)
-        self._scaled = (self.H, self.f, self.A, self.lb, self.ub, self.d)
+        self.scaled = (self.H, self.f, self.A, self.lb, self.ub, self.d)
 
     def __call__(self, H, f, A, lb, ub):
-        compiled.equilibrate(H, f, A, lb, ub, *self._scaled)
-        return self._scaled
+        compiled.equilibrate(H, f, A, lb, ub, *self.scaled)
+        return self.scaled
 
 
 _sum = np.add.reduce  # ndarray.sum without its Python-level wrapper
@@ -188,6 +193,9 @@ class ParametricQp:
             (e.g. iter_limit, primal_tol).
         fallback: for "daqp", the MathematicalProgram solver that re-solves a tick DAQP fails
             (None: no fallback); built on the first failure.
+        scale: solve the QP scaled (`equilibrate`), as the project does; False hands the solver
+            the caller's numbers (for studies: unscaled, DAQP hits its iteration limit on many
+            recorded QPs and Clarabel wants its own scaling back, `equilibrate_enable` 1).
     """
 
     def __init__(
@@ -199,6 +207,7 @@ class ParametricQp:
         name: str = "x",
         solver_options: dict | None = None,
         fallback: str | None = "clarabel",
+        scale: bool = True,
     ):
         if num_vars <= 0:
             raise QpDimensionError(f"a QP needs at least one variable, got num_vars={num_vars}")
@@ -210,19 +219,21 @@ class ParametricQp:
         self._guess = np.zeros(num_vars)
         self._shapes_checked = False
         self._name = name
+        # Every backend solves the QP scaled (`equilibrate`, unless scale=False): [A; A_eq] and
+        # [lb; b_eq], [ub; b_eq] are filled in place, then scaled into kept arrays.
+        m = num_ineq + num_eq
+        self._A = np.zeros((m, num_vars))
+        self._ub = np.zeros(m)
+        self._lb = np.zeros(m)
+        self._H = self._f = None
+        self._equilibrate = _Equilibrator(num_vars, m) if scale else None
+        self._scaled = self._equilibrate.scaled if scale else None
         if solver == "daqp":
             self._daqp_settings = {**SOLVER_DEFAULTS["daqp"], **(solver_options or {})}
             self._fallback_name = fallback
             self._fallback: ParametricQp | None = None
-            # [A; A_eq] and [ub; b_eq], [lb; b_eq] filled in place; equality rows' sense 5.
-            m = num_ineq + num_eq
-            self._A = np.zeros((m, num_vars))
-            self._ub = np.zeros(m)
-            self._lb = np.zeros(m)
             self._sense = np.zeros(m, dtype=np.int32)
-            self._sense[num_ineq:] = _DAQP_EQUALITY
-            self._H = self._f = self._scaled = None
-            self._equilibrate = _Equilibrator(num_vars, m)
+            self._sense[num_ineq:] = _DAQP_EQUALITY  # equality rows
             # DAQP's C function from compiled code (its default settings; others: daqp.solve)
             self._daqp = (
                 compiled.DaqpCall(num_vars, m)
@@ -231,24 +242,24 @@ class ParametricQp:
             )
             return
         self._solver, self._options = make_solver(solver, solver_options)
+        # The program's variables are z = x / d, the scaled QP's (`equilibrate`).
         self.prog = MathematicalProgram()
         self.x = self.prog.NewContinuousVariables(num_vars, name)
         self._cost = self.prog.AddQuadraticCost(
             np.eye(num_vars), np.zeros(num_vars), self.x, is_convex=True
-        )
-        self._ineq = None
+        ).evaluator()
+        self._ineq = self._eq = None
         if num_ineq > 0:
             self._ineq = self.prog.AddLinearConstraint(
                 np.zeros((num_ineq, num_vars)),
                 np.full(num_ineq, -np.inf),
                 np.full(num_ineq, np.inf),
                 self.x,
-            )
-        self._eq = None
+            ).evaluator()
         if num_eq > 0:
             self._eq = self.prog.AddLinearEqualityConstraint(
                 np.zeros((num_eq, num_vars)), np.zeros(num_eq), self.x
-            )
+            ).evaluator()
 
     def _check(self, label: str, value: np.ndarray, shape: tuple[int, ...]) -> None:
         if value.shape != shape:
@@ -277,23 +288,27 @@ class ParametricQp:
                 self._check("A_eq", A_eq, (self.num_eq, n))
                 self._check("b_eq", b_eq, (self.num_eq,))
             self._shapes_checked = True
-        if self.solver_name == "daqp":
-            m = self.num_ineq
-            self._H, self._f = H, f
-            if not self.num_eq:  # the caller's arrays as they are (kept for a fallback)
-                if m:
-                    self._A, self._lb, self._ub = A, lb, ub
-            else:
-                if m:
-                    self._A[:m], self._lb[:m], self._ub[:m] = A, lb, ub
-                self._A[m:], self._lb[m:], self._ub[m:] = A_eq, b_eq, b_eq
+        m = self.num_ineq
+        self._H, self._f = H, f
+        if not self.num_eq:  # the caller's arrays as they are (kept for a fallback)
+            if m:
+                self._A, self._lb, self._ub = A, lb, ub
+        else:
+            if m:
+                self._A[:m], self._lb[:m], self._ub[:m] = A, lb, ub
+            self._A[m:], self._lb[m:], self._ub[m:] = A_eq, b_eq, b_eq
+        if self._equilibrate is not None:
             self._scaled = self._equilibrate(H, f, self._A, self._lb, self._ub)
+        else:
+            self._scaled = (H, f, self._A, self._lb, self._ub, np.ones(n))
+        if self.solver_name == "daqp":
             return
-        self._cost.evaluator().UpdateCoefficients(H, f, 0.0, is_convex=True)
+        H_z, f_z, A_z, lb_z, ub_z, _ = self._scaled
+        self._cost.UpdateCoefficients(H_z, f_z, 0.0, is_convex=True)
         if self._ineq is not None:
-            self._ineq.evaluator().UpdateCoefficients(A, lb, ub)
+            self._ineq.UpdateCoefficients(A_z[:m], lb_z[:m], ub_z[:m])
         if self._eq is not None:
-            self._eq.evaluator().UpdateCoefficients(A_eq, b_eq)
+            self._eq.UpdateCoefficients(A_z[m:], lb_z[m:])
 
     def solve(self, initial_guess: np.ndarray | None = None) -> QpResult:
         """Solves with the current coefficients.
@@ -306,16 +321,20 @@ class ParametricQp:
         guess = self._guess if initial_guess is None else initial_guess
         if self.solver_name == "daqp":
             return self._solve_daqp(guess)
+        d = self._scaled[5]
         if self.solver_name == "clarabel":
             guess = None  # Drake's Clarabel ignores an initial guess: not even converted
+        else:
+            guess = guess / d  # the program's variables are the scaled z = x / d
         start = time.perf_counter()
         result = self._solver.Solve(self.prog, guess, self._options)
         wall = time.perf_counter() - start
         status = result.get_solution_result()
-        x = result.get_x_val()  # the program's only variables are self.x, in order
+        x = result.get_x_val() * d  # the program's only variables are z, in order
         # A NaN or inf anywhere makes the sum non-finite (cheaper than np.all(np.isfinite)).
         ok = status == SolutionResult.kSolutionFound and all_finite(x)
-        details = result.get_solver_details()
+        # kept for studies: e.g. OSQP's status_val 2, "solved inaccurate", is a kSolutionFound
+        self.details = details = result.get_solver_details()
         iterations = int(getattr(details, "iter", getattr(details, "iterations", -1)))
         if ok:
             self._guess = x
