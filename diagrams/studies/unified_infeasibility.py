@@ -37,7 +37,9 @@ hard ones on the same walks: the nominal 10-step walk, and the pushed cases on t
 results/studies/unified_infeasibility; a re-run skips the rows there) and a table is printed:
 survived, steps, distance, ZMP excursion, QP failures, and the ticks whose capture-point row
 needed its slack (with the largest |s+ - s-|, undiscounted: the plan's terminal capture point's
-miss).
+miss). `--variants hard grid` runs the hard rows alone and re-planned on the MPC's sample grid
+(task.mpc_on_grid, diagrams/studies/unified_qp_grid.yaml), the fix the LIPM-alone runs point to
+(`aligned_plan`); `priced` is the capture penalty's.
 
     nice -n 10 .venv/bin/python diagrams/studies/unified_infeasibility.py --multipliers
 
@@ -473,8 +475,9 @@ def report(r: dict) -> None:
     )
 
 
-def walk_scenario(name: str, penalty: float | None):
-    """("nominal" or a pushed case of CASES, the capture penalty): the scenario, validated."""
+def walk_scenario(name: str, penalty: float | None, grid: bool = False):
+    """("nominal" or a pushed case of CASES, the capture penalty, the MPC re-planned on its
+    sample grid, task.mpc_on_grid): the scenario, validated."""
     from faults import shortened
 
     from drake_biped.scenario import load_scenario, validate
@@ -488,10 +491,10 @@ def walk_scenario(name: str, penalty: float | None):
         s = shortened(s, WALK_STEPS)
     s = dataclasses.replace(
         s,
-        name=f"{name}_{'hard' if penalty is None else f'p{penalty:g}'}",
-        task=dataclasses.replace(s.task, capture_penalty=penalty),
+        name=f"{name}_{'hard' if penalty is None else f'p{penalty:g}'}{'_grid' if grid else ''}",
+        task=dataclasses.replace(s.task, capture_penalty=penalty, mpc_on_grid=grid),
     )
-    return validate(s, f"{SOFT.name}: {name}, capture_penalty {penalty}")
+    return validate(s, f"{SOFT.name}: {name}, capture_penalty {penalty}, mpc_on_grid {grid}")
 
 
 @contextlib.contextmanager
@@ -514,11 +517,11 @@ def capture_slacks():
         UnifiedQp.solution = solution
 
 
-def walk_row(name: str, penalty: float | None) -> dict:
+def walk_row(name: str, penalty: float | None, grid: bool = False) -> dict:
     from drake_biped.analysis.judge import judge, run_geometry, summarize
     from drake_biped.run import simulate
 
-    scenario = walk_scenario(name, penalty)
+    scenario = walk_scenario(name, penalty, grid)
     with capture_slacks() as slacks:
         simulation = simulate(scenario, progress=False)
     log, run = simulation.log, simulation.run
@@ -528,6 +531,7 @@ def walk_row(name: str, penalty: float | None) -> dict:
     return {
         "case": name,
         "penalty": penalty,
+        "grid": grid,
         "survived": not run["fell"] and not run["stopped_early"],
         "fall_time": run["fall"]["time"] if run["fell"] else None,
         "steps": f"{found['steps_completed']}/{found['steps_scheduled']}",
@@ -539,10 +543,13 @@ def walk_row(name: str, penalty: float | None) -> dict:
     }
 
 
-WALKS = [(name, p) for name in (*CASES, "nominal") for p in (None, 1000.0)]
+# (case, capture penalty, on the grid): the hard rows, the priced rows, the hard rows re-planned
+# on the MPC's sample grid (task.mpc_on_grid)
+VARIANTS = {"hard": (None, False), "priced": (1000.0, False), "grid": (None, True)}
+WALKS = [(name, *v) for name in (*CASES, "nominal") for v in VARIANTS.values()]
 
 
-def walks(output: Path) -> None:
+def walks(output: Path, variants=tuple(VARIANTS)) -> None:
     import json
 
     output.mkdir(parents=True, exist_ok=True)
@@ -551,8 +558,10 @@ def walks(output: Path) -> None:
     if rows_file.is_file():
         for line in rows_file.read_text().splitlines():
             row = json.loads(line)
-            saved[row["case"], row["penalty"]] = row
-    for key in WALKS:
+            saved[row["case"], row["penalty"], row.get("grid", False)] = row
+    chosen = [VARIANTS[v] for v in variants]
+    todo = [key for key in WALKS if key[1:] in chosen]
+    for key in todo:
         if key not in saved:
             print(f"walking {key} ...", file=sys.stderr, flush=True)
             saved[key] = walk_row(*key)
@@ -563,10 +572,11 @@ def walks(output: Path) -> None:
         "| ticks on the slack | largest miss [m] |"
     )
     print("|---|---|---|---|---|---|---|---|---|")
-    for key in WALKS:
+    for key in todo:
         r = saved[key]
         label = "nominal (10 steps)" if r["case"] == "nominal" else _walk_label(r["case"])
         rows = "hard" if r["penalty"] is None else f"p = {r['penalty']:g} 1/m"
+        rows += ", on the grid" if r.get("grid") else ""
         survived = "yes" if r["survived"] else f"no (fall at {r['fall_time']:.2f} s)"
         print(
             f"| {label} | {rows} | {survived} | {r['steps']} | {r['distance_m']:.3f} | "
@@ -633,6 +643,13 @@ def main(argv=None) -> int:
     parser.add_argument("cases", nargs="*", help=f"of {', '.join(CASES)} (default: all)")
     parser.add_argument("--limit", type=int, default=100000, help="failed ticks kept per case")
     parser.add_argument("--walks", action="store_true", help="the capture-penalty walk table")
+    parser.add_argument(
+        "--variants",
+        nargs="+",
+        choices=tuple(VARIANTS),
+        default=tuple(VARIANTS),
+        help="the walks' MPC rows: hard, priced (capture_penalty), grid (hard, mpc_on_grid)",
+    )
     parser.add_argument("--output", type=Path, default=OUTPUT, help="the walks' rows")
     parser.add_argument("--multipliers", action="store_true", help="r = 0's multiplier, nominal")
     args = parser.parse_args(argv)
@@ -640,7 +657,7 @@ def main(argv=None) -> int:
         multipliers()
         return 0
     if args.walks:
-        walks(args.output)
+        walks(args.output, args.variants)
         return 0
     for name in args.cases or CASES:
         print(f"simulating {name} ...", file=sys.stderr, flush=True)

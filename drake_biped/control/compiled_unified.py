@@ -153,3 +153,68 @@ def unified_split(x, T_inv, zmp_offset, zmp_lo, zmp_hi, tol, V, J_x, jdot_v_x, U
             v_dot += V[i, j] * x[j]
         accel += J_x[i] * (v_dot + V[i, nu])
     return finite, inside, accel + jdot_v_x
+
+
+@kernel(
+    (_F8, _F8, _F8, _B1, _F8, _C1, _C1, _C1, _C1, _C1, _C2, _F8, _F8, _F8, _F8, _B1, numba.int64)
+    + (_C2, _C2, _C2, _C2, _C2, _C2, numba.int64)
+)
+def grid_maps(
+    tau, dt, omega, euler, discount_rest, r_xi, r_zeta, base_xi, base_zeta, first, K_free,
+    w_goal, w1, h00, lead, terminal, lift, T_inv, X0, K, T, H, A_eq, y0,
+):  # fmt: skip
+    """The unified QP's maps with the MPC's first sample tau long (UnifiedQp, `on_grid`):
+    tau enters through the LIPM's transition A(tau), B(tau) alone (lipm.discrete_lipm's
+    closed forms; MpcStructure.first_sample), each map a small product of it:
+
+    - X0's rows n, n + 1: lam^-N xi_N's and zeta_N's free response, d(tau) r_xi A(tau) and
+      r_zeta A(tau) (r = c A^{N-1}; d(tau) = discount_rest / lam(tau), discount_rest
+      lam^-(N-1));
+    - in y = B_z(tau) U, U = T(tau) y, T(tau) = B_z^-1 with its first row scaled by dT / tau:
+      the rows of r = 0 and zeta_N, d(tau) (base_xi + (r_xi B(tau)) / tau first) and
+      base_zeta + (r_zeta B(tau)) / tau first (base: samples 2..N's part, first: dT T_inv's
+      first row), into A_eq's row 0, row 1 (terminal) and `lift` (>= 0: the lifted COM goal);
+    - the gradient map's x0 and COM-goal columns: K_free's plus 2 w_goal zeta_y (zeta_N's free
+      response, -1) (unified_qp._gradient_map's goal part);
+    - T(tau)'s first row, the synthesis row's y columns lead T(tau)[0] (eq. 37), and
+      H[y0, y0] = h00 + 2 w1 T_inv[0, 0]^2 (dT / tau - 1) (eq. 36's w1 u_0^2, weighted by the
+      first sample's share tau / dT (build_mpc_problem), in y).
+
+    Returns d(tau), the discount of r's right-hand side."""
+    if euler:  # eq. 26
+        a00, a01, a02, a10, a11, a12 = 1.0, tau, 0.0, omega * omega * tau, 1.0, -omega * omega * tau
+        b0, b1, b2 = 0.0, 0.0, tau
+    else:  # the zero-order hold
+        ch, sh = np.cosh(omega * tau), np.sinh(omega * tau)
+        a00, a01, a02, a10, a11, a12 = ch, sh / omega, 1.0 - ch, omega * sh, ch, -omega * sh
+        b0, b1, b2 = tau - sh / omega, 1.0 - ch, tau
+    n = first.shape[0]
+    d = discount_rest / (a00 + a01 * omega)
+    X0[n, 0] = d * (r_xi[0] * a00 + r_xi[1] * a10)
+    X0[n, 1] = d * (r_xi[0] * a01 + r_xi[1] * a11)
+    X0[n, 2] = d * (r_xi[0] * a02 + r_xi[1] * a12 + r_xi[2])
+    z0 = r_zeta[0] * a00 + r_zeta[1] * a10
+    z1 = r_zeta[0] * a01 + r_zeta[1] * a11
+    z2 = r_zeta[0] * a02 + r_zeta[1] * a12 + r_zeta[2]
+    X0[n + 1, 0], X0[n + 1, 1], X0[n + 1, 2] = z0, z1, z2
+    a_xi = (r_xi[0] * b0 + r_xi[1] * b1 + r_xi[2] * b2) / tau
+    a_zeta = (r_zeta[0] * b0 + r_zeta[1] * b1 + r_zeta[2] * b2) / tau
+    scale = dt / tau
+    last = A_eq.shape[0] - 1
+    for j in range(n):
+        A_eq[0, y0 + j] = d * (base_xi[j] + a_xi * first[j])
+        zeta_y = base_zeta[j] + a_zeta * first[j]
+        if terminal:
+            A_eq[1, y0 + j] = zeta_y
+        if lift >= 0:
+            A_eq[lift, y0 + j] = zeta_y
+        g = 2.0 * w_goal * zeta_y
+        K[j, 0] = K_free[j, 0] + g * z0
+        K[j, 1] = K_free[j, 1] + g * z1
+        K[j, 2] = K_free[j, 2] + g * z2
+        K[j, n + 3] = K_free[j, n + 3] - g
+        T[0, j] = scale * T_inv[0, j]
+        A_eq[last, y0 + j] = lead * T[0, j]
+    # w1 (tau / dT) u_0^2 with u_0 = T(tau)[0, 0] y_0 = scale T_inv[0, 0] y_0
+    H[y0, y0] = h00 + 2.0 * w1 * T_inv[0, 0] * T_inv[0, 0] * (scale - 1.0)
+    return d

@@ -55,6 +55,25 @@ solution's `capture_slack`, s+ - s-, says by how much). Its columns carry no qua
 tests/test_unified_capture_penalty.py directly (no fallback), and where it does not, its tick
 falls back to Clarabel.
 
+On the sample grid (`on_grid`, task.mpc_on_grid; default off: the chapter's MPC, its samples at
+t + k dT, the grid moving with every tick). Re-planned every 1 ms off the MPC's 0.1 s grid, the
+MPC block can lose its feasible set after a push where the same MPC on its grid does not
+(README, "The unified QP: its QP fails"; diagrams/studies/unified_infeasibility.py). With the
+option the samples stay on the grid k dT: the first ends at the next grid point, t_1 = t + tau,
+the others dT apart (lipm_mpc_problem.grid_first_sample; build_mpc_problem's first_duration is
+the reference). tau enters eq. 27 through the LIPM's transition over the first sample alone,
+x_1 = A(tau) x0 + B(tau) u_0 (eq. 26 or its zero-order hold), so each tick's maps are a small
+product of A(tau), B(tau) (compiled_unified.grid_maps; nothing rebuilt): the free responses of
+lam^-N xi_N and zeta_N (r = 0, the terminal rows, the COM goal; the discount follows the
+horizon, 1 / (lam^{N-1} lam(tau))), and, in y = B_z(tau) U, whose ZMP rows stay bounds on y,
+the first row of B_z(tau)^-1 scaled by dT / tau (the equality rows' first column, the
+synthesis row's tau-lead, the split U = B_z(tau)^-1 y) and one Hessian entry (w1 u_0^2 of eq.
+36, H_y[0, 0], weighted by the first sample's share tau / dT: build_mpc_problem says why).
+The references and windows are those of the grid point before t, t_g = t + tau - dT, but the
+first sample's ZMP window starts at t (its past is no constraint: `_Horizon`'s grid_bounds).
+On a grid point (tau = dT) the maps are restored to the old ones: the QP of eq. 37 is the old
+one bit for bit (tests/test_unified_grid.py).
+
 Conditioning. The solver sees the MPC block in ZMP coordinates y = B_z U (the predicted ZMP
 samples less their free response, X_z = zmp_offset + y), an invertible change of variables
 (B_z = dT x lower-triangular ones, so U = B_z^-1 y is a difference of neighbours) that leaves the
@@ -71,6 +90,7 @@ solver's coordinates [u; y; delta; g] (`layout`); they serve OSQP only (Drake's 
 ignores the initial guess).
 """
 
+import bisect
 import dataclasses
 import functools
 import math
@@ -99,6 +119,7 @@ from drake_biped.planning.lipm_mpc_problem import (
     MpcProblem,
     MpcStructure,
     build_mpc_problem,
+    grid_first_sample,
 )
 
 SYNTHESIS_ZMP = ("next_tick", "current", "first_sample", "source")
@@ -132,11 +153,14 @@ class UnifiedQpBlocks:
     zmp_offset: np.ndarray | None = None  # the predicted ZMP's free response, X_z = it + y
     zmp_lo: np.ndarray | None = None  # the ZMP bounds of the samples (eq. 28)
     zmp_hi: np.ndarray | None = None
+    first_duration: float | None = None  # tau, the first sample's [s] (on the grid); None: dT
 
     @property
     def mpc(self) -> MpcProblem:
         """The MPC problem of this tick (build_mpc_problem at t, x0)."""
-        return build_mpc_problem(self.structure, self.schedule, self.t, self.x0)
+        return build_mpc_problem(
+            self.structure, self.schedule, self.t, self.x0, self.first_duration
+        )
 
 
 @dataclasses.dataclass
@@ -170,11 +194,14 @@ class UnifiedQpSolution:
     t: float = math.nan
     x0: np.ndarray | None = None
     capture_slack: np.ndarray | None = None
+    first_duration: float | None = None
 
     @functools.cached_property
     def mpc(self) -> MpcProblem:
         """The MPC problem of this tick (built on demand: the tick needs only its arrays)."""
-        return build_mpc_problem(self.structure, self.schedule, self.t, self.x0)
+        return build_mpc_problem(
+            self.structure, self.schedule, self.t, self.x0, self.first_duration
+        )
 
     @property
     def V(self) -> float:
@@ -196,6 +223,9 @@ class UnifiedQp:
         torque_limits: |u| bounds per actuator [N m] (default clf_config.torque_limit).
         capture_penalty: p [1/m] of the MPC's equality rows' L1 slacks; None: hard rows
             (module docstring).
+        on_grid: re-plan every tick on the MPC's sample grid, the first sample ending at the
+            next grid point (module docstring, "On the sample grid"); False: samples at
+            t + k dT, the MPC's grid moving with every tick.
     """
 
     def __init__(
@@ -209,6 +239,7 @@ class UnifiedQp:
         terms: tuple[ClfTerm, ...] = (),
         torque_limits: np.ndarray | None = None,
         capture_penalty: float | None = None,
+        on_grid: bool = False,
     ):
         if not control_period > 0:
             raise ValueError(f"control_period must be positive [s], got {control_period}")
@@ -315,6 +346,63 @@ class UnifiedQp:
         self._slack_here = np.array([self.layout.index(name) for name, _ in slacks], dtype=int)
         self._slack_there = np.array(clf_slacks, dtype=int)
         self._soft = self.layout["soft"] if "soft" in self.layout else None
+        self.on_grid = on_grid
+        self._T_split = self._T_inv  # U = T y of the tick's solution (on the grid: T(tau))
+        if on_grid:
+            self._grid_setup(lift_row)
+
+    def _grid_setup(self, lift_row: np.ndarray | None) -> None:
+        """The constants of the maps on the sample grid (compiled_unified.grid_maps)."""
+        cfg, s, T_inv = self.mpc_config, self.structure, self._T_inv
+        if cfg.cost != "eq36":
+            raise ValueError(
+                "on_grid needs the MPC's cost eq36 (the source cost's H is dense in y)"
+            )
+        if lift_row is None and cfg.w_goal > 0:
+            raise ValueError("on_grid needs the MPC block's lifted form (Conditioning)")
+        if np.any(T_inv[0, 1:] != 0.0):
+            raise RuntimeError("B_z^-1's first row is no longer e_0 / dT: update UnifiedQp")
+        c_xi = np.array([1.0, 1.0 / cfg.omega, 0.0])
+        c_zeta = np.array([1.0, -1.0 / cfg.omega, 0.0])
+        last_power = s.powers[-3:]  # A^{N-1}
+        B_end = s.prediction.B_bar[-3:]  # x_N's rows: column j is A^{N-1-j} B
+        self._grid = {
+            "discount_rest": s.discount * s.lam,  # lam^-(N-1)
+            "r_xi": c_xi @ last_power,
+            "r_zeta": c_zeta @ last_power,
+            "base_xi": (c_xi @ B_end)[1:] @ T_inv[1:],  # samples 2..N's part of r's y row
+            "base_zeta": (c_zeta @ B_end)[1:] @ T_inv[1:],
+            "first": cfg.dt * T_inv[0],
+            "K_free": _gradient_map(s, self._T_inv_t, with_goal=False),
+        }
+        self._grid_lift = s.num_eq if self.lifted else -1
+        self._grid_h00 = {stance: b.H[self.nu, self.nu] for stance, b in self._arrays.items()}
+        # On a grid point (tau = dT) the old maps, bit for bit (their constant rows and H[y0, y0]
+        # are the same in every mode): restored instead of recomputed to rounding.
+        rows, A_eq = s.num_eq + int(self.lifted), self._arrays[BOTH].A_eq
+        y = self.layout["y"]
+        self._grid_old = {
+            "x0_rows": self._x0_rows[-2:].copy(),
+            "gradient": self._gradient.copy(),
+            "eq_rows": (slice(0, rows), A_eq[:rows, y].copy()),
+            "synthesis": A_eq[-1, y].copy(),
+        }
+        # the tick's own copies, rewritten by grid_maps (the rest of each is constant)
+        self._x0_rows = self._x0_rows.copy()
+        self._gradient = self._gradient.copy()
+        self._T_split = T_inv.copy()
+        self._min_first = 0.5 * self.control_period  # no first sample under half a tick
+
+    def _grid_restore(self, blocks: UnifiedQpBlocks, stance: tuple[str, ...]) -> None:
+        """The maps of a grid point: the old ones (`_grid_old`), what grid_maps wrote undone."""
+        old, y = self._grid_old, self.layout["y"]
+        self._x0_rows[-2:] = old["x0_rows"]
+        self._gradient[:] = old["gradient"]
+        self._T_split[0] = self._T_inv[0]
+        rows, values = old["eq_rows"]
+        blocks.A_eq[rows, y] = values
+        blocks.A_eq[-1, y] = old["synthesis"]
+        blocks.H[self.nu, self.nu] = self._grid_h00[stance]
 
     def assemble(
         self, snap: RobotSnapshot, problem: ClfProblem, t: float, zmp_state: float
@@ -346,18 +434,38 @@ class UnifiedQp:
         #    J_x v_dot + Jdot_v_x = J_x V_u u + J_x V_0 + Jdot_v_x, equals omega^2 (x_c - x_z),
         #    x_z = x_z0 + tau U_0; in the chapter's units (m), divided by omega^2:
         #      (1/omega^2) J_x V_u u + tau U_0 = x_c - x_z0 - (1/omega^2)(J_x V_0 + Jdot_v_x).
-        zmp_lo, zmp_hi = self._horizon.bounds(t)
+        tau = t_ref = discount = None
+        if self.on_grid:  # the first sample tau long, to the next grid point (On the grid)
+            cfg, g = self.mpc_config, self._grid
+            tau = grid_first_sample(t, cfg.dt, self._min_first)
+            t_ref = t if tau == cfg.dt else t + (tau - cfg.dt)  # t_g: build_mpc_problem's
+            if tau == cfg.dt:
+                self._grid_restore(blocks, stance)
+                discount = s.discount
+            else:
+                discount = compiled_unified.grid_maps(
+                    tau, cfg.dt, cfg.omega, cfg.discretization == "euler", g["discount_rest"],
+                    g["r_xi"], g["r_zeta"], g["base_xi"], g["base_zeta"], g["first"],
+                    g["K_free"], cfg.w_goal, cfg.w1, self._grid_h00[stance], self.zmp_lead,
+                    cfg.terminal_constraints, self._grid_lift, self._T_inv, self._x0_rows,
+                    self._gradient, self._T_split, blocks.H, blocks.A_eq, self.nu,
+                )  # fmt: skip
+            zmp_lo, zmp_hi = self._horizon.grid_bounds(t, t_ref, tau < cfg.dt)
+        else:
+            zmp_lo, zmp_hi = self._horizon.bounds(t)
         x0, zmp_offset = np.empty(3), np.empty(self.N)  # the tick's own (a solution keeps x0)
         J_x = np.ascontiguousarray(snap.J_com[0])  # the kernel's type whatever snap's layout
         compiled_unified.unified_rows(
             clf.H, clf.f, clf.A, clf.lb, clf.ub, self._slack_here, self._slack_there,
-            snap.com[0], J_x, snap.v, snap.com_Jdot_v[0], clf.dynamics.V, t, zmp_state,
+            snap.com[0], J_x, snap.v, snap.com_Jdot_v[0], clf.dynamics.V,
+            t if t_ref is None else t_ref, zmp_state,
             self.omega2, s._ref_offsets, *self._reference, self._x0_rows, self._gradient,
-            s.tail_weights, s.discount, self.mpc_config.terminal_constraints, zmp_lo, zmp_hi,
+            s.tail_weights, s.discount if discount is None else discount,
+            self.mpc_config.terminal_constraints, zmp_lo, zmp_hi,
             blocks.H, blocks.f, blocks.A, blocks.lb, blocks.ub, blocks.A_eq, blocks.b_eq, x0,
             zmp_offset, self._refs, self._gradient_input,
         )  # fmt: skip
-        blocks.clf, blocks.t, blocks.x0 = clf, t, x0
+        blocks.clf, blocks.t, blocks.x0, blocks.first_duration = clf, t, x0, tau
         blocks.zmp_offset, blocks.zmp_lo, blocks.zmp_hi = zmp_offset, zmp_lo, zmp_hi
         return blocks
 
@@ -390,7 +498,7 @@ class UnifiedQp:
         # U = B_z^-1 y, the checks (x finite, the predicted ZMP X_z = zmp_offset + y inside its
         # bounds, eq. 28) and the full model's COM x acceleration, in one compiled call.
         finite, inside, com_accel = compiled_unified.unified_split(
-            x, self._T_inv, blocks.zmp_offset, blocks.zmp_lo, blocks.zmp_hi,
+            x, self._T_split, blocks.zmp_offset, blocks.zmp_lo, blocks.zmp_hi,
             self.mpc_config.bound_tolerance, dyn.V, np.ascontiguousarray(snap.J_com[0]),
             snap.com_Jdot_v[0], U,
         )  # fmt: skip
@@ -417,6 +525,7 @@ class UnifiedQp:
             t=blocks.t,
             x0=blocks.x0,
             capture_slack=capture_slack,
+            first_duration=blocks.first_duration,
         )
 
 
@@ -445,6 +554,9 @@ class _Horizon:
         self._starts[0] = -math.inf  # before the first phase: the first phase's bounds
         self._valid = (math.inf, -math.inf)  # [t_from, t_until): empty
         self._bounds: tuple[np.ndarray, np.ndarray] | None = None
+        self._phase_starts = list(self._starts)  # for bisect (grid_bounds)
+        self._first_key: tuple | None = None
+        self._first_bounds: tuple[np.ndarray, np.ndarray] | None = None
 
     def bounds(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         t_from, t_until = self._valid
@@ -455,6 +567,30 @@ class _Horizon:
             )
             self._valid = self._window(t)
         return self._bounds
+
+    def grid_bounds(
+        self, t: float, t_ref: float, first_shorter: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The bounds of build_mpc_problem on the grid (first_duration tau, t_ref = t_g):
+        the windows at t_g, but, when tau < dT, the first sample's from t on. The two differ
+        only when a phase began in (t_g + eps, t + eps]; then the first sample's bounds are
+        recomputed, once per phase and cached window."""
+        bounds = self.bounds(t_ref)
+        if not first_shorter:
+            return bounds
+        phase = bisect.bisect_right(self._phase_starts, t + _WINDOW_EPS)
+        if phase == bisect.bisect_right(self._phase_starts, t_ref + _WINDOW_EPS):
+            return bounds
+        key = (self._valid, phase)
+        if key != self._first_key:
+            t_1 = t_ref + self._offsets[:1]  # build_mpc_problem's floats
+            lo_1, hi_1 = self._schedule.zmp_bounds_over(
+                np.array([t + _WINDOW_EPS]), t_1 + self._dt - _WINDOW_EPS
+            )
+            lo, hi = bounds[0].copy(), bounds[1].copy()
+            lo[0], hi[0] = lo_1[0], hi_1[0]
+            self._first_key, self._first_bounds = key, (lo, hi)
+        return self._first_bounds
 
     def _window(self, t: float) -> tuple[float, float]:
         t_from, t_until = -math.inf, math.inf
@@ -475,9 +611,12 @@ def reference_table(schedule: GaitSchedule) -> tuple[np.ndarray, np.ndarray, np.
     return np.ascontiguousarray(starts[:-1]), durations, np.ascontiguousarray(zmp_ends)
 
 
-def _gradient_map(structure: MpcStructure, T_inv_t: np.ndarray) -> np.ndarray:
+def _gradient_map(
+    structure: MpcStructure, T_inv_t: np.ndarray, with_goal: bool = True
+) -> np.ndarray:
     """K with f_y = K [x0; zmp_goal (N); com_goal]: build_mpc_problem's gradient f (eq. 36 or
-    the source's COM terms, and the soft COM goal) in the solver's coordinates, B_z^-T f."""
+    the source's COM terms, and the soft COM goal unless with_goal is False) in the solver's
+    coordinates, B_z^-T f."""
     cfg, s = structure.config, structure
     n = cfg.horizon_steps
     goal = 2.0 * cfg.w_goal * s.zeta_row
@@ -489,8 +628,9 @@ def _gradient_map(structure: MpcStructure, T_inv_t: np.ndarray) -> np.ndarray:
         Kx = 2.0 * (cfg.w2 * (s.B_c.T @ s.A_c) + cfg.w3 * (s.B_v.T @ s.A_v))
         Kg = np.zeros((n, n))
         kc = -2.0 * cfg.w2 * s.B_c.T @ np.ones(n)
-    Kx = Kx + np.outer(goal, s.zeta_x0)  # + 2 w_goal (zeta_x0 x0 - com_goal) zeta_row
-    kc = kc - goal
+    if with_goal:
+        Kx = Kx + np.outer(goal, s.zeta_x0)  # + 2 w_goal (zeta_x0 x0 - com_goal) zeta_row
+        kc = kc - goal
     return T_inv_t @ np.column_stack([Kx, Kg, kc])
 
 

@@ -53,6 +53,12 @@ ZMP bounds (eq. 28): the ZMP is linear between samples (zero-order-hold input), 
 kept inside the intersection of the supports over (t_k - dT, t_k + dT); then the ZMP lies inside
 the support at every instant, even when phase changes fall between samples. The three domains
 N1, N2, N3 of the chapter fall out of sampling the gait schedule at t0 + k dT.
+
+On the sample grid (`build_mpc_problem`'s first_duration tau, for the unified QP re-planned
+every control tick): the first sample ends at the next grid point, t_1 = t0 + tau, and the
+horizon's maps differ from eq. 27's only through the first transition A(tau), B(tau)
+(`MpcStructure.first_sample`); the separate planner, which re-plans on the grid itself, never
+asks for it.
 """
 
 from __future__ import annotations
@@ -64,13 +70,20 @@ import numpy as np
 
 from drake_biped.control.qp import QP_SOLVERS
 from drake_biped.planning.gait import GaitSchedule
-from drake_biped.planning.lipm import DISCRETIZATIONS, lipm_omega, lipm_prediction
+from drake_biped.planning.lipm import (
+    DISCRETIZATIONS,
+    discrete_lipm,
+    lipm_omega,
+    lipm_prediction,
+)
 
 MPC_COSTS = ("eq36", "source")
 # Tail of the DCM integral: sampled until e^{-omega s} < 1e-6, then the last value is held.
 _TAIL_DECAY = 14.0
 # Phase changes closer than this to the edge of a sample's window do not count [s].
 _WINDOW_EPS = 1e-9
+# A time this close to a sample-grid point k dT is on it [s] (grid_first_sample).
+_GRID_EPS = 1e-9
 
 
 MAX_HORIZON_STEPS = 1000  # N beyond this: the condensed QP's dense matrices exhaust memory
@@ -166,8 +179,10 @@ class MpcStructure:
         self.A_z, self.B_z = p.rows(2)
         # The model's own unstable eigenvalue (e^{omega dT} exact, 1 + omega dT Euler), eigenvector
         # [1, omega]: xi_N grows as lam^N, so lam^-N makes its row O(1).
-        lam = p.A_d[0, 0] + p.A_d[0, 1] * omega
+        self.lam = lam = p.A_d[0, 0] + p.A_d[0, 1] * omega
         self.discount = lam ** (-n)
+        # P = [I; A; ..; A^{N-1}] (3N, 3): x_{k+1} = A^k x_1 + .. (first_sample)
+        self.powers = np.vstack([np.eye(3), p.A_bar[:-3]])
         c_xi = np.array([1.0, 1.0 / omega, 0.0])
         c_zeta = np.array([1.0, -1.0 / omega, 0.0])
         self.dcm_row = self.discount * (c_xi @ p.B_bar[-3:])
@@ -192,6 +207,32 @@ class MpcStructure:
         self.step_offsets = dt * np.arange(1, n + 1)  # t_k - t0, k = 1..N
         # Reference samples for the horizon and the tail in one vectorized schedule call.
         self._ref_offsets = np.concatenate([self.step_offsets, n * dt + self.tail_offsets])
+
+    def first_sample(self, tau: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """(A_bar, B_bar, discount) of eq. 27 with the first sample tau [s] long, the rest dT.
+
+        x_1 = A(tau) x0 + B(tau) u_0 (A(tau), B(tau): the LIPM's transition over tau, eq. 26
+        or its zero-order hold), then x_{k+1} = A^k x_1 + sum_{1<=j<=k} A^{k-j} B u_j as before:
+        A_bar(tau) = P A(tau), B_bar(tau)'s first column P B(tau), its others B_bar's
+        (P = `powers`); the discount of r becomes 1 / (lam^{N-1} lam(tau)). At tau = dT these
+        are A_bar, B_bar and lam^-N (to rounding).
+        """
+        cfg, p = self.config, self.prediction
+        A1, B1 = discrete_lipm(cfg.omega, tau, cfg.discretization)
+        B_bar = p.B_bar.copy()
+        B_bar[:, 0] = self.powers @ B1
+        lam_tau = A1[0, 0] + A1[0, 1] * cfg.omega
+        return self.powers @ A1, B_bar, self.discount * self.lam / lam_tau
+
+
+def grid_first_sample(t: float, dt: float, min_first: float = 0.0) -> float:
+    """tau [s], the first sample's duration of the MPC planned at t on its sample grid k dT:
+    up to the next grid point (dT on a grid point, within _GRID_EPS), one dT more when that
+    is under min_first away (the caller's half tick: no sample shorter than it)."""
+    if abs(t - round(t / dt) * dt) <= _GRID_EPS:
+        return dt
+    tau = (math.floor(t / dt) + 1) * dt - t
+    return tau + dt if tau < min_first else tau
 
 
 def _dcm_tail_weights(omega: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -309,63 +350,105 @@ class MpcProblem:
 
 
 def build_mpc_problem(
-    structure: MpcStructure, schedule: GaitSchedule, t0: float, x0: np.ndarray
+    structure: MpcStructure,
+    schedule: GaitSchedule,
+    t0: float,
+    x0: np.ndarray,
+    first_duration: float | None = None,
 ) -> MpcProblem:
     """The condensed MPC problem from state x0 = [x_c, xdot_c, x_z] at t0 [s].
 
     Cost eq. 36 (plus the COM-goal term, module docstring), ZMP inequalities eq. 28 over the N1,
     N2, N3 domains of the schedule, r = 0 or the terminal equalities, prediction rows eq. 27.
+
+    first_duration: None, the samples at t0 + k dT (the separate planner's problem); or tau
+    [s], the problem on the sample grid: the first sample ends at t_1 = t0 + tau, the others
+    follow dT apart (t_k = t_g + k dT, t_g = t0 + tau - dT), its prediction through A(tau),
+    B(tau) (MpcStructure.first_sample), its rate's cost w1 u_0^2 weighted by its share of a
+    sample, tau / dT (eq. 36's w1 U'U is a sum over samples dT long: re-planned within a
+    sample, the grid's plan's cost of what is left of it; unweighted, a first sample of a few
+    ticks prices the ZMP's move over it ~dT / tau times more and the LIPM's ZMP stalls before
+    every grid point: the nominal walk fell at 3.5 s), the references at t_k as at t_g, and
+    the first sample's ZMP window starting at t0, not at t_1 - dT in the past
+    (`grid_first_sample` gives tau; at tau = dT the problem is the one at t0, to rounding).
     """
     cfg, s = structure.config, structure
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (3,) or not np.all(np.isfinite(x0)):
         raise ValueError(f"x0 must be a finite [x_c, xdot_c, x_z], got {x0!r}")
     n = cfg.horizon_steps
-    t_k = t0 + s.step_offsets
-    zmp_lo, zmp_hi = schedule.zmp_bounds_over(
-        t_k - cfg.dt + _WINDOW_EPS, t_k + cfg.dt - _WINDOW_EPS
-    )
-    refs = schedule.desired_zmp(t0 + s._ref_offsets)
+    if first_duration is None:
+        t_ref, t_first = t0, None
+        A_c, B_c, A_v, B_v, A_z, B_z = s.A_c, s.B_c, s.A_v, s.B_v, s.A_z, s.B_z
+        dcm_x0, dcm_row, zeta_x0, zeta_row = s.dcm_x0, s.dcm_row, s.zeta_x0, s.zeta_row
+        discount, H, A_eq = s.discount, s.H, s.A_eq
+    else:
+        tau = float(first_duration)
+        if not 0.0 < tau <= cfg.dt + _GRID_EPS:
+            raise ValueError(f"first_duration must be in (0, dT] [s], got {first_duration}")
+        t_ref = t0 if tau == cfg.dt else t0 + (tau - cfg.dt)  # t_g, the grid point before
+        t_first = t0 + _WINDOW_EPS if tau < cfg.dt else None
+        A_bar, B_bar, discount = s.first_sample(tau)
+        A_c, B_c, A_v, B_v = A_bar[0::3], B_bar[0::3], A_bar[1::3], B_bar[1::3]
+        A_z, B_z = A_bar[2::3], B_bar[2::3]
+        c_xi = np.array([1.0, 1.0 / cfg.omega, 0.0])
+        c_zeta = np.array([1.0, -1.0 / cfg.omega, 0.0])
+        dcm_x0, dcm_row = discount * (c_xi @ A_bar[-3:]), discount * (c_xi @ B_bar[-3:])
+        zeta_x0, zeta_row = c_zeta @ A_bar[-3:], c_zeta @ B_bar[-3:]
+        if cfg.cost == "eq36":
+            tracking_H = cfg.w2 * B_z.T @ B_z
+        else:
+            tracking_H = cfg.w2 * B_c.T @ B_c + cfg.w3 * B_v.T @ B_v
+        rate = np.ones(n)  # eq. 36's w1 U'U per sample dT long: the first's share tau / dT
+        rate[0] = tau / cfg.dt
+        H = 2.0 * (cfg.w1 * np.diag(rate) + tracking_H + cfg.w_goal * np.outer(zeta_row, zeta_row))
+        A_eq = np.vstack([dcm_row, zeta_row]) if cfg.terminal_constraints else dcm_row[None, :]
+    t_k = t_ref + s.step_offsets
+    window_start = t_k - cfg.dt + _WINDOW_EPS
+    if t_first is not None:  # the ZMP's path before t0 is the past: not constrained
+        window_start[0] = t_first
+    zmp_lo, zmp_hi = schedule.zmp_bounds_over(window_start, t_k + cfg.dt - _WINDOW_EPS)
+    refs = schedule.desired_zmp(t_ref + s._ref_offsets)
     zmp_goal = refs[:n]
     com_goal = float(zmp_goal[-1])
     xi_tail = float(s.tail_weights @ refs[n:])
 
-    zmp_offset = s.A_z @ x0
-    com_offset = s.A_c @ x0
-    vel_offset = s.A_v @ x0
-    dcm_offset = float(s.dcm_x0 @ x0 - s.discount * xi_tail)
-    zeta_offset = float(s.zeta_x0 @ x0)
+    zmp_offset = A_z @ x0
+    com_offset = A_c @ x0
+    vel_offset = A_v @ x0
+    dcm_offset = float(dcm_x0 @ x0 - discount * xi_tail)
+    zeta_offset = float(zeta_x0 @ x0)
     if cfg.cost == "eq36":
-        tracking = cfg.w2 * (s.B_z.T @ (zmp_offset - zmp_goal))
+        tracking = cfg.w2 * (B_z.T @ (zmp_offset - zmp_goal))
     else:  # COM_replan.m: every predicted COM to the goal, every velocity to 0
-        tracking = cfg.w2 * (s.B_c.T @ (com_offset - com_goal)) + cfg.w3 * (s.B_v.T @ vel_offset)
-    f = 2.0 * (tracking + cfg.w_goal * (zeta_offset - com_goal) * s.zeta_row)
+        tracking = cfg.w2 * (B_c.T @ (com_offset - com_goal)) + cfg.w3 * (B_v.T @ vel_offset)
+    f = 2.0 * (tracking + cfg.w_goal * (zeta_offset - com_goal) * zeta_row)
     if cfg.terminal_constraints:
-        b_eq = np.array([s.discount * com_goal - s.dcm_x0 @ x0, com_goal - zeta_offset])
+        b_eq = np.array([discount * com_goal - dcm_x0 @ x0, com_goal - zeta_offset])
     else:
         b_eq = np.array([-dcm_offset])
     return MpcProblem(
         t0=float(t0),
         times=np.concatenate([[t0], t_k]),
         x0=x0,
-        H=s.H,
+        H=H,
         f=f,
-        A_ineq=s.B_z,
+        A_ineq=B_z,
         lb=zmp_lo - zmp_offset,
         ub=zmp_hi - zmp_offset,
-        A_eq=s.A_eq,
+        A_eq=A_eq,
         b_eq=b_eq,
         zmp_lo=zmp_lo,
         zmp_hi=zmp_hi,
         zmp_goal=zmp_goal,
         com_goal=com_goal,
         xi_tail=xi_tail,
-        com_rows=s.B_c,
+        com_rows=B_c,
         com_offset=com_offset,
-        vel_rows=s.B_v,
+        vel_rows=B_v,
         vel_offset=vel_offset,
-        zmp_rows=s.B_z,
+        zmp_rows=B_z,
         zmp_offset=zmp_offset,
-        dcm_row=s.dcm_row,
+        dcm_row=dcm_row,
         dcm_offset=dcm_offset,
     )

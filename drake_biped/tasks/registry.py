@@ -192,6 +192,7 @@ TASKS: dict[type, TaskEntry] = {
             task.switching,
             task.synthesis_zmp,
             task.capture_penalty,
+            task.mpc_on_grid,
         ),
         walks=True,
         check=_check_unified,

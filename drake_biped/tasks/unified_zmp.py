@@ -38,6 +38,9 @@ class UnifiedZmpWalking:
     # p [1/m] of L1 slacks on the MPC's equality rows (r = 0 or the terminal rows); None: hard
     # rows, the chapter's (unified_qp.py; a study option: diagrams/studies/unified_infeasibility.py)
     capture_penalty: float | None = None
+    # re-plan every tick on the MPC's sample grid, the first sample ending at the next grid point
+    # (unified_qp.py, "On the sample grid"); false: the samples at t + k dT (the chapter's)
+    mpc_on_grid: bool = False
     switching: ContactSwitchConfig = dataclasses.field(default_factory=ContactSwitchConfig)
 
 
@@ -67,6 +70,7 @@ class UnifiedZmpTask(Task):
         switching: the contact-switching thresholds.
         synthesis_zmp: which x_z enters the synthesis equality (unified_qp.SYNTHESIS_ZMP).
         capture_penalty: the MPC's equality rows priced, not hard (UnifiedQp); None: hard.
+        mpc_on_grid: the MPC re-planned on its sample grid (UnifiedQp's on_grid).
     """
 
     tracked = ZMP_TRACKED
@@ -90,8 +94,10 @@ class UnifiedZmpTask(Task):
         switching: ContactSwitchConfig | None = None,
         synthesis_zmp: str = "next_tick",
         capture_penalty: float | None = None,
+        mpc_on_grid: bool = False,
     ):
         self.schedule, self.mpc_config = schedule, mpc_config
+        self.mpc_on_grid = mpc_on_grid
         self.switching = switching or ContactSwitchConfig()
         self.synthesis_zmp = synthesis_zmp
         self.capture_penalty = capture_penalty
@@ -109,6 +115,7 @@ class UnifiedZmpTask(Task):
             self.synthesis_zmp,
             torque_limits=robot.torque_limits(config.torque_limit),
             capture_penalty=self.capture_penalty,
+            on_grid=self.mpc_on_grid,
         )
         # The LIPM's memory slots, looked up once (the tick reads and writes them directly).
         self._lipm = tuple(self._memory_index[n] for n in ("lipm_zmp", "lipm_rate", "lipm_time"))
