@@ -229,3 +229,22 @@ def test_the_scenario_option(robot):
     assert study.task.mpc_on_grid and not base.task.mpc_on_grid
     assert dataclasses.replace(study.task, mpc_on_grid=False) == base.task
     assert build_diagram(study).controller.task.qp.on_grid
+
+
+@pytest.mark.slow  # a fresh interpreter (test_warm_up.py's first ticks)
+def test_the_grid_kernel_is_warmed_up_with_the_controller():
+    """The option's kernel (compiled_unified.grid_maps, every off-grid tick) compiles or loads
+    when the controller is built, not in its first ticks (the first 20 are off the grid)."""
+    import json
+    import subprocess
+    import sys
+
+    from test_warm_up import _FIRST_TICKS, REPO
+
+    code = _FIRST_TICKS % ([("studies/unified_qp_grid", "daqp")],)
+    run = subprocess.run(
+        [sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=600
+    )
+    assert run.returncode == 0, run.stderr[-3000:]
+    seen = json.loads(run.stdout.strip().splitlines()[-1])["studies/unified_qp_grid daqp"]
+    assert seen["compiled"] == [] and seen["new overloads"] == [], seen
