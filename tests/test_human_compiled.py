@@ -2,8 +2,9 @@
 the numpy code they replace, to rounding: the outputs of eq. (50) against the OutputBuilder's
 add_rate / add_phases with CwfWithDerivatives' targets (guard values past the step time), the
 centroidal momentum (eqs. 46, 53-54) and the CLF-K row (eq. 59) against their numpy formulas,
-the ideal tables' point against the interpolation it replaces; and a kernel takes arrays of
-any layout without compiling for them."""
+the ideal tables' point against the interpolation it replaces, the plan's one call
+(plan_tick) against those pieces bit for bit; and a kernel takes arrays of any layout without
+compiling for them."""
 
 import numpy as np
 import pytest
@@ -85,7 +86,7 @@ def test_the_compiled_outputs_are_the_builders(task, leg, fraction):
 
 def numpy_momentum(task, snap):
     """CentroidalMomentumMatrix.evaluate's numpy arithmetic (before the kernel)."""
-    M, v, mg = snap.M, snap.v, task.momentum._mg
+    M, v, mg = snap.M, snap.v, task.momentum.mg
     Cv = snap.bias[:3] + mg @ snap.J_com[:, :3]
     r_x, r_z = snap.com[0] - snap.q[0], snap.com[1] - snap.q[1]
     A_k = -M[2] - (r_z * M[0] - r_x * M[1])
@@ -154,6 +155,7 @@ KERNELS = (
     compiled.ideal_point,
     compiled.centroidal_momentum,
     compiled.momentum_row,
+    compiled.plan_tick,
 )
 
 
@@ -166,7 +168,7 @@ def test_a_kernel_takes_any_layout_without_compiling(task):
     padded[::2] = snap.q  # a strided q
     k, bias_k = compiled.centroidal_momentum(
         np.asfortranarray(snap.M), snap.bias, np.ascontiguousarray(snap.J_com), snap.com[0],
-        snap.com[1], padded[::2], snap.v, task.momentum._mg, A_k, L, bias_l,
+        snap.com[1], padded[::2], snap.v, task.momentum.mg, A_k, L, bias_l,
     )  # fmt: skip
     h = task.momentum.evaluate(snap)
     assert k == h.k and bias_k == h.bias_k
@@ -200,3 +202,52 @@ def test_a_tick_writes_its_own_values_to_the_task_s_ports():
     close(out["ideal_state"], task.ideal_state(snap, "left", phase.tau))
     assert out["momentum_clf"][0] == pytest.approx((k - target.R) ** 2, rel=1e-12)
     assert out["momentum_clf"][1] >= 0.0
+
+
+@pytest.fixture(scope="module")
+def controller():
+    from drake_biped.systems.qp_controller import QpController
+
+    task = HumanWalkingTask(load_task_gait(HumanWalking(), MODEL), angular_momentum=REGULATION)
+    return QpController(MODEL, task, ClfQpConfig(min_normal_force=20.0))
+
+
+@pytest.mark.parametrize("leg", LEGS)
+@pytest.mark.parametrize("fraction", [0.1, 0.77, 1.2])  # 1.2: past the step, guard values
+def test_the_plan_s_one_call_gives_the_pieces_numbers(controller, leg, fraction):
+    """HumanWalkingTask.plan's compiled.plan_tick: its stack, momentum, target and the ports it
+    writes are those of the task's separate calls (stack, momentum.evaluate, desired_momentum,
+    ideal_state), bit for bit."""
+    task = controller.task
+    context = controller.CreateDefaultContext()
+    controller.set_memory(context, {"stance": float(LEGS.index(leg))})
+    state = moving_state(task, fraction, leg, 8)
+    controller.get_robot_state_input_port().FixValue(context, state)
+    tick = controller._prepare(context)
+    plan = task.plan(tick)
+    assert plan.data["stance"] == leg and not plan.data["switched"]  # no foot_wrench: no touchdown
+    fields = ("y", "y_d", "eta", "J", "bias")
+    planned = {f: getattr(plan.problem.outputs, f).copy() for f in fields}
+    target = plan.data["momentum"]
+    h = target.momentum
+    measured = (h.k, h.A_k.copy(), h.bias_k, h.L.copy(), h.bias_l.copy(), target.R, target.R_dot)
+    ports = {name: tick.outputs[name].copy() for name, _ in task.outputs}
+    snap = controller.robot.evaluate(state)
+    phase = task.phase(snap, leg)
+    assert plan.data["tau"] == phase.tau
+    stack = task.stack(snap, leg, phase)
+    for f in fields:
+        np.testing.assert_array_equal(planned[f], getattr(stack, f))
+    alone = task.momentum.evaluate(snap)
+    expected = task.desired_momentum(snap, leg, phase)
+    for a, b in zip(
+        measured,
+        (alone.k, alone.A_k, alone.bias_k, alone.L, alone.bias_l, expected.R, expected.R_dot),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(h.A_l, snap.M[:2])
+    np.testing.assert_array_equal(ports["phase"], [phase.tau])
+    np.testing.assert_array_equal(ports["ideal_state"], task.ideal_state(snap, leg, phase.tau))
+    np.testing.assert_array_equal(ports["centroidal_momentum"], [alone.k, *alone.L])
+    np.testing.assert_array_equal(ports["desired_momentum"], [expected.R, expected.R_dot])

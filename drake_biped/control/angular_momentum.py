@@ -77,7 +77,7 @@ class CentroidalMomentumMatrix:
         self._x, self._z, self._pitch = ix.base_x, ix.base_z, ix.base_pitch
         mass = plant.CalcTotalMass(robot.context)
         g = plant.gravity_field().gravity_vector()
-        self._mg = mass * g[::2]  # (x, z) of the weight [N]
+        self.mg = mass * g[::2]  # (x, z) of the weight [N]
         human_compiled.load()
 
     def evaluate(self, snap: RobotSnapshot, out: Momentum | None = None) -> Momentum:
@@ -90,7 +90,7 @@ class CentroidalMomentumMatrix:
         else:
             out.A_l = snap.M[:2]
         out.k, out.bias_k = human_compiled.centroidal_momentum(
-            snap.M, snap.bias, snap.J_com, snap.com[0], snap.com[1], snap.q, snap.v, self._mg,
+            snap.M, snap.bias, snap.J_com, snap.com[0], snap.com[1], snap.q, snap.v, self.mg,
             out.A_k, out.L, out.bias_l,
         )  # fmt: skip
         return out

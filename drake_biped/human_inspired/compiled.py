@@ -1,11 +1,13 @@
 """The human-inspired tick's numbers, compiled (numba, control/compiled.py's cache): the five
 outputs of eq. (50) with their CWF targets (eq. 49) in error coordinates, the ideal tables'
 point (R of eq. 51's ideal state and the state itself), the centroidal momentum's rows
-(eqs. 46, 53-54) and the CLF-K row (eq. 59).
+(eqs. 46, 53-54) and the CLF-K row (eq. 59); `plan_tick`, the task's plan of a tick (the
+first three and the ports they feed) in one call.
 
 Why compiled: these are a few dozen numbers (six outputs, nine velocities), which numpy spent
-in dozens of calls of 0.3-2 us each per tick; one call per piece does them
-(diagrams/studies/tick_pieces_ab.py measures it, README "Timing"). The math is each caller's
+in dozens of calls of 0.3-2 us each per tick; one call per piece does them, one call for the
+plan's pieces (diagrams/studies/tick_pieces_ab.py and human_tick_ab.py measure it, README
+"Timing"). The math is each caller's
 (tasks/human_walking.py, control/angular_momentum.py say what each kernel computes); the
 kernels keep numpy's order of operations elementwise and sum dot products in index order, so
 the QP data match the numpy code's to rounding (tests/test_tick_reference.py,
@@ -23,10 +25,14 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from drake_biped.control.compiled import array, kernel, warm_up
+from drake_biped.control.compiled import _NJIT, array, kernel, warm_up
 
 _F8 = numba.float64
-_A1, _A2 = array(1, "A"), array(2, "A")
+_A1, _A2, _C1 = array(1, "A"), array(2, "A"), array(1)
+
+# The kernels below each do one piece; `plan_tick` does the task's plan of a tick in one call.
+# Their bodies are the private functions (compiled for whatever arrays the callers pass, the
+# public kernels' "A" arrays or plan_tick's views), so each piece's arithmetic lives once.
 
 
 @kernel((_A1, _A1, _A2, _A2, _A1, _F8, _F8, _F8, _A1, _A1, _A1, _A2, _A1), lock=True)
@@ -41,6 +47,13 @@ def phase_outputs(q, v, rows, coef, guard, p_hip_plus, v_hip, step_time, y, y_d,
     e = y - y_d, J_e = C2 - y_d' J_tau, bias = -y_d'' tau_dot^2 and e_dot = J_e v
     (outputs.phase_error: y2 is linear in q and tau's Jdot_v is zero); the hip velocity's
     e = c_p v - v_hip with J = c_p and bias 0."""
+    return _phase_outputs(
+        q, v, rows, coef, guard, p_hip_plus, v_hip, step_time, y, y_d, eta, J, bias
+    )
+
+
+@_NJIT
+def _phase_outputs(q, v, rows, coef, guard, p_hip_plus, v_hip, step_time, y, y_d, eta, J, bias):
     n, nv = rows.shape[0] - 2, v.shape[0]
     p_hip = tau_dot = hip = 0.0
     for j in range(nv):
@@ -80,6 +93,11 @@ def ideal_point(R, ideal, tau, tau_dot, step_time, base_x, sole_x, x):
     and dR/dtau at the table's phases; rows of ideal: the states), linear between the two
     phases around tau (clipped to the step), the stance sole's x added to the state's base x;
     R_dot = dR/dtau tau_dot within the step, 0 past it (the targets hold)."""
+    return _ideal_point(R, ideal, tau, tau_dot, step_time, base_x, sole_x, x)
+
+
+@_NJIT
+def _ideal_point(R, ideal, tau, tau_dot, step_time, base_x, sole_x, x):
     last = ideal.shape[0] - 1
     s = min(max(tau, 0.0), step_time) / step_time * last
     i = min(int(s), last - 1)
@@ -99,6 +117,11 @@ def centroidal_momentum(M, bias, J_com, com_x, com_z, q, v, mg, A_k, L, bias_l):
     q and v, mg the weight's (x, z): C v of the base rows = H + J_com' m g, A_k = -M_pitch -
     (r_z M_x - r_x M_z), bias_k likewise from C v, L = M_xz v; writes A_k, L and bias_l = (C v)_xz
     and returns (k = A_k v, bias_k)."""
+    return _centroidal_momentum(M, bias, J_com, com_x, com_z, q, v, mg, A_k, L, bias_l)
+
+
+@_NJIT
+def _centroidal_momentum(M, bias, J_com, com_x, com_z, q, v, mg, A_k, L, bias_l):
     Cv_x = bias[0] + (mg[0] * J_com[0, 0] + mg[1] * J_com[1, 0])
     Cv_z = bias[1] + (mg[0] * J_com[0, 1] + mg[1] * J_com[1, 1])
     Cv_p = bias[2] + (mg[0] * J_com[0, 2] + mg[1] * J_com[1, 2])
@@ -132,6 +155,66 @@ def momentum_row(A_k, V, e, bias_k, R_dot, rate, a):
         s += A_k[m] * V[m, nu]
     V_k = e * e
     return V_k, -rate * V_k - two_e * (s + bias_k - R_dot)
+
+
+PLAN_ARRAYS = ("y", "y_d", "eta", "J", "bias", "A_k", "L", "bias_l")
+
+
+@_NJIT
+def _plan_offsets(k, nv):
+    """Where PLAN_ARRAYS start in `plan_workspace`, and its size, for k outputs (the stack's
+    arrays, OutputStack) and nv velocities (the Momentum's)."""
+    eta = 2 * k
+    J = eta + 2 * k - 1
+    bias = J + k * nv
+    A_k = bias + k
+    L = A_k + nv
+    return 0, k, eta, J, bias, A_k, L, L + 2, L + 4
+
+
+def plan_workspace(num_outputs: int, nv: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The one flat array `plan_tick` writes (beside the ports) and its views by name
+    (PLAN_ARRAYS): the OutputStack's y, y_d, eta, J (num_outputs, nv) and bias for the hip
+    velocity and the n outputs y2, then the Momentum's A_k, L and bias_l."""
+    offsets = _plan_offsets.py_func(num_outputs, nv)
+    work = np.zeros(offsets[-1])
+    views = {n: work[a:b] for n, a, b in zip(PLAN_ARRAYS, offsets, offsets[1:], strict=False)}
+    views["J"] = views["J"].reshape(num_outputs, nv)
+    return work, views
+
+
+@kernel(
+    (_A1, _A1, _A2, _A1, _A2, _A1, _A2, _A2, _A1, _A2, _A2, _A1, numba.int64, _F8, _C1)
+    + (_A1,) * 4,
+    lock=True,
+)
+def plan_tick(
+    q, v, M, bias, J_com, com, rows, coef, guard, R, ideal, params, base_x, sole_x, work,
+    phase, ideal_state, measured, desired,
+):  # fmt: skip
+    """The human task's numbers of one tick at one stance (tasks/human_walking.py's plan):
+    phase_outputs, centroidal_momentum and ideal_point in one call, into the views of `work`
+    (`plan_workspace`: the stack's and the momentum's arrays) and the task's ports: phase =
+    (tau), ideal_state = the ideal state, measured = (k, L_x, L_z), desired = (R, R_dot).
+    params: (p_hip^+, v_hip, step_time, m g_x, m g_z). Returns (tau, tau_dot, k, bias_k, R,
+    R_dot)."""
+    k, nv = rows.shape[0] - 1, v.shape[0]
+    o = _plan_offsets(k, nv)
+    y, y_d, eta, bias_y = work[o[0] : o[1]], work[o[1] : o[2]], work[o[2] : o[3]], work[o[4] : o[5]]
+    J = work[o[3] : o[4]].reshape((k, nv))
+    A_k, L, bias_l = work[o[5] : o[6]], work[o[6] : o[7]], work[o[7] : o[8]]
+    p_hip_plus, v_hip, step_time = params[0], params[1], params[2]
+    tau, tau_dot = _phase_outputs(
+        q, v, rows, coef, guard, p_hip_plus, v_hip, step_time, y, y_d, eta, J, bias_y
+    )
+    h, bias_k = _centroidal_momentum(
+        M, bias, J_com, com[0], com[1], q, v, params[3:5], A_k, L, bias_l
+    )
+    R_tau, R_dot = _ideal_point(R, ideal, tau, tau_dot, step_time, base_x, sole_x, ideal_state)
+    phase[0] = tau
+    measured[0], measured[1], measured[2] = h, L[0], L[1]
+    desired[0], desired[1] = R_tau, R_dot
+    return tau, tau_dot, h, bias_k, R_tau, R_dot
 
 
 def load() -> None:

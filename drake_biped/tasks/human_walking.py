@@ -179,23 +179,21 @@ class HumanWalkingTask(Task):
         # Past the step time the targets hold their guard values: (y_d(T), 0, 0), once.
         self._guard = self._cwf(self.gait.step_time)[0]
         # The tick's outputs, target and ideal state: arrays and objects made once, filled in
-        # place every tick (valid until the next; a stack is the same for either stance).
-        k = len(HUMAN_TRACKED)
+        # place every tick (valid until the next; a stack is the same for either stance). The
+        # stack's and the momentum's arrays are views of one workspace, which the tick's one
+        # compiled call fills (compiled.plan_tick).
+        self._work, w = compiled.plan_workspace(len(HUMAN_TRACKED), nv)
         self._stack = OutputStack(
-            names=list(HUMAN_TRACKED),
-            num_rd1=1,
-            y=np.empty(k),
-            y_d=np.empty(k),
-            eta=np.empty(2 * k - 1),
-            J=np.empty((k, nv)),
-            bias=np.empty(k),
+            list(HUMAN_TRACKED), 1, w["y"], w["y_d"], w["eta"], w["J"], w["bias"]
         )
-        self._momentum = Momentum(
-            0.0, np.empty(nv), 0.0, np.empty(2), np.empty((2, nv)), np.empty(2)
-        )
+        self._momentum = Momentum(0.0, w["A_k"], 0.0, w["L"], np.empty((2, nv)), w["bias_l"])
         self._target = MomentumTarget(0.0, 0.0, self._momentum)
         self._ideal_x = np.empty(nx)
         self._base_x = robot.indices.base_x
+        p = self.params
+        self._plan_params = np.array(
+            [p.p_hip_plus, p.v_hip, self.gait.step_time, *self.momentum.mg]
+        )
         sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
         limits = robot.torque_limits(config.torque_limit)
@@ -226,11 +224,13 @@ class HumanWalkingTask(Task):
         has lifted off. (A robot pushed far over its new stance foot has a large tau at once
         while the old stance sole still carries load: without the lift-off the stance would
         flip every tick; a quick recovery step still counts.)"""
-        wrench = tick.input("foot_wrench")
         early = self.switching.early_fraction * self.gait.step_time
-        if wrench is None or tau < early or not self.mem(tick, "swing_lifted"):
-            return False
-        return self.swing_force(wrench, stance) > self.switching.contact_force
+        if tau < early or not self.mem(tick, "swing_lifted"):
+            return False  # (the input read only when it decides: a port read costs 3-7 us)
+        wrench = tick.input("foot_wrench")
+        return (
+            wrench is not None and self.swing_force(wrench, stance) > self.switching.contact_force
+        )
 
     def swing_force(self, wrench: np.ndarray, stance: str) -> float:
         """The measured normal force on the swing sole [N]."""
@@ -242,15 +242,31 @@ class HumanWalkingTask(Task):
         return Phase(tau=self.params.tau(float(c_p @ snap.q)), J=J, Jdot_v=0)
 
     def plan(self, tick: Tick) -> Plan:
-        snap, stance = tick.snap, self.stance(tick)
-        tau, tau_dot = self._fill_stack(snap, stance)
+        """The stack, the momentum and its target (`stack`, `desired_momentum`) and the ports
+        phase, ideal_state, centroidal_momentum and desired_momentum, at the stance after the
+        touchdown test."""
+        stance = self.stance(tick)
+        tau = self._plan_at(tick, stance)
         switched = self.touchdown(tick, stance, tau)
         if switched:
             stance = other_leg(stance)
-            tau, tau_dot = self._fill_stack(snap, stance)  # tau from the new stance ankle
-        target = self._fill_target(snap, stance, tau, tau_dot)
-        data = {"stance": stance, "tau": tau, "switched": switched, "momentum": target}
+            tau = self._plan_at(tick, stance)  # tau from the new stance ankle
+        data = {"stance": stance, "tau": tau, "switched": switched, "momentum": self._target}
         return Plan(self._problems[stance], data=data)
+
+    def _plan_at(self, tick: Tick, stance: str) -> float:
+        """`plan`'s numbers at `stance` in one compiled call (compiled.plan_tick: the stack as
+        `_fill_stack`, the momentum and target as `_fill_target`, the ideal state and the
+        momenta straight into the tick's ports); returns tau."""
+        snap, out, h, target = tick.snap, tick.outputs, self._momentum, self._target
+        tau, _, h.k, h.bias_k, target.R, target.R_dot = compiled.plan_tick(
+            snap.q, snap.v, snap.M, snap.bias, snap.J_com, snap.com, self._rows[stance],
+            self._cwf.coefficients, self._guard, self._R[stance], self._ideal[stance],
+            self._plan_params, self._base_x, snap.soles[stance].pose[0], self._work,
+            out["phase"], out["ideal_state"], out["centroidal_momentum"], out["desired_momentum"],
+        )  # fmt: skip
+        h.A_l = snap.M[:2]
+        return tau
 
     def desired_momentum(self, snap, stance: str, phase: Phase) -> MomentumTarget:
         """R and R_dot = dR/dtau tau_dot at the phase (held past the step time), with the
@@ -310,17 +326,12 @@ class HumanWalkingTask(Task):
                 and self.swing_force(wrench, stance) < self.switching.contact_force
             ):
                 self.set_mem(tick, "swing_lifted", 1.0)
-        # Entry by entry: a tuple assigned to a slice costs an array conversion each.
-        out, target = tick.outputs, plan.data["momentum"]
-        out["phase"][0] = tau
+        # Entry by entry: a tuple assigned to a slice costs an array conversion each. (The plan
+        # wrote phase, ideal_state and the momenta.)
+        out = tick.outputs
         state = out["walking_state"]
         state[0], state[1] = tau, LEGS.index(stance)
         state[2], state[3] = self.mem(tick, "steps"), self.mem(tick, "touchdown_time")
-        out["ideal_state"][:] = self._ideal_x  # the plan's (at its stance and tau)
-        momentum = out["centroidal_momentum"]
-        momentum[0], momentum[1:] = target.momentum.k, target.momentum.L
-        desired = out["desired_momentum"]
-        desired[0], desired[1] = target.R, target.R_dot
         slack = AngularMomentumClf.slack
         if slack in solution.values:
             clf = out["momentum_clf"]
