@@ -151,13 +151,22 @@ class _KktWorkspace:
 
     def solve(self, snap: RobotSnapshot, stance: tuple[str, ...], contact_damping: float):
         """[V_u V_0; F_u F_0] of `snap`, a new array (a solution keeps its dynamics)."""
+        inputs, sol = self.inputs(snap, stance, contact_damping)
+        if compiled.contact_dynamics(*inputs):
+            return sol
+        return self.least_squares()
+
+    def inputs(self, snap: RobotSnapshot, stance: tuple[str, ...], contact_damping: float):
+        """(compiled.contact_dynamics's arguments, its solution array: a new one)."""
         J, Jdv = snap.contact_rows(stance) if stance else self._empty
         sol = np.empty(self.rhs.shape, order=compiled.KKT_ORDER)
-        if compiled.contact_dynamics(
+        return (
             snap.M, snap.bias, J, Jdv, snap.v, contact_damping, self.B, self.kkt, self.rhs,
             self._lu, sol, self._ints, self._ipiv,
-        ):  # fmt: skip
-            return sol
+        ), sol  # fmt: skip
+
+    def least_squares(self) -> np.ndarray:
+        """The least-squares solution of the system last filled (a singular one)."""
         return np.linalg.lstsq(self.kkt, self.rhs, rcond=None)[0]
 
 
@@ -271,6 +280,19 @@ class OutputClf(ClfTerm):
         """The row and cost into the caller's arrays (compiled.output_clf): H_uu = reg + 2 A'A,
         f_u = 2 A'L_f (the tracking cost |A u + L_f|^2 of eq. 35) and the row's a; returns
         (V, the row's bound)."""
+        # [A L_f] = J_e [V_u V_0] + [0 bias_e]: the torque columns and the constant at once.
+        V_dyn = dyn.V if dyn.V is not None else np.column_stack([dyn.V_u, dyn.V_0])
+        inputs, scratch = self.inputs(problem, V_dyn.shape[1])
+        # RES-CLF (eq. 33): LgV A u - delta <= -rate V - LfV - LgV L_f.
+        # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
+        # the raw row grows like epsilon^2, and an interior-point solver then misreads a
+        # feasible QP as infeasible. The solver's delta is a rate of that normalized V.
+        return compiled.output_clf(*inputs[:3], V_dyn, *inputs[3:], reg, H_uu, f_u, a, *scratch)
+
+    def inputs(self, problem: ClfProblem, num_columns: int) -> tuple[tuple, tuple]:
+        """compiled.output_clf's inputs but the dynamics (J_e, bias_e, eta, then the CLF's P,
+        PF, PG2, rate and normalization) and its scratch (AL, g) for [V_u V_0] of
+        `num_columns` columns, after checking the outputs' sizes against the mode's CLF."""
         clf, sizes, constants = self._kernel_args[problem.stance]
         outputs = problem.outputs
         if (outputs.num_rd1, outputs.num_outputs) != sizes:
@@ -278,19 +300,11 @@ class OutputClf(ClfTerm):
                 f"mode {problem.stance} tracks {clf.num_rd1} + {clf.num_outputs} outputs "
                 f"(relative degree one + two), got {outputs.num_rd1} + {outputs.num_outputs}"
             )
-        # [A L_f] = J_e [V_u V_0] + [0 bias_e]: the torque columns and the constant at once.
-        V_dyn = dyn.V if dyn.V is not None else np.column_stack([dyn.V_u, dyn.V_0])
         scratch = self._scratch.get(problem.stance)
-        if scratch is None or scratch[0].shape[1] != V_dyn.shape[1]:
-            AL, g = np.empty((outputs.J.shape[0], V_dyn.shape[1])), np.empty(V_dyn.shape[1])
+        if scratch is None or scratch[0].shape != (outputs.J.shape[0], num_columns):
+            AL, g = np.empty((outputs.J.shape[0], num_columns)), np.empty(num_columns)
             scratch = self._scratch[problem.stance] = (AL, g)
-        # RES-CLF (eq. 33): LgV A u - delta <= -rate V - LfV - LgV L_f.
-        # V is measured in units of its largest eigenvalue (V / lambda_max(P_eps) <= |eta|^2):
-        # the raw row grows like epsilon^2, and an interior-point solver then misreads a
-        # feasible QP as infeasible. The solver's delta is a rate of that normalized V.
-        return compiled.output_clf(
-            outputs.J, outputs.bias, outputs.eta, V_dyn, *constants, reg, H_uu, f_u, a, *scratch
-        )
+        return (outputs.J, outputs.bias, outputs.eta, *constants), scratch
 
     def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
         nu = dyn.V_u.shape[1]
@@ -558,16 +572,35 @@ class ClfQp:
         kkt = self._kkt.get(stance)
         if kkt is None:
             raise ValueError(f"unknown contact mode {stance}: choose one of {list(self._qps)}")
-        dyn = ContactDynamics.of(kkt.solve(snap, stance, cfg.contact_damping), self.nv)
         H, f = self._cost[stance]
         A_in, lb, ub = self._templates[stance]
         clf_rows, _ = self._row_indices[stance]
         H_uu, f_u, a_clf, A_w, lb_w, ub_w, caps = self._views[stance]
-        # The output CLF (always the first term) writes H_uu and f_u, the other terms add.
+        # Each sole's cap on Fz (the first of its wrench rows) while switching contact.
+        if problem.fz_max:
+            for i, leg in enumerate(stance):
+                caps[i] = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force)
+        else:
+            caps[:] = np.inf
         out, col, r = self.output_clf, self._slack_cols[0], clf_rows[0]
-        V, ub[r] = out.write(dyn, problem, self._torque_regularization, H_uu, f_u, a_clf)
         H[col, col], f[col] = out._relaxation[stance]
-        values, scales = {"delta": V}, {"delta": 1.0 / out.clf(stance).normalization}
+        Aw, lbw, ubw = self._stacked_wrench[len(stance)]
+        if len(self.terms) == 1:  # the output CLF alone: one compiled call, its kernels' numbers
+            kkt_inputs, sol = kkt.inputs(snap, stance, cfg.contact_damping)
+            clf_inputs, scratch = out.inputs(problem, self.nu + 1)
+            solved, V, ub[r] = compiled.clf_assemble(
+                *kkt_inputs, *clf_inputs, self._torque_regularization, H_uu, f_u, a_clf,
+                *scratch, Aw, lbw, ubw, caps, A_w, lb_w, ub_w,
+            )  # fmt: skip
+            if solved:
+                return self._blocks_of(stance, ContactDynamics.of(sol, self.nv), {"delta": V})
+            dyn = ContactDynamics.of(kkt.least_squares(), self.nv)  # singular: as kkt.solve
+        else:
+            dyn = ContactDynamics.of(kkt.solve(snap, stance, cfg.contact_damping), self.nv)
+        # The output CLF (always the first term) writes H_uu and f_u, the other terms add.
+        V, ub[r] = out.write(dyn, problem, self._torque_regularization, H_uu, f_u, a_clf)
+        values = {"delta": V}
+        scales = {"delta": 1.0 / out.clf(stance).normalization}
         for term, col, r in zip(self.terms[1:], self._slack_cols[1:], clf_rows[1:], strict=True):
             row = term.row(snap, dyn, problem)
             values[term.slack], scales[term.slack] = row.V, row.slack_scale
@@ -580,14 +613,16 @@ class ClfQp:
         # Wrench rows of each sole, F_i = F_u,i u + F_0,i (eq. 21, friction, normal force):
         # the rows' block diagonal times [F_u F_0] gives the rows and offsets, each sole's
         # first row (Fz <= F_max) capped while switching contact.
-        if problem.fz_max:
-            for i, leg in enumerate(stance):
-                caps[i] = max(problem.fz_max.get(leg, np.inf), cfg.min_normal_force)
-        else:
-            caps[:] = np.inf
-        Aw, lbw, ubw = self._stacked_wrench[len(stance)]
         compiled.wrench_rows(Aw, lbw, ubw, dyn.F, caps, A_w, lb_w, ub_w)
+        return self._blocks_of(stance, dyn, values, scales)
 
+    def _blocks_of(self, stance, dyn, values, scales=None) -> ClfQpBlocks:
+        """The mode's blocks object, with this call's dynamics, values and slack scales
+        (None: the output CLF's alone)."""
+        if scales is None:
+            scales = {"delta": 1.0 / self.output_clf.clf(stance).normalization}
+        H, f = self._cost[stance]
+        A_in, lb, ub = self._templates[stance]
         blocks = self._blocks.get(stance)
         if blocks is None:
             blocks = self._blocks[stance] = ClfQpBlocks(

@@ -369,6 +369,28 @@ def wrench_rows(Aw, lbw, ubw, F, caps, A, lb, ub):
                 ub[i] = (caps[i // per] if i % per == 0 else ubw[i]) - s
 
 
+@kernel(
+    (_F2, _C1, _C2, _C1, _C1, _F8, _F2, _K2, _K2, _K2, _K2, _I8, _I8)
+    + (_C2, _C1, _C1, _C2, _C2, _C2, _F8, _F8, _C2, _A2, _C1, _C1, _C2, _C1)
+    + (_C2, _C1, _C1, _C1, _A2, _C1, _C1)
+)
+def clf_assemble(
+    M, bias, J, Jdv, v, kd, B, kkt, rhs, lu, sol, ints, ipiv,
+    Je, bias_e, eta, P, PF, PG2, rate, c, reg, H_uu, f_u, a, AL, g,
+    Aw, lbw, ubw, caps, A, lb, ub,
+):  # fmt: skip
+    """`contact_dynamics`, then with its solution sol = [V_u V_0; F_u F_0] `output_clf` and
+    `wrench_rows`: the CLF-QP's coefficients that change every tick, in one call (clf_qp.ClfQp
+    with the output CLF alone), the same kernels' numbers. Returns (solved, V, the CLF row's
+    bound); not solved (a singular KKT system), nothing but the KKT arrays is written."""
+    if not contact_dynamics(M, bias, J, Jdv, v, kd, B, kkt, rhs, lu, sol, ints, ipiv):
+        return False, 0.0, 0.0
+    nv = M.shape[0]
+    V, bound = output_clf(Je, bias_e, eta, sol[:nv], P, PF, PG2, rate, c, reg, H_uu, f_u, a, AL, g)
+    wrench_rows(Aw, lbw, ubw, sol[nv:], caps, A, lb, ub)
+    return True, V, bound
+
+
 @kernel((_C2, _C1, _C2, _C1, _C1, _C2, _C1, _C2, _C1, _C1, _C1))
 def equilibrate(H, f, A, lb, ub, Hs, fs, As, lbs, ubs, d):
     """qp.equilibrate into kept arrays: d = diag(H)^-1/2 (1 where diag(H) <= 0), Hs = D H D,
