@@ -159,7 +159,9 @@ def build_diagram(
         builder.Connect(state_port, sensor_faults.GetInputPort("robot_state"))
         measured_port = sensor_faults.GetOutputPort("measured_state")
     builder.Connect(measured_port, controller.GetInputPort("robot_state"))
-    builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    # Its outputs: its one state group split in C++ (QpController.output_ports).
+    outputs = controller.output_ports(builder)
+    builder.Connect(outputs["actuation"], plant.get_actuation_input_port())
     # The planner's COM: the controller's model at the state it reads (a robot has no other).
     robot = controller.robot
     com_sensor = builder.AddNamedSystem(
@@ -183,10 +185,10 @@ def build_diagram(
             plant.get_applied_spatial_force_input_port(),
         )
         if phase is not None and injector.HasInputPort("phase"):
-            builder.Connect(controller.GetOutputPort(phase), injector.GetInputPort("phase"))
+            builder.Connect(outputs[phase], injector.GetInputPort("phase"))
         if entry.step_output is not None and injector.HasInputPort("step"):
             port, index = entry.step_output  # one entry of a task port: a 1-row selector
-            source = controller.GetOutputPort(port)
+            source = outputs[port]
             select = np.zeros((1, source.size()))
             select[0, index] = 1.0
             selector = builder.AddNamedSystem("push_step", MatrixGain(select))
@@ -206,18 +208,18 @@ def build_diagram(
     period = scenario.controller.period
     sources = {
         "state": state_port,
-        "actuation": controller.GetOutputPort("actuation"),
-        "diagnostics": controller.GetOutputPort("diagnostics"),
+        "actuation": outputs["actuation"],
+        "diagnostics": outputs["diagnostics"],
         "foot_wrench": sensor.GetOutputPort("foot_wrench"),
         "other_contacts": sensor.GetOutputPort("other_contacts"),
-        "output_tracking": controller.GetOutputPort("output_tracking"),
+        "output_tracking": outputs["output_tracking"],
         "com": com_sensor.GetOutputPort("com"),
     }
     if injector is not None:  # the force applied now, in every pushed run's log
         sources["push_force"] = injector.GetOutputPort("push_force")
     # The task's own outputs (the unified QP's LIPM references) and its systems' (the planner's).
     for name, _ in task.outputs:
-        sources[name] = controller.GetOutputPort(name)
+        sources[name] = outputs[name]
     sources.update(task_sources)
     loggers = {}
     logged = _logged(scenario.logging.signals, sources)
@@ -242,7 +244,7 @@ def build_diagram(
         ApplyVisualizationConfig(config, builder, lcm=lcm)
 
     builder.ExportOutput(state_port, "robot_state")
-    builder.ExportOutput(controller.GetOutputPort("actuation"), "actuation")
+    builder.ExportOutput(outputs["actuation"], "actuation")
     builder.ExportOutput(sensor.GetOutputPort("foot_wrench"), "foot_wrench")
     if injector is not None and injector.HasInputPort("push_request"):
         builder.ExportInput(injector.GetInputPort("push_request"), "push_request")

@@ -108,10 +108,10 @@ class RunMonitor:
         if push is not None:
             self._injector = built.diagram.GetSubsystemByName("push_injector")
             step_output = task_entry(built.scenario.task).step_output
-            self._count_port = None
+            self._count_index = None  # the step count's entry in the controller's one group
             if step_output is not None:
-                self._count_port = built.controller.GetOutputPort(step_output[0])
-                self._count_index = step_output[1]
+                port, index = step_output
+                self._count_index = built.controller.block(port).start + index
             self._count, self._last, self._done_at = None, push.last_rise, None
             self._injector_context = self._controller_context = None
 
@@ -160,7 +160,8 @@ class RunMonitor:
         return _SUCCEEDED
 
     def _steps_counted(self) -> int:
-        return int(round(self._count_port.Eval(self._controller_context)[self._count_index]))
+        state = self._controller_context.get_discrete_state_vector()  # (its one group)
+        return int(round(state[self._count_index]))
 
     def _pushed(self, t: float, q) -> EventStatus | None:
         """The push rules' verdict at time t (None: go on)."""
@@ -173,7 +174,7 @@ class RunMonitor:
         started = not math.isnan(start) and t >= start
         if started and abs(q[self._pitch]) > rules.fall_torso_angle:
             return self._fell(t, f"torso pitch beyond {rules.fall_torso_angle} rad")
-        if self._count_port is None:
+        if self._count_index is None:
             return None
         count = self._steps_counted()
         if self._count is None:  # the run's start (a checkpoint's rise: last_rise)

@@ -72,7 +72,8 @@ def _num_vars(controller) -> int:
 def _tick(controller, state, warm):
     context = controller.CreateDefaultContext()
     controller.get_robot_state_input_port().FixValue(context, state)
-    context.SetDiscreteState(2, warm)  # group 2 is warm_start (checked next)
+    x = context.get_mutable_discrete_state_vector().get_mutable_value()  # its one group
+    x[controller.block("warm_start")] = warm  # (checked next)
     assert np.array_equal(controller.output_value(context, "warm_start"), warm)
     values = controller.EvalUniquePeriodicDiscreteUpdate(context)
     return context, values

@@ -220,7 +220,7 @@ def test_the_controller_ticks_on_clarabel_when_daqp_fails(monkeypatch):
     np.testing.assert_allclose(sol.u, reference.u, atol=1e-6)
     assert sum(qp.num_fallbacks for qp in controller.task.qp._qps.values()) == 1
     update = controller.EvalUniquePeriodicDiscreteUpdate(ctx)
-    np.testing.assert_allclose(update.get_vector(0).value(), reference.u, atol=1e-6)
+    np.testing.assert_allclose(controller.output_value(update, "actuation"), reference.u, atol=1e-6)
 
 
 def test_the_kept_arrays_scale_as_equilibrate_does():

@@ -23,8 +23,7 @@ def _context(controller, state, com0=None):
     context = controller.CreateDefaultContext()
     controller.get_robot_state_input_port().FixValue(context, state)
     if com0 is not None:  # the standing task's captured COM, as if from an earlier tick
-        memory = np.array([com0[0], com0[1]])
-        context.SetDiscreteState(3, memory)
+        controller.set_memory(context, {"com0_x": com0[0], "com0_z": com0[1]})
     return context
 
 

@@ -55,6 +55,18 @@ class _Script:
     def count(self):
         return self.count0 + sum(1 for r in self.rises if r <= self.t)
 
+    def get_discrete_state_vector(self):
+        """The controller's one state group: the step count at whichever entry is read."""
+        return _CountAt(self)
+
+
+class _CountAt:
+    def __init__(self, script):
+        self._script = script
+
+    def __getitem__(self, index):
+        return self._script.count()
+
 
 class _Port:
     def __init__(self, read):
@@ -96,15 +108,7 @@ def _built(scenario):
         ),  # (GetPositions: a real plant's, tests/test_run_fall.py)
         GetPositions=lambda s: np.array([0.0, s.value(s.hip), s.value(s.pitch), 0.1]),
     )
-    entry = task_entry(scenario.task).step_output
-    size = 0 if entry is None else entry[1] + 1
-
-    def walking_state(s):
-        state = np.zeros(size)
-        state[entry[1]] = s.count()
-        return state
-
-    controller = _Part(GetOutputPort=lambda name: _Port(walking_state))
+    controller = _Part(block=lambda name: slice(0, 0))  # (its state: _Script's)
     diagram = _Diagram({"foot_wrench_sensor": sensor, "push_injector": injector})
     return types.SimpleNamespace(
         plant=plant, diagram=diagram, controller=controller, scenario=scenario

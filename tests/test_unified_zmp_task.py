@@ -58,6 +58,8 @@ def test_ports(built):
         controller.get_output_port(i).get_name(): controller.get_output_port(i).size()
         for i in range(controller.num_output_ports())
     }
+    state = sizes.pop("state")  # the one group: the outputs below, then memory and warm start
+    assert state > sum(sizes.values())
     assert sizes == {
         "actuation": 6,
         "diagnostics": len(DIAGNOSTICS),
@@ -81,8 +83,8 @@ def test_one_tick_on_fixed_inputs(built, t, stance):
     if len(stance) == 1:  # mid-swing of the right foot, the left one carries the weight
         controller.GetInputPort("foot_wrench").FixValue(context, [0, 270, 0, 0, 0, 0])
     values = controller.EvalUniquePeriodicDiscreteUpdate(context)
-    u = values.get_vector(0).value()
-    diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
+    u = controller.output_value(values, "actuation")
+    diag = dict(zip(DIAGNOSTICS, controller.output_value(values, "diagnostics"), strict=True))
     assert diag["qp_ok"] == 1.0 and diag["num_failures"] == 0.0
     assert diag["mode"] == MODES[stance]
 
@@ -121,9 +123,9 @@ def test_failed_tick_holds_torques_and_counts(built):
     controller = _controller(built, min_normal_force=1000.0)  # 30 N m cannot push 2000 N
     context, snap = _fixed_context(controller, built, 0.5)
     values = controller.EvalUniquePeriodicDiscreteUpdate(context)
-    diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
+    diag = dict(zip(DIAGNOSTICS, controller.output_value(values, "diagnostics"), strict=True))
     assert diag["qp_ok"] == 0.0 and diag["num_failures"] == 1.0
-    np.testing.assert_array_equal(values.get_vector(0).value(), np.zeros(6))
+    np.testing.assert_array_equal(controller.output_value(values, "actuation"), np.zeros(6))
     memory = controller.memory(values)
     assert memory["lipm_zmp"] == pytest.approx(snap.com[0])  # the LIPM at rest
     for i in range(values.num_groups()):

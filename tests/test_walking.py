@@ -38,11 +38,11 @@ def test_single_support_tick_binds_the_zmp_when_the_com_is_pushed(robot):
     for push, must_bind in ((0.0, False), (0.3, True)):
         controller.GetInputPort("com_reference").FixValue(context, [snap.com[0] + push, 0, 0])
         values = controller.EvalUniquePeriodicDiscreteUpdate(context)
-        diag = dict(zip(DIAGNOSTICS, values.get_vector(1).value(), strict=True))
+        diag = dict(zip(DIAGNOSTICS, controller.output_value(values, "diagnostics"), strict=True))
         assert diag["mode"] == MODES[("left",)]
         assert diag["qp_ok"] == 1.0
         sol = controller.solve_for(context)
-        np.testing.assert_allclose(values.get_vector(0).value(), sol.u, atol=1e-9)
+        np.testing.assert_allclose(controller.output_value(values, "actuation"), sol.u, atol=1e-9)
         assert set(sol.wrenches) == {"left"}
         fx, fz, my = sol.wrenches["left"]
         zmp = -my / fz

@@ -14,7 +14,11 @@ logger in the loop).
         [--scenario studies/zmp_walking_daqp] [--seconds 3] [--signals state diagnostics ...]
 
 --signals: the scenario's logging.signals (default: its own; a sweep logs state, diagnostics
-and centroidal_momentum).
+and centroidal_momentum). A variant folder that also holds a diagram.py (another version's
+drake_biped/diagram.py copied beside its systems) brings its controller too
+(bench.loop.systems_from). --same-bits first runs each variant once and checks that every
+logged array (the diagnostics less their wall-clock entries) equals the first variant's to
+the bit.
 """
 
 import argparse
@@ -62,6 +66,47 @@ def variant_systems(variant: str):
         run.RunMonitor = monitor
 
 
+def logged_arrays(scenario, seconds: float) -> dict[str, np.ndarray]:
+    """The scenario's first `seconds`, simulated: its record's arrays (the diagnostics less
+    their wall-clock entries), as build_diagram builds it now."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+    import drake_biped.diagram as diagram
+    from drake_biped.analysis.records import collect_log
+    from drake_biped.control.controller_io import DIAGNOSTICS
+
+    scenario = dataclasses.replace(scenario, duration=seconds)
+    built = diagram.build_diagram(scenario)
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    built.set_initial_state(context)
+    simulator.AdvanceTo(scenario.simulator_config.start_time + seconds)
+    log = collect_log(
+        built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
+    )
+    keep = [i for i, name in enumerate(DIAGNOSTICS) if name not in ("qp_solve_time", "tick_time")]
+    arrays = {"t": log.t, "q": log.q, "v": log.v, "u": log.u, "foot_wrench": log.foot_wrench}
+    arrays["other_contacts"] = log.other_contacts
+    return arrays | {"diagnostics": log.diagnostics[:, keep]} | log.extra
+
+
+def same_bits(scenario, seconds: float, variants: list[str]) -> list[str]:
+    """The variants whose logged arrays differ from the first variant's (by name and array)."""
+    first, differ = None, []
+    for variant in variants:
+        with variant_systems(variant):
+            arrays = logged_arrays(scenario, seconds)
+        if first is None:
+            first = arrays
+            continue
+        for name in first.keys() | arrays.keys():
+            a, b = first.get(name), arrays.get(name)
+            if a is None or b is None or a.shape != b.shape or not np.array_equal(a, b, True):
+                differ.append(f"{variant}: {name}")
+    return differ
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("variants", nargs="+")
@@ -69,6 +114,7 @@ def main(argv=None) -> int:
     parser.add_argument("--scenario", default="studies/zmp_walking_daqp")
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--signals", nargs="+", help="the logged signals (logging.signals)")
+    parser.add_argument("--same-bits", action="store_true", help="check the logs first")
     args = parser.parse_args(argv)
     if len({Path(v.partition(",")[0]).resolve().name for v in args.variants}) != len(args.variants):
         raise SystemExit("each variant folder needs its own name (they are imported by it)")
@@ -76,6 +122,9 @@ def main(argv=None) -> int:
     if args.signals:
         logging = LoggingConfig(args.signals, scenario.logging.period)
         scenario = dataclasses.replace(scenario, logging=logging)
+    if args.same_bits:
+        differ = same_bits(scenario, args.seconds, args.variants)
+        print("logged arrays: " + ("; ".join(differ) if differ else "the same bits"), flush=True)
     rows: dict[str, list[dict]] = {v: [] for v in args.variants}
     loads = []
     for k in range(args.rounds):

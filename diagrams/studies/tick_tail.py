@@ -113,7 +113,7 @@ class TailRecorder:
                     wall = time.perf_counter() - start
                     cpu = time.thread_time() - cpu
                     after = resource.getrusage(thread)
-                    diag = discrete_state.get_value(controller._diag)
+                    diag = discrete_state.get_value(0)[controller.block("diagnostics")]
                     self.rows.append((
                         context.get_time(), start, wall, cpu,
                         after.ru_nivcsw - before.ru_nivcsw, before.ru_nivcsw - self._switches,

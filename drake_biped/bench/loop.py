@@ -206,8 +206,45 @@ def systems_from(module_prefix: str):
     """While active, build_diagram builds the loop's SYSTEMS from the modules
     `module_prefix`.com_sensor, .foot_wrench_sensor, .lipm_mpc_planner and .push_injector
     (e.g. another version's copies: tests/loop_before/); yields CALLBACKS for those modules
-    (loop_breakdown's `callbacks`)."""
+    (loop_breakdown's `callbacks`). When `module_prefix` also holds a diagram.py (another
+    version's drake_biped/diagram.py copied beside its systems), the diagram is built by its
+    build_diagram with its qp_controller.QpController (another version's controller and the
+    wiring it needs); else with today's controller and builder."""
+    import importlib.util
+
+    if importlib.util.find_spec(f"{module_prefix}.diagram") is not None:
+        with _controller_from(module_prefix), _systems_from(module_prefix) as callbacks:
+            yield tuple(
+                (label, f"{module_prefix}.qp_controller" if label == TICK else module, name, m)
+                for label, module, name, m in callbacks
+            )
+        return
+    with _systems_from(module_prefix) as callbacks:
+        yield callbacks
+
+
+@contextlib.contextmanager
+def _controller_from(module_prefix: str):
+    """While active, drake_biped.diagram.build_diagram is `module_prefix`.diagram's, building
+    `module_prefix`.qp_controller's QpController."""
     import importlib
+
+    import drake_biped.diagram as diagram
+
+    builder = importlib.import_module(f"{module_prefix}.diagram")
+    builder.QpController = importlib.import_module(f"{module_prefix}.qp_controller").QpController
+    saved = diagram.build_diagram
+    diagram.build_diagram = builder.build_diagram
+    try:
+        yield
+    finally:
+        diagram.build_diagram = saved
+
+
+@contextlib.contextmanager
+def _systems_from(module_prefix: str):
+    import importlib
+    import importlib.util
     import inspect
 
     files = ("com_sensor", "foot_wrench_sensor", "lipm_mpc_planner", "push_injector")
@@ -228,7 +265,10 @@ def systems_from(module_prefix: str):
             lambda plant, period, moments=True: wrench(plant, period)
         )
     saved = []
-    for module in map(importlib.import_module, _BUILDERS):
+    builders = list(_BUILDERS)
+    if importlib.util.find_spec(f"{module_prefix}.diagram") is not None:
+        builders.append(f"{module_prefix}.diagram")  # (its own builder, _controller_from)
+    for module in map(importlib.import_module, builders):
         for name, cls in classes.items():
             if hasattr(module, name):
                 saved.append((module, name, getattr(module, name)))

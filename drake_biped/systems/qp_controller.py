@@ -5,7 +5,15 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from pydrake.systems.framework import Context, DiscreteValues, EventStatus, LeafSystem
+from pydrake.systems.framework import (
+    Context,
+    DiagramBuilder,
+    DiscreteValues,
+    EventStatus,
+    LeafSystem,
+    OutputPort,
+)
+from pydrake.systems.primitives import Demultiplexer
 
 from drake_biped.control import compiled
 from drake_biped.control.clf_qp import ClfQpConfig
@@ -37,6 +45,7 @@ class QpController(LeafSystem):
         - diagnostics
         - output_tracking
         - <the task's outputs>
+        - state
 
     Every `period` (and at initialization) it evaluates the robot's state, asks the task for
     the tick's plan (contact, outputs, CLF terms), solves the task's QP and holds the torques
@@ -50,6 +59,14 @@ class QpController(LeafSystem):
     - diagnostics: the entries of controller_io.DIAGNOSTICS.
     - output_tracking: for the task's `tracked` outputs, their actual values, then desired
       values, then 1/0 whether each is tracked now.
+    - state: the controller's whole state, one discrete group: the outputs above in that
+      order, then the task's memory and the warm start. A diagram reads the outputs from it
+      through a C++ Demultiplexer (`output_ports`: no Python per evaluation); the named ports
+      are slices of it in Python (a controller on its own, tests).
+
+    One group, not one per output (issue 12 item 1): the tick gets one mutable vector and
+    writes views of it, and Drake copies and invalidates one group per tick
+    (diagrams/studies/state_groups.py measures the layouts).
 
     Args:
         model: the model file, parsed into the controller's own plant.
@@ -84,17 +101,39 @@ class QpController(LeafSystem):
         self._task_ports = {
             name: self.DeclareVectorInputPort(name, size) for name, size in task.inputs
         }
-        self._u = self.DeclareDiscreteState(self.robot.indices.nu)
-        self._diag = self.DeclareDiscreteState(len(DIAGNOSTICS))
-        self._warm = self.DeclareDiscreteState(num_vars)  # the last solution (OSQP's warm start)
-        self._memory = self.DeclareDiscreteState(np.array([v for _, v in task.memory] or [0.0]))
-        self._tracking = self.DeclareDiscreteState(3 * len(task.tracked))
-        self._extra = {name: self.DeclareDiscreteState(size) for name, size in task.outputs}
-        self.DeclareStateOutputPort("actuation", self._u)
-        self.DeclareStateOutputPort("diagnostics", self._diag)
-        self.DeclareStateOutputPort("output_tracking", self._tracking)
-        for name, index in self._extra.items():
-            self.DeclareStateOutputPort(name, index)
+        # The one group's blocks, in order: the output ports', then memory and warm start.
+        memory0 = np.array([v for _, v in task.memory] or [0.0])
+        sizes = {
+            "actuation": self.robot.indices.nu,
+            "diagnostics": len(DIAGNOSTICS),
+            "output_tracking": 3 * len(task.tracked),
+            **dict(task.outputs),
+            "memory": len(memory0),
+            "warm_start": num_vars,  # the last solution (the QP's warm start)
+        }
+        ends = np.cumsum(list(sizes.values())).tolist()
+        self._blocks = {
+            name: slice(end - size, end)
+            for (name, size), end in zip(sizes.items(), ends, strict=True)
+        }
+        self._port_sizes = list(sizes.values())[:-2] + [len(memory0) + num_vars]
+        initial = np.zeros(ends[-1])
+        initial[self._blocks["memory"]] = memory0
+        self._x = self.DeclareDiscreteState(initial)
+        self._u, self._diag = self._blocks["actuation"], self._blocks["diagnostics"]
+        self._tracking, self._memory = self._blocks["output_tracking"], self._blocks["memory"]
+        self._warm = self._blocks["warm_start"]
+        self._extra = {name: self._blocks[name] for name, _ in task.outputs}
+        for name in ("actuation", "diagnostics", "output_tracking", *self._extra):
+            self.DeclareVectorOutputPort(
+                name,
+                sizes[name],
+                lambda context, out, block=self._blocks[name]: out.SetFromVector(
+                    context.get_discrete_state(self._x).value()[block]
+                ),
+                prerequisites_of_calc={self.xd_ticket()},
+            )
+        self._state_output = self.DeclareStateOutputPort("state", self._x)
         self._tracked_indices: dict[tuple[str, ...], tuple] = {}
         # A tick at initialization (no zero torques in the first step), then every period on
         # the plant's grid (offset 0: an offset of one period lands a rounding error off it,
@@ -107,10 +146,25 @@ class QpController(LeafSystem):
     def get_robot_state_input_port(self):
         return self._state_port
 
+    def output_ports(self, builder: DiagramBuilder) -> dict[str, OutputPort]:
+        """The controller's outputs by name (actuation, diagnostics, output_tracking, the
+        task's) for a diagram in `builder`: its `state` split by a C++ Demultiplexer added to
+        `builder` (the named ports' values, without a Python call per evaluation)."""
+        split = builder.AddNamedSystem(
+            f"{self.get_name()}_outputs", Demultiplexer(self._port_sizes)
+        )
+        builder.Connect(self._state_output, split.get_input_port())
+        names = ("actuation", "diagnostics", "output_tracking", *self._extra)
+        return {name: split.get_output_port(k) for k, name in enumerate(names)}
+
+    def block(self, name: str) -> slice:
+        """Where output `name` (or memory, warm_start) lies in the controller's state."""
+        return self._blocks[name]
+
     # ---- state access -----------------------------------------------------------------------
     def memory(self, state) -> dict[str, float]:
         """The task's memory by name, from a Context or DiscreteValues."""
-        values = _group(state, self._memory)
+        values = _state(state)[self._memory]
         return {name: float(values[i]) for i, (name, _) in enumerate(self.task.memory)}
 
     def set_memory(self, context: Context, values: dict[str, float]) -> None:
@@ -120,21 +174,16 @@ class QpController(LeafSystem):
         if unknown:
             raise KeyError(f"no memory {sorted(unknown)} in this task (it has {list(current)})")
         current |= values
-        vector = context.get_mutable_discrete_state(self._memory).get_mutable_value()
+        vector = context.get_mutable_discrete_state(self._x).get_mutable_value()[self._memory]
         for i, (name, _) in enumerate(self.task.memory):
             vector[i] = current[name]
 
     def output_value(self, state, name: str) -> np.ndarray:
         """One of the task's extra outputs (or actuation, diagnostics, output_tracking, warm)
         from a Context or DiscreteValues."""
-        groups = {
-            "actuation": self._u,
-            "diagnostics": self._diag,
-            "output_tracking": self._tracking,
-            "warm_start": self._warm,
-            **self._extra,
-        }
-        return _group(state, groups[name]).copy()
+        if name == "memory":
+            raise KeyError("memory: see memory()")
+        return _state(state)[self._blocks[name]].copy()
 
     # ---- one tick ---------------------------------------------------------------------------
     def _prepare(self, context: Context, discrete_state=None) -> Tick | None:
@@ -144,17 +193,13 @@ class QpController(LeafSystem):
         state = self._state_port.Eval(context)
         if not all_finite(state):  # NaN or inf anywhere (compiled: a tenth of numpy's test)
             return None
-        extra = {}
         if discrete_state is None:
-            memory = context.get_discrete_state(self._memory).value().copy()
-            for n, i in self._extra.items():
-                extra[n] = context.get_discrete_state(i).value().copy()
+            x = context.get_discrete_state(self._x).value().copy()
         else:
-            memory = discrete_state.get_mutable_value(self._memory)
-            for n, i in self._extra.items():
-                extra[n] = discrete_state.get_mutable_value(i)
+            x = discrete_state.get_mutable_value(self._x)
+        extra = {n: x[block] for n, block in self._extra.items()}  # views of x
         snap = self.robot.evaluate(state, reuse=True)  # the tick's: overwritten by the next
-        return Tick(self._task_ports, context, snap, memory, extra)
+        return Tick(self._task_ports, context, snap, x[self._memory], extra)
 
     def _solve(self, tick: Tick, warm: np.ndarray):
         plan = self.task.plan(tick)
@@ -165,7 +210,7 @@ class QpController(LeafSystem):
         tick = self._prepare(context)
         if tick is None:
             raise ValueError(f"the robot state at t = {context.get_time()} s is not finite")
-        return self._solve(tick, context.get_discrete_state(self._warm).value())[-1]
+        return self._solve(tick, context.get_discrete_state(self._x).value()[self._warm])[-1]
 
     def _fill_tracking(self, plan: Plan, values: np.ndarray) -> None:
         """[actual, desired, active] of the task's `tracked` outputs into `values`."""
@@ -193,8 +238,10 @@ class QpController(LeafSystem):
 
     def _tick(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
         start = time.perf_counter()
-        # The update's vectors start as the current state (Drake copies it in): written in place.
-        diag = discrete_state.get_mutable_value(self._diag)
+        # The update's vector starts as the current state (Drake copies it in): written in
+        # place, through views of its blocks.
+        x = discrete_state.get_mutable_value(self._x)
+        diag = x[self._diag]
         tick = self._prepare(context, discrete_state)
         if tick is None:
             # The state has blown up or reads NaN (a sensor fault): no QP to solve. Hold the
@@ -202,16 +249,16 @@ class QpController(LeafSystem):
             diag[DIAG["num_failures"]] += 1
             diag[DIAG["qp_ok"]] = 0.0
             return _SUCCEEDED
-        warm = discrete_state.get_mutable_value(self._warm)  # the last solution, until replaced
+        warm = x[self._warm]  # the last solution, until replaced
         plan, sol = self._solve(tick, warm)
         if self.solve_fault is not None:  # scenario faults: maybe a failed solve instead
             sol = self.solve_fault(context.get_time(), sol)
         ok = sol.ok  # solved, every entry finite (and whatever the task's QP checks)
         if ok:
-            discrete_state.set_value(self._u, sol.u)  # (one call: a microsecond less)
+            x[self._u] = sol.u
             warm[:] = sol.result.x
         # else: hold the last good torques (already in the state); the failure is counted.
-        tracking = discrete_state.get_mutable_value(self._tracking)
+        tracking = x[self._tracking]
         self._fill_tracking(plan, tracking)
         self.task.update(tick, plan, sol, tracking)  # memory and extra outputs: in place
         at_limit = (
@@ -231,7 +278,8 @@ class QpController(LeafSystem):
         return _SUCCEEDED
 
 
-def _group(state, index: int) -> np.ndarray:
+def _state(state) -> np.ndarray:
+    """The controller's one state vector of a Context or DiscreteValues."""
     if isinstance(state, Context):
-        return state.get_discrete_state(index).value()
-    return state.get_vector(index).value()
+        return state.get_discrete_state(0).value()
+    return state.get_vector(0).value()
