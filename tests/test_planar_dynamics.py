@@ -238,3 +238,27 @@ def test_a_prismatic_joint_below_the_base_is_the_plants_terms():
     prismatic = [k for k, row in enumerate(tree.links_i) if row[1] == 0]
     assert len(prismatic) == 3  # the base's x and z, and the slider below the base
     _check_against_plant(plant, context, tree)
+
+
+def test_a_reused_snapshot_is_the_new_one_s_numbers_in_the_model_s_arrays(robot):
+    """evaluate(reuse=True) (the controller's tick) fills the model's own snapshot in place:
+    the same object and arrays every call, the numbers of a new snapshot's; a new snapshot
+    (reuse=False) keeps its numbers when the model evaluates another state."""
+    first, second = _random_states(robot.plant, 2, seed=3)
+    kept = robot.evaluate(first)
+    reused = robot.evaluate(first, reuse=True)
+    M = reused.M
+    assert robot.evaluate(second, reuse=True) is reused and reused.M is M
+    fresh = robot.evaluate(second)
+    assert fresh is not reused and not np.shares_memory(fresh.M, reused.M)
+    for field in ("q", "v", "M", "bias", "com", "J_com", "com_Jdot_v", "J_soles", "Jdot_v_soles"):
+        np.testing.assert_array_equal(getattr(reused, field), getattr(fresh, field), field)
+    for leg in LEGS:
+        np.testing.assert_array_equal(reused.soles[leg].pose, fresh.soles[leg].pose)
+    assert (reused.torso_pitch, reused.torso_pitch_rate) == (
+        fresh.torso_pitch,
+        fresh.torso_pitch_rate,
+    )
+    again = robot.evaluate(first)
+    for field in ("q", "M", "bias", "J_soles"):  # untouched by the evaluations since
+        np.testing.assert_array_equal(getattr(kept, field), getattr(again, field), field)
