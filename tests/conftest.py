@@ -19,6 +19,23 @@ def stance_state(robot) -> np.ndarray:
     return np.concatenate([q, np.zeros(robot.nv)])
 
 
+@pytest.fixture(scope="session")
+def clf_k_task():
+    """The CLF-K-QP's task (tasks/human_walking.py) with the nominal walk's gains
+    (diagrams/nominal_clf_k_qp.yaml), built on the human model: test_clf_k_qp and
+    test_human_compiled."""
+    from drake_biped.bench.controllers import DIAGRAMS
+    from drake_biped.control.clf_qp import ClfQpConfig
+    from drake_biped.scenario import load_scenario
+    from drake_biped.tasks.human_walking import HumanWalkingTask, load_task_gait
+
+    scenario = load_scenario(DIAGRAMS / "nominal_clf_k_qp.yaml")
+    gait = load_task_gait(scenario.task, scenario.model)
+    task = HumanWalkingTask(gait, angular_momentum=scenario.task.angular_momentum)
+    task.build(RobotModel(scenario.model), ClfQpConfig(min_normal_force=20.0), 0.001)
+    return task
+
+
 def moving_state(robot: RobotModel, seed: int) -> np.ndarray:
     """A standing pose tilted and bent at random (torso pitch, every joint) with a random
     velocity: a state that moves every term of the robot's evaluation."""

@@ -8,22 +8,19 @@ import numpy as np
 import pytest
 
 from drake_biped.control.angular_momentum import AngularMomentumClf, AngularMomentumRegulation
-from drake_biped.control.clf_qp import ClfProblem, ClfQpConfig
+from drake_biped.control.clf_qp import ClfProblem
 from drake_biped.control.robot_model import RobotModel
 from drake_biped.scenario import ScenarioError, load_scenario, load_scenario_string
-from drake_biped.tasks.human_walking import HumanWalking, HumanWalkingTask, load_task_gait
+from drake_biped.tasks.human_walking import HumanWalkingTask, load_task_gait
 
 MODEL = "package://drake_biped/amber3_human.urdf"
 DIAGRAMS = Path(__file__).parent.parent / "diagrams"
 REGULATION = AngularMomentumRegulation(gamma=1.0, epsilon=0.1, relaxation_weight=1.0)
 
 
-@pytest.fixture(scope="module")
-def task():
-    robot = RobotModel(MODEL)
-    task = HumanWalkingTask(load_task_gait(HumanWalking(), MODEL), angular_momentum=REGULATION)
-    task.build(robot, ClfQpConfig(min_normal_force=20.0), 0.001)
-    return task
+@pytest.fixture
+def task(clf_k_task):
+    return clf_k_task  # conftest's: the nominal walk's gains
 
 
 def surface_state(task, fraction, leg="left"):

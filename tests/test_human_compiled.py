@@ -16,7 +16,6 @@ from drake_biped.control.angular_momentum import (
 )
 from drake_biped.control.clf_qp import ClfProblem, ClfQpConfig
 from drake_biped.control.outputs import OutputBuilder, Phase
-from drake_biped.control.robot_model import RobotModel
 from drake_biped.human_inspired import compiled
 from drake_biped.human_inspired.outputs import OUTPUT_NAMES
 from drake_biped.model_params import LEGS
@@ -39,12 +38,18 @@ def close(actual, expected, tol=1e-13):
     assert np.max(error, initial=0.0) <= tol, np.max(error)
 
 
+@pytest.fixture
+def task(clf_k_task):
+    return clf_k_task  # conftest's: the nominal walk's gains, REGULATION's
+
+
 @pytest.fixture(scope="module")
-def task():
-    robot = RobotModel(MODEL)
+def controller():
+    """A controller of its own CLF-K task (the controller builds it)."""
+    from drake_biped.systems.qp_controller import QpController
+
     task = HumanWalkingTask(load_task_gait(HumanWalking(), MODEL), angular_momentum=REGULATION)
-    task.build(robot, ClfQpConfig(min_normal_force=20.0), 0.001)
-    return task
+    return QpController(MODEL, task, ClfQpConfig(min_normal_force=20.0))
 
 
 def moving_state(task, fraction, leg, seed):
@@ -122,11 +127,13 @@ def test_the_compiled_momentum_row_is_the_numpy_formula(task):
     close(row.a, 2.0 * e * (h.A_k @ dyn.V_u))
     close(row.ub, -term.rate * e * e - 2.0 * e * (h.A_k @ dyn.V_0 + h.bias_k - target.R_dot))
     assert row.slack_hessian == 2.0 * term.weight and row.slack_linear == 0.0
-    # the pair form of the target: the term evaluates the momentum itself
+    # the pair form of the target: the term evaluates the momentum itself (into the same row)
+    a, ub = row.a.copy(), row.ub
+    row.a[:], row.ub = np.nan, np.nan
     problem.targets[AngularMomentumClf.slack] = (target.R, target.R_dot)
     pair = term.row(snap, dyn, problem)
-    close(pair.a, row.a)
-    close(pair.ub, row.ub)
+    close(pair.a, a)
+    close(pair.ub, ub)
 
 
 @pytest.mark.parametrize("tau", [-0.05, 0.0, 0.1234, 0.3, 10.0])
@@ -176,15 +183,11 @@ def test_a_kernel_takes_any_layout_without_compiling(task):
     assert {d: len(d.overloads) for d in KERNELS} == before
 
 
-def test_a_tick_writes_its_own_values_to_the_task_s_ports():
+def test_a_tick_writes_its_own_values_to_the_task_s_ports(controller):
     """After a controller tick, the momentum ports hold the tick's measured momentum (k, L) and
     its target (R, R_dot), walking_state and ideal_state the tick's tau, stance and surface
     state, momentum_clf the CLF-K's V_k and delta_k."""
-    from drake_biped.systems.qp_controller import QpController
-
-    gait = load_task_gait(HumanWalking(), MODEL)
-    task = HumanWalkingTask(gait, angular_momentum=REGULATION)
-    controller = QpController(MODEL, task, ClfQpConfig(min_normal_force=20.0))
+    task = controller.task
     state = moving_state(task, 0.35, "left", 7)
     context = controller.CreateDefaultContext()
     controller.get_robot_state_input_port().FixValue(context, state)
@@ -202,14 +205,6 @@ def test_a_tick_writes_its_own_values_to_the_task_s_ports():
     close(out["ideal_state"], task.ideal_state(snap, "left", phase.tau))
     assert out["momentum_clf"][0] == pytest.approx((k - target.R) ** 2, rel=1e-12)
     assert out["momentum_clf"][1] >= 0.0
-
-
-@pytest.fixture(scope="module")
-def controller():
-    from drake_biped.systems.qp_controller import QpController
-
-    task = HumanWalkingTask(load_task_gait(HumanWalking(), MODEL), angular_momentum=REGULATION)
-    return QpController(MODEL, task, ClfQpConfig(min_normal_force=20.0))
 
 
 @pytest.mark.parametrize("leg", LEGS)

@@ -192,16 +192,22 @@ class AngularMomentumClf(ClfTerm):
         if not rate > 0 or not relaxation_weight > 0:
             raise ValueError("AngularMomentumClf: rate and relaxation_weight must be positive")
         self.momentum, self.rate, self.weight = momentum, rate, relaxation_weight
+        self._row: ClfRow | None = None  # the term's row, refilled by every `row` call
 
     def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
+        """The term's row at this tick: the term's own ClfRow, refilled by the next call (the
+        QP copies it into its rows at once; an object a tick made 1-2 us of its CLF-K row)."""
         target = problem.targets[self.slack]
         if not isinstance(target, MomentumTarget):
             target = MomentumTarget(*target)
         h = target.momentum or self.momentum.evaluate(snap)
         # V_k_dot = 2 e (A_k (V_u u + V_0) + bias_k - R_dot) <= -rate V + delta_k, e = k - R
         V_dyn = dyn.V if dyn.V is not None else np.column_stack([dyn.V_u, dyn.V_0])
-        a = np.empty(V_dyn.shape[1] - 1)
-        V, ub = human_compiled.momentum_row(
-            h.A_k, V_dyn, h.k - target.R, h.bias_k, target.R_dot, self.rate, a
+        row = self._row
+        if row is None or row.a.shape[0] != V_dyn.shape[1] - 1:
+            a = np.empty(V_dyn.shape[1] - 1)
+            row = self._row = ClfRow(0.0, a, 0.0, slack_hessian=2.0 * self.weight, slack_linear=0.0)
+        row.V, row.ub = human_compiled.momentum_row(
+            h.A_k, V_dyn, h.k - target.R, h.bias_k, target.R_dot, self.rate, row.a
         )
-        return ClfRow(V=V, a=a, ub=ub, slack_hessian=2.0 * self.weight, slack_linear=0.0)
+        return row
