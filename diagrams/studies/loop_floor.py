@@ -1,0 +1,216 @@
+"""How fast the loop could be at all (issue 12, 3x real time): the closed loop beside the same
+run with the tick's work taken out, in one process, interleaved.
+
+    python diagrams/studies/loop_floor.py [--scenario studies/zmp_walking_daqp] [--seconds 3]
+        [--rounds 5]
+
+The closed loop runs once first for its log (the torques the controller held at each tick);
+then each round runs, in a rotated order, the scenario's first `seconds` as:
+
+- closed loop: the diagram as built (bench.loop.loop_breakdown);
+- replayed tick: the same diagram, every system, logger and the run monitor in it, but the
+  controller's tick replaced by one that writes the closed loop's next torques into its state
+  (no evaluation, no QP): what the loop costs around a tick of zero cost;
+- replayed tick, no loggers: the same, every logger sampling once (bench.loop's loggers="none");
+- plant + Python hold: the plant alone with a Python LeafSystem that holds the replayed
+  torques in its one state group (a controller that does nothing: one Python update a tick);
+- bare plant: the plant alone, the torques from a C++ TrajectorySource (bench.tick
+  .bare_plant_step: no Python in the loop).
+
+The replays hold the closed loop's torques tick by tick, so the plant solves the same contact
+problems (the replayed tick's run is checked against the closed loop's state log: printed).
+Prints the medians over rounds of the CPU time per plant step [us] (this process's: the machine
+is shared), the pieces bench.loop.LoopProfiler times in the diagram's runs, the wall clock's
+real-time factor, and what 3x real time (333 us a step) leaves for the tick.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import dataclasses
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
+
+from drake_biped.analysis.records import collect_log
+from drake_biped.bench.loop import loop_breakdown
+from drake_biped.bench.tick import bare_plant_step
+from drake_biped.plant import add_simulation_plant
+from drake_biped.scenario import load_scenario
+from drake_biped.systems.qp_controller import QpController
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIGS = (
+    "closed loop",
+    "replayed tick",
+    "replayed tick, no loggers",
+    "plant + Python hold",
+    "bare plant",
+)
+_SUCCEEDED = EventStatus.Succeeded()
+
+
+def closed_loop(scenario, seconds: float):
+    """The closed loop's first `seconds`: its log and its final plant state."""
+    from drake_biped.diagram import build_diagram
+
+    built = build_diagram(dataclasses.replace(scenario, duration=seconds))
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    built.set_initial_state(context)
+    simulator.AdvanceTo(scenario.simulator_config.start_time + seconds)
+    log = collect_log(
+        built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
+    )
+    return log
+
+
+class _Replay:
+    """The torques of `log` by tick: the initialization's, then at tick k the next one's."""
+
+    def __init__(self, log, period: float):
+        self.u, self.t0, self.period = np.asarray(log.u), float(log.t[0]), period
+
+    def next(self, t: float) -> np.ndarray:
+        k = round((t - self.t0) / self.period) + 1
+        return self.u[min(k, len(self.u) - 1)]
+
+
+@contextlib.contextmanager
+def replayed_tick(replay: _Replay):
+    """While active, QpController's tick writes the replayed torques and does nothing else."""
+    original = QpController.__dict__["_tick"]
+
+    def tick(self, context, discrete_state):
+        x = discrete_state.get_mutable_value(0)  # (its one group)
+        first = not getattr(self, "_replayed", False)
+        self._replayed = True
+        x[self.block("actuation")] = replay.u[0] if first else replay.next(context.get_time())
+        return _SUCCEEDED
+
+    QpController._tick = tick
+    try:
+        yield
+    finally:
+        QpController._tick = original
+
+
+class _Hold(LeafSystem):
+    """A controller that does nothing: the replayed torques held in one state group."""
+
+    def __init__(self, replay: _Replay, period: float):
+        super().__init__()
+        self._replay = replay
+        self._u = self.DeclareDiscreteState(replay.u[0].copy())
+        self.DeclareStateOutputPort("actuation", self._u)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._tick)
+
+    def _tick(self, context, discrete_state):
+        discrete_state.set_value(0, self._replay.next(context.get_time()))
+        return _SUCCEEDED
+
+
+def plant_with_hold(scenario, log, replay: _Replay, seconds: float) -> tuple[float, float]:
+    """CPU us per plant step and the real-time factor of the plant with a Python hold."""
+    builder = DiagramBuilder()
+    plant, _, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
+    hold = builder.AddSystem(_Hold(replay, scenario.controller.period))
+    builder.Connect(hold.get_output_port(), plant.get_actuation_input_port())
+    simulator = Simulator(builder.Build())
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    context.SetTime(float(log.t[0]))
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, log.q[0])
+    plant.SetVelocities(plant_context, log.v[0])
+    simulator.Initialize()
+    cpu, wall = time.process_time(), time.perf_counter()
+    simulator.AdvanceTo(float(log.t[0]) + seconds)
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    steps = round(seconds / scenario.plant_config.time_step)
+    return 1e6 * cpu / steps, seconds / wall
+
+
+PIECES = ("tick_per_step_us", "foot wrench sensor [us/step]", "planner outputs [us/step]",
+          "planner re-plan [us/step]", "run monitor [us/step]", "unattributed_us")  # fmt: skip
+
+
+def _cells(row: dict | None, cpu: float = np.nan, rtf: float = np.nan) -> list[float]:
+    """[CPU per step, real-time factor, *PIECES] of a loop_breakdown row (else NaN pieces)."""
+    if row is None:
+        return [cpu, rtf] + [np.nan] * len(PIECES)
+    return [row["per_step_us"], row["real_time_factor"]] + [row.get(k, np.nan) for k in PIECES]
+
+
+def measure(scenario, seconds: float, rounds: int) -> dict:
+    log = closed_loop(scenario, seconds)
+    replay = _Replay(log, scenario.controller.period)
+    with replayed_tick(replay):  # the replayed run's state against the closed loop's
+        replayed = closed_loop(scenario, seconds)
+    n = min(len(log.q), len(replayed.q))
+    same = np.array_equal(log.q[:n], replayed.q[:n]) and np.array_equal(log.v[:n], replayed.v[:n])
+    gap = float(np.max(np.abs(log.q[:n] - replayed.q[:n])))
+    rows = {name: [] for name in CONFIGS}
+    loads = []
+    for k in range(rounds):
+        for name in CONFIGS[k % len(CONFIGS) :] + CONFIGS[: k % len(CONFIGS)]:
+            loads.append(os.getloadavg()[0])
+            if name == "closed loop":
+                row = loop_breakdown(scenario, seconds, bare=False)
+                rows[name].append(_cells(row))
+            elif name.startswith("replayed tick"):
+                loggers = "none" if name.endswith("no loggers") else "all"
+                with replayed_tick(replay):
+                    row = loop_breakdown(scenario, seconds, loggers=loggers, bare=False)
+                rows[name].append(_cells(row))
+            elif name == "plant + Python hold":
+                rows[name].append(_cells(None, *plant_with_hold(scenario, log, replay, seconds)))
+            else:
+                wall = bare_plant_step(scenario, log, seconds)
+                cpu = bare_plant_step(scenario, log, seconds, time.process_time)
+                rows[name].append(_cells(None, cpu, 1e3 / wall))
+            print(f"round {k} {name}: {rows[name][-1]}", file=sys.stderr, flush=True)
+    return {"rows": rows, "loads": loads, "same_state": same, "max_q_gap": gap}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="studies/zmp_walking_daqp")
+    parser.add_argument("--seconds", type=float, default=3.0)
+    parser.add_argument("--rounds", type=int, default=5)
+    args = parser.parse_args(argv)
+    scenario = load_scenario(ROOT / "diagrams" / f"{args.scenario}.yaml")
+    result = measure(scenario, args.seconds, args.rounds)
+    loads = result["loads"]
+    print(
+        f"{args.scenario}, {args.seconds:g} s, {args.rounds} rounds, 1-minute load average "
+        f"{min(loads):.1f} to {max(loads):.1f}; the replayed tick's run against the closed "
+        f"loop's: {'the same state bits' if result['same_state'] else 'differs'} (largest q "
+        f"difference {result['max_q_gap']:.1e}); medians over rounds\n"
+    )
+    pieces = ("tick", "foot wrench", "planner outputs", "re-plan", "monitor", "unattributed")
+    header = ("configuration", "CPU us per plant step", "real-time factor (wall)", *pieces)
+    print("| " + " | ".join(header) + " |\n|" + "---|" * len(header))
+    medians = {}
+    for name, values in result["rows"].items():
+        cpu, rtf, *rest = np.median(np.array(values), axis=0)
+        medians[name] = cpu
+        cells = [f"{cpu:.0f}", f"{rtf:.2f}", *(f"{v:.0f}" for v in rest)]
+        print("| " + " | ".join([name, *cells]).replace("nan", "-") + " |")
+    around = medians["replayed tick"]
+    print(
+        f"\n3x real time is 333 CPU us a step; the loop around a tick of zero cost takes "
+        f"{around:.0f} ({around / 333:.2f}x of it), leaving {333 - around:.0f} us for the tick."
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
