@@ -86,7 +86,8 @@ def test_the_first_sample_maps_are_the_samples_chained(discretization):
         assert discount == pytest.approx(math.exp(-cfg.omega * ((n - 1) * cfg.dt + tau)), 1e-12)
 
 
-def test_the_grid_bounds_are_build_mpc_problems_at_every_tick():
+@pytest.mark.parametrize("min_first", [0.5 * H, 0.05])
+def test_the_grid_bounds_are_build_mpc_problems_at_every_tick(min_first):
     """_Horizon.grid_bounds at every tick of a walk whose phases do not start on the grid
     (0.55 s single supports, 0.25 s double supports): the first sample's window from t on."""
     gait = GaitConfig(t_ss=0.55, t_ds=0.25, initial_ds=0.33, num_steps=3)
@@ -95,9 +96,9 @@ def test_the_grid_bounds_are_build_mpc_problems_at_every_tick():
     horizon, differed = _Horizon(structure, schedule), 0
     for k in range(int((schedule.phases[-1].t_start + 0.5) / H)):
         t = k * H
-        tau = grid_first_sample(t, 0.1, 0.5 * H)
+        tau = grid_first_sample(t, 0.1, min_first)
         t_ref = t if tau == 0.1 else t + (tau - 0.1)
-        lo, hi = horizon.grid_bounds(t, t_ref, tau < 0.1)
+        lo, hi = horizon.grid_bounds(t, t_ref, tau != 0.1)
         want = build_mpc_problem(structure, schedule, t, np.zeros(3), tau)
         np.testing.assert_array_equal(lo, want.zmp_lo, err_msg=f"t = {t}")
         np.testing.assert_array_equal(hi, want.zmp_hi, err_msg=f"t = {t}")
@@ -125,7 +126,7 @@ def _problem(robot, snap, stance):
     return ClfProblem(stance, builder.build())
 
 
-def _qp(robot, schedule, snap, terminal, on_grid, **options):
+def _qp(robot, schedule, snap, terminal, on_grid, **options):  # on the grid: tau >= h / 2
     mpc = MpcConfig(com_height=float(snap.com[1]), terminal_constraints=terminal)
     clf = ClfQpConfig(zmp_back=-0.035, zmp_front=0.135, torque_limit=30.0)
     return UnifiedQp(clf, robot.B, mpc, schedule, H, on_grid=on_grid, **options)
@@ -158,20 +159,24 @@ def test_on_the_grid_the_unified_qp_is_the_old_one(robot, standing, terminal, pe
         assert not np.allclose(b.A_eq, a.A_eq)
 
 
+@pytest.mark.parametrize("min_first", [None, 0.05], ids=["half-tick", "half-dT"])
 @pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
-def test_off_the_grid_the_unified_qp_is_build_mpc_problems_on_the_grid(robot, standing, terminal):
+def test_off_the_grid_the_unified_qp_is_build_mpc_problems_on_the_grid(
+    robot, standing, terminal, min_first
+):
     """Off a grid point the MPC block is build_mpc_problem(first_duration=tau)'s in the
     solver's coordinates y = B_z(tau) U (T = B_z(tau)^-1), its lifted COM goal and the
     synthesis row's lead T[0], and a solution's U = T y."""
     snap, schedule = standing
-    qp = _qp(robot, schedule, snap, terminal, True)
+    qp = _qp(robot, schedule, snap, terminal, True, grid_min_first=min_first)
     cfg, y, nu = qp.mpc_config, qp.layout["y"], qp.nu
     zmp_state = float(snap.com[0]) + 0.01
     for stance, t in CASES:
-        for dt in (-0.001, -0.037, -0.099):
+        for dt in (-0.001, -0.037, -0.063, -0.099):
             blocks = qp.assemble(snap, _problem(robot, snap, stance), t + dt, zmp_state)
-            tau = blocks.first_duration
-            assert tau == pytest.approx(-dt, abs=1e-12)
+            tau = blocks.first_duration  # half-dT: 0.101 and 0.137, merged with the next
+            merged = min_first is not None and -dt < min_first
+            assert tau == pytest.approx(-dt + (0.1 if merged else 0.0), abs=1e-12)
             mpc = build_mpc_problem(qp.structure, schedule, t + dt, blocks.x0, tau)
             T = np.linalg.inv(mpc.A_ineq)
             _close(qp._T_split, T, tol=OFF_GRID)

@@ -231,7 +231,7 @@ def mpc_alone(kept: KeptQp) -> tuple[float, float]:
     return min(out), max(out)
 
 
-def analyse(name: str, limit: int) -> dict:
+def analyse(name: str, limit: int, grid: bool = False) -> dict:
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
     from drake_biped.analysis.push_compare import MIN_STEP_TIME
@@ -240,6 +240,9 @@ def analyse(name: str, limit: int) -> dict:
 
     case = zpl.CASES[name]
     scenario = zpl.scenario_of(case)
+    if grid:  # the MPC block re-planned on its sample grid (task.mpc_on_grid)
+        task = dataclasses.replace(scenario.task, mpc_on_grid=True)
+        scenario = dataclasses.replace(scenario, task=task)
     built = build_diagram(scenario)
     simulator = Simulator(built.diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -549,7 +552,7 @@ VARIANTS = {"hard": (None, False), "priced": (1000.0, False), "grid": (None, Tru
 WALKS = [(name, *v) for name in (*CASES, "nominal") for v in VARIANTS.values()]
 
 
-def walks(output: Path, variants=tuple(VARIANTS)) -> None:
+def walks(output: Path, variants=tuple(VARIANTS), cases=(*CASES, "nominal")) -> None:
     import json
 
     output.mkdir(parents=True, exist_ok=True)
@@ -560,7 +563,7 @@ def walks(output: Path, variants=tuple(VARIANTS)) -> None:
             row = json.loads(line)
             saved[row["case"], row["penalty"], row.get("grid", False)] = row
     chosen = [VARIANTS[v] for v in variants]
-    todo = [key for key in WALKS if key[1:] in chosen]
+    todo = [key for key in WALKS if key[1:] in chosen and key[0] in cases]
     for key in todo:
         if key not in saved:
             print(f"walking {key} ...", file=sys.stderr, flush=True)
@@ -640,7 +643,9 @@ def multipliers(duration: float = 12.0, every: int = 50) -> None:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("cases", nargs="*", help=f"of {', '.join(CASES)} (default: all)")
+    parser.add_argument(
+        "cases", nargs="*", help=f"of {', '.join(CASES)} (default: all; --walks: and nominal)"
+    )
     parser.add_argument("--limit", type=int, default=100000, help="failed ticks kept per case")
     parser.add_argument("--walks", action="store_true", help="the capture-penalty walk table")
     parser.add_argument(
@@ -652,16 +657,17 @@ def main(argv=None) -> int:
     )
     parser.add_argument("--output", type=Path, default=OUTPUT, help="the walks' rows")
     parser.add_argument("--multipliers", action="store_true", help="r = 0's multiplier, nominal")
+    parser.add_argument("--grid", action="store_true", help="the cases with task.mpc_on_grid")
     args = parser.parse_args(argv)
     if args.multipliers:
         multipliers()
         return 0
     if args.walks:
-        walks(args.output, args.variants)
+        walks(args.output, args.variants, args.cases or (*CASES, "nominal"))
         return 0
     for name in args.cases or CASES:
         print(f"simulating {name} ...", file=sys.stderr, flush=True)
-        report(analyse(name, args.limit))
+        report(analyse(name, args.limit, args.grid))
     return 0
 
 

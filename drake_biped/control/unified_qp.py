@@ -55,24 +55,30 @@ solution's `capture_slack`, s+ - s-, says by how much). Its columns carry no qua
 tests/test_unified_capture_penalty.py directly (no fallback), and where it does not, its tick
 falls back to Clarabel.
 
-On the sample grid (`on_grid`, task.mpc_on_grid; default off: the chapter's MPC, its samples at
-t + k dT, the grid moving with every tick). Re-planned every 1 ms off the MPC's 0.1 s grid, the
-MPC block can lose its feasible set after a push where the same MPC on its grid does not
-(README, "The unified QP: its QP fails"; diagrams/studies/unified_infeasibility.py). With the
-option the samples stay on the grid k dT: the first ends at the next grid point, t_1 = t + tau,
-the others dT apart (lipm_mpc_problem.grid_first_sample; build_mpc_problem's first_duration is
-the reference). tau enters eq. 27 through the LIPM's transition over the first sample alone,
-x_1 = A(tau) x0 + B(tau) u_0 (eq. 26 or its zero-order hold), so each tick's maps are a small
-product of A(tau), B(tau) (compiled_unified.grid_maps; nothing rebuilt): the free responses of
-lam^-N xi_N and zeta_N (r = 0, the terminal rows, the COM goal; the discount follows the
-horizon, 1 / (lam^{N-1} lam(tau))), and, in y = B_z(tau) U, whose ZMP rows stay bounds on y,
-the first row of B_z(tau)^-1 scaled by dT / tau (the equality rows' first column, the
-synthesis row's tau-lead, the split U = B_z(tau)^-1 y) and one Hessian entry (w1 u_0^2 of eq.
-36, H_y[0, 0], weighted by the first sample's share tau / dT: build_mpc_problem says why).
-The references and windows are those of the grid point before t, t_g = t + tau - dT, but the
-first sample's ZMP window starts at t (its past is no constraint: `_Horizon`'s grid_bounds).
-On a grid point (tau = dT) the maps are restored to the old ones: the QP of eq. 37 is the old
-one bit for bit (tests/test_unified_grid.py).
+On the sample grid (`on_grid`, task.mpc_on_grid; default off: the chapter's MPC, its samples at t +
+k dT, the grid moving with every tick). Re-planned every 1 ms off the MPC's 0.1 s grid, the MPC
+block loses its feasible set after a push where, on the LIPM alone, the same MPC re-planned on its
+grid does not (README, "The unified QP: its QP fails"; diagrams/studies/unified_infeasibility.py).
+With the option the samples stay on the grid k dT: the first ends at the next grid point, t_1 = t +
+tau, or at the one after when that is under `grid_min_first` away (default half a tick, the study's
+`aligned_plan`: tau in [h / 2, dT]; dT / 2 gives tau in [dT / 2, 3 dT / 2)), the others dT apart
+(lipm_mpc_problem.grid_first_sample; build_mpc_problem's first_duration is the reference). tau
+enters eq. 27 through the LIPM's transition over the first sample alone, x_1 = A(tau) x0 + B(tau)
+u_0 (eq. 26 or its zero-order hold), so each tick's maps are a small product of A(tau), B(tau)
+(compiled_unified.grid_maps; nothing rebuilt): the free responses of lam^-N xi_N and zeta_N (r = 0,
+the terminal rows, the COM goal; the discount follows the horizon, 1 / (lam^{N-1} lam(tau))), and,
+in y = B_z(tau) U, whose ZMP rows stay bounds on y, the first row of B_z(tau)^-1 scaled by dT / tau
+(the equality rows' first column, the synthesis row's tau-lead, the split U = B_z(tau)^-1 y) and
+one Hessian entry (w1 u_0^2 of eq. 36, H_y[0, 0], weighted by the first sample's share tau / dT:
+build_mpc_problem says why). The references and windows are those of the grid point before t, t_g =
+t + tau - dT, but the first sample's ZMP window starts at t (its past is no constraint:
+`_Horizon`'s grid_bounds). On a grid point (tau = dT) the maps are restored to the old ones: the QP
+of eq. 37 is the old one bit for bit (tests/test_unified_grid.py). A first sample of a few ticks
+has its rate nearly free (its cost's weight tau / dT) and jolts the torques before each grid point:
+the nominal walk's double-support torque chatter is 3.5 times the default's with half a tick, 1.9
+times with dT / 2; one pushed walk of the study (+5 N s, 60 N m) survives with half a tick, none
+with dT / 2 (README, "The unified QP on the MPC's sample grid"). So the option stays off by
+default.
 
 Conditioning. The solver sees the MPC block in ZMP coordinates y = B_z U (the predicted ZMP
 samples less their free response, X_z = zmp_offset + y), an invertible change of variables
@@ -226,6 +232,9 @@ class UnifiedQp:
         on_grid: re-plan every tick on the MPC's sample grid, the first sample ending at the
             next grid point (module docstring, "On the sample grid"); False: samples at
             t + k dT, the MPC's grid moving with every tick.
+        grid_min_first: on the grid, the shortest first sample [s]: a shorter one is merged
+            with the next (tau + dT); None: half a control tick (module docstring, "On the
+            sample grid").
     """
 
     def __init__(
@@ -240,6 +249,7 @@ class UnifiedQp:
         torque_limits: np.ndarray | None = None,
         capture_penalty: float | None = None,
         on_grid: bool = False,
+        grid_min_first: float | None = None,
     ):
         if not control_period > 0:
             raise ValueError(f"control_period must be positive [s], got {control_period}")
@@ -347,6 +357,9 @@ class UnifiedQp:
         self._slack_there = np.array(clf_slacks, dtype=int)
         self._soft = self.layout["soft"] if "soft" in self.layout else None
         self.on_grid = on_grid
+        self.grid_min_first = 0.5 * control_period if grid_min_first is None else grid_min_first
+        if not 0.0 <= self.grid_min_first < mpc_config.dt:
+            raise ValueError(f"grid_min_first must be in [0, dT) [s], got {grid_min_first}")
         self._T_split = self._T_inv  # U = T y of the tick's solution (on the grid: T(tau))
         if on_grid:
             self._grid_setup(lift_row)
@@ -391,7 +404,7 @@ class UnifiedQp:
         self._x0_rows = self._x0_rows.copy()
         self._gradient = self._gradient.copy()
         self._T_split = T_inv.copy()
-        self._min_first = 0.5 * self.control_period  # no first sample under half a tick
+        self._min_first = self.grid_min_first
 
     def _grid_restore(self, blocks: UnifiedQpBlocks, stance: tuple[str, ...]) -> None:
         """The maps of a grid point: the old ones (`_grid_old`), what grid_maps wrote undone."""
@@ -450,7 +463,7 @@ class UnifiedQp:
                     cfg.terminal_constraints, self._grid_lift, self._T_inv, self._x0_rows,
                     self._gradient, self._T_split, blocks.H, blocks.A_eq, self.nu,
                 )  # fmt: skip
-            zmp_lo, zmp_hi = self._horizon.grid_bounds(t, t_ref, tau < cfg.dt)
+            zmp_lo, zmp_hi = self._horizon.grid_bounds(t, t_ref, tau != cfg.dt)
         else:
             zmp_lo, zmp_hi = self._horizon.bounds(t)
         x0, zmp_offset = np.empty(3), np.empty(self.N)  # the tick's own (a solution keeps x0)
@@ -568,15 +581,13 @@ class _Horizon:
             self._valid = self._window(t)
         return self._bounds
 
-    def grid_bounds(
-        self, t: float, t_ref: float, first_shorter: bool
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def grid_bounds(self, t: float, t_ref: float, off_grid: bool) -> tuple[np.ndarray, np.ndarray]:
         """The bounds of build_mpc_problem on the grid (first_duration tau, t_ref = t_g):
-        the windows at t_g, but, when tau < dT, the first sample's from t on. The two differ
-        only when a phase began in (t_g + eps, t + eps]; then the first sample's bounds are
-        recomputed, once per phase and cached window."""
+        the windows at t_g, but, off a grid point, the first sample's from t on. The two
+        differ only when t + eps and t_g + eps lie in different phases; then the first
+        sample's bounds are recomputed, once per phase and cached window."""
         bounds = self.bounds(t_ref)
-        if not first_shorter:
+        if not off_grid:
             return bounds
         phase = bisect.bisect_right(self._phase_starts, t + _WINDOW_EPS)
         if phase == bisect.bisect_right(self._phase_starts, t_ref + _WINDOW_EPS):

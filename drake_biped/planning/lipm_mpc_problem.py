@@ -369,8 +369,9 @@ def build_mpc_problem(
     sample, the grid's plan's cost of what is left of it; unweighted, a first sample of a few
     ticks prices the ZMP's move over it ~dT / tau times more and the LIPM's ZMP stalls before
     every grid point: the nominal walk fell at 3.5 s), the references at t_k as at t_g, and
-    the first sample's ZMP window starting at t0, not at t_1 - dT in the past
-    (`grid_first_sample` gives tau; at tau = dT the problem is the one at t0, to rounding).
+    the first sample's ZMP window starting at t0, not at t_1 - dT (in the past, or ahead of t0
+    for tau > dT) (`grid_first_sample` gives tau; at tau = dT the problem is the one at t0, to
+    rounding).
     """
     cfg, s = structure.config, structure
     x0 = np.asarray(x0, dtype=float)
@@ -384,10 +385,10 @@ def build_mpc_problem(
         discount, H, A_eq = s.discount, s.H, s.A_eq
     else:
         tau = float(first_duration)
-        if not 0.0 < tau <= cfg.dt + _GRID_EPS:
-            raise ValueError(f"first_duration must be in (0, dT] [s], got {first_duration}")
+        if not 0.0 < tau < 2.0 * cfg.dt:
+            raise ValueError(f"first_duration must be in (0, 2 dT) [s], got {first_duration}")
         t_ref = t0 if tau == cfg.dt else t0 + (tau - cfg.dt)  # t_g, the grid point before
-        t_first = t0 + _WINDOW_EPS if tau < cfg.dt else None
+        t_first = t0 + _WINDOW_EPS if tau != cfg.dt else None
         A_bar, B_bar, discount = s.first_sample(tau)
         A_c, B_c, A_v, B_v = A_bar[0::3], B_bar[0::3], A_bar[1::3], B_bar[1::3]
         A_z, B_z = A_bar[2::3], B_bar[2::3]
