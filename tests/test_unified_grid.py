@@ -233,7 +233,11 @@ def test_the_scenario_option(robot):
     base = load_scenario(root / "diagrams" / "unified_qp.yaml")
     assert study.task.mpc_on_grid and not base.task.mpc_on_grid
     assert dataclasses.replace(study.task, mpc_on_grid=False) == base.task
-    assert build_diagram(study).controller.task.qp.on_grid
+    assert build_diagram(study).controller.task.qp.grid_min_first == 0.5 * H  # half a tick
+    half = load_scenario(root / "diagrams" / "studies" / "unified_qp_grid_half_dt.yaml")
+    assert dataclasses.replace(half.task, mpc_grid_min_first=None) == study.task
+    qp = build_diagram(half).controller.task.qp
+    assert qp.on_grid and qp.grid_min_first == 0.05
 
 
 @pytest.mark.slow  # a fresh interpreter (test_warm_up.py's first ticks)
@@ -253,3 +257,19 @@ def test_the_grid_kernel_is_warmed_up_with_the_controller():
     assert run.returncode == 0, run.stderr[-3000:]
     seen = json.loads(run.stdout.strip().splitlines()[-1])["studies/unified_qp_grid daqp"]
     assert seen["compiled"] == [] and seen["new overloads"] == [], seen
+
+
+@pytest.mark.slow  # two pushed 4-step walks, one of them to its end (20 s simulated)
+def test_a_pushed_walk_the_old_qp_fails_survives_on_the_grid():
+    """diagrams/studies/unified_infeasibility.py --walks: +5 N s at 1.4 s with 60 N m joints
+    (uni_f5_tau60) fells the unified QP with its MPC block re-planned off the grid, its QP
+    failing; re-planned on the grid (half-tick first samples) it walks its 5 steps, no failure."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "diagrams" / "studies"))
+    import unified_infeasibility as study
+
+    old = study.walk_row("uni_f5_tau60", None, grid=False)
+    assert not old["survived"] and old["qp_failures"] > 0
+    new = study.walk_row("uni_f5_tau60", None, grid=True)
+    assert new["survived"] and new["steps"] == "5/5" and new["qp_failures"] == 0

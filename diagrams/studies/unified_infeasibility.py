@@ -39,7 +39,8 @@ survived, steps, distance, ZMP excursion, QP failures, and the ticks whose captu
 needed its slack (with the largest |s+ - s-|, undiscounted: the plan's terminal capture point's
 miss). `--variants hard grid` runs the hard rows alone and re-planned on the MPC's sample grid
 (task.mpc_on_grid, diagrams/studies/unified_qp_grid.yaml), the fix the LIPM-alone runs point to
-(`aligned_plan`); `priced` is the capture penalty's.
+(`aligned_plan`), `grid_half_dt` with first samples of dT / 2 or longer; `priced` is the
+capture penalty's.
 
     nice -n 10 .venv/bin/python diagrams/studies/unified_infeasibility.py --multipliers
 
@@ -478,9 +479,10 @@ def report(r: dict) -> None:
     )
 
 
-def walk_scenario(name: str, penalty: float | None, grid: bool = False):
+def walk_scenario(name: str, penalty: float | None, grid: bool = False, min_first=None):
     """("nominal" or a pushed case of CASES, the capture penalty, the MPC re-planned on its
-    sample grid, task.mpc_on_grid): the scenario, validated."""
+    sample grid, task.mpc_on_grid, and its shortest first sample, task.mpc_grid_min_first):
+    the scenario, validated."""
     from faults import shortened
 
     from drake_biped.scenario import load_scenario, validate
@@ -495,7 +497,9 @@ def walk_scenario(name: str, penalty: float | None, grid: bool = False):
     s = dataclasses.replace(
         s,
         name=f"{name}_{'hard' if penalty is None else f'p{penalty:g}'}{'_grid' if grid else ''}",
-        task=dataclasses.replace(s.task, capture_penalty=penalty, mpc_on_grid=grid),
+        task=dataclasses.replace(
+            s.task, capture_penalty=penalty, mpc_on_grid=grid, mpc_grid_min_first=min_first
+        ),
     )
     return validate(s, f"{SOFT.name}: {name}, capture_penalty {penalty}, mpc_on_grid {grid}")
 
@@ -520,11 +524,11 @@ def capture_slacks():
         UnifiedQp.solution = solution
 
 
-def walk_row(name: str, penalty: float | None, grid: bool = False) -> dict:
+def walk_row(name: str, penalty: float | None, grid: bool = False, min_first=None) -> dict:
     from drake_biped.analysis.judge import judge, run_geometry, summarize
     from drake_biped.run import simulate
 
-    scenario = walk_scenario(name, penalty, grid)
+    scenario = walk_scenario(name, penalty, grid, min_first)
     with capture_slacks() as slacks:
         simulation = simulate(scenario, progress=False)
     log, run = simulation.log, simulation.run
@@ -535,6 +539,7 @@ def walk_row(name: str, penalty: float | None, grid: bool = False) -> dict:
         "case": name,
         "penalty": penalty,
         "grid": grid,
+        "grid_min_first": min_first,
         "survived": not run["fell"] and not run["stopped_early"],
         "fall_time": run["fall"]["time"] if run["fell"] else None,
         "steps": f"{found['steps_completed']}/{found['steps_scheduled']}",
@@ -546,9 +551,15 @@ def walk_row(name: str, penalty: float | None, grid: bool = False) -> dict:
     }
 
 
-# (case, capture penalty, on the grid): the hard rows, the priced rows, the hard rows re-planned
-# on the MPC's sample grid (task.mpc_on_grid)
-VARIANTS = {"hard": (None, False), "priced": (1000.0, False), "grid": (None, True)}
+# (case, capture penalty, on the grid, shortest first sample): the hard rows, the priced rows,
+# the hard rows re-planned on the MPC's sample grid (task.mpc_on_grid), with first samples from
+# half a tick (the default) or from dT / 2 = 0.05 s
+VARIANTS = {
+    "hard": (None, False, None),
+    "priced": (1000.0, False, None),
+    "grid": (None, True, None),
+    "grid_half_dt": (None, True, 0.05),
+}
 WALKS = [(name, *v) for name in (*CASES, "nominal") for v in VARIANTS.values()]
 
 
@@ -561,7 +572,8 @@ def walks(output: Path, variants=tuple(VARIANTS), cases=(*CASES, "nominal")) -> 
     if rows_file.is_file():
         for line in rows_file.read_text().splitlines():
             row = json.loads(line)
-            saved[row["case"], row["penalty"], row.get("grid", False)] = row
+            key = (row["case"], row["penalty"], row.get("grid", False))
+            saved[(*key, row.get("grid_min_first"))] = row
     chosen = [VARIANTS[v] for v in variants]
     todo = [key for key in WALKS if key[1:] in chosen and key[0] in cases]
     for key in todo:
@@ -580,6 +592,7 @@ def walks(output: Path, variants=tuple(VARIANTS), cases=(*CASES, "nominal")) -> 
         label = "nominal (10 steps)" if r["case"] == "nominal" else _walk_label(r["case"])
         rows = "hard" if r["penalty"] is None else f"p = {r['penalty']:g} 1/m"
         rows += ", on the grid" if r.get("grid") else ""
+        rows += f" (tau >= {r['grid_min_first']:g} s)" if r.get("grid_min_first") else ""
         survived = "yes" if r["survived"] else f"no (fall at {r['fall_time']:.2f} s)"
         print(
             f"| {label} | {rows} | {survived} | {r['steps']} | {r['distance_m']:.3f} | "
@@ -653,7 +666,8 @@ def main(argv=None) -> int:
         nargs="+",
         choices=tuple(VARIANTS),
         default=tuple(VARIANTS),
-        help="the walks' MPC rows: hard, priced (capture_penalty), grid (hard, mpc_on_grid)",
+        help="the walks' MPC rows: hard, priced (capture_penalty), grid (hard, mpc_on_grid), "
+        "grid_half_dt (grid, mpc_grid_min_first 0.05 s)",
     )
     parser.add_argument("--output", type=Path, default=OUTPUT, help="the walks' rows")
     parser.add_argument("--multipliers", action="store_true", help="r = 0's multiplier, nominal")

@@ -1,8 +1,9 @@
 # STUDY: unified_qp.yaml with the MPC block re-planned every tick on the MPC's sample grid
-# (task.mpc_on_grid): the first sample ends at the next grid point k dT, tau = that time less t,
-# entering through the LIPM's A(tau), B(tau) (unified_qp.py, "On the sample grid"); at a grid
-# point the QP is unified_qp.yaml's bit for bit. The fix of the QP's infeasibility after a push
-# (README "The unified QP: its QP fails"; diagrams/studies/unified_infeasibility.py --walks).
+# (task.mpc_on_grid): the first sample ends at the next grid point k dT (or the one after when
+# that is under half a tick away), tau = that time less t, entering through the LIPM's A(tau),
+# B(tau) (unified_qp.py, "On the sample grid"); at a grid point the QP is unified_qp.yaml's bit
+# for bit. Studied as the fix of the QP's infeasibility after a push (README "The unified QP on
+# the MPC's sample grid"; diagrams/studies/unified_infeasibility.py --walks --variants grid).
 #   nice -n 10 .venv/bin/python apps/simulate.py --scenario diagrams/studies/unified_qp_grid.yaml
 name: unified_qp_grid
 model: package://drake_biped/amber3.urdf

@@ -193,6 +193,7 @@ TASKS: dict[type, TaskEntry] = {
             task.synthesis_zmp,
             task.capture_penalty,
             task.mpc_on_grid,
+            task.mpc_grid_min_first,
         ),
         walks=True,
         check=_check_unified,

@@ -41,6 +41,9 @@ class UnifiedZmpWalking:
     # re-plan every tick on the MPC's sample grid, the first sample ending at the next grid point
     # (unified_qp.py, "On the sample grid"); false: the samples at t + k dT (the chapter's)
     mpc_on_grid: bool = False
+    # on the grid, the shortest first sample [s] (a shorter one merged with the next); None: half
+    # a control tick (unified_qp.UnifiedQp's grid_min_first)
+    mpc_grid_min_first: float | None = None
     switching: ContactSwitchConfig = dataclasses.field(default_factory=ContactSwitchConfig)
 
 
@@ -71,6 +74,7 @@ class UnifiedZmpTask(Task):
         synthesis_zmp: which x_z enters the synthesis equality (unified_qp.SYNTHESIS_ZMP).
         capture_penalty: the MPC's equality rows priced, not hard (UnifiedQp); None: hard.
         mpc_on_grid: the MPC re-planned on its sample grid (UnifiedQp's on_grid).
+        mpc_grid_min_first: its shortest first sample [s] (UnifiedQp's grid_min_first).
     """
 
     tracked = ZMP_TRACKED
@@ -95,9 +99,10 @@ class UnifiedZmpTask(Task):
         synthesis_zmp: str = "next_tick",
         capture_penalty: float | None = None,
         mpc_on_grid: bool = False,
+        mpc_grid_min_first: float | None = None,
     ):
         self.schedule, self.mpc_config = schedule, mpc_config
-        self.mpc_on_grid = mpc_on_grid
+        self.mpc_on_grid, self.mpc_grid_min_first = mpc_on_grid, mpc_grid_min_first
         self.switching = switching or ContactSwitchConfig()
         self.synthesis_zmp = synthesis_zmp
         self.capture_penalty = capture_penalty
@@ -116,6 +121,7 @@ class UnifiedZmpTask(Task):
             torque_limits=robot.torque_limits(config.torque_limit),
             capture_penalty=self.capture_penalty,
             on_grid=self.mpc_on_grid,
+            grid_min_first=self.mpc_grid_min_first,
         )
         # The LIPM's memory slots, looked up once (the tick reads and writes them directly).
         self._lipm = tuple(self._memory_index[n] for n in ("lipm_zmp", "lipm_rate", "lipm_time"))
