@@ -29,6 +29,7 @@ from drake_biped.control.compiled import _NJIT, array, kernel, warm_up
 
 _F8 = numba.float64
 _A1, _A2, _C1 = array(1, "A"), array(2, "A"), array(1)
+_I1 = array(1, dtype=numba.int64)
 
 # The kernels below each do one piece; `plan_tick` does the task's plan of a tick in one call.
 # Their bodies are the private functions (compiled for whatever arrays the callers pass, the
@@ -161,48 +162,74 @@ PLAN_ARRAYS = ("y", "y_d", "eta", "J", "bias", "A_k", "L", "bias_l")
 
 
 @_NJIT
-def _plan_offsets(k, nv):
-    """Where PLAN_ARRAYS start in `plan_workspace`, and its size, for k outputs (the stack's
-    arrays, OutputStack) and nv velocities (the Momentum's)."""
+def _work_views(work, k, nv):
+    """PLAN_ARRAYS as views of `work` (`plan_workspace`) for k outputs and nv velocities: the
+    OutputStack's y, y_d, eta, J (k, nv), bias, then the Momentum's A_k, L, bias_l; numpy or
+    numba (plan_workspace runs it as Python, plan_tick compiled: one layout)."""
     eta = 2 * k
     J = eta + 2 * k - 1
     bias = J + k * nv
     A_k = bias + k
     L = A_k + nv
-    return 0, k, eta, J, bias, A_k, L, L + 2, L + 4
+    return (
+        work[0:k], work[k:eta], work[eta:J], work[J:bias].reshape((k, nv)), work[bias:A_k],
+        work[A_k:L], work[L : L + 2], work[L + 2 : L + 4],
+    )  # fmt: skip
 
 
 def plan_workspace(num_outputs: int, nv: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """The one flat array `plan_tick` writes (beside the ports) and its views by name
-    (PLAN_ARRAYS): the OutputStack's y, y_d, eta, J (num_outputs, nv) and bias for the hip
-    velocity and the n outputs y2, then the Momentum's A_k, L and bias_l."""
-    offsets = _plan_offsets.py_func(num_outputs, nv)
-    work = np.zeros(offsets[-1])
-    views = {n: work[a:b] for n, a, b in zip(PLAN_ARRAYS, offsets, offsets[1:], strict=False)}
-    views["J"] = views["J"].reshape(num_outputs, nv)
-    return work, views
+    (PLAN_ARRAYS, `_work_views`)."""
+    work = np.zeros(4 * num_outputs - 1 + num_outputs * nv + num_outputs + nv + 4)
+    views = _work_views.py_func(work, num_outputs, nv)
+    return work, dict(zip(PLAN_ARRAYS, views, strict=True))
 
 
-@kernel(
-    (_A1, _A1, _A2, _A1, _A2, _A1, _A2, _A2, _A1, _A2, _A2, _A1, numba.int64, _F8, _C1)
-    + (_A1,) * 4,
-    lock=True,
-)
+PLAN_CONSTANTS = ("params", "rows", "coef", "guard", "R", "ideal")
+
+
+@_NJIT
+def _constant_views(consts, dims, nv, nx):
+    """PLAN_CONSTANTS as views of `consts` (`plan_constants`), dims = (n, S, base_x): params
+    (5), rows (n + 2, nv), coef (9, n), guard (n), R (2, S), ideal (S, nx); numpy or numba."""
+    n, S = dims[0], dims[1]
+    rows = 5 + (n + 2) * nv
+    coef = rows + 9 * n
+    guard = coef + n
+    R = guard + 2 * S
+    return (
+        consts[0:5], consts[5:rows].reshape((n + 2, nv)), consts[rows:coef].reshape((9, n)),
+        consts[coef:guard], consts[guard:R].reshape((2, S)),
+        consts[R : R + S * nx].reshape((S, nx)),
+    )  # fmt: skip
+
+
+def plan_constants(params, rows, coef, guard, R, ideal, base_x: int):
+    """One stance's constants of `plan_tick` in one flat array (one argument, not six), its
+    dims (n outputs, S table phases, base_x) and its views by name (PLAN_CONSTANTS): params =
+    (p_hip^+, v_hip, step_time, m g_x, m g_z), rows = (c_p; c_p / v_hip; C2), the CWF's
+    coefficients, the guard targets, the tables R (R; dR/dtau) and ideal (the states)."""
+    parts = [np.asarray(a, dtype=float) for a in (params, rows, coef, guard, R, ideal)]
+    consts = np.concatenate([a.ravel() for a in parts])
+    dims = np.array([len(guard), R.shape[1], base_x], dtype=np.int64)
+    views = _constant_views.py_func(consts, dims, rows.shape[1], ideal.shape[1])
+    return consts, dims, dict(zip(PLAN_CONSTANTS, views, strict=True))
+
+
+@kernel((_A1, _A1, _A2, _A1, _A2, _A1, _C1, _I1, _A1, _C1) + (_A1,) * 4, lock=True)
 def plan_tick(
-    q, v, M, bias, J_com, com, rows, coef, guard, R, ideal, params, base_x, sole_x, work,
-    phase, ideal_state, measured, desired,
+    q, v, M, bias, J_com, com, consts, dims, sole_pose, work, phase, ideal_state, measured,
+    desired,
 ):  # fmt: skip
     """The human task's numbers of one tick at one stance (tasks/human_walking.py's plan):
-    phase_outputs, centroidal_momentum and ideal_point in one call, into the views of `work`
+    phase_outputs, centroidal_momentum and ideal_point in one call, from the stance's
+    constants (`plan_constants`) and the sole's pose (x, z, pitch), into the views of `work`
     (`plan_workspace`: the stack's and the momentum's arrays) and the task's ports: phase =
     (tau), ideal_state = the ideal state, measured = (k, L_x, L_z), desired = (R, R_dot).
-    params: (p_hip^+, v_hip, step_time, m g_x, m g_z). Returns (tau, tau_dot, k, bias_k, R,
-    R_dot)."""
-    k, nv = rows.shape[0] - 1, v.shape[0]
-    o = _plan_offsets(k, nv)
-    y, y_d, eta, bias_y = work[o[0] : o[1]], work[o[1] : o[2]], work[o[2] : o[3]], work[o[4] : o[5]]
-    J = work[o[3] : o[4]].reshape((k, nv))
-    A_k, L, bias_l = work[o[5] : o[6]], work[o[6] : o[7]], work[o[7] : o[8]]
+    Returns (tau, tau_dot, k, bias_k, R, R_dot)."""
+    nv = v.shape[0]
+    params, rows, coef, guard, R, ideal = _constant_views(consts, dims, nv, ideal_state.shape[0])
+    y, y_d, eta, J, bias_y, A_k, L, bias_l = _work_views(work, rows.shape[0] - 1, nv)
     p_hip_plus, v_hip, step_time = params[0], params[1], params[2]
     tau, tau_dot = _phase_outputs(
         q, v, rows, coef, guard, p_hip_plus, v_hip, step_time, y, y_d, eta, J, bias_y
@@ -210,7 +237,9 @@ def plan_tick(
     h, bias_k = _centroidal_momentum(
         M, bias, J_com, com[0], com[1], q, v, params[3:5], A_k, L, bias_l
     )
-    R_tau, R_dot = _ideal_point(R, ideal, tau, tau_dot, step_time, base_x, sole_x, ideal_state)
+    R_tau, R_dot = _ideal_point(
+        R, ideal, tau, tau_dot, step_time, dims[2], sole_pose[0], ideal_state
+    )
     phase[0] = tau
     measured[0], measured[1], measured[2] = h, L[0], L[1]
     desired[0], desired[1] = R_tau, R_dot

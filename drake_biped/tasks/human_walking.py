@@ -190,10 +190,6 @@ class HumanWalkingTask(Task):
         self._target = MomentumTarget(0.0, 0.0, self._momentum)
         self._ideal_x = np.empty(nx)
         self._base_x = robot.indices.base_x
-        p = self.params
-        self._plan_params = np.array(
-            [p.p_hip_plus, p.v_hip, self.gait.step_time, *self.momentum.mg]
-        )
         sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
         limits = robot.torque_limits(config.torque_limit)
@@ -214,6 +210,18 @@ class HumanWalkingTask(Task):
         for leg, table in self._ideal.items():
             R = np.array([self.momentum.evaluate(robot.evaluate(x)).k for x in table])
             self._R[leg] = np.vstack([R, np.gradient(R, self._ideal_tau)])
+        # Per stance, plan_tick's constants in one array (the tables now views of it)
+        p = self.params
+        params = (p.p_hip_plus, p.v_hip, self.gait.step_time, *self.momentum.mg)
+        coef = self._cwf.coefficients
+        self._constants = {}
+        for leg in LEGS:
+            consts, dims, views = compiled.plan_constants(
+                params, self._rows[leg], coef, self._guard, self._R[leg], self._ideal[leg],
+                self._base_x,
+            )  # fmt: skip
+            self._constants[leg] = consts, dims
+            self._R[leg], self._ideal[leg] = views["R"], views["ideal"]
         return self.qp.layout.size
 
     def stance(self, tick: Tick) -> str:
@@ -259,11 +267,11 @@ class HumanWalkingTask(Task):
         `_fill_stack`, the momentum and target as `_fill_target`, the ideal state and the
         momenta straight into the tick's ports); returns tau."""
         snap, out, h, target = tick.snap, tick.outputs, self._momentum, self._target
+        consts, dims = self._constants[stance]
         tau, _, h.k, h.bias_k, target.R, target.R_dot = compiled.plan_tick(
-            snap.q, snap.v, snap.M, snap.bias, snap.J_com, snap.com, self._rows[stance],
-            self._cwf.coefficients, self._guard, self._R[stance], self._ideal[stance],
-            self._plan_params, self._base_x, snap.soles[stance].pose[0], self._work,
-            out["phase"], out["ideal_state"], out["centroidal_momentum"], out["desired_momentum"],
+            snap.q, snap.v, snap.M, snap.bias, snap.J_com, snap.com, consts, dims,
+            snap.soles[stance].pose, self._work, out["phase"], out["ideal_state"],
+            out["centroidal_momentum"], out["desired_momentum"],
         )  # fmt: skip
         h.A_l = snap.M[:2]
         return tau
