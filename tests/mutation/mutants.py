@@ -1402,3 +1402,316 @@ KERNEL_MUTANTS = [
         "relaxed_at_torque_limit set on a failed QP",
     ),
 ]
+
+# ---- session 2026-12-25: this session's new code (helper M) --------------------------------
+CM = D + "control/contact_mode.py"
+CQ = D + "control/clf_qp.py"
+CU = D + "control/compiled_unified.py"
+UQ = D + "control/unified_qp.py"
+RM = D + "control/robot_model.py"
+QPF = D + "control/qp.py"
+QC = D + "systems/qp_controller.py"
+LP = D + "systems/lipm_mpc_planner.py"
+SESSION2_MUTANTS = [
+    # ---- contact_mode.walk_contact (the contact decision and the swing target, compiled)
+    (
+        "wc_stance_is_swing_leg",
+        CM,
+        [
+            (
+                "_swinging(out, 2 - f, f, False, confirmed_step, touchdown_time)",
+                "_swinging(out, 1 + f, f, False, confirmed_step, touchdown_time)",
+            )
+        ],
+        "single support's stance code names the swing leg (STANCES' 1 + index of the wrong leg)",
+    ),
+    (
+        "wc_late_press_above",
+        CM,
+        [("out[OUT_TARGET + 1] = -params[PRESS]", "out[OUT_TARGET + 1] = params[PRESS]")],
+        "a late swing foot aims above the ground instead of pressed into it",
+    ),
+    (
+        "wc_phase_bisect_left",
+        CM,
+        [("        if t < phases[mid, T_START]:", "        if t <= phases[mid, T_START]:")],
+        "the phase lookup is bisect_left: at a phase's exact start, the previous phase",
+    ),
+    (
+        "wc_late_touchdown_at_start",
+        CM,
+        [("touchdown_time = t if measured else t0", "touchdown_time = t0")],
+        "a measured (late) touchdown's load ramp starts at the phase's start, not when seen",
+    ),
+    (
+        "wc_swing_velocity_per_phase",
+        CM,
+        [("target[3] = dx * dbx / duration", "target[3] = dx * dbx")],
+        "the swing x velocity per unit phase (ds), not per second (ds / duration dropped)",
+    ),
+    (
+        "wc_caps_stale",
+        CM,
+        [("    out[OUT_CAPS], out[OUT_CAPS + 1] = np.inf, np.inf\n", "")],
+        "the caps not reset each call: the last call's caps stay in the reused output",
+    ),
+    (
+        "wc_target_stale",
+        CM,
+        [("    out[OUT_TARGET:] = 0.0\n", "")],
+        "the target not reset each call: a late foot keeps the last swing's v and a",
+    ),
+    # ---- clf_qp.ClfQp.assemble's fused path, compiled.clf_assemble
+    (
+        "ca_fused_with_more_terms",
+        CQ,
+        [("if len(self.terms) == 1:", "if len(self.terms) >= 1:")],
+        "the fused path taken with further CLF terms too (the CLF-K-QP's angular momentum dropped)",
+    ),
+    (
+        "ca_caps_stale",
+        CQ,
+        [("            caps[:] = np.inf\n", "            pass\n")],
+        "without fz_max the last tick's Fz caps stay in the wrench rows",
+    ),
+    (
+        "ca_rate_c_swapped",
+        D + "control/compiled.py",
+        [
+            (
+                "V, bound = output_clf(Je, bias_e, eta, sol[:nv], P, PF, PG2, rate, c, reg,",
+                "V, bound = output_clf(Je, bias_e, eta, sol[:nv], P, PF, PG2, c, rate, reg,",
+            )
+        ],
+        "clf_assemble passes the CLF's rate and normalization c swapped",
+    ),
+    # ---- PlanarTree.views, RobotModel.evaluate(reuse=True)
+    (
+        "pv_J_com_C_order",
+        D + "control/planar_dynamics.py",
+        [('J_com.reshape((2, nv), order="F")', "J_com.reshape((2, nv))")],
+        "views' J_com read in C order from the kernel's transposed (Fortran) block",
+    ),
+    (
+        "rm_always_reused",
+        RM,
+        [("        if reuse:\n", "        if True:\n")],
+        "every snapshot is the model's one reused snapshot (an earlier one changes under you)",
+    ),
+    (
+        "rm_pitch_rate_from_q",
+        RM,
+        [
+            (
+                "state.item(self.indices.nq + self._torso_pitch_v)",
+                "state.item(self._torso_pitch_v)",
+            )
+        ],
+        "the torso pitch rate read from q's block of the state, not v's",
+    ),
+    # ---- compiled_unified.grid_maps, UnifiedQp's on-grid glue
+    (
+        "gm_discount_inverted",
+        CU,
+        [
+            (
+                "d = discount_rest / (a00 + a01 * omega)",
+                "d = discount_rest * (a00 + a01 * omega)",
+            )
+        ],
+        "the first sample's discount multiplied by lam(tau) instead of divided",
+    ),
+    (
+        "gm_rate_weight_inverse",
+        CU,
+        [
+            (
+                "T_inv[0, 0] * T_inv[0, 0] * (scale - 1.0)",
+                "T_inv[0, 0] * T_inv[0, 0] * (1.0 / scale - 1.0)",
+            )
+        ],
+        "the first input's cost weighted by dT / tau where tau / dT is meant (tau vs dT)",
+    ),
+    (
+        "gm_T_unscaled",
+        CU,
+        [("T[0, j] = scale * T_inv[0, j]", "T[0, j] = T_inv[0, j]")],
+        "T(tau)'s first row not scaled by dT / tau (the split and synthesis lead on dT)",
+    ),
+    (
+        "gm_zoh_b0_sign",
+        CU,
+        [
+            (
+                "b0, b1, b2 = tau - sh / omega, 1.0 - ch, tau",
+                "b0, b1, b2 = sh / omega - tau, 1.0 - ch, tau",
+            )
+        ],
+        "the zero-order hold's B(tau) position entry with the wrong sign",
+    ),
+    (
+        "uq_grid_restore_dropped",
+        UQ,
+        [("                self._grid_restore(blocks, stance)\n", "                pass\n")],
+        "on a grid point the last off-grid tick's maps are kept (stale) instead of restored",
+    ),
+    (
+        "uq_t_ref_sign",
+        UQ,
+        [("t + (tau - cfg.dt)  # t_g", "t + (cfg.dt - tau)  # t_g")],
+        "the shifted reference time t_g = t + tau - dT with the wrong sign",
+    ),
+    # ---- human_inspired.compiled.plan_tick
+    (
+        "pt_measured_swapped",
+        HC,
+        [
+            (
+                "measured[0], measured[1], measured[2] = h, L[0], L[1]",
+                "measured[0], measured[1], measured[2] = h, L[1], L[0]",
+            )
+        ],
+        "the centroidal_momentum port's L_x and L_z swapped",
+    ),
+    (
+        "pt_gravity_params_shifted",
+        HC,
+        [("params[3:5], A_k, L, bias_l", "params[2:4], A_k, L, bias_l")],
+        "the momentum's gravity (m g_x, m g_z) read one parameter early (step_time, m g_x)",
+    ),
+    # ---- qp.ParametricQp: Clarabel and OSQP on the scaled QP
+    (
+        "qs_x_not_unscaled",
+        QPF,
+        [("x = result.get_x_val() * d", "x = result.get_x_val()")],
+        "the solution returned in z = x / d, not x",
+    ),
+    (
+        "qs_guess_times_d",
+        QPF,
+        [("guess = guess / d  #", "guess = guess * d  #")],
+        "OSQP's warm start scaled the wrong way (x d instead of x / d)",
+    ),
+    (
+        "qs_ineq_bounds_unscaled",
+        QPF,
+        [
+            (
+                "self._ineq.UpdateCoefficients(A_z[:m], lb_z[:m], ub_z[:m])",
+                "self._ineq.UpdateCoefficients(A_z[:m], lb, ub)",
+            )
+        ],
+        "the inequality rows scaled but their bounds not (scaling on one side only)",
+    ),
+    # ---- QpController's one state group, LipmMpcPlanner.references
+    (
+        "qc_warm_not_stored",
+        QC,
+        [("            warm[:] = sol.result.x\n", "            warm = sol.result.x\n")],
+        "the warm start rebound, not written: the state keeps the first solution forever",
+    ),
+    (
+        "qc_extra_outputs_copied",
+        QC,
+        [
+            (
+                "extra = {n: x[block] for n, block in self._extra.items()}",
+                "extra = {n: x[block].copy() for n, block in self._extra.items()}",
+            )
+        ],
+        "the task's extra outputs written into copies: the state's blocks stay stale",
+    ),
+    (
+        "qc_memory_not_initialized",
+        QC,
+        [('        initial[self._blocks["memory"]] = memory0\n', "")],
+        "the memory block starts at zeros, not the task's initial memory",
+    ),
+    (
+        "lp_references_swapped",
+        LP,
+        [
+            (
+                'port(0), "zmp_reference": split.get_output_port(1)}',
+                'port(1), "zmp_reference": split.get_output_port(0)}',
+            )
+        ],
+        "reference_outputs hands out the ZMP reference as the COM reference and back",
+    ),
+    (
+        "lp_filter_reads_accel",
+        LP,
+        [
+            (
+                "(x - self._references.Eval(context)[3])",
+                "(x - self._references.Eval(context)[2])",
+            )
+        ],
+        "the velocity filter's ZMP read one entry early (the COM acceleration)",
+    ),
+    # ---- added after the first run (subtler: caches, fallbacks, closures)
+    (
+        "ca_singular_unsolved",
+        CQ,
+        [
+            (
+                "dyn = ContactDynamics.of(kkt.least_squares(), self.nv)  # singular",
+                "dyn = ContactDynamics.of(sol, self.nv)  # singular",
+            )
+        ],
+        "a singular KKT system on the fused path takes the unsolved solution array",
+    ),
+    (
+        "gb_first_window_from_t_ref",
+        UQ,
+        [
+            (
+                "np.array([t + _WINDOW_EPS]), t_1 + self._dt",
+                "np.array([t_ref + _WINDOW_EPS]), t_1 + self._dt",
+            )
+        ],
+        "the first sample's ZMP window from t_g, not from t",
+    ),
+    (
+        "gb_first_cache_by_phase",
+        UQ,
+        [("key = (self._valid, phase)", "key = phase")],
+        "the first sample's cached window kept across the windows' validity (stale)",
+    ),
+    (
+        "qs_scale_flag_ignored",
+        QPF,
+        [
+            (
+                "self._equilibrate = _Equilibrator(num_vars, m) if scale else None",
+                "self._equilibrate = _Equilibrator(num_vars, m)",
+            )
+        ],
+        "scale=False still solves the scaled QP",
+    ),
+    (
+        "qc_ports_late_binding",
+        QC,
+        [
+            (
+                "lambda context, out, block=self._blocks[name]: out.SetFromVector(\n"
+                "                    context.get_discrete_state(self._x).value()[block]",
+                "lambda context, out: out.SetFromVector(\n"
+                "                    context.get_discrete_state(self._x)"
+                ".value()[self._blocks[name]]",
+            )
+        ],
+        "the named ports' closures bind `name` late: every port reads the last one's block",
+    ),
+    (
+        "ht_touchdown_without_wrench",
+        D + "tasks/human_walking.py",
+        [
+            (
+                "wrench is not None and self.swing_force(wrench, stance)",
+                "wrench is None or self.swing_force(wrench, stance)",
+            )
+        ],
+        "the human task declares a touchdown when no foot wrench is measured",
+    ),
+]

@@ -2,7 +2,7 @@
 repository and runs the fast test suite there; a mutant is killed when a test fails.
 
     python tests/mutation/run_mutants.py --copy /tmp/mut-x [--rev HEAD]
-        [--set issue|new|session|compiled|kernels] [--only id ...] [--first-only]
+        [--set issue|new|session|compiled|kernels|session2] [--only id ...] [--first-only]
 
 --copy is a folder for a git worktree of --rev (created if missing; the shared checkout is never
 mutated). Per mutant the test files most likely to kill it run first (stop at the first failure),
@@ -24,6 +24,7 @@ from mutants import (  # noqa: E402
     KERNEL_MUTANTS,
     MUTANTS,
     NEW_MUTANTS,
+    SESSION2_MUTANTS,
     SESSION_MUTANTS,
 )
 
@@ -73,6 +74,29 @@ FIRST = {
         "tests/test_angular_momentum.py",
     ],
     "tick_kernels.py": ["tests/test_tick_kernels.py"],
+    # this session's (session2): by path, the tests of the new code first
+    "drake_biped/control/robot_model.py": [
+        "tests/test_planar_dynamics.py",
+        "tests/test_outputs.py",
+    ],
+    "drake_biped/control/compiled_unified.py": [
+        "tests/test_unified_grid.py",
+        "tests/test_unified_incremental.py",
+        "tests/test_unified_qp.py",
+    ],
+    "drake_biped/control/unified_qp.py": ["tests/test_unified_grid.py", "tests/test_unified_qp.py"],
+    "qp_controller.py": [
+        "tests/test_qp_controller.py",
+        "tests/test_run_monitor.py",
+        "tests/test_unified_zmp_task.py",
+        "tests/test_human_compiled.py",
+    ],
+    "human_walking.py": ["tests/test_human_walking.py", "tests/test_human_compiled.py"],
+    "drake_biped/systems/lipm_mpc_planner.py": [
+        "tests/test_lipm_mpc_planner.py",
+        "tests/test_planner_velocity_filter.py",
+        "tests/test_diagram.py",
+    ],
 }
 FIRST["scenario.py"] = FIRST["scenario.py"] + ["tests/test_fuzz_scenarios.py"]
 FIRST["clf_qp.py"] = FIRST["clf_qp.py"] + FIRST["compiled.py"][:3]
@@ -82,6 +106,7 @@ SETS = {
     "session": SESSION_MUTANTS,
     "compiled": COMPILED_MUTANTS,
     "kernels": KERNEL_MUTANTS,
+    "session2": SESSION2_MUTANTS,
 }
 
 

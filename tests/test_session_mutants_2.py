@@ -1,0 +1,80 @@
+"""Tests that kill the survivors of the session2 mutants (tests/mutation/mutants.py,
+SESSION2_MUTANTS: this session's new code): fast, on small fixed inputs."""
+
+import numpy as np
+
+from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
+from drake_biped.control.contact_mode import BOTH
+from drake_biped.control.outputs import OutputBuilder
+from drake_biped.control.qp import ParametricQp
+from drake_biped.plant import DEFAULT_MODEL
+from drake_biped.systems.qp_controller import QpController
+from drake_biped.tasks.stand import StandTask
+
+
+class _SolveSpy:
+    """A MathematicalProgram solver that records the initial guess it is handed."""
+
+    def __init__(self, solver):
+        self.solver, self.guesses = solver, []
+
+    def Solve(self, prog, guess, options):  # noqa: N802 (Drake's name)
+        self.guesses.append(None if guess is None else np.array(guess, dtype=float))
+        return self.solver.Solve(prog, guess, options)
+
+
+def test_osqp_is_warm_started_at_the_callers_point_in_the_scaled_variables():
+    """ParametricQp hands OSQP the QP scaled, in z = x / d (`equilibrate`): the warm start it
+    passes is the caller's x in those variables, where the program's cost is the caller's."""
+    H = np.diag([4e4, 1.0, 1e-2])  # d = diag(H)^-1/2 far from 1
+    f = np.array([1.0, -2.0, 0.5])
+    A, lb, ub = np.array([[1.0, 1.0, 1.0]]), np.array([-1.0]), np.array([1.0])
+    qp = ParametricQp(3, 1, 0, "osqp", fallback=None)
+    qp.update(H, f, A, lb, ub)
+    spy = qp._solver = _SolveSpy(qp._solver)
+    x = np.array([0.01, 0.5, -0.2])
+    assert qp.solve(x).ok
+    (z,) = spy.guesses
+    cost = qp.prog.GetAllCosts()[0].evaluator()
+    np.testing.assert_allclose(cost.Eval(z), [0.5 * x @ H @ x + f @ x], rtol=1e-12)
+
+
+def test_a_tick_stores_its_solution_as_the_next_warm_start(stance_state):
+    """The controller's state keeps the tick's QP solution (warm_start block): the update
+    written in place, not a rebound name."""
+    controller = QpController(DEFAULT_MODEL, StandTask(), ClfQpConfig(torque_limit=30.0))
+    context = controller.CreateDefaultContext()
+    controller.get_robot_state_input_port().FixValue(context, stance_state)
+    values = controller.EvalUniquePeriodicDiscreteUpdate(context)
+    sol = controller.solve_for(context)
+    assert sol.ok
+    assert np.abs(sol.result.x).max() > 0.0  # a start of zeros would pass unchanged
+    np.testing.assert_array_equal(controller.output_value(values, "warm_start"), sol.result.x)
+
+
+def test_a_singular_kkt_system_on_the_fused_path_takes_the_least_squares_dynamics(
+    robot, stance_state
+):
+    """ClfQp.assemble with the output CLF alone (compiled.clf_assemble): a singular KKT system
+    (both soles' contact rows the same: dependent) falls back to the least-squares solution of
+    eq. (34), as _KktWorkspace.solve does, not to the unsolved array."""
+    cfg = ClfQpConfig()
+    qp = ClfQp(cfg, robot.B, {BOTH: 3}, torque_limits=robot.torque_limits(80.0))
+    assert len(qp.terms) == 1  # the fused path
+    snap = robot.evaluate(stance_state)  # a snapshot of its own: its rows may be edited
+    snap.J_soles[3:] = snap.J_soles[:3]  # the right sole's rows are the left's
+    snap.Jdot_v_soles[3:] = snap.Jdot_v_soles[:3]
+    builder = OutputBuilder(robot, snap).com_x((snap.com[0] + 0.01, 0.0, 0.0))
+    builder.com_z((snap.com[1] - 0.005, 0.0, 0.0))
+    outputs = builder.torso_pitch((snap.torso_pitch, 0.0, 0.0)).build()
+    blocks = qp.assemble(snap, ClfProblem(BOTH, outputs))
+    nv, nu, J = robot.nv, robot.B.shape[1], snap.J_soles
+    kkt = np.block([[snap.M, -J.T], [J, np.zeros((6, 6))]])
+    rhs = np.zeros((nv + 6, nu + 1))
+    rhs[:nv, :nu], rhs[:nv, nu] = robot.B, -snap.bias
+    rhs[nv:, nu] = -(snap.Jdot_v_soles + cfg.contact_damping * (J @ snap.v))
+    assert np.linalg.matrix_rank(kkt) < nv + 6
+    want = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+    np.testing.assert_allclose(blocks.dynamics.V, want[:nv], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(blocks.dynamics.F, want[nv:], rtol=1e-9, atol=1e-9)
+    assert np.isfinite(blocks.H).all()
