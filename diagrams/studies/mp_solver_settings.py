@@ -1,12 +1,16 @@
 """MathematicalProgram's Clarabel and OSQP on the controllers' recorded QPs under settings
 variants: failures, OSQP's "solved inaccurate" solves (Drake reports them as kSolutionFound),
-iterations, accuracy and the wall time of one `ParametricQp.solve`.
+iterations, accuracy and the wall time of one `ParametricQp.update` and `solve` (the tick's
+update and solve pieces; the median over the QPs of each QP's median over the repeats).
 
     python diagrams/studies/mp_solver_settings.py clarabel [--shapes clf] [--repeats 5]
+        [--record zmp_walking 3]
     python diagrams/studies/mp_solver_settings.py osqp [--shapes all] [--repeats 3]
 
 The QPs are tests/data/qp_snapshots.npz (every 25th QP of the stand, the ZMP walk with its
-planner and the unified QP; `--shapes clf`: the 7-variable CLF-QPs only). Accuracy: the
+planner and the unified QP), or with `--record STEM SECONDS` every QP of the first SECONDS of
+diagrams/STEM.yaml, recorded here (bench/qp_backends.record_qps); `--shapes clf`: the
+7-variable CLF-QPs only. Accuracy: the
 objective's and the solution's distance from DAQP's active-set solution (exact to rounding;
 |x - x_exact| is in N m, the torques along directions only the 1e-6 torque regularization
 prices are loosely determined), the largest constraint violation (relative to max(1, |bound|))
@@ -21,20 +25,24 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import time
 
 import numpy as np
 
-from drake_biped.bench.qp_backends import SNAPSHOT_FILE, load_qps
+from drake_biped.bench.qp_backends import SNAPSHOT_FILE, load_qps, record_qps
 from drake_biped.control.qp import ParametricQp
 
 NO_REFINEMENT = {"iterative_refinement_enable": 0}  # the CLF-QP's (clf_qp.solver_options)
 # label -> (scaled, options over SOLVER_DEFAULTS); the first is the project's.
 CLARABEL = {
     "scaled (project)": (True, NO_REFINEMENT),
-    "unscaled, Clarabel's scaling (before)": (False, {**NO_REFINEMENT, "equilibrate_enable": 1}),
+    "unscaled, Clarabel's scaling and presolve (before)": (
+        False,
+        {**NO_REFINEMENT, "equilibrate_enable": 1, "presolve_enable": 1},
+    ),
     "scaled + Clarabel's scaling": (True, {**NO_REFINEMENT, "equilibrate_enable": 1}),
     "scaled, refinement on": (True, {}),
-    "scaled, no presolve": (True, {**NO_REFINEMENT, "presolve_enable": 0}),
+    "scaled, presolve on": (True, {**NO_REFINEMENT, "presolve_enable": 1}),
     "scaled, no static regularization": (
         True,
         {**NO_REFINEMENT, "static_regularization_enable": 0},
@@ -103,14 +111,16 @@ def _solve_all(qps, solver: str, variants: dict, repeats: int) -> dict[str, list
                 program = programs[label][qp.key()] = ParametricQp(
                     *qp.key(), solver=solver, solver_options=options, fallback=None, scale=scaled
                 )
-            program.update(*_args(qp))
         times = {label: [] for label in variants}
         results = {}
         for r in range(repeats):
             for label in labels if (i + r) % 2 == 0 else labels[::-1]:
-                result = programs[label][qp.key()].solve(warm[label].get(qp.key()))
-                times[label].append(result.wall_time)
-                results[label] = result, programs[label][qp.key()].details
+                program, guess = programs[label][qp.key()], warm[label].get(qp.key())
+                start = time.perf_counter()
+                program.update(*_args(qp))
+                result = program.solve(guess)
+                times[label].append(time.perf_counter() - start)
+                results[label] = result, program.details
         J_exact = objective(qp, x_exact)
         for label in variants:
             result, details = results[label]
@@ -134,7 +144,7 @@ def _solve_all(qps, solver: str, variants: dict, repeats: int) -> dict[str, list
 
 def table(rows: dict[str, list[dict]]) -> str:
     lines = [
-        "| variant | QPs | failures | inaccurate | iterations median / max | wall median [us] | "
+        "| variant | QPs | failures | inaccurate | iterations median / max | update + solve [us] | "
         "objective vs exact, max rel. | violation max | abs(x - x_exact) median / max | "
         "abs(x - x_clarabel) max |",
         "|---|---|---|---|---|---|---|---|---|---|",
@@ -163,8 +173,16 @@ def main(argv=None) -> int:
     parser.add_argument("solver", choices=("clarabel", "osqp"))
     parser.add_argument("--shapes", choices=("clf", "all"), default="all")
     parser.add_argument("--repeats", type=int, default=3, help="solves of each QP per variant")
+    parser.add_argument("--record", nargs=2, metavar=("STEM", "SECONDS"))
     args = parser.parse_args(argv)
-    qps = load_qps(SNAPSHOT_FILE)
+    if args.record:
+        from drake_biped.bench.controllers import DIAGRAMS
+        from drake_biped.scenario import load_scenario
+
+        stem, seconds = args.record
+        qps = record_qps(load_scenario(DIAGRAMS / f"{stem}.yaml"), float(seconds))
+    else:
+        qps = load_qps(SNAPSHOT_FILE)
     if args.shapes == "clf":
         qps = [qp for qp in qps if qp.key()[0] == 7]
     variants = CLARABEL if args.solver == "clarabel" else OSQP
