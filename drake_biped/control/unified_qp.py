@@ -379,7 +379,7 @@ class UnifiedQp:
         c_zeta = np.array([1.0, -1.0 / cfg.omega, 0.0])
         last_power = s.powers[-3:]  # A^{N-1}
         B_end = s.prediction.B_bar[-3:]  # x_N's rows: column j is A^{N-1-j} B
-        self._grid = {
+        self._grid = g = {
             "discount_rest": s.discount * s.lam,  # lam^-(N-1)
             "r_xi": c_xi @ last_power,
             "r_zeta": c_zeta @ last_power,
@@ -405,6 +405,19 @@ class UnifiedQp:
         self._gradient = self._gradient.copy()
         self._T_split = T_inv.copy()
         self._min_first = self.grid_min_first
+        # grid_maps' arguments after tau, per mode (the constants and the mode's kept arrays)
+        head = (
+            cfg.dt, cfg.omega, cfg.discretization == "euler", g["discount_rest"], g["r_xi"],
+            g["r_zeta"], g["base_xi"], g["base_zeta"], g["first"], g["K_free"], cfg.w_goal, cfg.w1,
+        )  # fmt: skip
+        tail = (
+            self.zmp_lead, cfg.terminal_constraints, self._grid_lift, T_inv, self._x0_rows,
+            self._gradient, self._T_split,
+        )  # fmt: skip
+        self._grid_args = {
+            stance: (*head, self._grid_h00[stance], *tail, b.H, b.A_eq, self.nu)
+            for stance, b in self._arrays.items()
+        }
 
     def _grid_restore(self, blocks: UnifiedQpBlocks, stance: tuple[str, ...]) -> None:
         """The maps of a grid point: the old ones (`_grid_old`), what grid_maps wrote undone."""
@@ -449,21 +462,15 @@ class UnifiedQp:
         #      (1/omega^2) J_x V_u u + tau U_0 = x_c - x_z0 - (1/omega^2)(J_x V_0 + Jdot_v_x).
         tau = t_ref = discount = None
         if self.on_grid:  # the first sample tau long, to the next grid point (On the grid)
-            cfg, g = self.mpc_config, self._grid
-            tau = grid_first_sample(t, cfg.dt, self._min_first)
-            t_ref = t if tau == cfg.dt else t + (tau - cfg.dt)  # t_g: build_mpc_problem's
-            if tau == cfg.dt:
+            dt = self.mpc_config.dt
+            tau = grid_first_sample(t, dt, self._min_first)
+            if tau == dt:
+                t_ref, discount = t, s.discount
                 self._grid_restore(blocks, stance)
-                discount = s.discount
             else:
-                discount = compiled_unified.grid_maps(
-                    tau, cfg.dt, cfg.omega, cfg.discretization == "euler", g["discount_rest"],
-                    g["r_xi"], g["r_zeta"], g["base_xi"], g["base_zeta"], g["first"],
-                    g["K_free"], cfg.w_goal, cfg.w1, self._grid_h00[stance], self.zmp_lead,
-                    cfg.terminal_constraints, self._grid_lift, self._T_inv, self._x0_rows,
-                    self._gradient, self._T_split, blocks.H, blocks.A_eq, self.nu,
-                )  # fmt: skip
-            zmp_lo, zmp_hi = self._horizon.grid_bounds(t, t_ref, tau != cfg.dt)
+                t_ref = t + (tau - dt)  # t_g: build_mpc_problem's
+                discount = compiled_unified.grid_maps(tau, *self._grid_args[stance])
+            zmp_lo, zmp_hi = self._horizon.grid_bounds(t, t_ref, tau != dt)
         else:
             zmp_lo, zmp_hi = self._horizon.bounds(t)
         x0, zmp_offset = np.empty(3), np.empty(self.N)  # the tick's own (a solution keeps x0)
