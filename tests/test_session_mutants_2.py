@@ -2,13 +2,21 @@
 SESSION2_MUTANTS: this session's new code): fast, on small fixed inputs."""
 
 import numpy as np
+import pytest
 
 from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
 from drake_biped.control.contact_mode import BOTH
 from drake_biped.control.outputs import OutputBuilder
 from drake_biped.control.qp import ParametricQp
+from drake_biped.model_params import LEGS
 from drake_biped.plant import DEFAULT_MODEL
 from drake_biped.systems.qp_controller import QpController
+from drake_biped.tasks.human_walking import (
+    HumanSwitching,
+    HumanWalking,
+    HumanWalkingTask,
+    load_task_gait,
+)
 from drake_biped.tasks.stand import StandTask
 
 
@@ -37,6 +45,25 @@ def test_osqp_is_warm_started_at_the_callers_point_in_the_scaled_variables():
     (z,) = spy.guesses
     cost = qp.prog.GetAllCosts()[0].evaluator()
     np.testing.assert_allclose(cost.Eval(z), [0.5 * x @ H @ x + f @ x], rtol=1e-12)
+
+
+def test_scale_false_hands_the_program_the_callers_numbers():
+    """ParametricQp(scale=False) (the studies' unscaled QP): the program's variables are x
+    itself and its cost the caller's; the solution the scaled one's."""
+    H = np.diag([4e4, 1.0, 1e-2])
+    f = np.array([1.0, -2.0, 0.5])
+    A, lb, ub = np.array([[1.0, 1.0, 1.0]]), np.array([-1.0]), np.array([1.0])
+    x = np.array([0.01, 0.5, -0.2])
+    results = {}
+    for scale in (False, True):
+        qp = ParametricQp(3, 1, 0, "clarabel", fallback=None, scale=scale)
+        qp.update(H, f, A, lb, ub)
+        cost = qp.prog.GetAllCosts()[0].evaluator()
+        exact = cost.Eval(x)[0] == pytest.approx(0.5 * x @ H @ x + f @ x, rel=1e-12)
+        assert exact == (not scale)  # scaled, the program's variables are x / d
+        results[scale] = qp.solve()
+        assert results[scale].ok
+    np.testing.assert_allclose(results[False].x, results[True].x, rtol=1e-6, atol=1e-8)
 
 
 def test_a_tick_stores_its_solution_as_the_next_warm_start(stance_state):
@@ -78,3 +105,25 @@ def test_a_singular_kkt_system_on_the_fused_path_takes_the_least_squares_dynamic
     np.testing.assert_allclose(blocks.dynamics.V, want[:nv], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(blocks.dynamics.F, want[nv:], rtol=1e-9, atol=1e-9)
     assert np.isfinite(blocks.H).all()
+
+
+def test_the_human_task_sees_no_touchdown_without_a_foot_wrench():
+    """Late in the step, the swing sole lifted since the last switch: with a measured load on
+    the swing sole the stance switches (test_human_walking); with no foot wrench connected,
+    nothing is measured and the stance stays."""
+    model = "package://drake_biped/amber3_human.urdf"
+    gait = load_task_gait(HumanWalking(), model)
+    task = HumanWalkingTask(gait, HumanSwitching())
+    controller = QpController(model, task, ClfQpConfig(min_normal_force=20.0))
+    s = task.human.surface_state(0.95 * gait.step_time, gait.v_hip, "left", gait.params)
+    context = controller.CreateDefaultContext()
+    context.SetTime(1.0)
+    controller.set_memory(context, {"swing_lifted": 1.0, "touchdown_time": 0.5})
+    controller.GetInputPort("robot_state").FixValue(context, np.concatenate([s.q, s.v]))
+    memory = controller.memory(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    assert memory["stance"] == LEGS.index("left") and memory["steps"] == 0
+    wrench = np.zeros(3 * len(LEGS))
+    wrench[1], wrench[4] = 700.0, 100.0  # the stance sole's load, a landed swing sole's
+    controller.GetInputPort("foot_wrench").FixValue(context, wrench)
+    memory = controller.memory(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    assert memory["stance"] == LEGS.index("right") and memory["steps"] == 1

@@ -90,8 +90,13 @@ FIRST = {
         "tests/test_run_monitor.py",
         "tests/test_unified_zmp_task.py",
         "tests/test_human_compiled.py",
+        "tests/test_session_mutants_2.py",
     ],
-    "human_walking.py": ["tests/test_human_walking.py", "tests/test_human_compiled.py"],
+    "human_walking.py": [
+        "tests/test_human_walking.py",
+        "tests/test_human_compiled.py",
+        "tests/test_session_mutants_2.py",
+    ],
     "drake_biped/systems/lipm_mpc_planner.py": [
         "tests/test_lipm_mpc_planner.py",
         "tests/test_planner_velocity_filter.py",
@@ -100,6 +105,9 @@ FIRST = {
 }
 FIRST["scenario.py"] = FIRST["scenario.py"] + ["tests/test_fuzz_scenarios.py"]
 FIRST["clf_qp.py"] = FIRST["clf_qp.py"] + FIRST["compiled.py"][:3]
+# session2's survivors' tests (tests/test_session_mutants_2.py) after the files' own, by path
+for _name in ("qp.py", "clf_qp.py"):
+    FIRST["drake_biped/control/" + _name] = FIRST[_name] + ["tests/test_session_mutants_2.py"]
 SETS = {
     "issue": MUTANTS,
     "new": NEW_MUTANTS,
