@@ -196,7 +196,8 @@ class AngularMomentumClf(ClfTerm):
 
     def row(self, snap: RobotSnapshot, dyn: ContactDynamics, problem: ClfProblem) -> ClfRow:
         """The term's row at this tick: the term's own ClfRow, refilled by the next call (the
-        QP copies it into its rows at once; an object a tick made 1-2 us of its CLF-K row)."""
+        QP copies it into its rows at once; a new row a tick cost the CLF-K's assemble about
+        4 us in the closed loop, diagrams/studies/human_tick_ab.py)."""
         target = problem.targets[self.slack]
         if not isinstance(target, MomentumTarget):
             target = MomentumTarget(*target)

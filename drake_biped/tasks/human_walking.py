@@ -234,7 +234,7 @@ class HumanWalkingTask(Task):
         flip every tick; a quick recovery step still counts.)"""
         early = self.switching.early_fraction * self.gait.step_time
         if tau < early or not self.mem(tick, "swing_lifted"):
-            return False  # (the input read only when it decides: a port read costs 3-7 us)
+            return False  # (the port read only when it decides: two pybind calls)
         wrench = tick.input("foot_wrench")
         return (
             wrench is not None and self.swing_force(wrench, stance) > self.switching.contact_force
