@@ -53,13 +53,14 @@ CLARABEL = {
         {**NO_REFINEMENT, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7},
     ),
 }
+_DEFAULT_POLISH = {"rho": 0.1, "delta": 1e-6, "polish_refine_iter": 3}  # OSQP's own
 OSQP = {
     "scaled (project)": (True, {}),
-    "unscaled (before)": (False, {}),
+    "unscaled, OSQP's polishing (before)": (False, _DEFAULT_POLISH),
+    "scaled, OSQP's polishing": (True, _DEFAULT_POLISH),
     "scaled, no OSQP scaling": (True, {"scaling": 0}),
     "scaled, max_iter 10000": (True, {"max_iter": 10000}),
     "scaled, adaptive rho interval auto": (True, {"adaptive_rho_interval": 0}),
-    "scaled, rho 1": (True, {"rho": 1.0}),
     "scaled, eps 1e-5": (True, {"eps_abs": 1e-5, "eps_rel": 1e-5}),
     "scaled, eps 1e-7": (True, {"eps_abs": 1e-7, "eps_rel": 1e-7}),
     "scaled, check_termination 5": (True, {"check_termination": 5}),

@@ -33,10 +33,8 @@ PROJECT = dict(qp_module.SOLVER_DEFAULTS["osqp"])
 # name -> OSQP options over SOLVER_DEFAULTS (OSQP 1.0 names).
 VARIANTS = {
     "project": {},
-    # polishing that resolves the torque directions only the 1e-6 regularization prices: a
-    # polish regularization (delta) below that curvature, more refinement steps, rho 1
-    "polish_exact": {"rho": 1.0, "delta": 1e-9, "polish_refine_iter": 10},
-    "rho_1": {"rho": 1.0},
+    # the project's before its polishing settings (rho 1, delta 1e-9, polish_refine_iter 10)
+    "default_polish": {"rho": 0.1, "delta": 1e-6, "polish_refine_iter": 3},
     "eps_1e-5": {"eps_abs": 1e-5, "eps_rel": 1e-5},
     "max_iter_10000": {"max_iter": 10000},
 }
@@ -73,8 +71,10 @@ def run(stem: str, duration: float, solver: str, options: dict, folder: Path) ->
     }
 
 
-def _number(value) -> float:
-    return float("nan") if value is None else float(value)
+def _cell(value) -> str:
+    if value is None:
+        return "-"
+    return f"{value:.4g}" if isinstance(value, float | int) else str(value)
 
 
 def main(argv=None) -> int:
@@ -99,7 +99,7 @@ def main(argv=None) -> int:
         for solver, name, options in cases:
             result = run(stem, seconds, solver, options, args.output / f"{stem}_{solver}_{name}")
             row = result["row"]
-            values = " | ".join(f"{_number(row.get(c)):.4g}" for c in COLUMNS)
+            values = " | ".join(_cell(row.get(c)) for c in COLUMNS)
             print(
                 f"| {stem} ({seconds:g} s) | {solver}, {name} | {result['ticks']} | "
                 f"{result['failures']} | {result['at_limit']} | {result['fell']} | "

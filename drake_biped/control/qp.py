@@ -92,6 +92,13 @@ SOLVER_DEFAULTS: dict[str, dict[str, int | float]] = {
         "polishing": 1,
         "warm_starting": 1,
         "adaptive_rho_interval": 25,
+        # Polishing that resolves the torque directions only the 1e-6 regularization prices:
+        # its regularization (delta, 1e-6 by default) below their curvature, more refinement
+        # steps, and rho 1 (0.1): fewer failures and "solved inaccurate" solves, closer to the
+        # exact optimum (diagrams/studies/osqp_closed_loop.py, mp_solver_settings.py osqp).
+        "rho": 1.0,
+        "delta": 1e-9,
+        "polish_refine_iter": 10,
     },
     "clarabel": {"equilibrate_enable": 0, "presolve_enable": 0},
     "daqp": {},  # DAQP's own settings (daqp.Model().settings)
