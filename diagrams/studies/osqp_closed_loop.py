@@ -36,6 +36,7 @@ VARIANTS = {
     # the project's before its polishing settings (rho 1, delta 1e-9, polish_refine_iter 10)
     "default_polish": {"rho": 0.1, "delta": 1e-6, "polish_refine_iter": 3},
     "eps_1e-5": {"eps_abs": 1e-5, "eps_rel": 1e-5},
+    "no_osqp_scaling": {"scaling": 0},  # the QP is scaled already
     "max_iter_10000": {"max_iter": 10000},
 }
 COLUMNS = (
