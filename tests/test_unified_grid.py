@@ -126,8 +126,12 @@ def _problem(robot, snap, stance):
     return ClfProblem(stance, builder.build())
 
 
-def _qp(robot, schedule, snap, terminal, on_grid, **options):  # on the grid: tau >= h / 2
-    mpc = MpcConfig(com_height=float(snap.com[1]), terminal_constraints=terminal)
+def _qp(robot, schedule, snap, terminal, on_grid, discretization="exact", **options):
+    mpc = MpcConfig(
+        com_height=float(snap.com[1]),
+        terminal_constraints=terminal,
+        discretization=discretization,
+    )
     clf = ClfQpConfig(zmp_back=-0.035, zmp_front=0.135, torque_limit=30.0)
     return UnifiedQp(clf, robot.B, mpc, schedule, H, on_grid=on_grid, **options)
 
@@ -159,16 +163,18 @@ def test_on_the_grid_the_unified_qp_is_the_old_one(robot, standing, terminal, pe
         assert not np.allclose(b.A_eq, a.A_eq)
 
 
-@pytest.mark.parametrize("min_first", [None, 0.05], ids=["half-tick", "half-dT"])
-@pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
+@pytest.mark.parametrize(
+    "terminal, min_first, discretization",
+    [(False, None, "exact"), (True, None, "exact"), (False, 0.05, "exact"), (True, 0.05, "euler")],
+)
 def test_off_the_grid_the_unified_qp_is_build_mpc_problems_on_the_grid(
-    robot, standing, terminal, min_first
+    robot, standing, terminal, min_first, discretization
 ):
     """Off a grid point the MPC block is build_mpc_problem(first_duration=tau)'s in the
     solver's coordinates y = B_z(tau) U (T = B_z(tau)^-1), its lifted COM goal and the
     synthesis row's lead T[0], and a solution's U = T y."""
     snap, schedule = standing
-    qp = _qp(robot, schedule, snap, terminal, True, grid_min_first=min_first)
+    qp = _qp(robot, schedule, snap, terminal, True, discretization, grid_min_first=min_first)
     cfg, y, nu = qp.mpc_config, qp.layout["y"], qp.nu
     zmp_state = float(snap.com[0]) + 0.01
     for stance, t in CASES:
