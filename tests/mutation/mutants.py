@@ -1714,4 +1714,15 @@ SESSION2_MUTANTS = [
         ],
         "the human task declares a touchdown when no foot wrench is measured",
     ),
+    (
+        "rn_step_count_block_start",
+        D + "run.py",
+        [
+            (
+                "self._count_index = built.controller.block(port).start + index",
+                "self._count_index = built.controller.block(port).start",
+            )
+        ],
+        "the run monitor reads the step count at its output block's first entry, not its own",
+    ),
 ]
