@@ -36,18 +36,21 @@ NO_REFINEMENT = {"iterative_refinement_enable": 0}  # the CLF-QP's (clf_qp.solve
 # label -> (scaled, options over SOLVER_DEFAULTS); the first is the project's.
 CLARABEL = {
     "scaled (project)": (True, NO_REFINEMENT),
-    "unscaled, Clarabel's scaling and presolve (before)": (
-        False,
-        {**NO_REFINEMENT, "equilibrate_enable": 1, "presolve_enable": 1},
-    ),
+    "unscaled, Clarabel's scaling (before)": (False, {**NO_REFINEMENT, "equilibrate_enable": 1}),
     "scaled + Clarabel's scaling": (True, {**NO_REFINEMENT, "equilibrate_enable": 1}),
     "scaled, refinement on": (True, {}),
-    "scaled, presolve on": (True, {**NO_REFINEMENT, "presolve_enable": 1}),
+    # Clarabel's presolve drops rows with infinite bounds, and Drake passes none: off, the
+    # same solutions bit for bit, and no time saved beyond the noise (+-10 us)
+    "scaled, presolve off": (True, {**NO_REFINEMENT, "presolve_enable": 0}),
     "scaled, no static regularization": (
         True,
         {**NO_REFINEMENT, "static_regularization_enable": 0},
     ),
     "scaled, max_step_fraction 0.995": (True, {**NO_REFINEMENT, "max_step_fraction": 0.995}),
+    "scaled, max_iter 0 (the fixed cost: Drake's conversion, Clarabel's setup)": (
+        True,
+        {**NO_REFINEMENT, "max_iter": 0},
+    ),
     "scaled, tolerances 1e-7": (
         True,
         {**NO_REFINEMENT, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7},

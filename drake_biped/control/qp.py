@@ -82,8 +82,7 @@ class QpResult:
 # The project's options of each solver, over the solver's own defaults. OSQP 1.0 option names
 # (DRAKE_NOTES); tighter than the defaults, which leave N m errors. Clarabel gets the QP already
 # scaled (`equilibrate`), so its own scaling is off: fewer iterations and closer to the exact
-# optimum than with its own; its presolve, which drops rows with infinite bounds, is off too:
-# Drake passes none (the same solutions, a few us less; diagrams/studies/mp_solver_settings.py).
+# optimum than with its own (diagrams/studies/mp_solver_settings.py).
 SOLVER_DEFAULTS: dict[str, dict[str, int | float]] = {
     "osqp": {
         "eps_abs": 1e-6,
@@ -100,7 +99,7 @@ SOLVER_DEFAULTS: dict[str, dict[str, int | float]] = {
         "delta": 1e-9,
         "polish_refine_iter": 10,
     },
-    "clarabel": {"equilibrate_enable": 0, "presolve_enable": 0},
+    "clarabel": {"equilibrate_enable": 0},
     "daqp": {},  # DAQP's own settings (daqp.Model().settings)
 }
 
