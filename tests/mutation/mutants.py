@@ -1558,7 +1558,10 @@ SESSION2_MUTANTS = [
     (
         "uq_t_ref_sign",
         UQ,
-        [("t + (tau - cfg.dt)  # t_g", "t + (cfg.dt - tau)  # t_g")],
+        [
+            ("t + (tau - cfg.dt)  # t_g", "t + (cfg.dt - tau)  # t_g"),
+            ("t_ref = t + (tau - dt)  # t_g", "t_ref = t + (dt - tau)  # t_g"),
+        ],
         "the shifted reference time t_g = t + tau - dT with the wrong sign",
     ),
     # ---- human_inspired.compiled.plan_tick
