@@ -125,6 +125,23 @@ def test_daqp_agrees_with_osqp_and_clarabel_on_a_small_qp():
         np.testing.assert_allclose(result.x, [0.25, 0.25], atol=1e-5)
 
 
+@pytest.mark.parametrize("scale", [True, False])
+def test_every_backend_answers_in_the_callers_units(scale):
+    """min 1/2 (x0^2 + 100 x1^2) - 20 x1 s.t. 2 x0 + 4 x1 <= 1, 3 x0 = 3 x1 -> (1/6, 1/6) (the
+    row active; 20/101 without it). Scaled (d = (1, 0.1), the rows' norms 2.06 and 3.04) or
+    not, every backend returns the caller's x, cold or warm-started."""
+    for solver in qp_module.QP_SOLVERS:
+        qp = ParametricQp(2, 1, 1, solver, scale=scale)
+        qp.update(
+            np.diag([1.0, 100.0]), np.array([0.0, -20.0]), np.array([[2.0, 4.0]]),
+            np.array([-np.inf]), np.array([1.0]), np.array([[3.0, -3.0]]), np.array([0.0]),
+        )  # fmt: skip
+        for guess in (None, np.array([1 / 6, 1 / 6])):
+            result = qp.solve(guess)
+            assert result.ok and not result.fallback, (solver, result.status)
+            np.testing.assert_allclose(result.x, [1 / 6, 1 / 6], atol=1e-6)
+
+
 def test_warm_start_does_not_change_the_solution():
     """Started from the previous snapshot's solution (the last tick's active set) or cold,
     DAQP lands on the same point, in fewer or as many iterations."""
