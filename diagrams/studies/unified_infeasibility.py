@@ -279,11 +279,14 @@ def analyse(name: str, limit: int, grid: bool = False) -> dict:
         drift=lipm_drift(np.array(ticks), case, qp.mpc_config.omega),
         # re-planned every 1, 10, 50 ticks and every dT (0.1 s, the plan's first sample, as
         # the separate planner)
-        lipm_alone={
+        # (not on the grid: these test the reading that led to it, from the default's state)
+        lipm_alone={}
+        if grid
+        else {
             n: lipm_alone(np.array(ticks), case, qp, n)
             for n in (1, 10, 50, round(qp.mpc_config.dt / qp.control_period))
         },
-        lipm_alone_aligned=lipm_alone_aligned(np.array(ticks), case, qp),
+        lipm_alone_aligned=math.nan if grid else lipm_alone_aligned(np.array(ticks), case, qp),
     )
 
 
@@ -464,11 +467,13 @@ def report(r: dict) -> None:
         f"every {n} ticks: " + ("never" if math.isnan(t) else f"{t:.3f} s")
         for n, t in r["lipm_alone"].items()
     )
-    print(
-        f"  the MPC on the LIPM alone from the robot's state at the push's end, infeasible from "
-        f"(re-planned {alone}); re-planned every tick on the sample grid (aligned_plan): "
-        + ("never" if math.isnan(r["lipm_alone_aligned"]) else f"{r['lipm_alone_aligned']:.3f} s")
-    )
+    if alone:
+        aligned = r["lipm_alone_aligned"]
+        print(
+            f"  the MPC on the LIPM alone from the robot's state at the push's end, infeasible "
+            f"from (re-planned {alone}); re-planned every tick on the sample grid "
+            f"(aligned_plan): " + ("never" if math.isnan(aligned) else f"{aligned:.3f} s")
+        )
     k0 = kept[0]
     xi0 = k0.x0[0] + k0.x0[1] / r["omega"]
     print(
