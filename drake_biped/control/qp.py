@@ -18,11 +18,11 @@ whose numbers change every tick. Two kinds of backend solve it:
   `num_fallbacks` and flagged in the result. The project's default (README "Timing": why).
 - "clarabel", "osqp": MathematicalProgram, built once; every tick only `UpdateCoefficients` on
   its three bindings (Drake's own advice; see DRAKE_NOTES "QPs through MathematicalProgram").
-  The program is the QP scaled as DAQP sees it, in z = x / d: scaled, Clarabel takes 10
-  iterations where it took 13 with its own scaling, and OSQP solves every recorded QP, where it
-  failed some unscaled (diagrams/studies/mp_solver_settings.py, osqp_closed_loop.py). The last
-  solution is passed as the initial guess, which warm-starts OSQP's primal iterate (Drake's
-  Clarabel takes none).
+  The program is the QP scaled as DAQP sees it, in z = x / d: scaled, Clarabel takes 10-11
+  iterations (median) where it took 13 with its own scaling, and OSQP solves every recorded QP,
+  where it failed 13 unscaled (diagrams/studies/mp_solver_settings.py, osqp_closed_loop.py).
+  The last solution is passed as the initial guess, which warm-starts OSQP's primal iterate
+  (Drake's Clarabel takes none).
 """
 
 from __future__ import annotations
