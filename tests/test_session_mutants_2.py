@@ -1,6 +1,10 @@
 """Tests that kill the survivors of the session2 mutants (tests/mutation/mutants.py,
 SESSION2_MUTANTS: this session's new code): fast, on small fixed inputs."""
 
+import math
+import types
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -10,8 +14,11 @@ from drake_biped.control.outputs import OutputBuilder
 from drake_biped.control.qp import ParametricQp
 from drake_biped.model_params import LEGS
 from drake_biped.plant import DEFAULT_MODEL
+from drake_biped.run import PushRules, RunMonitor
+from drake_biped.scenario import load_scenario
 from drake_biped.systems.qp_controller import QpController
 from drake_biped.tasks.human_walking import (
+    WALKING_STATE,
     HumanSwitching,
     HumanWalking,
     HumanWalkingTask,
@@ -107,14 +114,21 @@ def test_a_singular_kkt_system_on_the_fused_path_takes_the_least_squares_dynamic
     assert np.isfinite(blocks.H).all()
 
 
-def test_the_human_task_sees_no_touchdown_without_a_foot_wrench():
+HUMAN_MODEL = "package://drake_biped/amber3_human.urdf"
+
+
+@pytest.fixture(scope="module")
+def human():
+    gait = load_task_gait(HumanWalking(), HUMAN_MODEL)
+    task = HumanWalkingTask(gait, HumanSwitching())
+    return gait, task, QpController(HUMAN_MODEL, task, ClfQpConfig(min_normal_force=20.0))
+
+
+def test_the_human_task_sees_no_touchdown_without_a_foot_wrench(human):
     """Late in the step, the swing sole lifted since the last switch: with a measured load on
     the swing sole the stance switches (test_human_walking); with no foot wrench connected,
     nothing is measured and the stance stays."""
-    model = "package://drake_biped/amber3_human.urdf"
-    gait = load_task_gait(HumanWalking(), model)
-    task = HumanWalkingTask(gait, HumanSwitching())
-    controller = QpController(model, task, ClfQpConfig(min_normal_force=20.0))
+    gait, task, controller = human
     s = task.human.surface_state(0.95 * gait.step_time, gait.v_hip, "left", gait.params)
     context = controller.CreateDefaultContext()
     context.SetTime(1.0)
@@ -127,3 +141,34 @@ def test_the_human_task_sees_no_touchdown_without_a_foot_wrench():
     controller.GetInputPort("foot_wrench").FixValue(context, wrench)
     memory = controller.memory(controller.EvalUniquePeriodicDiscreteUpdate(context))
     assert memory["stance"] == LEGS.index("right") and memory["steps"] == 1
+
+
+def test_the_run_monitor_reads_the_step_count_at_its_own_entry(human):
+    """RunMonitor reads the task's step count (step_output: walking_state's "steps") in the
+    controller's one state group, at that entry (tests/test_run_monitor.py's stand-in state
+    answers the count at any entry)."""
+    _, _, controller = human
+    part = types.SimpleNamespace
+    plant = part(
+        GetJointByName=lambda name: part(position_start=lambda: 0),
+        GetPositionNames=lambda add_model_instance_prefix: ["base_qx", "base_z", "base_qz"],
+        num_discrete_state_groups=lambda: 0,
+    )
+    parts = {"foot_wrench_sensor": part(GetOutputPort=lambda name: None), "push_injector": None}
+    built = part(
+        plant=plant,
+        diagram=part(GetSubsystemByName=parts.get),
+        controller=controller,
+        scenario=load_scenario(Path(__file__).parents[1] / "diagrams" / "nominal_clf_qp.yaml"),
+    )
+    rules = PushRules(step=1, touchdowns=100, min_step_time=0.25, stall_time=math.inf)
+    monitor = RunMonitor(built, push=rules)
+    context = controller.CreateDefaultContext()
+    walking = np.zeros(len(WALKING_STATE))
+    walking[WALKING_STATE.index("steps")] = 3.0
+    walking[WALKING_STATE.index("tau")] = 0.2
+    context.get_mutable_discrete_state_vector().get_mutable_value()[
+        controller.block("walking_state")
+    ] = walking
+    monitor._controller_context = context
+    assert monitor._steps_counted() == 3

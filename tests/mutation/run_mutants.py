@@ -106,8 +106,8 @@ FIRST = {
 FIRST["scenario.py"] = FIRST["scenario.py"] + ["tests/test_fuzz_scenarios.py"]
 FIRST["clf_qp.py"] = FIRST["clf_qp.py"] + FIRST["compiled.py"][:3]
 # session2's survivors' tests (tests/test_session_mutants_2.py) after the files' own, by path
-for _name in ("qp.py", "clf_qp.py"):
-    FIRST["drake_biped/control/" + _name] = FIRST[_name] + ["tests/test_session_mutants_2.py"]
+for _path in ("control/qp.py", "control/clf_qp.py", "run.py"):
+    FIRST["drake_biped/" + _path] = FIRST[Path(_path).name] + ["tests/test_session_mutants_2.py"]
 SETS = {
     "issue": MUTANTS,
     "new": NEW_MUTANTS,
