@@ -45,13 +45,12 @@ def _check_held_and_counted(log) -> np.ndarray:
 
 
 def test_iteration_limit_on_some_ticks_is_counted_and_holds_torques(monkeypatch):
-    # Stopped at 5 interior-point iterations, Clarabel (on the scaled QP: 7-10 to converge) has
-    # met its reduced tolerances (kSolutionFound) on some of the standing QPs only.
-    simulation = _stand_with(monkeypatch, "clarabel", {"max_iter": 5})
+    # Clarabel needs more than 8 interior-point iterations on some of the standing QPs only.
+    simulation = _stand_with(monkeypatch, "clarabel", {"max_iter": 8})
     log = simulation.log
     failed = _check_held_and_counted(log)
     assert 0 < len(failed) < len(log.t)  # a mix: the limit bites on some ticks
-    np.testing.assert_array_equal(log.diagnostic("qp_iterations")[failed], 5)  # stopped at it
+    np.testing.assert_array_equal(log.diagnostic("qp_iterations")[failed], 8)  # stopped at it
     solved = np.flatnonzero(log.diagnostic("qp_ok") == 1.0)
     assert any(not np.array_equal(log.u[k], log.u[k - 1]) for k in solved[solved > 0])
     assert not simulation.run["fell"]  # the held torques bridged the failed ticks

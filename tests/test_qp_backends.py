@@ -81,10 +81,12 @@ def _exact(qp) -> np.ndarray:
 
 
 def test_clarabel_on_the_scaled_qps_reaches_its_gap_tolerance():
-    """The project's Clarabel (the QP scaled by `equilibrate`, Clarabel's own scaling off, no
-    iterative refinement: the CLF-QP's options) lands within its gap tolerance (1e-8, relative)
-    of the exact optimum and feasible on every recorded QP."""
-    results = _solved_in_order("clarabel", solver_options={"iterative_refinement_enable": 0})
+    """The opt-in scaled Clarabel (scale=True: the QP scaled by `equilibrate`, Clarabel's own
+    scaling off, no iterative refinement: the CLF-QP's options) lands within its gap tolerance
+    (1e-8, relative) of the exact optimum and feasible on every recorded QP."""
+    results = _solved_in_order(
+        "clarabel", solver_options={"iterative_refinement_enable": 0}, scale=True
+    )
     for i, (qp, result) in enumerate(zip(SNAPSHOTS, results, strict=True)):
         assert result.ok, (i, result.status)
         J, J_exact = objective(qp, result.x), objective(qp, _exact(qp))
@@ -253,3 +255,25 @@ def test_the_kept_arrays_scale_as_equilibrate_does():
         want = equilibrate(qp.H, qp.f, A, lb, ub)
         for got, expected in zip(scale(qp.H, qp.f, A, lb, ub), want, strict=True):
             np.testing.assert_allclose(got, expected, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize(
+    "solver, config_scale, scaled",
+    [("clarabel", None, False), ("clarabel", True, True), ("osqp", None, True)],
+)
+def test_the_clf_qp_solves_scaled_as_its_config_says(robot, solver, config_scale, scaled):
+    """ClfQpConfig.scaled_qp reaches the QP: None is the solver's default (qp.DEFAULT_SCALE:
+    Clarabel with its own scaling, the caller's numbers in its program; OSQP scaled), True
+    hands Clarabel the scaled QP."""
+    from drake_biped.control.clf_qp import ClfQp, ClfQpConfig
+    from drake_biped.control.contact_mode import BOTH
+
+    config = ClfQpConfig(solver=solver, scaled_qp=config_scale)
+    qp = ClfQp(config, robot.B, {BOTH: 3}, torque_limits=robot.torque_limits())._qps[BOTH]
+    n, m = qp.num_vars, qp.num_ineq
+    H, f = np.diag(np.geomspace(4e4, 1e-2, n)), np.linspace(-1.0, 1.0, n)
+    qp.update(H, f, np.eye(m, n), np.full(m, -1.0), np.full(m, 1.0))
+    x = np.linspace(0.1, 0.7, n)
+    cost = qp.prog.GetAllCosts()[0].evaluator()
+    callers = cost.Eval(x)[0] == pytest.approx(0.5 * x @ H @ x + f @ x, rel=1e-12)
+    assert callers == (not scaled)  # scaled, the program's variables are x / d

@@ -33,10 +33,11 @@ from drake_biped.bench.qp_backends import SNAPSHOT_FILE, load_qps, record_qps
 from drake_biped.control.qp import ParametricQp
 
 NO_REFINEMENT = {"iterative_refinement_enable": 0}  # the CLF-QP's (clf_qp.solver_options)
-# label -> (scaled, options over SOLVER_DEFAULTS); the first is the project's.
+# label -> (scaled, options over SOLVER_DEFAULTS; a scaled Clarabel's own scaling off:
+# qp.CLARABEL_SCALED); the first is the project's.
 CLARABEL = {
-    "scaled (project)": (True, NO_REFINEMENT),
-    "unscaled, Clarabel's scaling (before)": (False, {**NO_REFINEMENT, "equilibrate_enable": 1}),
+    "unscaled, Clarabel's scaling (project)": (False, NO_REFINEMENT),
+    "scaled (opt-in: scale=True, Clarabel's scaling off)": (True, NO_REFINEMENT),
     "scaled + Clarabel's scaling": (True, {**NO_REFINEMENT, "equilibrate_enable": 1}),
     "scaled, refinement on": (True, {}),
     # Clarabel's presolve drops rows with infinite bounds, and Drake passes none: off, the

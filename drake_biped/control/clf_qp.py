@@ -81,6 +81,9 @@ class ClfQpConfig:
     # "Timing"), "clarabel" (the fallback of a failed DAQP tick) or "osqp"
     solver: str = "daqp"
     clarabel_refinement: bool = False  # Clarabel's iterative refinement (see ClfQp)
+    # The QP solved scaled (qp.equilibrate, ParametricQp's scale)? None: the solver's default
+    # (qp.DEFAULT_SCALE: DAQP and OSQP scaled, Clarabel with its own scaling)
+    scaled_qp: bool | None = None
 
     def __post_init__(self):
         for name in ("epsilon", "relaxation_weight", "torque_limit", "friction"):
@@ -510,6 +513,7 @@ class ClfQp:
                 config.solver,
                 name="z",
                 solver_options=solver_options(config),
+                scale=config.scaled_qp,
             )
             self._templates[stance] = self._constant_rows(rows)
             self._kkt[stance] = _KktWorkspace(B, WRENCH_SIZE * len(stance))

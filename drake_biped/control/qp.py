@@ -18,9 +18,11 @@ whose numbers change every tick. Two kinds of backend solve it:
   `num_fallbacks` and flagged in the result. The project's default (README "Timing": why).
 - "clarabel", "osqp": MathematicalProgram, built once; every tick only `UpdateCoefficients` on
   its three bindings (Drake's own advice; see DRAKE_NOTES "QPs through MathematicalProgram").
-  The program is the QP scaled as DAQP sees it, in z = x / d: scaled, Clarabel takes 10-11
-  iterations (median) where it took 13 with its own scaling, and OSQP solves every recorded QP,
+  OSQP's program is the QP scaled as DAQP sees it, in z = x / d: it solves every recorded QP,
   where it failed 13 unscaled (diagrams/studies/mp_solver_settings.py, osqp_closed_loop.py).
+  Clarabel keeps its own scaling by default: scaled (`scale=True`, opt-in) it takes 11
+  iterations (median) where it takes 13 and lands closer to the exact optimum, but the walks'
+  micrometre figures move beyond the issue's 1 % (README "Clarabel and OSQP on the scaled QP").
   The last solution is passed as the initial guess, which warm-starts OSQP's primal iterate
   (Drake's Clarabel takes none).
 """
@@ -80,9 +82,8 @@ class QpResult:
 
 
 # The project's options of each solver, over the solver's own defaults. OSQP 1.0 option names
-# (DRAKE_NOTES); tighter than the defaults, which leave N m errors. Clarabel gets the QP already
-# scaled (`equilibrate`), so its own scaling is off: fewer iterations and closer to the exact
-# optimum than with its own (diagrams/studies/mp_solver_settings.py).
+# (DRAKE_NOTES); tighter than the defaults, which leave N m errors. (A Clarabel given the QP
+# scaled, `scale=True`, has its own scaling off: CLARABEL_SCALED.)
 SOLVER_DEFAULTS: dict[str, dict[str, int | float]] = {
     "osqp": {
         "eps_abs": 1e-6,
@@ -99,9 +100,12 @@ SOLVER_DEFAULTS: dict[str, dict[str, int | float]] = {
         "delta": 1e-9,
         "polish_refine_iter": 10,
     },
-    "clarabel": {"equilibrate_enable": 0},
+    "clarabel": {},
     "daqp": {},  # DAQP's own settings (daqp.Model().settings)
 }
+CLARABEL_SCALED = {"equilibrate_enable": 0}  # over SOLVER_DEFAULTS, for the scaled QP
+# Whether a backend solves the QP scaled (`equilibrate`) when its caller does not say.
+DEFAULT_SCALE = {"daqp": True, "osqp": True, "clarabel": False}
 
 
 def option_value(value: bool | int | float | str) -> int | float | str:
@@ -200,9 +204,10 @@ class ParametricQp:
             (e.g. iter_limit, primal_tol).
         fallback: for "daqp", the MathematicalProgram solver that re-solves a tick DAQP fails
             (None: no fallback); built on the first failure.
-        scale: solve the QP scaled (`equilibrate`), as the project does; False hands the solver
-            the caller's numbers (for studies: unscaled, DAQP hits its iteration limit on many
-            recorded QPs and Clarabel wants its own scaling back, `equilibrate_enable` 1).
+        scale: solve the QP scaled (`equilibrate`); None: the solver's DEFAULT_SCALE (DAQP and
+            OSQP scaled, Clarabel with its own scaling). False hands the solver the caller's
+            numbers (unscaled, DAQP hits its iteration limit on many recorded QPs); a scaled
+            Clarabel has its own scaling off (CLARABEL_SCALED, unless solver_options say).
     """
 
     def __init__(
@@ -214,7 +219,7 @@ class ParametricQp:
         name: str = "x",
         solver_options: dict | None = None,
         fallback: str | None = "clarabel",
-        scale: bool = True,
+        scale: bool | None = None,
     ):
         if num_vars <= 0:
             raise QpDimensionError(f"a QP needs at least one variable, got num_vars={num_vars}")
@@ -226,8 +231,10 @@ class ParametricQp:
         self._guess = np.zeros(num_vars)
         self._shapes_checked = False
         self._name = name
-        # Every backend solves the QP scaled (`equilibrate`, unless scale=False): [A; A_eq] and
-        # [lb; b_eq], [ub; b_eq] are filled in place, then scaled into kept arrays.
+        # [A; A_eq] and [lb; b_eq], [ub; b_eq] are filled in place, then scaled (`equilibrate`)
+        # into kept arrays where the QP is solved scaled.
+        if scale is None:
+            scale = DEFAULT_SCALE[solver]
         m = num_ineq + num_eq
         self._A = np.zeros((m, num_vars))
         self._ub = np.zeros(m)
@@ -248,8 +255,10 @@ class ParametricQp:
                 else None
             )
             return
+        if scale and solver == "clarabel":
+            solver_options = {**CLARABEL_SCALED, **(solver_options or {})}
         self._solver, self._options = make_solver(solver, solver_options)
-        # The program's variables are z = x / d, the scaled QP's (`equilibrate`).
+        # The program's variables are z = x / d, the scaled QP's (`equilibrate`; d = 1 unscaled).
         self.prog = MathematicalProgram()
         self.x = self.prog.NewContinuousVariables(num_vars, name)
         self._cost = self.prog.AddQuadraticCost(
@@ -394,7 +403,7 @@ class ParametricQp:
                 wall_time=time.perf_counter() - start,
                 iterations=-1,
             )
-        if self._fallback is None:
+        if self._fallback is None:  # (the fallback solver's own DEFAULT_SCALE)
             self._fallback = ParametricQp(
                 self.num_vars, self.num_ineq, self.num_eq, self._fallback_name, self._name
             )

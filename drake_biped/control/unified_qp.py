@@ -302,7 +302,13 @@ class UnifiedQp:
             num_ineq = num_clf + self.N + num_soft  # CLF-QP, ZMP (eq. 28), soft >= 0
             num_eq = s.num_eq + int(self.lifted) + 1
             self._qps[stance] = ParametricQp(
-                n, num_ineq, num_eq, clf_config.solver, "z", solver_options(clf_config)
+                n,
+                num_ineq,
+                num_eq,
+                clf_config.solver,
+                "z",
+                solver_options(clf_config),
+                scale=clf_config.scaled_qp,
             )
             H = np.zeros((n, n))
             H[y, y] = H_y  # constant
