@@ -279,3 +279,36 @@ def test_a_pushed_walk_the_old_qp_fails_survives_on_the_grid():
     assert not old["survived"] and old["qp_failures"] > 0
     new = study.walk_row("uni_f5_tau60", None, grid=True)
     assert new["survived"] and new["steps"] == "5/5" and new["qp_failures"] == 0
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        ({"mpc_grid_min_first": 0.02}, "task.mpc_grid_min_first .* needs task.mpc_on_grid"),
+        (
+            {"mpc_on_grid": True, "mpc_grid_min_first": 0.1},
+            r"task.mpc_grid_min_first must be in \[0, task.mpc.dt\) = \[0, 0.1\)",
+        ),
+        ({"mpc_on_grid": True, "mpc": {"cost": "source"}}, "task.mpc_on_grid needs task.mpc.cost"),
+    ],
+)
+def test_the_grid_options_are_checked_at_load_naming_the_scenario_fields(tmp_path, edit, message):
+    """A scenario's grid options fail when it loads (not at build), in its own field names."""
+    import yaml
+
+    from drake_biped.scenario import ScenarioError, load_scenario
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "diagrams" / "unified_qp.yaml").read_text()
+    data = yaml.safe_load(text.replace("!UnifiedZmpWalking", ""))  # the tag: put back below
+    task = data["task"]
+    for key, value in edit.items():
+        if isinstance(value, dict):
+            task.setdefault(key, {}).update(value)
+        else:
+            task[key] = value
+    path = tmp_path / "unified_bad.yaml"
+    dumped = yaml.safe_dump(data, sort_keys=False).replace("task:\n", "task: !UnifiedZmpWalking\n")
+    path.write_text(dumped)
+    with pytest.raises(ScenarioError, match=message):
+        load_scenario(path)

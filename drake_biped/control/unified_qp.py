@@ -364,7 +364,7 @@ class UnifiedQp:
         self._soft = self.layout["soft"] if "soft" in self.layout else None
         self.on_grid = on_grid
         self.grid_min_first = 0.5 * control_period if grid_min_first is None else grid_min_first
-        if not 0.0 <= self.grid_min_first < mpc_config.dt:
+        if on_grid and not 0.0 <= self.grid_min_first < mpc_config.dt:
             raise ValueError(f"grid_min_first must be in [0, dT) [s], got {grid_min_first}")
         self._T_split = self._T_inv  # U = T y of the tick's solution (on the grid: T(tau))
         if on_grid:

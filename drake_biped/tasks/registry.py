@@ -154,6 +154,23 @@ def _check_unified(task: UnifiedZmpWalking, scenario) -> None:
         )
     if task.capture_penalty is not None and not task.capture_penalty > 0:
         raise ValueError(f"task.capture_penalty must be positive [1/m], got {task.capture_penalty}")
+    if task.mpc_on_grid and task.mpc.cost != "eq36":
+        raise ValueError(
+            f"task.mpc_on_grid needs task.mpc.cost 'eq36' (the source cost's H is dense in the"
+            f" ZMP samples), got {task.mpc.cost!r}"
+        )
+    first = task.mpc_grid_min_first
+    if first is not None:
+        if not task.mpc_on_grid:
+            raise ValueError(
+                "task.mpc_grid_min_first is the on-grid first sample's shortest duration: it"
+                " needs task.mpc_on_grid: true"
+            )
+        if not 0.0 <= first < task.mpc.dt:
+            raise ValueError(
+                f"task.mpc_grid_min_first must be in [0, task.mpc.dt) = [0, {task.mpc.dt}) [s],"
+                f" got {first}"
+            )
 
 
 def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
