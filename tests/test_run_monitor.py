@@ -18,6 +18,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from drake_biped.analysis.sweep import MAX_STEP_TIME, SweepRunner
 from drake_biped.run import PushRules, RunMonitor
 from drake_biped.scenario import load_scenario
+from drake_biped.tasks.human_walking import WALKING_STATE
 from drake_biped.tasks.registry import task_entry
 
 DIAGRAMS = Path(__file__).resolve().parent.parent / "diagrams"
@@ -56,8 +57,14 @@ class _Script:
         return self.count0 + sum(1 for r in self.rises if r <= self.t)
 
     def get_discrete_state_vector(self):
-        """The controller's one state group: the step count at whichever entry is read."""
+        """The controller's one state group: the step count at its entry, NaN elsewhere."""
         return _CountAt(self)
+
+
+# The stand-in controller's walking_state block: not at the group's start, so an entry read
+# from the index alone, or from another block, reads NaN (and int(round(NaN)) raises).
+BLOCK = slice(5, 5 + len(WALKING_STATE))
+COUNT_ENTRY = BLOCK.start + WALKING_STATE.index("steps")
 
 
 class _CountAt:
@@ -65,7 +72,7 @@ class _CountAt:
         self._script = script
 
     def __getitem__(self, index):
-        return self._script.count()
+        return self._script.count() if index == COUNT_ENTRY else math.nan
 
 
 class _Port:
@@ -108,7 +115,7 @@ def _built(scenario):
         ),  # (GetPositions: a real plant's, tests/test_run_fall.py)
         GetPositions=lambda s: np.array([0.0, s.value(s.hip), s.value(s.pitch), 0.1]),
     )
-    controller = _Part(block=lambda name: slice(0, 0))  # (its state: _Script's)
+    controller = _Part(block=lambda name: {"walking_state": BLOCK}[name])  # (state: _Script's)
     diagram = _Diagram({"foot_wrench_sensor": sensor, "push_injector": injector})
     return types.SimpleNamespace(
         plant=plant, diagram=diagram, controller=controller, scenario=scenario
