@@ -22,22 +22,6 @@ def program(qp, solver, **kwargs) -> ParametricQp:
     return p
 
 
-def objective(qp, x) -> float:
-    return float(0.5 * x @ qp.H @ x + qp.f @ x)
-
-
-def violation(qp, x) -> float:
-    """The largest constraint violation, relative to max(1, |bound|)."""
-    Ax = qp.A @ x
-    worst = [0.0]
-    with np.errstate(invalid="ignore"):
-        worst.append(np.max(np.maximum(qp.lb - Ax, 0.0) / np.maximum(1.0, abs(qp.lb)), initial=0))
-        worst.append(np.max(np.maximum(Ax - qp.ub, 0.0) / np.maximum(1.0, abs(qp.ub)), initial=0))
-    if len(qp.b_eq):
-        worst.append(np.max(abs(qp.A_eq @ x - qp.b_eq) / np.maximum(1.0, abs(qp.b_eq))))
-    return float(np.nanmax(worst))
-
-
 def test_the_snapshots_cover_every_qp_shape():
     shapes = {qp.key() for qp in SNAPSHOTS}
     assert {(7, 14, 0), (7, 20, 0)} <= shapes  # the CLF-QP: single and double support
@@ -52,9 +36,9 @@ def test_daqp_agrees_with_clarabel_on_the_recorded_qps():
         clarabel = program(qp, "clarabel", solver_options={"iterative_refinement_enable": 1})
         reference = clarabel.solve()
         assert daqp.ok and reference.ok, (i, daqp.status, reference.status)
-        J, J_ref = objective(qp, daqp.x), objective(qp, reference.x)
+        J, J_ref = qp.objective(daqp.x), qp.objective(reference.x)
         assert abs(J - J_ref) <= 1e-6 * max(1.0, abs(J_ref)), (i, J, J_ref)
-        assert violation(qp, daqp.x) <= 1e-7, i
+        assert qp.violation(daqp.x) <= 1e-7, i
 
 
 def _solved_in_order(solver: str, **kwargs) -> list:
@@ -89,9 +73,9 @@ def test_clarabel_on_the_scaled_qps_reaches_its_gap_tolerance():
     )
     for i, (qp, result) in enumerate(zip(SNAPSHOTS, results, strict=True)):
         assert result.ok, (i, result.status)
-        J, J_exact = objective(qp, result.x), objective(qp, _exact(qp))
+        J, J_exact = qp.objective(result.x), qp.objective(_exact(qp))
         assert abs(J - J_exact) <= 1e-8 * max(1.0, abs(J_exact)), (i, J, J_exact)
-        assert violation(qp, result.x) <= 1e-9, i
+        assert qp.violation(result.x) <= 1e-9, i
 
 
 def test_osqp_solves_every_scaled_qp():
@@ -102,9 +86,9 @@ def test_osqp_solves_every_scaled_qp():
     results = _solved_in_order("osqp")
     for i, (qp, result) in enumerate(zip(SNAPSHOTS, results, strict=True)):
         assert result.ok, (i, result.status)
-        J, J_exact = objective(qp, result.x), objective(qp, _exact(qp))
+        J, J_exact = qp.objective(result.x), qp.objective(_exact(qp))
         assert abs(J - J_exact) <= 1e-5 * max(1.0, abs(J_exact)), (i, J, J_exact)
-        assert violation(qp, result.x) <= 1e-4, i
+        assert qp.violation(result.x) <= 1e-4, i
 
 
 def test_daqp_solves_the_scaled_qps_in_few_iterations():

@@ -76,22 +76,6 @@ def _args(qp):
     return (qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None)
 
 
-def objective(qp, x) -> float:
-    return float(0.5 * x @ qp.H @ x + qp.f @ x)
-
-
-def violation(qp, x) -> float:
-    """The largest constraint violation, relative to max(1, |bound|)."""
-    Ax = qp.A @ x
-    worst = [0.0]
-    with np.errstate(invalid="ignore"):
-        worst.append(np.max(np.maximum(qp.lb - Ax, 0.0) / np.maximum(1.0, abs(qp.lb)), initial=0))
-        worst.append(np.max(np.maximum(Ax - qp.ub, 0.0) / np.maximum(1.0, abs(qp.ub)), initial=0))
-    if len(qp.b_eq):
-        worst.append(np.max(abs(qp.A_eq @ x - qp.b_eq) / np.maximum(1.0, abs(qp.b_eq))))
-    return float(np.nanmax(worst))
-
-
 def _solve_all(qps, solver: str, variants: dict, repeats: int) -> dict[str, list[dict]]:
     exact, clarabel = [], {}
     for qp in qps:
@@ -126,7 +110,7 @@ def _solve_all(qps, solver: str, variants: dict, repeats: int) -> dict[str, list
                 result = program.solve(guess)
                 times[label].append(time.perf_counter() - start)
                 results[label] = result, program.details
-        J_exact = objective(qp, x_exact)
+        J_exact = qp.objective(x_exact)
         for label in variants:
             result, details = results[label]
             if result.ok:
@@ -138,8 +122,8 @@ def _solve_all(qps, solver: str, variants: dict, repeats: int) -> dict[str, list
                     "inaccurate": solver == "osqp" and result.ok and details.status_val == 2,
                     "iterations": result.iterations,
                     "wall": float(np.median(times[label])),
-                    "dJ": abs(objective(qp, x) - J_exact) / max(1.0, abs(J_exact)),
-                    "violation": violation(qp, x),
+                    "dJ": abs(qp.objective(x) - J_exact) / max(1.0, abs(J_exact)),
+                    "violation": qp.violation(x),
                     "dx_exact": float(np.max(np.abs(x - x_exact))),
                     "dx_clarabel": float(np.max(np.abs(x - x_clarabel))),
                 }

@@ -36,6 +36,23 @@ class RecordedQp:
     def key(self) -> tuple[int, int, int]:
         return (len(self.f), len(self.lb), len(self.b_eq))
 
+    def objective(self, x) -> float:
+        return float(0.5 * x @ self.H @ x + self.f @ x)
+
+    def violation(self, x) -> float:
+        """The largest constraint violation, relative to max(1, |bound|) (infinite bounds:
+        none)."""
+        Ax = self.A @ x
+        worst = [0.0]
+        with np.errstate(invalid="ignore"):
+            below = np.maximum(self.lb - Ax, 0.0) / np.maximum(1.0, abs(self.lb))
+            above = np.maximum(Ax - self.ub, 0.0) / np.maximum(1.0, abs(self.ub))
+            worst += [np.max(below, initial=0), np.max(above, initial=0)]
+        if len(self.b_eq):
+            eq = abs(self.A_eq @ x - self.b_eq) / np.maximum(1.0, abs(self.b_eq))
+            worst.append(np.max(eq))
+        return float(np.nanmax(worst))
+
 
 def record_qps(scenario, duration: float, every: int = 1) -> list[RecordedQp]:
     """Every `every`-th QP the controller of `scenario` solves in its first `duration` s."""
