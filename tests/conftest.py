@@ -3,6 +3,7 @@ import pytest
 
 from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.control.robot_model import RobotModel
+from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.plant import DEFAULT_MODEL
 from drake_biped.pose import standing_pose
 
@@ -34,6 +35,20 @@ def clf_k_task():
     task = HumanWalkingTask(gait, angular_momentum=scenario.task.angular_momentum)
     task.build(RobotModel(scenario.model), ClfQpConfig(min_normal_force=20.0), 0.001)
     return task
+
+
+@pytest.fixture(scope="module")
+def standing(robot):
+    """A standing pose (hip 0.83 m) in motion (a random velocity) evaluated, and a two-step
+    gait from its soles: the unified QP's tests (test_unified_grid, test_unified_incremental).
+    (Module-scoped: the snapshot is each module's own.)"""
+    q = standing_pose(robot.plant, 0.83, 0.0)
+    state = np.concatenate([q, np.zeros(robot.nv)])
+    state[len(q) :] = 0.3 * np.random.default_rng(2).normal(size=robot.nv)  # in motion
+    snap = robot.evaluate(state)
+    gait = GaitConfig(num_steps=2, zmp_back=-0.035, zmp_front=0.135)
+    schedule = GaitSchedule(gait, snap.soles["left"].pose[0], snap.soles["right"].pose[0])
+    return snap, schedule
 
 
 def moving_state(robot: RobotModel, seed: int) -> np.ndarray:

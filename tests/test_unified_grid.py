@@ -20,7 +20,6 @@ from drake_biped.planning.lipm_mpc_problem import (
     build_mpc_problem,
     grid_first_sample,
 )
-from drake_biped.pose import standing_pose
 
 H = 0.001  # control period [s]
 FIELDS = ("H", "f", "A_ineq", "lb", "ub", "A_eq", "b_eq", "zmp_lo", "zmp_hi", "times")
@@ -105,17 +104,6 @@ def test_the_grid_bounds_are_build_mpc_problems_at_every_tick(min_first):
         old = build_mpc_problem(structure, schedule, t_ref, np.zeros(3))
         differed += not np.array_equal(lo, old.zmp_lo) or not np.array_equal(hi, old.zmp_hi)
     assert differed > 0  # the first sample's own window mattered on some ticks
-
-
-@pytest.fixture(scope="module")
-def standing(robot):
-    q = standing_pose(robot.plant, 0.83, 0.0)
-    state = np.concatenate([q, np.zeros(robot.nv)])
-    state[len(q) :] = 0.3 * np.random.default_rng(2).normal(size=robot.nv)  # in motion
-    snap = robot.evaluate(state)
-    gait = GaitConfig(num_steps=2, zmp_back=-0.035, zmp_front=0.135)
-    schedule = GaitSchedule(gait, snap.soles["left"].pose[0], snap.soles["right"].pose[0])
-    return snap, schedule
 
 
 def _problem(robot, snap, stance):

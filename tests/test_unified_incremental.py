@@ -18,7 +18,6 @@ from drake_biped.control.unified_qp import (
 )
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm_mpc_problem import MpcConfig, MpcStructure, build_mpc_problem
-from drake_biped.pose import standing_pose
 
 
 @pytest.fixture(scope="module")
@@ -68,17 +67,6 @@ def test_the_compiled_reference_is_desired_zmp_bit_for_bit(schedule):
     for t in np.arange(-0.5, schedule.phases[-1].t_start + 1.0, 0.0037):
         desired_zmp_at(float(t), offsets, *table, out)
         np.testing.assert_array_equal(out, schedule.desired_zmp(t + offsets), err_msg=f"t = {t}")
-
-
-@pytest.fixture(scope="module")
-def standing(robot):
-    q = standing_pose(robot.plant, 0.83, 0.0)
-    state = np.concatenate([q, np.zeros(robot.nv)])
-    state[len(q) :] = 0.3 * np.random.default_rng(2).normal(size=robot.nv)  # in motion
-    snap = robot.evaluate(state)
-    gait = GaitConfig(num_steps=2, zmp_back=-0.035, zmp_front=0.135)
-    schedule = GaitSchedule(gait, snap.soles["left"].pose[0], snap.soles["right"].pose[0])
-    return snap, schedule
 
 
 @pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
