@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import dataclasses
 import os
 import sys
 import time
@@ -38,8 +37,7 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 
-from drake_biped.analysis.records import collect_log
-from drake_biped.bench.loop import loop_breakdown
+from drake_biped.bench.loop import closed_loop_run, loop_breakdown
 from drake_biped.bench.tick import bare_plant_step
 from drake_biped.plant import add_simulation_plant
 from drake_biped.scenario import load_scenario
@@ -57,19 +55,8 @@ _SUCCEEDED = EventStatus.Succeeded()
 
 
 def closed_loop(scenario, seconds: float):
-    """The closed loop's first `seconds`: its log and its final plant state."""
-    from drake_biped.diagram import build_diagram
-
-    built = build_diagram(dataclasses.replace(scenario, duration=seconds))
-    simulator = Simulator(built.diagram)
-    ApplySimulatorConfig(scenario.simulator_config, simulator)
-    context = simulator.get_mutable_context()
-    built.set_initial_state(context)
-    simulator.AdvanceTo(scenario.simulator_config.start_time + seconds)
-    log = collect_log(
-        built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
-    )
-    return log
+    """The closed loop's first `seconds`: its log."""
+    return closed_loop_run(scenario, seconds)[2]
 
 
 class _Replay:

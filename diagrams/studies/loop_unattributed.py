@@ -63,7 +63,6 @@ from pydrake.systems.primitives import (
     ZeroOrderHold,
 )
 
-from drake_biped.analysis.records import collect_log
 from drake_biped.bench import loop
 from drake_biped.bench.tick import replay_plant
 from drake_biped.diagram import build_diagram
@@ -273,16 +272,7 @@ PROBED = ("bare", "cache sweep 1 MB", "all pieces (shells)")
 def closed_loop_log(scenario, seconds: float):
     """The closed loop's first `seconds`: its log (torques to replay) and its controller's
     discrete state group sizes."""
-    scenario = dataclasses.replace(scenario, duration=seconds)
-    built = build_diagram(scenario)
-    simulator = Simulator(built.diagram)
-    ApplySimulatorConfig(scenario.simulator_config, simulator)
-    context = simulator.get_mutable_context()
-    built.set_initial_state(context)
-    simulator.AdvanceTo(scenario.simulator_config.start_time + seconds)
-    log = collect_log(
-        built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
-    )
+    built, context, log = loop.closed_loop_run(scenario, seconds)
     own = built.controller.GetMyContextFromRoot(context)
     sizes = [own.get_discrete_state(k).size() for k in range(own.num_discrete_state_groups())]
     return log, sizes

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_biped.bench.loop import loop_breakdown, systems_from
+from drake_biped.bench.loop import closed_loop_run, loop_breakdown, systems_from
 from drake_biped.scenario import LoggingConfig, load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -69,22 +69,9 @@ def variant_systems(variant: str):
 def logged_arrays(scenario, seconds: float) -> dict[str, np.ndarray]:
     """The scenario's first `seconds`, simulated: its record's arrays (the diagnostics less
     their wall-clock entries), as build_diagram builds it now."""
-    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-
-    import drake_biped.diagram as diagram
-    from drake_biped.analysis.records import collect_log
     from drake_biped.control.controller_io import DIAGNOSTICS
 
-    scenario = dataclasses.replace(scenario, duration=seconds)
-    built = diagram.build_diagram(scenario)
-    simulator = Simulator(built.diagram)
-    ApplySimulatorConfig(scenario.simulator_config, simulator)
-    context = simulator.get_mutable_context()
-    built.set_initial_state(context)
-    simulator.AdvanceTo(scenario.simulator_config.start_time + seconds)
-    log = collect_log(
-        built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
-    )
+    log = closed_loop_run(scenario, seconds)[2]
     keep = [i for i, name in enumerate(DIAGNOSTICS) if name not in ("qp_solve_time", "tick_time")]
     arrays = {"t": log.t, "q": log.q, "v": log.v, "u": log.u, "foot_wrench": log.foot_wrench}
     arrays["other_contacts"] = log.other_contacts

@@ -180,6 +180,28 @@ def loop_breakdown(
     return row
 
 
+def closed_loop_run(scenario, seconds: float):
+    """The scenario's first `seconds` simulated as drake_biped.diagram.build_diagram builds it
+    at the call (a variant's under systems_from): (built, its context at the end, the run's log).
+    The studies' closed-loop runs (loop_floor, loop_variants, loop_unattributed)."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+    import drake_biped.diagram as diagram
+    from drake_biped.analysis.records import collect_log
+
+    scenario = dataclasses.replace(scenario, duration=seconds)
+    built = diagram.build_diagram(scenario)
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()  # (keeps the simulator alive)
+    built.set_initial_state(context)
+    simulator.AdvanceTo(scenario.simulator_config.start_time + seconds)
+    log = collect_log(
+        built.loggers, context, built.plant, scenario.model, built.controller.task.tracked
+    )
+    return built, context, log
+
+
 # Where build_diagram (and the task registry, for the planner) looks the loop's systems up.
 _BUILDERS = ("drake_biped.diagram", "drake_biped.tasks.registry")
 SYSTEMS = ("CenterOfMassSensor", "FootWrenchSensor", "LipmMpcPlanner", "PushInjector")
