@@ -178,17 +178,18 @@ class HumanWalkingTask(Task):
         }
         # Past the step time the targets hold their guard values: (y_d(T), 0, 0), once.
         self._guard = self._cwf(self.gait.step_time)[0]
-        # The tick's outputs, target and ideal state: arrays and objects made once, filled in
-        # place every tick (valid until the next; a stack is the same for either stance). The
-        # stack's and the momentum's arrays are views of one workspace, which the tick's one
-        # compiled call fills (compiled.plan_tick).
+        # The tick's stack, momentum and target: arrays and objects made once, filled in place
+        # every tick (valid until the next; a stack is the same for either stance). Their
+        # arrays are views of one workspace, which the tick's one compiled call fills
+        # (compiled.plan_tick); the momentum's A_l is the tick's snapshot's M[:2] (set each
+        # tick: None until the first). The tick writes the ideal state straight into its port.
         self._work, w = compiled.plan_workspace(len(HUMAN_TRACKED), nv)
         self._stack = OutputStack(
             list(HUMAN_TRACKED), 1, w["y"], w["y_d"], w["eta"], w["J"], w["bias"]
         )
-        self._momentum = Momentum(0.0, w["A_k"], 0.0, w["L"], np.empty((2, nv)), w["bias_l"])
+        self._momentum = Momentum(0.0, w["A_k"], 0.0, w["L"], None, w["bias_l"])
         self._target = MomentumTarget(0.0, 0.0, self._momentum)
-        self._ideal_x = np.empty(nx)
+        self._ideal_x = np.empty(nx)  # the ideal state desired_momentum fills (not the tick)
         self._base_x = robot.indices.base_x
         sole = (-geometry.heel + self.zmp_margin, geometry.toe - self.zmp_margin)
         modes = {(leg,): (1, len(OUTPUT_NAMES)) for leg in LEGS}
@@ -278,11 +279,14 @@ class HumanWalkingTask(Task):
 
     def desired_momentum(self, snap, stance: str, phase: Phase) -> MomentumTarget:
         """R and R_dot = dR/dtau tau_dot at the phase (held past the step time), with the
-        measured momentum (the task's target, refilled every tick)."""
+        measured momentum (the task's target object, refilled by each call and by the tick).
+        The tests' oracle and the studies' path: the tick computes the same numbers in
+        `_plan_at` (compiled.plan_tick), not here."""
         return self._fill_target(snap, stance, phase.tau, float(phase.J @ snap.v))
 
     def _fill_target(self, snap, stance: str, tau: float, tau_dot: float) -> MomentumTarget:
-        """desired_momentum, with the ideal state at tau into the tick's `_ideal_x`."""
+        """desired_momentum, with the ideal state at tau into `_ideal_x` (the oracle's path:
+        the tick's is `_plan_at`)."""
         target = self._target
         self.momentum.evaluate(snap, out=self._momentum)
         target.R, target.R_dot = compiled.ideal_point(
@@ -294,12 +298,15 @@ class HumanWalkingTask(Task):
     def stack(self, snap, stance: str, phase: Phase) -> OutputStack:
         """The outputs of eq. (50) in error coordinates at the task's phase of `snap` (`phase`,
         which the stack computes again); past the step time the targets hold their guard
-        values. The task's stack, refilled every tick."""
+        values. The task's stack object, refilled by each call and by the tick. The tests'
+        oracle and the studies' path: the tick fills the stack in `_plan_at`
+        (compiled.plan_tick), not here."""
         self._fill_stack(snap, stance)
         return self._stack
 
     def _fill_stack(self, snap, stance: str) -> tuple[float, float]:
-        """`stack` in one compiled call (compiled.phase_outputs); returns (tau, tau_dot)."""
+        """`stack` in one compiled call (compiled.phase_outputs); returns (tau, tau_dot). The
+        oracle's path (`stack`): the tick's is `_plan_at`."""
         s, p = self._stack, self.params
         return compiled.phase_outputs(
             snap.q, snap.v, self._rows[stance], self._cwf.coefficients, self._guard,
