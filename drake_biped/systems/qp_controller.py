@@ -179,7 +179,7 @@ class QpController(LeafSystem):
             vector[i] = current[name]
 
     def output_value(self, state, name: str) -> np.ndarray:
-        """One of the task's extra outputs (or actuation, diagnostics, output_tracking, warm)
+        """One of the task's extra outputs (or actuation, diagnostics, output_tracking, warm_start)
         from a Context or DiscreteValues."""
         if name == "memory":
             raise KeyError("memory: see memory()")
