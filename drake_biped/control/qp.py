@@ -208,6 +208,11 @@ class ParametricQp:
             OSQP scaled, Clarabel with its own scaling). False hands the solver the caller's
             numbers (unscaled, DAQP hits its iteration limit on many recorded QPs); a scaled
             Clarabel has its own scaling off (CLARABEL_SCALED, unless solver_options say).
+
+    Attributes:
+        details: the last solve's solver details, MathematicalProgram's solvers (OSQP,
+            Clarabel) only (e.g. OSQP's status_val 2, "solved inaccurate", a kSolutionFound):
+            None before the first solve, and always for DAQP.
     """
 
     def __init__(
@@ -242,6 +247,7 @@ class ParametricQp:
         self._H = self._f = None
         self._equilibrate = _Equilibrator(num_vars, m) if scale else None
         self._scaled = self._equilibrate.scaled if scale else None
+        self.details = None  # a MathematicalProgram solve's solver details (`solve` sets them)
         if solver == "daqp":
             self._daqp_settings = {**SOLVER_DEFAULTS["daqp"], **(solver_options or {})}
             self._fallback_name = fallback
@@ -349,8 +355,7 @@ class ParametricQp:
         x = result.get_x_val() * d  # the program's only variables are z, in order
         # A NaN or inf anywhere makes the sum non-finite (cheaper than np.all(np.isfinite)).
         ok = status == SolutionResult.kSolutionFound and all_finite(x)
-        # kept for studies: e.g. OSQP's status_val 2, "solved inaccurate", is a kSolutionFound
-        self.details = details = result.get_solver_details()
+        self.details = details = result.get_solver_details()  # (kept for studies: `details`)
         iterations = int(getattr(details, "iter", getattr(details, "iterations", -1)))
         if ok:
             self._guess = x
