@@ -11,7 +11,8 @@ RobotModel's `evaluate` (a twin of the controller's model), the old ScheduledCon
 `decide` and `swing_target`), the old `ClfQp.assemble` with the old KKT solve and output-CLF
 row. The rest (the controller shell, the outputs, the QP solve) is today's for both. Both
 versions give the same numbers (their records are the same bits), so the walk is one walk and
-both versions see the same states and the same moments of the machine's load. Prints per
+both versions see the same states and the same moments of the machine's load; which version
+takes the even ticks (the first of each pair) alternates by round. Prints per
 scenario the medians over rounds of each version's tick median and 10th percentile and of its
 pieces (bench/tick.TickProfiler) [us], with the 1-minute load average.
 
@@ -138,15 +139,16 @@ class Versions:
         clf_qp.OutputClf.write = self.new["write"]
 
 
-def run(versions: Versions, stem: str, seconds: float, only=None) -> dict:
-    """One closed loop, the versions alternating tick by tick (or `only` the old one, True, or
-    the new one, False): per version its ticks' stats."""
+def run(versions: Versions, stem: str, seconds: float, only=None, old_first=True) -> dict:
+    """One closed loop, the versions alternating tick by tick, the old one on the even ticks if
+    `old_first` else the new one (or `only` the old one, True, or the new one, False): per
+    version its ticks' stats."""
     scenario = with_solver(load_scenario(ROOT / "diagrams" / f"{stem}.yaml"), "daqp")
     tick, flags = QpController._tick, []
     versions.model, versions._twins = scenario.model, {}
 
     def alternating(controller, context, discrete_state):
-        old = len(flags) % 2 == 0 if only is None else only
+        old = (len(flags) % 2 == 0) == old_first if only is None else only
         versions.use(old, controller)
         flags.append(old)
         return tick(controller, context, discrete_state)
@@ -192,8 +194,8 @@ def main(argv=None) -> int:
                         row = {}
                         for only in order:
                             row |= run(versions, stem, args.seconds, only)
-                    else:
-                        row = run(versions, stem, args.seconds)
+                    else:  # the version on the even ticks (first in each pair) by turns
+                        row = run(versions, stem, args.seconds, old_first=k % 2 == 0)
                     results[stem].append(row)
                     print(
                         f"round {k} {stem}: tick median old {row[('old', 'tick', 'median')]:.0f}"
