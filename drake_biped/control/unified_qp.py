@@ -126,6 +126,7 @@ from drake_biped.planning.lipm_mpc_problem import (
     MpcStructure,
     build_mpc_problem,
     grid_first_sample,
+    grid_point_before,
 )
 
 SYNTHESIS_ZMP = ("next_tick", "current", "first_sample", "source")
@@ -381,8 +382,7 @@ class UnifiedQp:
             raise ValueError("on_grid needs the MPC block's lifted form (Conditioning)")
         if np.any(T_inv[0, 1:] != 0.0):
             raise RuntimeError("B_z^-1's first row is no longer e_0 / dT: update UnifiedQp")
-        c_xi = np.array([1.0, 1.0 / cfg.omega, 0.0])
-        c_zeta = np.array([1.0, -1.0 / cfg.omega, 0.0])
+        c_xi, c_zeta = s.c_xi, s.c_zeta
         last_power = s.powers[-3:]  # A^{N-1}
         B_end = s.prediction.B_bar[-3:]  # x_N's rows: column j is A^{N-1-j} B
         self._grid = g = {
@@ -474,7 +474,7 @@ class UnifiedQp:
                 t_ref, discount = t, s.discount
                 self._grid_restore(blocks, stance)
             else:
-                t_ref = t + (tau - dt)  # t_g: build_mpc_problem's
+                t_ref = grid_point_before(t, tau, dt)  # t_g: build_mpc_problem's
                 discount = compiled_unified.grid_maps(tau, *self._grid_args[stance])
             zmp_lo, zmp_hi = self._horizon.grid_bounds(t, t_ref, tau != dt)
         else:

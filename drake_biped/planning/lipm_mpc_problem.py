@@ -164,6 +164,7 @@ class MpcStructure:
     Attributes:
         prediction: the condensed LIPM prediction (eq. 27).
         H: the Hessian of the cost in the 1/2 U'HU convention (constant).
+        c_xi, c_zeta: the rows of xi = x_c + xdot_c / omega and zeta = x_c - xdot_c / omega.
         dcm_row, dcm_x0: lam^-N xi_N = dcm_row U + dcm_x0 x0 (discount = lam^-N).
         zeta_row, zeta_x0: zeta_N = zeta_row U + zeta_x0 x0.
         tail_offsets, tail_weights: xi_tail = tail_weights . x_z^goal(t_N + tail_offsets).
@@ -183,30 +184,34 @@ class MpcStructure:
         self.discount = lam ** (-n)
         # P = [I; A; ..; A^{N-1}] (3N, 3): x_{k+1} = A^k x_1 + .. (first_sample)
         self.powers = np.vstack([np.eye(3), p.A_bar[:-3]])
-        c_xi = np.array([1.0, 1.0 / omega, 0.0])
-        c_zeta = np.array([1.0, -1.0 / omega, 0.0])
-        self.dcm_row = self.discount * (c_xi @ p.B_bar[-3:])
-        self.dcm_x0 = self.discount * (c_xi @ p.A_bar[-3:])
-        self.zeta_row = c_zeta @ p.B_bar[-3:]
-        self.zeta_x0 = c_zeta @ p.A_bar[-3:]
+        self.c_xi = np.array([1.0, 1.0 / omega, 0.0])
+        self.c_zeta = np.array([1.0, -1.0 / omega, 0.0])
         self.tail_offsets, self.tail_weights = _dcm_tail_weights(omega, dt)
-        if config.cost == "eq36":
-            tracking = config.w2 * self.B_z.T @ self.B_z
-        else:  # COM_replan.m: the COM position and velocity over the horizon
-            tracking = config.w2 * self.B_c.T @ self.B_c + config.w3 * self.B_v.T @ self.B_v
-        self.H = 2.0 * (
-            config.w1 * np.eye(n)
-            + tracking
-            + config.w_goal * np.outer(self.zeta_row, self.zeta_row)
+        (self.dcm_x0, self.dcm_row, self.zeta_x0, self.zeta_row, self.H, self.A_eq) = (
+            self.cost_rows(p.A_bar, p.B_bar, self.discount, np.ones(n))
         )
-        if config.terminal_constraints:
-            self.A_eq = np.vstack([self.dcm_row, self.zeta_row])
-        else:
-            self.A_eq = self.dcm_row[None, :]
         self.num_eq = self.A_eq.shape[0]
         self.step_offsets = dt * np.arange(1, n + 1)  # t_k - t0, k = 1..N
         # Reference samples for the horizon and the tail in one vectorized schedule call.
         self._ref_offsets = np.concatenate([self.step_offsets, n * dt + self.tail_offsets])
+
+    def cost_rows(self, A_bar, B_bar, discount: float, rate: np.ndarray) -> tuple:
+        """(dcm_x0, dcm_row, zeta_x0, zeta_row, H, A_eq) of the prediction (A_bar, B_bar) of
+        eq. 27 (`prediction`'s, or `first_sample`'s): lam^-N xi_N = dcm_row U + dcm_x0 x0 with
+        `discount` for lam^-N, zeta_N = zeta_row U + zeta_x0 x0, the Hessian of eq. 36 (or the
+        source cost) plus the COM-goal term with the rate's cost w1 sum_k rate_k u_k^2, and
+        the equality rows (the Attributes)."""
+        cfg = self.config
+        dcm_x0, dcm_row = discount * (self.c_xi @ A_bar[-3:]), discount * (self.c_xi @ B_bar[-3:])
+        zeta_x0, zeta_row = self.c_zeta @ A_bar[-3:], self.c_zeta @ B_bar[-3:]
+        B_c, B_v, B_z = B_bar[0::3], B_bar[1::3], B_bar[2::3]
+        if cfg.cost == "eq36":
+            tracking = cfg.w2 * B_z.T @ B_z
+        else:  # COM_replan.m: the COM position and velocity over the horizon
+            tracking = cfg.w2 * B_c.T @ B_c + cfg.w3 * B_v.T @ B_v
+        H = 2.0 * (cfg.w1 * np.diag(rate) + tracking + cfg.w_goal * np.outer(zeta_row, zeta_row))
+        A_eq = np.vstack([dcm_row, zeta_row]) if cfg.terminal_constraints else dcm_row[None, :]
+        return dcm_x0, dcm_row, zeta_x0, zeta_row, H, A_eq
 
     def first_sample(self, tau: float) -> tuple[np.ndarray, np.ndarray, float]:
         """(A_bar, B_bar, discount) of eq. 27 with the first sample tau [s] long, the rest dT.
@@ -223,6 +228,12 @@ class MpcStructure:
         B_bar[:, 0] = self.powers @ B1
         lam_tau = A1[0, 0] + A1[0, 1] * cfg.omega
         return self.powers @ A1, B_bar, self.discount * self.lam / lam_tau
+
+
+def grid_point_before(t: float, tau: float, dt: float) -> float:
+    """t_g = t + tau - dT, the grid point before t of the MPC planned at t with its first sample
+    tau long (t itself on a grid point, tau = dT: exact)."""
+    return t if tau == dt else t + (tau - dt)
 
 
 def grid_first_sample(t: float, dt: float, min_first: float = 0.0) -> float:
@@ -387,23 +398,14 @@ def build_mpc_problem(
         tau = float(first_duration)
         if not 0.0 < tau < 2.0 * cfg.dt:
             raise ValueError(f"first_duration must be in (0, 2 dT) [s], got {first_duration}")
-        t_ref = t0 if tau == cfg.dt else t0 + (tau - cfg.dt)  # t_g, the grid point before
+        t_ref = grid_point_before(t0, tau, cfg.dt)
         t_first = t0 + _WINDOW_EPS if tau != cfg.dt else None
         A_bar, B_bar, discount = s.first_sample(tau)
         A_c, B_c, A_v, B_v = A_bar[0::3], B_bar[0::3], A_bar[1::3], B_bar[1::3]
         A_z, B_z = A_bar[2::3], B_bar[2::3]
-        c_xi = np.array([1.0, 1.0 / cfg.omega, 0.0])
-        c_zeta = np.array([1.0, -1.0 / cfg.omega, 0.0])
-        dcm_x0, dcm_row = discount * (c_xi @ A_bar[-3:]), discount * (c_xi @ B_bar[-3:])
-        zeta_x0, zeta_row = c_zeta @ A_bar[-3:], c_zeta @ B_bar[-3:]
-        if cfg.cost == "eq36":
-            tracking_H = cfg.w2 * B_z.T @ B_z
-        else:
-            tracking_H = cfg.w2 * B_c.T @ B_c + cfg.w3 * B_v.T @ B_v
         rate = np.ones(n)  # eq. 36's w1 U'U per sample dT long: the first's share tau / dT
         rate[0] = tau / cfg.dt
-        H = 2.0 * (cfg.w1 * np.diag(rate) + tracking_H + cfg.w_goal * np.outer(zeta_row, zeta_row))
-        A_eq = np.vstack([dcm_row, zeta_row]) if cfg.terminal_constraints else dcm_row[None, :]
+        dcm_x0, dcm_row, zeta_x0, zeta_row, H, A_eq = s.cost_rows(A_bar, B_bar, discount, rate)
     t_k = t_ref + s.step_offsets
     window_start = t_k - cfg.dt + _WINDOW_EPS
     if t_first is not None:  # the ZMP's path before t0 is the past: not constrained
