@@ -19,7 +19,6 @@ from drake_biped.planning.lipm_mpc_problem import (
     MpcStructure,
     build_mpc_problem,
     grid_first_sample,
-    grid_point_before,
 )
 
 H = 0.001  # control period [s]
@@ -97,7 +96,7 @@ def test_the_grid_bounds_are_build_mpc_problems_at_every_tick(min_first):
     for k in range(int((schedule.phases[-1].t_start + 0.5) / H)):
         t = k * H
         tau = grid_first_sample(t, 0.1, min_first)
-        t_ref = grid_point_before(t, tau, 0.1)
+        t_ref = t if tau == 0.1 else t + (tau - 0.1)  # t_g, written out (the oracle's)
         lo, hi = horizon.grid_bounds(t, t_ref, tau != 0.1)
         want = build_mpc_problem(structure, schedule, t, np.zeros(3), tau)
         np.testing.assert_array_equal(lo, want.zmp_lo, err_msg=f"t = {t}")

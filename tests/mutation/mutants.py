@@ -1556,12 +1556,9 @@ SESSION2_MUTANTS = [
         "on a grid point the last off-grid tick's maps are kept (stale) instead of restored",
     ),
     (
-        "uq_t_ref_sign",
-        UQ,
-        [
-            ("t + (tau - cfg.dt)  # t_g", "t + (cfg.dt - tau)  # t_g"),
-            ("t_ref = t + (tau - dt)  # t_g", "t_ref = t + (dt - tau)  # t_g"),
-        ],
+        "uq_t_ref_sign",  # (t_g in one helper since 72bf932: build_mpc_problem's and UnifiedQp's)
+        D + "planning/lipm_mpc_problem.py",
+        [("else t + (tau - dt)", "else t + (dt - tau)")],
         "the shifted reference time t_g = t + tau - dT with the wrong sign",
     ),
     # ---- human_inspired.compiled.plan_tick
