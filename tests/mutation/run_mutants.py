@@ -48,7 +48,7 @@ FIRST = {
         "tests/test_compiled_mutants.py",
     ],
     "lipm.py": ["tests/test_lipm.py"],
-    "lipm_mpc_problem.py": ["tests/test_lipm_mpc.py"],
+    "lipm_mpc_problem.py": ["tests/test_lipm_mpc.py", "tests/test_unified_grid.py"],
     "lipm_mpc.py": ["tests/test_lipm_mpc.py"],
     "unified_qp.py": ["tests/test_unified_qp.py"],
     "compiled_unified.py": ["tests/test_unified_incremental.py", "tests/test_unified_qp.py"],
