@@ -19,8 +19,9 @@ The pieces (CONFIGS): the plant's outputs evaluated from a Python monitor (conta
 state, the body poses the COM sensor reads) against a no-op monitor; a zero applied spatial
 force connected; C++ periodic systems (zero-order holds, loggers) by count; trivial Python
 systems (a no-op discrete update, one reading the state, an output evaluated by a C++ logger);
-a shell with QpController's discrete state groups and state output ports that writes them as
-the tick does (the dispatch outside TickProfiler's "tick"); a Python update that sweeps a buffer
+a shell with QpController's one discrete state group, its state output port and the C++
+Demultiplexer the loggers read, that writes the group as the tick does (the dispatch outside
+TickProfiler's "tick"); a Python update that sweeps a buffer
 (the cold-cache effect on the plant's step: its own time is timed and subtracted); the real COM
 and foot wrench sensors with their loggers; and all the diagram's pieces at once.
 
@@ -59,6 +60,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import (
     ConstantValueSource,
+    Demultiplexer,
     LogVectorOutput,
     ZeroOrderHold,
 )
@@ -103,15 +105,15 @@ class _ConstantOutput(LeafSystem):
 
 
 class _ControllerShell(LeafSystem):
-    """QpController's discrete state groups (`sizes`) and state output ports, updated every
-    `period` by writing each group in place as its tick does (no QP)."""
+    """QpController's one discrete state group (its blocks' `sizes` summed) and its state
+    output port, updated every `period` by writing the group in place as its tick does (no
+    QP)."""
 
     def __init__(self, nx: int, sizes: list[int], period: float):
         super().__init__()
         self._state = self.DeclareVectorInputPort("robot_state", nx)
-        self._groups = [self.DeclareDiscreteState(size) for size in sizes]
-        for k, index in enumerate(self._groups):
-            self.DeclareStateOutputPort(f"group_{k}", index)
+        self._groups = [self.DeclareDiscreteState(sum(sizes))]
+        self.DeclareStateOutputPort("state", self._groups[0])
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     def _update(self, context, discrete_state):
@@ -147,7 +149,7 @@ class Bare:
     builder: DiagramBuilder
     plant: object
     period: float
-    sizes: list[int]  # QpController's discrete state group sizes in this scenario
+    sizes: list[int]  # QpController's state blocks: actuation, diagnostics, tracking, the rest
     monitor: str | None = None  # the plant output a Python monitor evaluates, or "none"
     sweeps: list = dataclasses.field(default_factory=list)
 
@@ -195,8 +197,12 @@ def _python_output(bare: Bare):
 def _shell(bare: Bare):
     shell = bare.builder.AddSystem(_ControllerShell(bare.state.size(), bare.sizes, bare.period))
     bare.builder.Connect(bare.state, shell.get_input_port())
-    for k in range(3):  # actuation, diagnostics and output_tracking are logged
-        bare.log(shell.get_output_port(k))
+    # As the diagram: the state split by a C++ Demultiplexer (QpController.output_ports);
+    # actuation, diagnostics and output_tracking are logged.
+    split = bare.builder.AddSystem(Demultiplexer(bare.sizes))
+    bare.builder.Connect(shell.get_output_port(), split.get_input_port())
+    for k in range(3):
+        bare.log(split.get_output_port(k))
 
 
 def _cache_sweep(megabytes: float):
@@ -271,11 +277,15 @@ PROBED = ("bare", "cache sweep 1 MB", "all pieces (shells)")
 
 def closed_loop_log(scenario, seconds: float):
     """The closed loop's first `seconds`: its log (torques to replay) and its controller's
-    discrete state group sizes."""
+    state blocks' sizes (actuation, diagnostics, output_tracking, the rest of its one group)."""
     built, context, log = loop.closed_loop_run(scenario, seconds)
-    own = built.controller.GetMyContextFromRoot(context)
-    sizes = [own.get_discrete_state(k).size() for k in range(own.num_discrete_state_groups())]
-    return log, sizes
+    controller = built.controller
+    size = controller.GetMyContextFromRoot(context).get_discrete_state(0).size()
+    blocks = [controller.block(name) for name in ("actuation", "diagnostics", "output_tracking")]
+    if [b.start for b in blocks] != [0, blocks[0].stop, blocks[1].stop]:
+        raise RuntimeError("the controller's logged blocks no longer lead its state in order")
+    sizes = [b.stop - b.start for b in blocks]
+    return log, sizes + [size - sum(sizes)]
 
 
 def _monitor_callback(plant, context, output: str):
