@@ -26,13 +26,10 @@ def test_the_compiled_daqp_call_gives_daqp_solve_s_solutions_cold_and_warm():
     programs: dict = {}
     warm = 0
     for i, qp in enumerate(SNAPSHOTS):
-        n_eq = len(qp.b_eq)
         p = programs.setdefault(qp.key(), ParametricQp(*qp.key(), solver="daqp", fallback=None))
         assert p._daqp is not None
         guess = p._guess.copy()  # the last solution of this shape: the warm start
-        p.update(
-            qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None
-        )
+        p.update(*qp.update_args())
         H, f, A, lb, ub, d = p._scaled
         start = guess / d
         warm += bool(np.any(guess))

@@ -58,11 +58,8 @@ def test_the_compiled_daqp_call_reads_daqp_solve_s_iterations_and_a_solve_time()
     """The result struct's layout as assumed (the exit flag, the iteration count, the solve
     time): DAQP's own counts as daqp.solve reports them, a solve time within the call's wall."""
     for qp in SNAPSHOTS[:40]:
-        n_eq = len(qp.b_eq)
         p = ParametricQp(*qp.key(), solver="daqp", fallback=None)
-        p.update(
-            qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None
-        )
+        p.update(*qp.update_args())
         H, f, A, lb, ub, _ = p._scaled
         _, _, exitflag, info = daqp.solve(H, f, A, ub, lb, p._sense.copy())
         result = p.solve(np.full(qp.key()[0], np.nan))  # cold, as daqp.solve above
@@ -85,9 +82,8 @@ def test_with_another_daqp_the_qps_go_through_daqp_solve(monkeypatch):
 
 
 def _solve(qp, keep=False):
-    n_eq = len(qp.b_eq)
     p = ParametricQp(*qp.key(), solver="daqp", fallback=None)
-    p.update(qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None)
+    p.update(*qp.update_args())
     result = p.solve()
     return (p, result) if keep else result
 

@@ -17,8 +17,7 @@ SNAPSHOTS = load_qps(Path(__file__).parent / "data" / "qp_snapshots.npz")
 
 def program(qp, solver, **kwargs) -> ParametricQp:
     p = ParametricQp(*qp.key(), solver=solver, **kwargs)
-    n_eq = len(qp.b_eq)
-    p.update(qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None)
+    p.update(*qp.update_args())
     return p
 
 
@@ -49,10 +48,7 @@ def _solved_in_order(solver: str, **kwargs) -> list:
         p = programs.get(qp.key())
         if p is None:
             p = programs[qp.key()] = ParametricQp(*qp.key(), solver=solver, fallback=None, **kwargs)
-        n_eq = len(qp.b_eq)
-        p.update(
-            qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None
-        )
+        p.update(*qp.update_args())
         results.append(p.solve(last.get(qp.key())))
         if results[-1].ok:
             last[qp.key()] = results[-1].x

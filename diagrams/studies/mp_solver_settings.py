@@ -71,16 +71,11 @@ OSQP = {
 }
 
 
-def _args(qp):
-    n_eq = len(qp.b_eq)
-    return (qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None)
-
-
 def _solve_all(qps, solver: str, variants: dict, repeats: int) -> dict[str, list[dict]]:
     exact, clarabel = [], {}
     for qp in qps:
         daqp = ParametricQp(*qp.key(), solver="daqp", fallback=None)
-        daqp.update(*_args(qp))
+        daqp.update(*qp.update_args())
         exact.append(daqp.solve(np.full(qp.key()[0], np.nan)).x)  # cold: no active-set guess
     programs = {label: {} for label in variants}
     warm = {label: {} for label in variants}
@@ -92,7 +87,7 @@ def _solve_all(qps, solver: str, variants: dict, repeats: int) -> dict[str, list
             reference = clarabel[qp.key()] = ParametricQp(
                 *qp.key(), solver="clarabel", solver_options=NO_REFINEMENT
             )
-        reference.update(*_args(qp))
+        reference.update(*qp.update_args())
         x_clarabel = reference.solve().x
         for label, (scaled, options) in variants.items():
             program = programs[label].get(qp.key())
@@ -106,7 +101,7 @@ def _solve_all(qps, solver: str, variants: dict, repeats: int) -> dict[str, list
             for label in labels if (i + r) % 2 == 0 else labels[::-1]:
                 program, guess = programs[label][qp.key()], warm[label].get(qp.key())
                 start = time.perf_counter()
-                program.update(*_args(qp))
+                program.update(*qp.update_args())
                 result = program.solve(guess)
                 times[label].append(time.perf_counter() - start)
                 results[label] = result, program.details

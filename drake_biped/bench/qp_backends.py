@@ -36,6 +36,11 @@ class RecordedQp:
     def key(self) -> tuple[int, int, int]:
         return (len(self.f), len(self.lb), len(self.b_eq))
 
+    def update_args(self) -> tuple:
+        """The arguments of ParametricQp.update (A_eq, b_eq None without equality rows)."""
+        A_eq, b_eq = (self.A_eq, self.b_eq) if len(self.b_eq) else (None, None)
+        return self.H, self.f, self.A, self.lb, self.ub, A_eq, b_eq
+
     def objective(self, x) -> float:
         return float(0.5 * x @ self.H @ x + self.f @ x)
 
@@ -165,10 +170,7 @@ class _Parametric:
         if program is None:
             program = ParametricQp(*qp.key(), solver=self.solver, fallback=None)
             self.qps[qp.key()] = program
-        n_eq = len(qp.b_eq)
-        program.update(
-            qp.H, qp.f, qp.A, qp.lb, qp.ub, qp.A_eq if n_eq else None, qp.b_eq if n_eq else None
-        )
+        program.update(*qp.update_args())
         result = program.solve(warm)
         return result.x, result.ok
 
