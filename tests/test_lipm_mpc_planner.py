@@ -8,7 +8,13 @@ from pydrake.systems.framework import DiagramBuilder
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm import lipm_state_at
 from drake_biped.planning.lipm_mpc import LipmMpc, MpcConfig
-from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner, reference_outputs
+from drake_biped.systems.lipm_mpc_planner import (
+    LipmMpcPlanner,
+    plan_com_reference,
+    plan_output,
+    plan_size,
+    reference_outputs,
+)
 
 Z0 = 0.8
 N = 30
@@ -32,6 +38,7 @@ def test_ports(mpc):
     assert planner.num_input_ports() == 1
     assert planner.GetInputPort("com_state").size() == 2
     sizes = {"com_reference": 3, "zmp_reference": 3, "num_failures": 1, "references": 6}
+    sizes |= {"t_plan": 1, "plan_samples": 3 * (N + 1), "plan_inputs": N}
     assert {
         planner.get_output_port(i).get_name() for i in range(planner.num_output_ports())
     } == set(sizes)
@@ -99,6 +106,46 @@ def test_reference_outputs_split_the_one_python_output_in_cpp(mpc, monkeypatch):
             value = diagram.GetOutputPort(name).Eval(context)
             np.testing.assert_array_equal(value, planner.GetOutputPort(name).Eval(own))
         assert calls == [t]  # both references, the diagram's and the planner's: one call
+
+
+def test_the_plan_output_gives_com_reference_to_the_bit_with_no_python_call(mpc, monkeypatch):
+    """plan_output is the planner's state through C++ (no Python output evaluated), and
+    plan_com_reference on it equals com_reference to the bit: before the plan's start, between
+    its samples, on them, past its horizon, and after re-plans (a simulated planner)."""
+    calls = []
+    calc = LipmMpcPlanner._calc_references
+
+    def counted(self, context, output):
+        calls.append(context.get_time())
+        calc(self, context, output)
+
+    monkeypatch.setattr(LipmMpcPlanner, "_calc_references", counted)
+    builder = DiagramBuilder()
+    planner = builder.AddNamedSystem("planner", LipmMpcPlanner(mpc, replan_period=0.05))
+    port = plan_output(builder, planner)
+    assert not isinstance(port.get_system(), LipmMpcPlanner) and port.size() == plan_size(N)
+    builder.ExportOutput(port, "plan")
+    builder.ExportInput(planner.GetInputPort("com_state"), "com_state")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    diagram.GetInputPort("com_state").FixValue(context, [0.01, 0.05])
+    simulator.Initialize()
+    cfg = mpc.config
+    for t_sim in (0.0, 0.12, 0.31):
+        simulator.AdvanceTo(t_sim)
+        t_plan = planner.plan_start_time(planner.GetMyContextFromRoot(simulator.get_context()))
+        assert t_plan == pytest.approx(int(t_sim / 0.05) * 0.05)  # re-planned
+        for dt in (-0.01, 0.0, 0.0371, 0.1, 0.2501, 1.3, 2.95, 3.0, 3.7):
+            context = simulator.get_context().Clone()  # (at another time)
+            own = planner.GetMyContextFromRoot(context)
+            context.SetTime(t_plan + dt)
+            calls.clear()
+            plan = diagram.GetOutputPort("plan").Eval(context)
+            assert calls == []  # no Python output evaluated
+            got = plan_com_reference(plan, context.get_time(), N, cfg.dt, cfg.omega)
+            want = planner.GetOutputPort("com_reference").Eval(own)
+            assert got == want.tolist(), dt  # every bit
 
 
 @pytest.mark.parametrize(

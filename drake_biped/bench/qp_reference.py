@@ -31,7 +31,7 @@ RECORDED = (
     ("nominal_clf_k_qp", 1.5, 50),  # the human-inspired QP with the momentum CLF (eq. 59)
 )
 COEFFICIENTS = ("H", "f", "A", "lb", "ub", "A_eq", "b_eq")
-TASK_INPUTS = ("foot_wrench", "com_reference")
+TASK_INPUTS = ("foot_wrench", "com_reference", "plan")  # (plan: the ZMP task's planner)
 
 
 def _spy_update(store: list):

@@ -17,8 +17,9 @@ from pydrake.systems.framework import (
     OutputPort,
     ValueProducer,
 )
-from pydrake.systems.primitives import Demultiplexer
+from pydrake.systems.primitives import Demultiplexer, Multiplexer
 
+from drake_biped.planning.lipm import lipm_state_at
 from drake_biped.planning.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
 
 
@@ -61,6 +62,9 @@ class LipmMpcPlanner(LeafSystem):
         - zmp_reference
         - num_failures
         - references
+        - t_plan
+        - plan_samples
+        - plan_inputs
 
     Plans the COM of a walk with the LIPM-MPC (chapter eqs. 25-28, 36) in closed loop.
 
@@ -73,6 +77,10 @@ class LipmMpcPlanner(LeafSystem):
       the robot has blown up); the last good plan was kept.
     - references: com_reference then zmp_reference, the one Python output a diagram evaluates
       (`reference_outputs` splits it in C++: one Python call a step instead of three).
+    - t_plan, plan_samples, plan_inputs: the plan held (its start time [s], its samples
+      x_0 .. x_N row-major, its inputs u_0 .. u_{N-1}), the state itself (C++ state output
+      ports, no Python call): `plan_output` multiplexes them for a consumer that computes the
+      references at its own time (`plan_com_reference`, the same bits as com_reference).
 
     Every `replan_period` (and at initialization) it solves the MPC from the COM input (with a
     `velocity_filter`, the COM velocity filtered at every control tick) and its own
@@ -148,6 +156,9 @@ class LipmMpcPlanner(LeafSystem):
             self._calc_failures,
             prerequisites_of_calc={self.discrete_state_ticket(self._counts)},
         )
+        self.DeclareStateOutputPort("t_plan", self._t_plan)
+        self.DeclareStateOutputPort("plan_samples", self._samples)
+        self.DeclareStateOutputPort("plan_inputs", self._inputs)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         # On the plant's grid (offset 0): an offset of one period lands a rounding error off it
         # (0.30000000000000004 s), and the controller's tick at 0.3 s then reads the old plan.
@@ -288,3 +299,43 @@ def reference_outputs(builder: DiagramBuilder, planner: LeafSystem) -> dict[str,
     split = builder.AddNamedSystem(f"{planner.get_name()}_references", Demultiplexer([3, 3]))
     builder.Connect(planner.GetOutputPort("references"), split.get_input_port())
     return {"com_reference": split.get_output_port(0), "zmp_reference": split.get_output_port(1)}
+
+
+def plan_size(horizon_steps: int) -> int:
+    """The size of `plan_output`'s vector for a horizon of N samples: [t_plan, x_0 .. x_N, u_0
+    .. u_{N-1}] (1 + 3 (N + 1) + N)."""
+    return 1 + 3 * (horizon_steps + 1) + horizon_steps
+
+
+def plan_output(builder: DiagramBuilder, planner: LeafSystem) -> OutputPort | None:
+    """The plan `planner` holds, [t_plan, samples, inputs] (plan_size), its three state outputs
+    joined by a C++ Multiplexer (added to `builder`): a consumer reads it with no Python call a
+    step. None for a planner without them (an older version's)."""
+    if not planner.HasOutputPort("t_plan"):
+        return None
+    ports = [planner.GetOutputPort(n) for n in ("t_plan", "plan_samples", "plan_inputs")]
+    join = builder.AddNamedSystem(
+        f"{planner.get_name()}_plan", Multiplexer([port.size() for port in ports])
+    )
+    for i, port in enumerate(ports):
+        builder.Connect(port, join.get_input_port(i))
+    return join.get_output_port()
+
+
+def plan_com_reference(
+    plan: np.ndarray, t: float, horizon_steps: int, dt: float, omega: float
+) -> list[float]:
+    """The planner's com_reference at time t [s] from its plan (plan_output's vector), to the
+    bit: interpolate_plan's operations (the exact LIPM from sample k with u_k held, eq. 25;
+    x_0 before the start, x_N past the horizon) on sample k alone, in Python floats with
+    numpy's cosh/sinh (lipm_state_at), then xddot_c = omega^2 (x_c - x_z)."""
+    n = horizon_steps
+    t_rel = t - float(plan[0])
+    k = int(t_rel / dt) if t_rel > 0.0 else 0
+    if t_rel <= 0.0 or k >= n:
+        k = min(k, n)
+        xc, vc, xz = plan[1 + 3 * k : 4 + 3 * k].tolist()
+    else:
+        x = plan[1 + 3 * k : 4 + 3 * k].tolist()
+        xc, vc, xz = lipm_state_at(x, float(plan[4 + 3 * n + k]), t_rel - k * dt, omega).tolist()
+    return [xc, vc, omega**2 * (xc - xz)]

@@ -28,6 +28,7 @@ from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.systems.lipm_mpc_planner import (
     ComVelocityFilter,
     LipmMpcPlanner,
+    plan_output,
     reference_outputs,
 )
 from drake_biped.tasks.base import Task
@@ -173,8 +174,19 @@ def _check_unified(task: UnifiedZmpWalking, scenario) -> None:
             )
 
 
+def _references_logged_each_tick(scenario) -> bool:
+    """Whether a logger reads the planner's references at every control tick (the default:
+    every signal, each tick). The tick then reads com_reference (the one Python output a step
+    the loggers evaluate anyway), else the plan (plan_output: no Python call a step; in the
+    ZMP walk's loop about 60 CPU us a step less, diagrams/studies/loop_variants.py)."""
+    logging = scenario.logging
+    if logging.signals is not None and not {"zmp_reference", "com_reference"} & {*logging.signals}:
+        return False
+    return logging.period is None or logging.period <= scenario.controller.period
+
+
 def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
-    """The separate LIPM-MPC: COM sensor -> planner -> controller.com_reference."""
+    """The separate LIPM-MPC: COM sensor -> planner -> controller.plan (or .com_reference)."""
     ctx, builder = wiring.context, wiring.builder
     mpc = LipmMpc(mpc_config(task.planner, ctx), ctx.schedule)
     velocity_filter = _velocity_filter(task.planner, ctx.scenario.controller.period)
@@ -188,7 +200,14 @@ def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
         wiring.com_sensor.GetOutputPort("com_x_state"), planner.GetInputPort("com_state")
     )
     references = reference_outputs(builder, planner)  # one Python output, split in C++
-    builder.Connect(references["com_reference"], wiring.controller.GetInputPort("com_reference"))
+    plan = plan_output(builder, planner)  # C++: the tick computes com_reference from it
+    shared = velocity_filter is not None or _references_logged_each_tick(ctx.scenario)
+    if plan is not None and not shared:  # (the filter reads the references each tick too)
+        builder.Connect(plan, wiring.controller.GetInputPort("plan"))
+    else:  # the loggers evaluate the Python output each step anyway: the tick shares it
+        builder.Connect(
+            references["com_reference"], wiring.controller.GetInputPort("com_reference")
+        )
     logged = {name: references[name] for name in ("zmp_reference", "com_reference")}
     logged["mpc_failures"] = planner.GetOutputPort("num_failures")
     return {"planner": planner}, logged
@@ -197,7 +216,9 @@ def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
 TASKS: dict[type, TaskEntry] = {
     Stand: TaskEntry(make=lambda task, ctx: StandTask()),
     ZmpWalking: TaskEntry(
-        make=lambda task, ctx: ZmpTrackingTask(ctx.schedule, task.switching),
+        make=lambda task, ctx: ZmpTrackingTask(
+            ctx.schedule, task.switching, mpc_config(task.planner, ctx)
+        ),
         walks=True,
         check=_check_zmp_walking,
         wire=_wire_planner,

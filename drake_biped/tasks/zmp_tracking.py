@@ -27,6 +27,7 @@ from drake_biped.control.robot_model import RobotModel
 from drake_biped.model_params import LEGS
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm_mpc_problem import MpcConfig
+from drake_biped.systems.lipm_mpc_planner import plan_com_reference, plan_size
 from drake_biped.tasks.base import Plan, Task, Tick
 from drake_biped.tasks.stand import COM_MEMORY, capture_com
 
@@ -163,22 +164,37 @@ class ZmpTrackingTask(Task):
     COM z (held at its initial height), the torso's pitch (0) and, in single support, the
     swing sole's x, z and pitch (the gait schedule's polynomials), on the schedule's contacts.
 
-    - com_reference: the planned COM x [x [m], xdot [m/s], xddot [m/s^2]] (LipmMpcPlanner).
+    - plan: the LIPM-MPC's plan (LipmMpcPlanner's plan_output, with `plan` given): the tick
+      computes the planned COM x at its time from it (plan_com_reference, the planner's
+      com_reference to the bit), with no Python call of the planner's per step.
+    - com_reference: the planned COM x [x [m], xdot [m/s], xddot [m/s^2]] (LipmMpcPlanner),
+      read when `plan` is not connected.
     - foot_wrench: measured [Fx, Fz, My] of the left and right soles (FootWrenchSensor), which
       confirms touchdowns (contact_mode.py); without it the schedule alone decides.
 
     Args:
         schedule: the walk.
         switching: the contact-switching thresholds.
+        plan: the planner's MPC parameters (horizon, dT, omega): the task then has the `plan`
+            input; None: com_reference alone.
     """
 
     tracked = ZMP_TRACKED
     inputs = (("com_reference", 3), WRENCH_INPUT)
     memory = COM_MEMORY + CONTACT_MEMORY
 
-    def __init__(self, schedule: GaitSchedule, switching: ContactSwitchConfig | None = None):
+    def __init__(
+        self,
+        schedule: GaitSchedule,
+        switching: ContactSwitchConfig | None = None,
+        plan: MpcConfig | None = None,
+    ):
         self.schedule = schedule
         self.switching = switching or ContactSwitchConfig()
+        self.plan_config = plan
+        if plan is not None:
+            self._plan_args = (plan.horizon_steps, plan.dt, plan.omega)
+            self.inputs = (*self.inputs, ("plan", plan_size(plan.horizon_steps)))
 
     def build(self, robot: RobotModel, config: ClfQpConfig, period: float) -> int:
         self.robot = robot
@@ -193,10 +209,15 @@ class ZmpTrackingTask(Task):
     def plan(self, tick: Tick) -> Plan:
         x0, z0 = capture_com(self, tick)
         decision = self.contact.decide(self, tick)
-        com_x = tick.input("com_reference")
+        plan = tick.input("plan") if self.plan_config is not None else None
+        if plan is not None:
+            com_x = plan_com_reference(plan, tick.t, *self._plan_args)
+        else:
+            com_x = tick.input("com_reference")
+            com_x = com_x.tolist() if com_x is not None else (x0, 0.0, 0.0)  # floats: cheaper
         outputs = self.builder.com_torso_sole(
             tick.snap,
-            com_x.tolist() if com_x is not None else (x0, 0.0, 0.0),  # floats: cheaper
+            com_x,
             (z0, 0.0, 0.0),
             (0.0, 0.0, 0.0),
             decision.swing,
