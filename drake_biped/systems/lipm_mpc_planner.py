@@ -19,7 +19,6 @@ from pydrake.systems.framework import (
 )
 from pydrake.systems.primitives import Demultiplexer, Multiplexer
 
-from drake_biped.planning.lipm import lipm_state_at
 from drake_biped.planning.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
 
 
@@ -326,16 +325,9 @@ def plan_com_reference(
     plan: np.ndarray, t: float, horizon_steps: int, dt: float, omega: float
 ) -> list[float]:
     """The planner's com_reference at time t [s] from its plan (plan_output's vector), to the
-    bit: interpolate_plan's operations (the exact LIPM from sample k with u_k held, eq. 25;
-    x_0 before the start, x_N past the horizon) on sample k alone, in Python floats with
-    numpy's cosh/sinh (lipm_state_at), then xddot_c = omega^2 (x_c - x_z)."""
+    bit: interpolate_plan on the vector's samples and inputs (as `_calc_references` on the
+    state's), then xddot_c = omega^2 (x_c - x_z)."""
     n = horizon_steps
-    t_rel = t - float(plan[0])
-    k = int(t_rel / dt) if t_rel > 0.0 else 0
-    if t_rel <= 0.0 or k >= n:
-        k = min(k, n)
-        xc, vc, xz = plan[1 + 3 * k : 4 + 3 * k].tolist()
-    else:
-        x = plan[1 + 3 * k : 4 + 3 * k].tolist()
-        xc, vc, xz = lipm_state_at(x, float(plan[4 + 3 * n + k]), t_rel - k * dt, omega).tolist()
+    X, U = plan[1 : 4 + 3 * n].reshape(n + 1, 3), plan[4 + 3 * n :]
+    xc, vc, xz = interpolate_plan(X, U, t - float(plan[0]), dt, omega).tolist()
     return [xc, vc, omega**2 * (xc - xz)]
