@@ -7,7 +7,7 @@ from drake_biped.control.qp import ParametricQp, QpDimensionError
 @pytest.mark.parametrize("solver", ["daqp", "osqp", "clarabel"])
 def test_solves_and_updates_in_place(solver):
     qp = ParametricQp(2, 1, 1, solver)
-    assert qp.details is None  # (before any solve: studies read it after each)
+    assert qp.solver_status is None  # (before any solve: studies read it after each)
     # min 1/2 |x|^2 - x1  s.t.  x0 + x1 <= 0.5,  x0 = x1  ->  x = (0.25, 0.25)
     qp.update(
         np.eye(2),
@@ -33,9 +33,9 @@ def test_solves_and_updates_in_place(solver):
     np.testing.assert_allclose(qp.solve().x, [0.5, 0.5], atol=1e-5)
     if solver != "daqp":  # DAQP solves the arrays directly: no program
         assert len(qp.prog.GetAllConstraints()) == 2  # updated, not added
-        assert qp.details.solve_time >= 0.0  # the last solve's solver details
+        assert qp.solver_status is not None  # the last solve's own status
     else:
-        assert qp.details is None
+        assert qp.solver_status is None
 
 
 @pytest.mark.parametrize("solver", ["daqp", "osqp", "clarabel"])

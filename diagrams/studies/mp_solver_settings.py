@@ -104,17 +104,17 @@ def _solve_all(qps, solver: str, variants: dict, repeats: int) -> dict[str, list
                 program.update(*qp.update_args())
                 result = program.solve(guess)
                 times[label].append(time.perf_counter() - start)
-                results[label] = result, program.details
+                results[label] = result, program.solver_status
         J_exact = qp.objective(x_exact)
         for label in variants:
-            result, details = results[label]
+            result, status = results[label]
             if result.ok:
                 warm[label][qp.key()] = result.x
             x = result.x
             rows[label].append(
                 {
                     "ok": result.ok,
-                    "inaccurate": solver == "osqp" and result.ok and details.status_val == 2,
+                    "inaccurate": solver == "osqp" and result.ok and status == 2,
                     "iterations": result.iterations,
                     "wall": float(np.median(times[label])),
                     "dJ": abs(qp.objective(x) - J_exact) / max(1.0, abs(J_exact)),

@@ -210,9 +210,9 @@ class ParametricQp:
             Clarabel has its own scaling off (CLARABEL_SCALED, unless solver_options say).
 
     Attributes:
-        details: the last solve's solver details, MathematicalProgram's solvers (OSQP,
-            Clarabel) only (e.g. OSQP's status_val 2, "solved inaccurate", a kSolutionFound):
-            None before the first solve, and always for DAQP.
+        solver_status: the last MathematicalProgram solve's own status (OSQP's status_val,
+            e.g. 2, "solved inaccurate", which Drake reports as kSolutionFound; Clarabel's
+            status): None before the first solve, and always for DAQP.
     """
 
     def __init__(
@@ -247,7 +247,7 @@ class ParametricQp:
         self._H = self._f = None
         self._equilibrate = _Equilibrator(num_vars, m) if scale else None
         self._scaled = self._equilibrate.scaled if scale else None
-        self.details = None  # a MathematicalProgram solve's solver details (`solve` sets them)
+        self.solver_status = None  # a MathematicalProgram solve's own status (`solve` sets it)
         if solver == "daqp":
             self._daqp_settings = {**SOLVER_DEFAULTS["daqp"], **(solver_options or {})}
             self._fallback_name = fallback
@@ -355,7 +355,11 @@ class ParametricQp:
         x = result.get_x_val() * d  # the program's only variables are z, in order
         # A NaN or inf anywhere makes the sum non-finite (cheaper than np.all(np.isfinite)).
         ok = status == SolutionResult.kSolutionFound and all_finite(x)
-        self.details = details = result.get_solver_details()  # (kept for studies: `details`)
+        details = result.get_solver_details()
+        # A plain value, never the details object: its wrapper outlives the result (pydrake
+        # keeps the result's AbstractValue, not the result) and stays in pybind's registry, and
+        # a later Value allocated at the freed address came back as it (drake 1.58, CI).
+        self.solver_status = getattr(details, "status_val", getattr(details, "status", None))
         iterations = int(getattr(details, "iter", getattr(details, "iterations", -1)))
         if ok:
             self._guess = x
