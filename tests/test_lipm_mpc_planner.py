@@ -76,9 +76,8 @@ def test_fix_value_and_eval(mpc):
     )
 
 
-def test_reference_outputs_split_the_one_python_output_in_cpp(mpc, monkeypatch):
-    """In a diagram the references come from `references` through a C++ Demultiplexer: the
-    same values as the planner's own two ports, and one Python output evaluated per time."""
+def _count_reference_calls(monkeypatch) -> list[float]:
+    """The times at which LipmMpcPlanner computes its `references` output, while patched."""
     calls = []
     calc = LipmMpcPlanner._calc_references
 
@@ -87,6 +86,13 @@ def test_reference_outputs_split_the_one_python_output_in_cpp(mpc, monkeypatch):
         calc(self, context, output)
 
     monkeypatch.setattr(LipmMpcPlanner, "_calc_references", counted)
+    return calls
+
+
+def test_reference_outputs_split_the_one_python_output_in_cpp(mpc, monkeypatch):
+    """In a diagram the references come from `references` through a C++ Demultiplexer: the
+    same values as the planner's own two ports, and one Python output evaluated per time."""
+    calls = _count_reference_calls(monkeypatch)
     builder = DiagramBuilder()
     planner = builder.AddNamedSystem("planner", LipmMpcPlanner(mpc))
     ports = reference_outputs(builder, planner)
@@ -112,14 +118,7 @@ def test_the_plan_output_gives_com_reference_to_the_bit_with_no_python_call(mpc,
     """plan_output is the planner's state through C++ (no Python output evaluated), and
     plan_com_reference on it equals com_reference to the bit: before the plan's start, between
     its samples, on them, past its horizon, and after re-plans (a simulated planner)."""
-    calls = []
-    calc = LipmMpcPlanner._calc_references
-
-    def counted(self, context, output):
-        calls.append(context.get_time())
-        calc(self, context, output)
-
-    monkeypatch.setattr(LipmMpcPlanner, "_calc_references", counted)
+    calls = _count_reference_calls(monkeypatch)
     builder = DiagramBuilder()
     planner = builder.AddNamedSystem("planner", LipmMpcPlanner(mpc, replan_period=0.05))
     port = plan_output(builder, planner)
