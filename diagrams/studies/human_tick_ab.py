@@ -23,16 +23,13 @@ version's tick then also follows the other's, which the plain runs do not have).
 
 import argparse
 import dataclasses
-import importlib.util
 import os
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
-from drake_biped.bench.tick import PIECES, TickProfiler
+from drake_biped.bench.commit_code import import_source, source_at
+from drake_biped.bench.tick import ab_markdown, profiled, tick_stats
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
 from drake_biped.tasks import registry
@@ -68,7 +65,6 @@ OLD_MODULES = (
         ),
     ),
 )
-COLUMNS = ("tick", *PIECES, "bookkeeping")
 
 
 def load_old(commit: str, folder: Path, prefix: str = "_old_"):
@@ -76,21 +72,12 @@ def load_old(commit: str, folder: Path, prefix: str = "_old_"):
     modules named `prefix` + name."""
     module = None
     for name, path, imports in OLD_MODULES:
-        name = prefix + name
-        text = subprocess.run(
-            ["git", "show", f"{commit}:{path}"], cwd=ROOT, capture_output=True, text=True,
-            check=True,
-        ).stdout  # fmt: skip
+        text = source_at(commit, path)
         for old, new in imports:
             if old not in text:
                 raise ValueError(f"{commit}:{path} has no line {old!r} to point at the old copy")
             text = text.replace(old, new.format(prefix=prefix))
-        file = folder / f"{name}.py"
-        file.write_text(text)
-        spec = importlib.util.spec_from_file_location(name, file)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
+        module = import_source(text, prefix + name, folder)
     return module  # the task's module
 
 
@@ -122,35 +109,21 @@ class TickByTick(Task):
         return self.sides[1].tracked_name(output_name)
 
 
-def _pieces(ticks: list[dict]) -> dict:
-    """Median and 10th percentile of the tick and each piece [us]."""
-    times = {"tick": np.array([t["tick"] for t in ticks])}
-    times |= {piece: np.array([t[piece] for t in ticks]) for piece in PIECES}
-    times["bookkeeping"] = times["tick"] - sum(times[piece] for piece in PIECES)
-    row = {f"{k}_median": 1e6 * float(np.median(v)) for k, v in times.items()}
-    row |= {f"{k}_p10": 1e6 * float(np.percentile(v, 10)) for k, v in times.items()}
-    return row
-
-
 def run_interleaved(scenario, seconds: float, makers: dict, order: tuple[str, str]) -> dict:
     """One closed-loop run with both versions' tasks taking turns (TickByTick), `order`'s
-    first on the first tick: by version, its ticks' pieces (`_pieces`)."""
-    saved, tasks = registry.make_human_walking, []
+    first on the first tick: by version, its ticks' `tick_stats`."""
+    tasks = []
 
     def make(task, model):
         tasks.append(TickByTick(*(makers[version](task, model) for version in order)))
         return tasks[-1]
 
-    registry.make_human_walking = make
-    try:
-        with TickProfiler() as profiler:
-            simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
-    finally:
-        registry.make_human_walking = saved
+    with profiled((registry, "make_human_walking", make)) as profiler:
+        simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
     turns = tasks[-1].turns  # one plan per tick
     assert len(turns) == len(profiler.ticks)
     return {
-        version: _pieces(
+        version: tick_stats(
             [t for t, side in zip(profiler.ticks, turns, strict=True) if side == k][1:]
         )
         for k, version in enumerate(order)
@@ -158,15 +131,10 @@ def run_interleaved(scenario, seconds: float, makers: dict, order: tuple[str, st
 
 
 def run(scenario, seconds: float, make) -> dict:
-    """One closed-loop run with the registry's human task made by `make`."""
-    saved = registry.make_human_walking
-    registry.make_human_walking = make
-    try:
-        with TickProfiler() as profiler:
-            simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
-    finally:
-        registry.make_human_walking = saved
-    return _pieces(profiler.ticks[1:])
+    """One closed-loop run with the registry's human task made by `make`: its `tick_stats`."""
+    with profiled((registry, "make_human_walking", make)) as profiler:
+        simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
+    return tick_stats(profiler.ticks[1:])
 
 
 def main(argv=None) -> int:
@@ -186,7 +154,7 @@ def main(argv=None) -> int:
         else load_old(args.new, folder, "_new_").make_human_walking
     )
     scenarios = {s: load_scenario(ROOT / "diagrams" / f"{s}.yaml") for s in args.scenarios}
-    rows = {(v, s): [] for v in makers for s in scenarios}
+    rows = {s: {v: [] for v in makers} for s in scenarios}
     loads = []
     for k in range(args.rounds):
         for stem, scenario in scenarios.items():
@@ -201,10 +169,10 @@ def main(argv=None) -> int:
                     by_version[version] = run(scenario, args.seconds, makers[version])
             for version in order:
                 row = by_version[version]
-                rows[(version, stem)].append(row)
+                rows[stem][version].append(row)
                 print(
-                    f"round {k} {stem} {version}: tick {row['tick_median']:.0f} us, "
-                    f"bookkeeping {row['bookkeeping_median']:.0f} us",
+                    f"round {k} {stem} {version}: tick {row['tick']['median']:.0f} us, "
+                    f"bookkeeping {row['bookkeeping']['median']:.0f} us",
                     flush=True,
                 )
     print(
@@ -213,18 +181,7 @@ def main(argv=None) -> int:
         f"{', tick by tick' if args.interleave else ''}, the first {args.seconds} s; per piece "
         f"the median over {args.rounds} rounds of each run's median (and 10th percentile) [us]\n"
     )
-    print("| scenario | statistic | " + " | ".join(COLUMNS) + " |")
-    print("|---|---|" + "---|" * len(COLUMNS))
-    for stem in scenarios:
-        for stat in ("median", "p10"):
-            cells = []
-            for piece in COLUMNS:
-                old, new = (
-                    float(np.median([r[f"{piece}_{stat}"] for r in rows[(v, stem)]]))
-                    for v in ("old", "new")
-                )
-                cells.append(f"{old:.0f} / {new:.0f}")
-            print(f"| {stem} | {stat} | " + " | ".join(cells) + " |")
+    print(ab_markdown(rows))
     return 0
 
 

@@ -23,16 +23,13 @@ also pays for the other's).
 
 import argparse
 import dataclasses
-import importlib.util
 import os
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
-from drake_biped.bench.tick import PIECES, TickProfiler, with_solver
+from drake_biped.bench.commit_code import import_source, source_at
+from drake_biped.bench.tick import ab_markdown, profiled, tick_stats, with_solver
 from drake_biped.control import clf_qp, robot_model
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
@@ -57,24 +54,12 @@ def load_old(commit: str, folder: Path) -> dict:
     """OLD_MODULES of `commit` as modules `h_old_<name>`, each importing the old copies."""
     modules = {}
     for name, path, imports in OLD_MODULES:
-        text = subprocess.run(
-            ["git", "show", f"{commit}:{path}"],
-            cwd=ROOT,
-            check=True,
-            capture_output=True,
-            text=True,
-        ).stdout
+        text = source_at(commit, path)
         for other in imports:
             text = text.replace(
                 f"from {_PACKAGE[other]}.{other} import", f"from h_old_{other} import"
             )
-        file = folder / f"h_old_{name}.py"  # a file: numba's cache needs one
-        file.write_text(text)
-        spec = importlib.util.spec_from_file_location(f"h_old_{name}", file)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = module
-        spec.loader.exec_module(module)
-        modules[name] = module
+        modules[name] = import_source(text, f"h_old_{name}", folder)
     return modules
 
 
@@ -142,7 +127,7 @@ class Versions:
 def run(versions: Versions, stem: str, seconds: float, only=None, old_first=True) -> dict:
     """One closed loop, the versions alternating tick by tick, the old one on the even ticks if
     `old_first` else the new one (or `only` the old one, True, or the new one, False): per
-    version its ticks' stats."""
+    version (present) its ticks' `tick_stats`."""
     scenario = with_solver(load_scenario(ROOT / "diagrams" / f"{stem}.yaml"), "daqp")
     tick, flags = QpController._tick, []
     versions.model, versions._twins = scenario.model, {}
@@ -153,24 +138,14 @@ def run(versions: Versions, stem: str, seconds: float, only=None, old_first=True
         flags.append(old)
         return tick(controller, context, discrete_state)
 
-    QpController._tick = alternating
-    try:
-        with TickProfiler() as profiler:
-            simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
-    finally:
-        QpController._tick = tick
+    with profiled((QpController, "_tick", alternating)) as profiler:
+        simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
     rows = list(zip(flags, profiler.ticks, strict=True))[2:]  # past the initialization's
     out = {}
     for version, old in (("old", True), ("new", False)):
         ticks = [r for f, r in rows if f == old]
-        if not ticks:
-            continue
-        times = {"tick": np.array([r["tick"] for r in ticks])}
-        times |= {p: np.array([r[p] for r in ticks]) for p in PIECES}
-        times["bookkeeping"] = times["tick"] - sum(times[p] for p in PIECES)
-        for name, values in times.items():
-            out[(version, name, "median")] = 1e6 * float(np.median(values))
-            out[(version, name, "p10")] = 1e6 * float(np.percentile(values, 10))
+        if ticks:
+            out[version] = tick_stats(ticks)
     return out
 
 
@@ -184,7 +159,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as folder:
         versions = Versions(load_old(args.old, Path(folder)))
-        results, loads = {s: [] for s in args.scenarios}, []
+        results, loads = {s: {"old": [], "new": []} for s in args.scenarios}, []
         try:
             for k in range(args.rounds):
                 for stem in args.scenarios:
@@ -196,30 +171,20 @@ def main(argv=None) -> int:
                             row |= run(versions, stem, args.seconds, only)
                     else:  # the version on the even ticks (first in each pair) by turns
                         row = run(versions, stem, args.seconds, old_first=k % 2 == 0)
-                    results[stem].append(row)
+                    for version in ("old", "new"):
+                        results[stem][version].append(row[version])
                     print(
-                        f"round {k} {stem}: tick median old {row[('old', 'tick', 'median')]:.0f}"
-                        f" new {row[('new', 'tick', 'median')]:.0f} us",
+                        f"round {k} {stem}: tick median old {row['old']['tick']['median']:.0f}"
+                        f" new {row['new']['tick']['median']:.0f} us",
                         flush=True,
                     )
         finally:
             versions.restore()
-    names = ("tick", *PIECES, "bookkeeping")
     print(
         f"\n1-minute load average {min(loads):.1f} to {max(loads):.1f}; DAQP; old / new [us], the "
         f"median over {args.rounds} rounds of each version's median (and 10th percentile)\n"
     )
-    print("| scenario | statistic | " + " | ".join(names) + " |")
-    print("|---|---|" + "---|" * len(names))
-    for stem, rows in results.items():
-        for stat in ("median", "p10"):
-            cells = [
-                " / ".join(
-                    f"{np.median([r[(v, n, stat)] for r in rows]):.0f}" for v in ("old", "new")
-                )
-                for n in names
-            ]
-            print(f"| {stem} | {stat} | " + " | ".join(cells) + " |")
+    print(ab_markdown(results))
     return 0
 
 

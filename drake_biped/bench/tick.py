@@ -26,6 +26,7 @@ s), its working set in cache; closed / tight is the cold-cache factor.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import resource
@@ -40,6 +41,7 @@ from drake_biped.control.unified_qp import UnifiedQp
 from drake_biped.systems.qp_controller import QpController
 
 PIECES = ("evaluate", "assemble", "update", "solve")
+TICK_COLUMNS = ("tick", *PIECES, "bookkeeping")  # tick_stats's
 BARE_PLANT_SECONDS = 2.0  # the bare plant's replay (bare_plant_step)
 
 
@@ -128,6 +130,62 @@ class TickProfiler:
             rest -= values
         row["bookkeeping_us"] = 1e6 * float(np.median(rest))
         return row
+
+
+@contextlib.contextmanager
+def patched(*patches):
+    """Each (owner, name, value) of `patches` set on its owner (a class, a module) for the
+    block, the old values put back after."""
+    saved = [(owner, name, getattr(owner, name)) for owner, name, _ in patches]
+    try:
+        for owner, name, value in patches:
+            setattr(owner, name, value)
+        yield
+    finally:
+        for owner, name, value in reversed(saved):
+            setattr(owner, name, value)
+
+
+@contextlib.contextmanager
+def profiled(*patches):
+    """A TickProfiler over the block (yielded), `patches` (as `patched`) set before it: a
+    patched QpController._tick runs inside the profiler's wrapper (its time is the tick's), a
+    patched registry maker builds the task of a diagram built in the block."""
+    with patched(*patches), TickProfiler() as profiler:
+        yield profiler
+
+
+def tick_stats(ticks: list[dict[str, float]]) -> dict[str, dict[str, float]]:
+    """Of `ticks` (TickProfiler.ticks), per TICK_COLUMNS (bookkeeping: the tick less its
+    pieces) the median and the 10th percentile ("median", "p10") [us]: the A/B studies' figures
+    (other jobs only ever add time)."""
+    times = {"tick": np.array([t["tick"] for t in ticks])}
+    times |= {piece: np.array([t[piece] for t in ticks]) for piece in PIECES}
+    times["bookkeeping"] = times["tick"] - sum(times[piece] for piece in PIECES)
+    return {
+        name: {"median": 1e6 * float(np.median(v)), "p10": 1e6 * float(np.percentile(v, 10))}
+        for name, v in times.items()
+    }
+
+
+def ab_markdown(rounds: dict[str, dict[str, list[dict]]]) -> str:
+    """The A/B studies' table: per scenario (`rounds`' keys, each {"old": [...], "new": [...]},
+    a `tick_stats` a round) and statistic, per TICK_COLUMNS the median over the rounds, old /
+    new [us]."""
+    lines = [
+        "| scenario | statistic | " + " | ".join(TICK_COLUMNS) + " |",
+        "|---|---|" + "---|" * len(TICK_COLUMNS),
+    ]
+    for stem, versions in rounds.items():
+        for stat in ("median", "p10"):
+            cells = (
+                " / ".join(
+                    f"{np.median([r[name][stat] for r in versions[v]]):.0f}" for v in ("old", "new")
+                )
+                for name in TICK_COLUMNS
+            )
+            lines.append(f"| {stem} | {stat} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def with_solver(scenario, solver: str):
