@@ -44,8 +44,9 @@ def test_profiled_runs_a_patched_tick_inside_the_profilers_tick():
 
 
 def test_tick_stats_gives_each_pieces_median_and_10th_percentile_and_the_rest():
-    # tick k: each piece k us, the tick 10 k us (k = 1..11): bookkeeping 6 k us
-    ticks = [dict.fromkeys(tick.PIECES, k * 1e-6) | {"tick": 10 * k * 1e-6} for k in range(1, 12)]
+    # tick k: each piece k us, the tick 10 k us (k = 1..10, 20; not the mean): bookkeeping 6 k us
+    ks = [*range(1, 11), 20]
+    ticks = [dict.fromkeys(tick.PIECES, k * 1e-6) | {"tick": 10 * k * 1e-6} for k in ks]
     stats = tick.tick_stats(ticks)
     assert list(stats) == list(tick.TICK_COLUMNS)
     assert stats["tick"] == pytest.approx({"median": 60.0, "p10": 20.0})
@@ -58,7 +59,7 @@ def test_the_ab_table_gives_the_median_over_rounds_old_against_new():
     def stats(median, p10):
         return {name: {"median": median, "p10": p10} for name in tick.TICK_COLUMNS}
 
-    rounds = {"stand": {"old": [stats(1, 0), stats(3, 2), stats(5, 4)], "new": [stats(7, 6)]}}
+    rounds = {"stand": {"old": [stats(1, 0), stats(3, 2), stats(11, 10)], "new": [stats(7, 6)]}}
     lines = tick.ab_markdown(rounds).splitlines()
     assert lines[0] == "| scenario | statistic | " + " | ".join(tick.TICK_COLUMNS) + " |"
     cells = len(tick.TICK_COLUMNS)
