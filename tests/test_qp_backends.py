@@ -60,6 +60,16 @@ def _exact(qp) -> np.ndarray:
     return program(qp, "daqp", fallback=None).solve(np.full(qp.key()[0], np.nan)).x
 
 
+def _assert_near_the_exact_optima(results: list, objective_tol: float, violation_tol: float):
+    """Each of `results` (`_solved_in_order`'s) solved, its objective within `objective_tol`
+    (relative) of the exact optimum's (`_exact`), its rows violated by `violation_tol` at most."""
+    for i, (qp, result) in enumerate(zip(SNAPSHOTS, results, strict=True)):
+        assert result.ok, (i, result.status)
+        J, J_exact = qp.objective(result.x), qp.objective(_exact(qp))
+        assert abs(J - J_exact) <= objective_tol * max(1.0, abs(J_exact)), (i, J, J_exact)
+        assert qp.violation(result.x) <= violation_tol, i
+
+
 def test_clarabel_on_the_scaled_qps_reaches_its_gap_tolerance():
     """The opt-in scaled Clarabel (scale=True: the QP scaled by `equilibrate`, Clarabel's own
     scaling off, no iterative refinement: the CLF-QP's options) lands within its gap tolerance
@@ -67,11 +77,7 @@ def test_clarabel_on_the_scaled_qps_reaches_its_gap_tolerance():
     results = _solved_in_order(
         "clarabel", solver_options={"iterative_refinement_enable": 0}, scale=True
     )
-    for i, (qp, result) in enumerate(zip(SNAPSHOTS, results, strict=True)):
-        assert result.ok, (i, result.status)
-        J, J_exact = qp.objective(result.x), qp.objective(_exact(qp))
-        assert abs(J - J_exact) <= 1e-8 * max(1.0, abs(J_exact)), (i, J, J_exact)
-        assert qp.violation(result.x) <= 1e-9, i
+    _assert_near_the_exact_optima(results, 1e-8, 1e-9)
 
 
 def test_osqp_solves_every_scaled_qp():
@@ -79,12 +85,7 @@ def test_osqp_solves_every_scaled_qp():
     failed 13 of them), to its tolerances (1e-6, SOLVER_DEFAULTS) on the objective and the
     constraints, within a factor 10 (objective) and 100 (the rows, scaled back to the caller's
     units)."""
-    results = _solved_in_order("osqp")
-    for i, (qp, result) in enumerate(zip(SNAPSHOTS, results, strict=True)):
-        assert result.ok, (i, result.status)
-        J, J_exact = qp.objective(result.x), qp.objective(_exact(qp))
-        assert abs(J - J_exact) <= 1e-5 * max(1.0, abs(J_exact)), (i, J, J_exact)
-        assert qp.violation(result.x) <= 1e-4, i
+    _assert_near_the_exact_optima(_solved_in_order("osqp"), 1e-5, 1e-4)
 
 
 def test_daqp_solves_the_scaled_qps_in_few_iterations():
