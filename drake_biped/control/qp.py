@@ -51,6 +51,9 @@ MATHEMATICAL_PROGRAM_SOLVERS: tuple[str, ...] = ("osqp", "clarabel")
 DEFAULT_QP_SOLVER = "daqp"
 # DAQP's sense flags: an equality row is active and immutable (1 | 4).
 _DAQP_EQUALITY = 5
+_FOUND = SolutionResult.kSolutionFound.name
+# A MathematicalProgram solver's details: the names of its own status and its iteration count.
+_DETAILS = {"osqp": ("status_val", "iter"), "clarabel": ("status", "iterations")}
 
 
 class QpDimensionError(ValueError):
@@ -248,6 +251,9 @@ class ParametricQp:
         self._equilibrate = _Equilibrator(num_vars, m) if scale else None
         self._scaled = self._equilibrate.scaled if scale else None
         self.solver_status = None  # a MathematicalProgram solve's own status (`solve` sets it)
+        # A MathematicalProgram's update hands the caller's arrays straight to its bindings
+        # where nothing is scaled or stacked (Clarabel by default): no copies, no views.
+        self._direct = solver != "daqp" and not scale and not num_eq
         if solver == "daqp":
             self._daqp_settings = {**SOLVER_DEFAULTS["daqp"], **(solver_options or {})}
             self._fallback_name = fallback
@@ -312,6 +318,11 @@ class ParametricQp:
             self._shapes_checked = True
         m = self.num_ineq
         self._H, self._f = H, f
+        if self._direct:
+            self._cost.UpdateCoefficients(H, f, 0.0, True)  # (is_convex: no eigenvalue check)
+            if m:
+                self._ineq.UpdateCoefficients(A, lb, ub)
+            return
         if not self.num_eq:  # the caller's arrays as they are (kept for a fallback)
             if m:
                 self._A, self._lb, self._ub = A, lb, ub
@@ -343,33 +354,36 @@ class ParametricQp:
         guess = self._guess if initial_guess is None else initial_guess
         if self.solver_name == "daqp":
             return self._solve_daqp(guess)
-        d = self._scaled[5]
+        # The program's variables are z = x / d (`equilibrate`), x unscaled.
+        d = None if self._equilibrate is None else self._scaled[5]
         if self.solver_name == "clarabel":
             guess = None  # Drake's Clarabel ignores an initial guess: not even converted
-        else:
-            guess = guess / d  # the program's variables are the scaled z = x / d
+        elif d is not None:
+            guess = guess / d
         start = time.perf_counter()
         result = self._solver.Solve(self.prog, guess, self._options)
         wall = time.perf_counter() - start
-        status = result.get_solution_result()
-        x = result.get_x_val() * d  # the program's only variables are z, in order
+        x = result.get_x_val()  # a new array: the program's only variables, in order
+        if d is not None:
+            x *= d
         # A NaN or inf anywhere makes the sum non-finite (cheaper than np.all(np.isfinite)).
-        ok = status == SolutionResult.kSolutionFound and all_finite(x)
+        found = result.is_success()
+        ok = found and all_finite(x)
         details = result.get_solver_details()
-        # A plain value, never the details object: its wrapper outlives the result (pydrake
+        # Plain values, never the details object: its wrapper outlives the result (pydrake
         # keeps the result's AbstractValue, not the result) and stays in pybind's registry, and
         # a later Value allocated at the freed address came back as it (drake 1.58, CI).
-        self.solver_status = getattr(details, "status_val", getattr(details, "status", None))
-        iterations = int(getattr(details, "iter", getattr(details, "iterations", -1)))
+        status_name, iterations_name = _DETAILS[self.solver_name]
+        self.solver_status = getattr(details, status_name)
         if ok:
             self._guess = x
         return QpResult(
-            x=x,
-            ok=ok,
-            status=_status_name(status),
-            solve_time=float(details.solve_time),
-            wall_time=wall,
-            iterations=iterations,
+            x,
+            ok,
+            _FOUND if found else _status_name(result.get_solution_result()),
+            details.solve_time,
+            wall,
+            getattr(details, iterations_name),
         )
 
     def _solve_daqp(self, guess: np.ndarray) -> QpResult:
