@@ -36,6 +36,7 @@ from drake_biped.scenario import OnDemand, Scenario, ScenarioError
 from drake_biped.systems.com_sensor import CenterOfMassSensor
 from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
+from drake_biped.systems.plan_log import PlanLog
 from drake_biped.systems.push_injector import PushInjector
 from drake_biped.systems.qp_controller import QpController
 from drake_biped.systems.sensor_faults import has_sensor_faults, make_sensor_faults
@@ -224,14 +225,21 @@ def build_diagram(
     loggers = {}
     logged = _logged(scenario.logging.signals, sources)
     from_state_log = tuple(name for name in logged if name in FROM_STATE_LOG)
+    # The planner's references: computed after the run from its plan's log, at the state
+    # log's times (systems/plan_log.py).
+    from_plan_log = [name for name in logged if isinstance(sources[name], PlanLog)]
     for name in logged:
-        if name in from_state_log:
+        if name in from_state_log or name in from_plan_log:
             if "state" not in logged:
-                raise ScenarioError(f"logging.signals: {name} comes from the state log: add state")
+                source = "state log" if name in from_state_log else "plan log, at the state's times"
+                raise ScenarioError(f"logging.signals: {name} comes from the {source}: add state")
             continue
         logger = LogVectorOutput(sources[name], builder, scenario.logging.period or period)
         logger.set_name(f"{name}_logger")
         loggers[name] = logger
+    for name in from_plan_log:  # (stand-ins: FindLog computes the log, in the loggers' order)
+        loggers[name] = sources[name].logger(builder, name, loggers["state"])
+    loggers = {name: loggers[name] for name in logged if name in loggers}
 
     # The diagram keeps a raw pointer to the LCM bus: BuiltDiagram holds it for as long.
     if visualize == "meshcat":

@@ -6,8 +6,10 @@ ones before the change (tests/loop_before/, frozen at commit 125c078), log the s
 every signal of their records (state, torques, foot wrenches, COM, the planner's references,
 the push force, the task's outputs, the diagnostics less their wall-clock entries). Before,
 the COM sensor's `com` output was logged in the loop; now the record computes it from the state
-log after the run (diagram.FROM_STATE_LOG): the same bits. Both walks run in this process on the
-same controller, so the comparison holds whatever the controller's code is."""
+log after the run (diagram.FROM_STATE_LOG), and the ZMP walks' references from the planner's
+plan logged at its re-plans (systems/plan_log.py; the frozen planner has no plan ports: its
+references are logged in the loop and read by the tick): the same bits. Both walks run in this
+process on the same controller, so the comparison holds whatever the controller's code is."""
 
 import dataclasses
 
@@ -15,12 +17,13 @@ import numpy as np
 import pytest
 from conftest import log_signals as signals
 from loop_before import com_sensor, foot_wrench_sensor, lipm_mpc_planner, push_injector
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.primitives import VectorLogSink
+from same_run import differing_arrays
 
 import drake_biped.diagram
 import drake_biped.tasks.registry
-from drake_biped.analysis.records import collect_log
 from drake_biped.bench.controllers import DIAGRAMS
+from drake_biped.bench.loop import closed_loop_run
 from drake_biped.diagram import build_diagram
 from drake_biped.scenario import AtPhase, AtTime, PushConfig, load_scenario
 
@@ -35,14 +38,7 @@ DURATION = 2.5  # [s]: past the first touchdown of the human walk, into the ZMP 
 
 
 def walk(scenario):
-    built = build_diagram(scenario)
-    simulator = Simulator(built.diagram)
-    ApplySimulatorConfig(scenario.simulator_config, simulator)
-    context = simulator.get_mutable_context()
-    built.set_initial_state(context)
-    simulator.AdvanceTo(scenario.duration)
-    tracked = built.controller.task.tracked
-    return collect_log(built.loggers, context, built.plant, scenario.model, tracked)
+    return closed_loop_run(scenario, scenario.duration)[2]
 
 
 @pytest.mark.slow
@@ -53,7 +49,8 @@ def test_a_short_walk_logs_the_same_bits_as_with_the_systems_before(walk_name, m
     scenario = dataclasses.replace(scenario, duration=DURATION)
     if WALKS[walk_name] is not None:
         scenario = dataclasses.replace(scenario, push=WALKS[walk_name])
-    after = signals(walk(scenario))
+    after_log = walk(scenario)
+    after = signals(after_log)
     with monkeypatch.context() as before:
         for module in (drake_biped.diagram, drake_biped.tasks.registry):
             for frozen, name in (
@@ -80,15 +77,18 @@ def test_a_short_walk_logs_the_same_bits_as_with_the_systems_before(walk_name, m
         before.setattr(drake_biped.diagram, "FROM_STATE_LOG", ())  # the COM logged in the loop
         built = build_diagram(scenario)
         assert "com" in built.loggers
+        # The frozen planner's references: logged in the loop (today's: after the run).
+        assert stem != "zmp_walking" or type(built.loggers["zmp_reference"]) is VectorLogSink
         assert isinstance(
             built.diagram.GetSubsystemByName("foot_wrench_sensor"),
             foot_wrench_sensor.FootWrenchSensor,
         )
-        reference = signals(walk(scenario))
+        reference_log = walk(scenario)
+    reference = signals(reference_log)
     assert after.keys() == reference.keys() and "com" in after
     if WALKS[walk_name] is not None:  # the push happened
         assert np.max(after["push_force"]) == WALKS[walk_name].force
     assert len(after["t"]) == round(DURATION / scenario.controller.period) + 1
-    differ = [name for name in after if not np.array_equal(after[name], reference[name])]
+    differ = differing_arrays(after_log, reference_log)
     gap = np.max(np.abs(after["q"] - reference["q"]))
     assert not differ, f"{walk_name}: {differ} differ (positions by up to {gap:.3g})"

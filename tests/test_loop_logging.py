@@ -65,6 +65,20 @@ def test_the_com_comes_from_the_state_log_so_it_needs_the_state(human_walk):
         build_diagram(dataclasses.replace(human_walk, logging=LoggingConfig(["com"])))
 
 
+def test_the_zmp_walk_s_references_come_from_the_plan_log_so_they_need_the_state():
+    zmp_walk = load_scenario(DIAGRAMS / "zmp_walking.yaml")
+    built = build_diagram(
+        dataclasses.replace(zmp_walk, logging=LoggingConfig(["zmp_reference", "state"]))
+    )
+    assert list(built.loggers) == ["zmp_reference", "state"]  # the scenario's order
+    assert built.diagram.HasSubsystemNamed("planner_plan_logger")  # the one in the loop
+    assert not built.diagram.HasSubsystemNamed("zmp_reference_logger")
+    unplanned = build_diagram(dataclasses.replace(zmp_walk, logging=LoggingConfig(["state"])))
+    assert not unplanned.diagram.HasSubsystemNamed("planner_plan_logger")
+    with pytest.raises(ScenarioError, match="com_reference comes from the plan log"):
+        build_diagram(dataclasses.replace(zmp_walk, logging=LoggingConfig(["com_reference"])))
+
+
 def test_a_sweep_logs_its_three_signals_and_the_same_state(human_walk, every_signal):
     every = every_signal
     few = logs_of(dataclasses.replace(human_walk, logging=LoggingConfig(SWEEP_SIGNALS)), 0.3)

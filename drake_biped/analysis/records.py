@@ -91,7 +91,9 @@ def collect_log(
     """Reads the diagram's VectorLogSinks (all sampled at the control period); `tracked`: the
     names of the controller's output_tracking outputs. The signals of `from_state_log`
     (BuiltDiagram.from_state_log: those of diagram.FROM_STATE_LOG the scenario logs; here only
-    the COM, `plant`'s true one) are computed from the state log unless logged in the loop."""
+    the COM, `plant`'s true one) are computed from the state log unless logged in the loop.
+    The ZMP walk's references are computed by their stand-in loggers (plan_log.ReferenceLog:
+    from the planner's plan logged at its re-plans)."""
     logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
     length = min(log.num_samples() for log in logs.values())
     data = {name: log.data()[:, :length].T for name, log in logs.items()}

@@ -75,11 +75,13 @@ class LipmMpcPlanner(LeafSystem):
     - num_failures: how many re-plans failed (InfeasiblePlanError, or a non-finite COM input:
       the robot has blown up); the last good plan was kept.
     - references: com_reference then zmp_reference, the one Python output a diagram evaluates
-      (`reference_outputs` splits it in C++: one Python call a step instead of three).
+      (`reference_outputs` splits it in C++: one Python call a step instead of three); the
+      ZMP walk's diagram reads it only with a velocity_filter, which evaluates it every step.
     - t_plan, plan_samples, plan_inputs: the plan held (its start time [s], its samples
       x_0 .. x_N row-major, its inputs u_0 .. u_{N-1}), the state itself (C++ state output
       ports, no Python call): `plan_output` multiplexes them for a consumer that computes the
-      references at its own time (`plan_com_reference`, the same bits as com_reference).
+      references at its own time (the tick: `plan_com_reference`, the same bits as
+      com_reference; the record after the run from the plan's log: systems/plan_log.py).
 
     Every `replan_period` (and at initialization) it solves the MPC from the COM input (with a
     `velocity_filter`, the COM velocity filtered at every control tick) and its own
@@ -137,8 +139,7 @@ class LipmMpcPlanner(LeafSystem):
             prerequisites_of_calc={self.xd_ticket()},
         )
         # The plan now and the support interval, computed once per context state and time for
-        # both references (the controller reads com_reference every tick, the loggers
-        # zmp_reference): the one Python output of a diagram (reference_outputs).
+        # both references: the one Python output of a diagram (reference_outputs).
         self._references = self.DeclareVectorOutputPort(
             "references", 6, self._calc_references, prerequisites_of_calc=state_deps
         )
@@ -270,13 +271,28 @@ class LipmMpcPlanner(LeafSystem):
         counts.SetAtIndex(0, counts.GetAtIndex(0) + 1)
 
     # ---- outputs ------------------------------------------------------------------------------
-    def _calc_references(self, context: Context, output: BasicVector) -> None:
-        # (Python floats: the same operations as on the state's arrays, a third of the time.)
-        t = context.get_time()
-        t_plan, X, U = self._plan_entry.Eval(context)
+    def references_at(self, t: float, plan: tuple) -> list[float]:
+        """The `references` output at time t [s] of a plan (t_plan, samples, inputs) in Python
+        floats (`plan_floats`): [x_c, xdot_c, xddot_c = omega^2 (x_c - x_z) (eq. 25), x_z,
+        lo, hi]. The output's one computation, also the record's after the run (plan_log)."""
+        t_plan, X, U = plan
         xc, vc, xz = interpolate_plan(X, U, t - t_plan, self._dt, self._omega)
         lo, hi = self.mpc.schedule.zmp_bounds(t)
-        output.SetFromVector([xc, vc, self._omega**2 * (xc - xz), xz, lo, hi])
+        return [xc, vc, self._omega**2 * (xc - xz), xz, lo, hi]
+
+    def plan_floats(self, plan: np.ndarray) -> tuple[float, list, list]:
+        """(t_plan, samples, inputs) in Python floats of a plan vector (plan_output's, or a
+        log of it): the values of the state's, as `references_at` reads them."""
+        n = self._n
+        return (
+            float(plan[0]),
+            plan[1 : 4 + 3 * n].reshape(n + 1, 3).tolist(),
+            plan[4 + 3 * n :].tolist(),
+        )
+
+    def _calc_references(self, context: Context, output: BasicVector) -> None:
+        # (Python floats: the same operations as on the state's arrays, a third of the time.)
+        output.SetFromVector(self.references_at(context.get_time(), self._plan_entry.Eval(context)))
 
     def _calc_com(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._references.Eval(context)[:3])

@@ -31,6 +31,7 @@ from drake_biped.systems.lipm_mpc_planner import (
     plan_output,
     reference_outputs,
 )
+from drake_biped.systems.plan_log import PlanLog
 from drake_biped.tasks.base import Task
 from drake_biped.tasks.human_walking import (
     WALKING_STATE,
@@ -73,7 +74,7 @@ class TaskEntry:
             builder makes the schedule of).
         check: raises ValueError naming the field that is wrong or does not apply.
         wire: adds systems beside the controller; returns (systems by name, logged output
-            ports by log name).
+            ports by log name; a PlanLog for a signal the record computes after the run).
         phase_output: the controller's output port carrying the task's phase tau (for a push
             triggered by phase), or None.
         step_output: (the controller's output port, index) of the task's step count (for a
@@ -174,19 +175,13 @@ def _check_unified(task: UnifiedZmpWalking, scenario) -> None:
             )
 
 
-def _references_logged_each_tick(scenario) -> bool:
-    """Whether a logger reads the planner's references at every control tick (the default:
-    every signal, each tick). The tick then reads com_reference (the one Python output a step
-    the loggers evaluate anyway), else the plan (plan_output: no Python call a step; in the
-    ZMP walk's loop about 60 CPU us a step less, diagrams/studies/loop_variants.py)."""
-    logging = scenario.logging
-    if logging.signals is not None and not {"zmp_reference", "com_reference"} & {*logging.signals}:
-        return False
-    return logging.period is None or logging.period <= scenario.controller.period
-
-
 def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
-    """The separate LIPM-MPC: COM sensor -> planner -> controller.plan (or .com_reference)."""
+    """The separate LIPM-MPC: COM sensor -> planner -> controller.plan (C++ state outputs: no
+    Python call a step), its references logged as a PlanLog (computed after the run from the
+    plan logged at the re-plans, systems/plan_log.py). With the COM velocity filter, which
+    evaluates the references every filter step, the tick shares them (controller.com_reference);
+    a planner without the plan's ports (an older version's) is wired and logged by its
+    references, as it was."""
     ctx, builder = wiring.context, wiring.builder
     mpc = LipmMpc(mpc_config(task.planner, ctx), ctx.schedule)
     velocity_filter = _velocity_filter(task.planner, ctx.scenario.controller.period)
@@ -199,16 +194,19 @@ def _wire_planner(task: ZmpWalking, wiring: Wiring) -> tuple[dict, dict]:
     builder.Connect(
         wiring.com_sensor.GetOutputPort("com_x_state"), planner.GetInputPort("com_state")
     )
-    references = reference_outputs(builder, planner)  # one Python output, split in C++
     plan = plan_output(builder, planner)  # C++: the tick computes com_reference from it
-    shared = velocity_filter is not None or _references_logged_each_tick(ctx.scenario)
-    if plan is not None and not shared:  # (the filter reads the references each tick too)
-        builder.Connect(plan, wiring.controller.GetInputPort("plan"))
-    else:  # the loggers evaluate the Python output each step anyway: the tick shares it
+    if plan is None or velocity_filter is not None:
+        references = reference_outputs(builder, planner)  # one Python output, split in C++
         builder.Connect(
             references["com_reference"], wiring.controller.GetInputPort("com_reference")
         )
-    logged = {name: references[name] for name in ("zmp_reference", "com_reference")}
+    else:
+        builder.Connect(plan, wiring.controller.GetInputPort("plan"))
+    if plan is None:
+        logged = {name: references[name] for name in ("zmp_reference", "com_reference")}
+    else:
+        plan_log = PlanLog(planner, plan)
+        logged = {"zmp_reference": plan_log, "com_reference": plan_log}
     logged["mpc_failures"] = planner.GetOutputPort("num_failures")
     return {"planner": planner}, logged
 
