@@ -51,6 +51,14 @@ def standing(robot):
     return snap, schedule
 
 
+@pytest.fixture(scope="module")
+def four_steps() -> GaitSchedule:
+    """A four-step walk's schedule (soles at x = -0.02, 0.02 m): the unified QP's MPC tests
+    (test_unified_grid, test_unified_incremental). Not `schedule`: test_gait, test_lipm_mpc and
+    test_contact_mode each have a `schedule` of their own. (Module-scoped, as theirs were.)"""
+    return GaitSchedule(GaitConfig(num_steps=4, zmp_back=-0.035, zmp_front=0.135), -0.02, 0.02)
+
+
 def moving_state(robot: RobotModel, seed: int) -> np.ndarray:
     """A standing pose tilted and bent at random (torso pitch, every joint) with a random
     velocity: a state that moves every term of the robot's evaluation."""

@@ -38,11 +38,6 @@ def _close(a, b, err_msg="", tol=1e-12):
 OFF_GRID = 1e-10
 
 
-@pytest.fixture(scope="module")
-def schedule():
-    return GaitSchedule(GaitConfig(num_steps=4, zmp_back=-0.035, zmp_front=0.135), -0.02, 0.02)
-
-
 def test_grid_first_sample():
     assert grid_first_sample(0.3, 0.1) == 0.1  # 0.3 / 0.1 is 2.9999999999999996
     assert grid_first_sample(0.7000000000000001, 0.1) == 0.1
@@ -54,11 +49,14 @@ def test_grid_first_sample():
 
 @pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
 @pytest.mark.parametrize("cost", ["eq36", "source"])
-def test_on_a_grid_point_the_problem_is_the_old_one(schedule, cost, terminal):
+def test_on_a_grid_point_the_problem_is_the_old_one(four_steps, cost, terminal):
     s = MpcStructure(MpcConfig(com_height=0.6, cost=cost, terminal_constraints=terminal))
     x0 = np.array([0.01, 0.1, -0.005])
     for t in (0.3, 1.0, 2.7, 5.9):
-        old, new = build_mpc_problem(s, schedule, t, x0), build_mpc_problem(s, schedule, t, x0, 0.1)
+        old, new = (
+            build_mpc_problem(s, four_steps, t, x0),
+            build_mpc_problem(s, four_steps, t, x0, 0.1),
+        )
         for name in FIELDS:
             _close(getattr(new, name), getattr(old, name), err_msg=f"{name} at t = {t}")
 

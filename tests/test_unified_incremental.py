@@ -16,25 +16,19 @@ from drake_biped.control.unified_qp import (
     _zmp_coordinates,
     reference_table,
 )
-from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm_mpc_problem import MpcConfig, MpcStructure, build_mpc_problem
 
 
-@pytest.fixture(scope="module")
-def schedule():
-    return GaitSchedule(GaitConfig(num_steps=4, zmp_back=-0.035, zmp_front=0.135), -0.02, 0.02)
-
-
-def test_the_cached_bounds_are_zmp_bounds_over_at_every_tick(schedule):
+def test_the_cached_bounds_are_zmp_bounds_over_at_every_tick(four_steps):
     structure = MpcStructure(MpcConfig(com_height=0.6))
-    horizon = _Horizon(structure, schedule)
-    recomputed, t_end = 0, schedule.phases[-1].t_start + 1.0
+    horizon = _Horizon(structure, four_steps)
+    recomputed, t_end = 0, four_steps.phases[-1].t_start + 1.0
     for k in range(int(t_end / 0.001)):
         t = k * 0.001
         before = horizon._valid
         lo, hi = horizon.bounds(t)
         recomputed += horizon._valid != before
-        want = build_mpc_problem(structure, schedule, t, np.zeros(3))
+        want = build_mpc_problem(structure, four_steps, t, np.zeros(3))
         np.testing.assert_array_equal(lo, want.zmp_lo, err_msg=f"t = {t}")
         np.testing.assert_array_equal(hi, want.zmp_hi, err_msg=f"t = {t}")
     # recomputed only near phase boundaries: far fewer times than there are ticks
@@ -42,7 +36,7 @@ def test_the_cached_bounds_are_zmp_bounds_over_at_every_tick(schedule):
 
 
 @pytest.mark.parametrize("cost", ["eq36", "source"])
-def test_the_gradient_map_gives_build_mpc_problems_gradient(schedule, cost):
+def test_the_gradient_map_gives_build_mpc_problems_gradient(four_steps, cost):
     structure = MpcStructure(MpcConfig(com_height=0.6, cost=cost))
     T_inv = _zmp_coordinates(structure, structure.config.w_goal)[0]
     K = _gradient_map(structure, np.ascontiguousarray(T_inv.T))
@@ -50,23 +44,23 @@ def test_the_gradient_map_gives_build_mpc_problems_gradient(schedule, cost):
     rng = np.random.default_rng(0)
     for t in (0.3, 1.1, 2.0, 3.7):
         x0 = rng.normal(scale=[0.05, 0.2, 0.05])
-        mpc = build_mpc_problem(structure, schedule, t, x0)
+        mpc = build_mpc_problem(structure, four_steps, t, x0)
         f_y = K @ np.concatenate([x0, mpc.zmp_goal, [mpc.com_goal]])
         want = T_inv.T @ mpc.f
         np.testing.assert_allclose(f_y, want, rtol=1e-12, atol=1e-12 * np.max(np.abs(want)))
         assert len(f_y) == n
 
 
-def test_the_compiled_reference_is_desired_zmp_bit_for_bit(schedule):
+def test_the_compiled_reference_is_desired_zmp_bit_for_bit(four_steps):
     """compiled_unified.desired_zmp_at on reference_table: GaitSchedule.desired_zmp's numbers,
     before the first phase, inside every phase (smoothsteps and holds) and past the end."""
     structure = MpcStructure(MpcConfig(com_height=0.6))
     offsets = structure._ref_offsets
-    table = reference_table(schedule)
+    table = reference_table(four_steps)
     out = np.empty(len(offsets))
-    for t in np.arange(-0.5, schedule.phases[-1].t_start + 1.0, 0.0037):
+    for t in np.arange(-0.5, four_steps.phases[-1].t_start + 1.0, 0.0037):
         desired_zmp_at(float(t), offsets, *table, out)
-        np.testing.assert_array_equal(out, schedule.desired_zmp(t + offsets), err_msg=f"t = {t}")
+        np.testing.assert_array_equal(out, four_steps.desired_zmp(t + offsets), err_msg=f"t = {t}")
 
 
 @pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
