@@ -140,7 +140,8 @@ class LoggingConfig:
     records.collect_log) needs state, actuation, diagnostics, foot_wrench and other_contacts;
     a push-robustness run is judged by state, diagnostics and centroidal_momentum
     (analysis/sweep.py). The COM is not logged in the loop: the record computes it from the
-    state log (diagram.FROM_STATE_LOG). Fewer loggers cost less per plant step, and none
+    state log (diagram.FROM_STATE_LOG), the ZMP walk's references from the planner's plan
+    logged at its re-plans (systems/plan_log.py). Fewer loggers cost less per plant step, and none
     changes the simulated trajectory.
     """
 
