@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm import lipm_state_at
@@ -15,6 +16,7 @@ from drake_biped.systems.lipm_mpc_planner import (
     plan_size,
     reference_outputs,
 )
+from drake_biped.systems.plan_log import PlanLog
 
 Z0 = 0.8
 N = 30
@@ -145,6 +147,35 @@ def test_the_plan_output_gives_com_reference_to_the_bit_with_no_python_call(mpc,
             got = plan_com_reference(plan, context.get_time(), N, cfg.dt, cfg.omega)
             want = planner.GetOutputPort("com_reference").Eval(own)
             assert got == want.tolist(), dt  # every bit
+
+
+@pytest.mark.parametrize("t_final", [0.2555, 0.25])  # between re-plans, on one
+def test_the_plan_log_gives_the_references_a_logger_reads_each_tick_to_the_bit(mpc, t_final):
+    """The references after the run from the plan logged at the re-plans (plan_log.PlanLog)
+    against a logger of the references output each tick: at each re-plan time (3 x 0.05 s a
+    rounding error past 150 x 0.001 s) the logger reads the plan before the re-plan, at t = 0
+    the initialization's, past the last logged re-plan the one the run ends with."""
+    builder = DiagramBuilder()
+    planner = builder.AddNamedSystem("planner", LipmMpcPlanner(mpc, replan_period=0.05))
+    com = builder.AddSystem(ConstantVectorSource([0.0, 0.02]))  # the plans jump at re-plans
+    builder.Connect(com.get_output_port(), planner.GetInputPort("com_state"))
+    in_loop = LogVectorOutput(planner.GetOutputPort("references"), builder, 0.001)
+    plan_log = PlanLog(planner, plan_output(builder, planner))
+    logs = {
+        name: plan_log.logger(builder, name, in_loop) for name in ("com_reference", "zmp_reference")
+    }
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(t_final)
+    context = simulator.get_context()
+    want = in_loop.FindLog(context)
+    assert want.num_samples() == int(t_final / 0.001) + 1
+    assert plan_log.sink.FindLog(context).num_samples() == 6  # t = 0, 0.05, ..., 0.25
+    for name, rows in (("com_reference", slice(0, 3)), ("zmp_reference", slice(3, 6))):
+        got = logs[name].FindLog(context)
+        np.testing.assert_array_equal(got.sample_times(), want.sample_times())
+        np.testing.assert_array_equal(got.data(), want.data()[rows], err_msg=name)
+    jumps = np.abs(np.diff(want.data()[0])) > 1e-4  # the re-plans show in the COM reference
+    assert jumps.sum() >= 4
 
 
 @pytest.mark.parametrize(
