@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from drake_biped.control.qp import ParametricQp, QpDimensionError
+from drake_biped.control.qp import ParametricQp, QpDimensionError, all_finite
 
 
 @pytest.mark.parametrize("solver", ["daqp", "osqp", "clarabel"])
@@ -59,3 +59,35 @@ def test_bad_shapes_and_solver():
         qp.update(np.eye(3), np.zeros(2), np.zeros((1, 2)), np.zeros(1), np.zeros(1))
     with pytest.raises(ValueError, match="unknown QP solver 'gurobi'"):
         ParametricQp(2, 1, 0, "gurobi")
+
+
+@pytest.mark.parametrize("solver", ["daqp", "osqp", "clarabel"])
+@pytest.mark.parametrize("scale", [False, True])
+def test_without_equalities_each_update_is_solved_as_by_a_new_program(solver, scale):
+    """Clarabel's program unscaled takes the caller's arrays straight (`update`'s direct path):
+    every update must reach its bindings, as a program built for those numbers solves them."""
+    rng = np.random.default_rng(3)
+    kept = ParametricQp(3, 4, 0, solver, fallback=None, scale=scale)
+    for _ in range(3):
+        L = rng.standard_normal((3, 3))
+        H, f = L @ L.T + np.eye(3), rng.standard_normal(3)
+        A = rng.standard_normal((4, 3))
+        lb, ub = np.array([-1.0, -np.inf, -0.5, 0.0]), np.array([1.0, 0.2, np.inf, 0.0])
+        kept.update(H, f, A, lb, ub)
+        fresh = ParametricQp(3, 4, 0, solver, fallback=None, scale=scale)
+        fresh.update(H, f, A, lb, ub)
+        got, want = kept.solve(), fresh.solve()
+        assert got.ok and want.ok and got.status == "kSolutionFound"
+        np.testing.assert_allclose(got.x, want.x, atol=1e-6)
+        assert got.iterations > 0 and 0.0 < got.solve_time <= got.wall_time
+    if solver == "clarabel":
+        assert kept.solver_status == "Solved"
+    elif solver == "osqp":
+        assert kept.solver_status in (1, 2)  # OSQP's status_val: solved (inaccurate)
+
+
+def test_all_finite_flags_nan_inf_and_overflow():
+    assert all_finite(np.array([1.0, -2.0, 0.0]))
+    for bad in (np.nan, np.inf, -np.inf):
+        assert not all_finite(np.array([1.0, bad, 2.0]))
+    assert not all_finite(np.array([1e308, 1e308]))  # the sum overflows

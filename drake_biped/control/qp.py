@@ -179,13 +179,12 @@ class _Equilibrator:
         return self.scaled
 
 
-_sum = np.add.reduce  # ndarray.sum without its Python-level wrapper
-
-
 def all_finite(x: np.ndarray) -> bool:
-    """Whether every entry of x is finite: a NaN or inf anywhere makes the sum non-finite
-    (a sum that overflows is flagged too: no entry here comes near 1e308)."""
-    return math.isfinite(_sum(x, axis=None))
+    """Whether every entry of the vector x is finite: a NaN or inf anywhere makes the sum
+    non-finite (a sum that overflows is flagged too: no entry here comes near 1e308). The sum
+    of its list: for a QP's few entries, right after a solve, a third of np.add.reduce's time
+    (its ufunc machinery out of cache)."""
+    return math.isfinite(sum(x.tolist()))
 
 
 @functools.cache
@@ -366,7 +365,6 @@ class ParametricQp:
         x = result.get_x_val()  # a new array: the program's only variables, in order
         if d is not None:
             x *= d
-        # A NaN or inf anywhere makes the sum non-finite (cheaper than np.all(np.isfinite)).
         found = result.is_success()
         ok = found and all_finite(x)
         details = result.get_solver_details()
