@@ -1,9 +1,11 @@
 import numpy as np
 import pytest
 
+from drake_biped.control.clf_qp import ClfQpConfig
 from drake_biped.control.controller_io import DIAGNOSTICS
 from drake_biped.control.robot_model import RobotModel
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
+from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.plant import DEFAULT_MODEL
 from drake_biped.pose import standing_pose
 
@@ -57,6 +59,21 @@ def four_steps() -> GaitSchedule:
     (test_unified_grid, test_unified_incremental). Not `schedule`: test_gait, test_lipm_mpc and
     test_contact_mode each have a `schedule` of their own. (Module-scoped, as theirs were.)"""
     return GaitSchedule(GaitConfig(num_steps=4, zmp_back=-0.035, zmp_front=0.135), -0.02, 0.02)
+
+
+@pytest.fixture(scope="module")
+def at_rest(robot):
+    """A standing pose (hip 0.83 m) at rest evaluated, a two-step gait from its soles and the
+    unified QP's MPC and CLF-QP configs: (snap, schedule, mpc, clf) of test_unified_qp and
+    test_unified_capture_penalty. (Module-scoped: the snapshot is each module's own.)"""
+    snap = robot.evaluate(
+        np.concatenate([standing_pose(robot.plant, 0.83, 0.0), np.zeros(robot.nv)])
+    )
+    gait = GaitConfig(num_steps=2, zmp_back=-0.035, zmp_front=0.135)
+    schedule = GaitSchedule(gait, snap.soles["left"].pose[0], snap.soles["right"].pose[0])
+    mpc = MpcConfig(com_height=float(snap.com[1]))
+    clf = ClfQpConfig(zmp_back=-0.035, zmp_front=0.135, torque_limit=30.0)
+    return snap, schedule, mpc, clf
 
 
 def moving_state(robot: RobotModel, seed: int) -> np.ndarray:

@@ -5,28 +5,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_biped.control.clf_qp import ClfProblem, ClfQpConfig
+from drake_biped.control.clf_qp import ClfProblem
 from drake_biped.control.contact_mode import BOTH
 from drake_biped.control.outputs import OutputBuilder
 from drake_biped.control.unified_qp import UnifiedQp
-from drake_biped.planning.gait import GaitConfig, GaitSchedule
-from drake_biped.planning.lipm_mpc_problem import MpcConfig
-from drake_biped.pose import standing_pose
 
 H = 0.001  # control period [s]
 T_DS, T_SS = 0.5, 2.0  # mid initial double support, mid-swing of the right foot [s]
 PENALTY = 1000.0  # [1/m]
-
-
-@pytest.fixture(scope="module")
-def setup(robot):
-    q = standing_pose(robot.plant, 0.83, 0.0)
-    snap = robot.evaluate(np.concatenate([q, np.zeros(robot.nv)]))
-    gait = GaitConfig(num_steps=2, zmp_back=-0.035, zmp_front=0.135)
-    schedule = GaitSchedule(gait, snap.soles["left"].pose[0], snap.soles["right"].pose[0])
-    mpc = MpcConfig(com_height=float(snap.com[1]))
-    clf = ClfQpConfig(zmp_back=-0.035, zmp_front=0.135, torque_limit=30.0)
-    return snap, schedule, mpc, clf
 
 
 def _moving(robot, snap, vx):
@@ -53,10 +39,10 @@ def _qps(robot, setup, terminal):
 
 
 @pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
-def test_a_feasible_tick_is_solved_as_with_the_hard_rows(robot, setup, terminal):
-    hard, soft = _qps(robot, setup, terminal)
+def test_a_feasible_tick_is_solved_as_with_the_hard_rows(robot, at_rest, terminal):
+    hard, soft = _qps(robot, at_rest, terminal)
     assert soft.num_vars == hard.num_vars + 2 * hard.structure.num_eq
-    snap = _moving(robot, setup[0], 0.4)  # the front bound binds (test_unified_qp.py)
+    snap = _moving(robot, at_rest[0], 0.4)  # the front bound binds (test_unified_qp.py)
     a, b = (
         qp.solve(snap, _problem(robot, snap, BOTH), T_DS, float(snap.com[0])) for qp in (hard, soft)
     )
@@ -68,10 +54,10 @@ def test_a_feasible_tick_is_solved_as_with_the_hard_rows(robot, setup, terminal)
 
 
 @pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
-def test_an_uncapturable_state_fails_hard_and_is_solved_soft(robot, setup, terminal):
+def test_an_uncapturable_state_fails_hard_and_is_solved_soft(robot, at_rest, terminal):
     """The COM at 1 m/s in single support: no ZMP plan inside the bounds meets the MPC's rows."""
-    hard, soft = _qps(robot, setup, terminal)
-    snap = _moving(robot, setup[0], 1.0)
+    hard, soft = _qps(robot, at_rest, terminal)
+    snap = _moving(robot, at_rest[0], 1.0)
     problem = _problem(robot, snap, ("left",))
     zmp_state = float(snap.com[0])
     a = hard.solve(snap, problem, T_SS, zmp_state)
@@ -87,8 +73,8 @@ def test_an_uncapturable_state_fails_hard_and_is_solved_soft(robot, setup, termi
     assert np.max(plan[1:, 2] - mpc.zmp_hi) > -1e-4, "the plan leans on the front bound"
 
 
-def test_bad_penalty(robot, setup):
-    _, schedule, mpc, clf = setup
+def test_bad_penalty(robot, at_rest):
+    _, schedule, mpc, clf = at_rest
     for p in (0.0, -1.0, float("nan")):
         with pytest.raises(ValueError, match="capture_penalty"):
             UnifiedQp(clf, robot.B, mpc, schedule, H, capture_penalty=p)

@@ -5,14 +5,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_biped.control.clf_qp import ClfProblem, ClfQpConfig
+from drake_biped.control.clf_qp import ClfProblem
 from drake_biped.control.contact_mode import BOTH
 from drake_biped.control.outputs import OutputBuilder
 from drake_biped.control.unified_qp import SYNTHESIS_ZMP, UnifiedQp
-from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm_mpc import LipmMpc
-from drake_biped.planning.lipm_mpc_problem import MpcConfig
-from drake_biped.pose import standing_pose
 
 H = 0.001  # control period [s]
 T_DS = 0.5  # mid initial double support [s]
@@ -20,18 +17,6 @@ T_SS = 2.0  # mid-swing of the right foot (left stance) [s]
 # Accepted residual of the synthesis equality [m/s^2]: Clarabel is exact, OSQP stops at 1e-6 in
 # the chapter's units (m), i.e. ~1e-5 m/s^2 after multiplying by omega^2 ~ 15 1/s^2.
 SYNTHESIS_TOL = {"clarabel": 1e-8, "osqp": 1e-4}
-
-
-@pytest.fixture(scope="module")
-def setup(robot):
-    q = standing_pose(robot.plant, 0.83, 0.0)
-    state = np.concatenate([q, np.zeros(robot.nv)])
-    snap = robot.evaluate(state)
-    gait = GaitConfig(num_steps=2, zmp_back=-0.035, zmp_front=0.135)
-    schedule = GaitSchedule(gait, snap.soles["left"].pose[0], snap.soles["right"].pose[0])
-    mpc = MpcConfig(com_height=float(snap.com[1]))
-    clf = ClfQpConfig(zmp_back=-0.035, zmp_front=0.135, torque_limit=30.0)
-    return snap, schedule, mpc, clf
 
 
 def _outputs(robot, snap, stance):
@@ -60,8 +45,8 @@ SOLVER_CASES = [("clarabel", s) for s in SYNTHESIS_ZMP] + [("osqp", "next_tick")
 
 @pytest.mark.parametrize("solver, synthesis", SOLVER_CASES)
 @pytest.mark.parametrize("stance, t", [(BOTH, T_DS), (("left",), T_SS)], ids=["ds", "ss"])
-def test_full_model_com_acceleration_equals_the_lipms(robot, setup, solver, synthesis, stance, t):
-    qp, snap, outputs = _case(robot, setup, stance, solver=solver, synthesis_zmp=synthesis)
+def test_full_model_com_acceleration_equals_the_lipms(robot, at_rest, solver, synthesis, stance, t):
+    qp, snap, outputs = _case(robot, at_rest, stance, solver=solver, synthesis_zmp=synthesis)
     # The LIPM's ZMP 2 cm behind the COM: the COM must accelerate forward, omega^2 * 0.02.
     zmp_state = float(snap.com[0]) - 0.02
     sol = qp.solve(snap, ClfProblem(stance, outputs), t, zmp_state)
@@ -92,9 +77,9 @@ def test_full_model_com_acceleration_equals_the_lipms(robot, setup, solver, synt
 
 @pytest.mark.parametrize("solver", ["clarabel", "osqp"])
 @pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
-def test_mpc_part_keeps_the_zmp_bounds_and_binds_them_when_pushed(robot, setup, solver, terminal):
+def test_mpc_part_keeps_the_zmp_bounds_and_binds_them_when_pushed(robot, at_rest, solver, terminal):
     qp, snap, outputs = _case(
-        robot, setup, BOTH, solver=solver, mpc={"terminal_constraints": terminal}
+        robot, at_rest, BOTH, solver=solver, mpc={"terminal_constraints": terminal}
     )
     # The COM moving forward at 0.4 m/s: the plan must put the ZMP at the front edge.
     state = np.concatenate([snap.q, snap.v])
@@ -118,10 +103,10 @@ def test_mpc_part_keeps_the_zmp_bounds_and_binds_them_when_pushed(robot, setup, 
 
 
 @pytest.mark.parametrize("terminal", [False, True], ids=["r=0", "terminal"])
-def test_without_coupling_the_mpc_part_is_the_separate_mpc(robot, setup, terminal):
+def test_without_coupling_the_mpc_part_is_the_separate_mpc(robot, at_rest, terminal):
     """With x_z = x_z0 the blocks decouple: U is the LIPM-MPC's own plan from the same state."""
     qp, snap, outputs = _case(
-        robot, setup, BOTH, synthesis_zmp="current", mpc={"terminal_constraints": terminal}
+        robot, at_rest, BOTH, synthesis_zmp="current", mpc={"terminal_constraints": terminal}
     )
     zmp_state = float(snap.com[0]) + 0.01
     sol = qp.solve(snap, ClfProblem(BOTH, outputs), T_DS, zmp_state)
@@ -129,9 +114,9 @@ def test_without_coupling_the_mpc_part_is_the_separate_mpc(robot, setup, termina
     np.testing.assert_allclose(sol.U, plan.U, atol=1e-6)
 
 
-def test_solver_coordinates_leave_cost_and_rows_unchanged(robot, setup):
+def test_solver_coordinates_leave_cost_and_rows_unchanged(robot, at_rest):
     """[u; y; delta; g] (y = B_z U, g the lifted goal term) against eq. 37 in [u; U; delta]."""
-    qp, snap, outputs = _case(robot, setup, ("left",))
+    qp, snap, outputs = _case(robot, at_rest, ("left",))
     zmp_state = float(snap.com[0])
     blocks = qp.assemble(snap, ClfProblem(("left",), outputs), T_SS, zmp_state)
     clf, mpc = blocks.clf, blocks.mpc
@@ -155,24 +140,24 @@ def test_solver_coordinates_leave_cost_and_rows_unchanged(robot, setup):
     np.testing.assert_array_equal(blocks.ub[m:], mpc.ub)
 
 
-def test_zero_goal_weight_needs_no_lifting(robot, setup):
-    qp, snap, outputs = _case(robot, setup, BOTH, mpc={"w_goal": 0.0})
+def test_zero_goal_weight_needs_no_lifting(robot, at_rest):
+    qp, snap, outputs = _case(robot, at_rest, BOTH, mpc={"w_goal": 0.0})
     assert not qp.lifted and qp.num_vars == qp.nu + qp.N + 1
     sol = qp.solve(snap, ClfProblem(BOTH, outputs), T_DS, float(snap.com[0]))
     assert sol.ok
     assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-8)
 
 
-def test_infeasible_tick_is_reported_not_raised(robot, setup):
-    snap, schedule, mpc, clf = setup
+def test_infeasible_tick_is_reported_not_raised(robot, at_rest):
+    snap, schedule, mpc, clf = at_rest
     heavy = dataclasses.replace(clf, min_normal_force=1000.0)  # 30 N m cannot push 2000 N
     qp = UnifiedQp(heavy, robot.B, mpc, schedule, H)
     sol = qp.solve(snap, ClfProblem(BOTH, _outputs(robot, snap, BOTH)), T_DS, float(snap.com[0]))
     assert not sol.ok
 
 
-def test_bad_arguments(robot, setup):
-    snap, schedule, mpc, clf = setup
+def test_bad_arguments(robot, at_rest):
+    snap, schedule, mpc, clf = at_rest
     with pytest.raises(ValueError, match="synthesis_zmp must be one of"):
         UnifiedQp(clf, robot.B, mpc, schedule, H, synthesis_zmp="lagged")
     with pytest.raises(ValueError, match="control_period must be positive"):
@@ -184,10 +169,10 @@ def test_bad_arguments(robot, setup):
 
 
 @pytest.mark.parametrize("stance, t", [(BOTH, T_DS), (("left",), T_SS)], ids=["ds", "ss"])
-def test_synthesis_holds_for_a_moving_robot(robot, setup, stance, t):
+def test_synthesis_holds_for_a_moving_robot(robot, at_rest, stance, t):
     """With the joints moving the COM has a bias acceleration Jdot v: the synthesis equality
     must still equate the full model's COM acceleration with the LIPM's."""
-    qp, snap, _ = _case(robot, setup, stance)
+    qp, snap, _ = _case(robot, at_rest, stance)
     rng = np.random.default_rng(5)
     state = np.concatenate([snap.q, snap.v])
     state[len(snap.q) + 3 :] = 0.8 * rng.normal(size=robot.nv - 3)  # joint velocities
@@ -199,10 +184,10 @@ def test_synthesis_holds_for_a_moving_robot(robot, setup, stance, t):
     assert sol.com_accel == pytest.approx(sol.lipm_accel, abs=1e-7)
 
 
-def test_a_solution_whose_plan_leaves_the_zmp_bounds_is_not_ok(robot, setup):
+def test_a_solution_whose_plan_leaves_the_zmp_bounds_is_not_ok(robot, at_rest):
     """The post-solve check: a 'solved' result whose predicted ZMP leaves eq. 28's bounds (here
     forced: y = 1 m on every sample) is reported as failed, so the controller holds."""
-    qp, snap, outputs = _case(robot, setup, BOTH)
+    qp, snap, outputs = _case(robot, at_rest, BOTH)
     solver = qp._qps[BOTH]
     real = solver.solve
 
@@ -217,13 +202,13 @@ def test_a_solution_whose_plan_leaves_the_zmp_bounds_is_not_ok(robot, setup):
     assert sol.result.ok and not sol.ok
 
 
-def test_a_further_clf_term_is_embedded_by_name(robot, setup):
+def test_a_further_clf_term_is_embedded_by_name(robot, at_rest):
     """The unified QP takes the CLF-QP's columns by name: a second CLF term's slack (eq. 59's
     delta_k) gets its own column between the MPC block and the lifted goal, and the solution
     holds its row."""
     from test_qp_layout import _TorsoRateClf
 
-    snap, schedule, mpc, clf = setup
+    snap, schedule, mpc, clf = at_rest
     term = _TorsoRateClf(robot)
     qp = UnifiedQp(clf, robot.B, mpc, schedule, H, terms=(term,))
     assert qp.layout.names == ("u", "y", "delta", "delta_k", "g")
