@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+# Run on each root's own package, so self-contained: its `stats` is bench.tick.tick_stats's
+# arithmetic written out (a root from before tick_stats has only TickProfiler and PIECES).
 _RUN = """
 import dataclasses, json, sys
 from pathlib import Path
