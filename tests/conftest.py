@@ -106,3 +106,25 @@ def log_signals(log) -> dict[str, np.ndarray]:
     }
     assert not arrays.keys() & log.extra.keys(), "an extra log named like a base array"
     return arrays | log.extra
+
+
+def three_human_steps(path):
+    """The human-inspired walk of the scenario file `path` simulated for three touchdowns and a
+    little more (the steps take ~6 % longer than the gait's) and judged: (scenario, gait,
+    simulation, judge_human_walking's summary), the walk upright, without a QP failure, three
+    steps or more (test_human_walking_walk, test_clf_k_qp_walk)."""
+    import dataclasses
+
+    from drake_biped.analysis.human_walking import judge_human_walking
+    from drake_biped.run import simulate
+    from drake_biped.scenario import load_scenario
+    from drake_biped.tasks.human_walking import load_task_gait
+
+    scenario = load_scenario(path)
+    gait = load_task_gait(scenario.task, scenario.model)
+    scenario = dataclasses.replace(scenario, duration=3.3 * gait.step_time * 1.1)
+    simulation = simulate(scenario, progress=False)
+    s = judge_human_walking(simulation.log, gait, simulation.run).summary
+    assert not s["fell"] and s["qp_failures"] == 0
+    assert s["steps"] >= 3
+    return scenario, gait, simulation, s

@@ -1,31 +1,21 @@
 """A 3-step CLF-K-QP walk of set B in the contact simulation (slow: CI runs it): it walks, and
 the log holds the measured and the desired centroidal momentum (Fig. 6's k and R)."""
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import three_human_steps
 
-from drake_biped.analysis.human_walking import judge_human_walking
 from drake_biped.control.robot_model import RobotModel
-from drake_biped.run import simulate
-from drake_biped.scenario import load_scenario
-from drake_biped.tasks.human_walking import load_task_gait
 
 WALK = Path(__file__).parent.parent / "diagrams" / "nominal_clf_k_qp.yaml"
 
 
 @pytest.mark.slow
 def test_three_clf_k_steps_log_their_momentum():
-    scenario = load_scenario(WALK)
-    gait = load_task_gait(scenario.task, scenario.model)
-    scenario = dataclasses.replace(scenario, duration=3.3 * gait.step_time * 1.1)
-    simulation = simulate(scenario, progress=False)
+    scenario, gait, simulation, _ = three_human_steps(WALK)
     log = simulation.log
-    s = judge_human_walking(log, gait, simulation.run).summary
-    assert not s["fell"] and s["qp_failures"] == 0
-    assert s["steps"] >= 3
     k, R = log.extra["centroidal_momentum"][:, 0], log.extra["desired_momentum"][:, 0]
     V_k = log.extra["momentum_clf"][:, 0]
     np.testing.assert_allclose(V_k, (k - R) ** 2, rtol=1e-9, atol=1e-12)

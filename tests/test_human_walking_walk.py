@@ -1,29 +1,16 @@
 """A 3-step human-inspired walk of set B in the contact simulation (slow: CI runs it)."""
 
-import dataclasses
 from pathlib import Path
 
 import pytest
-
-from drake_biped.analysis.human_walking import judge_human_walking
-from drake_biped.run import simulate
-from drake_biped.scenario import load_scenario
-from drake_biped.tasks.human_walking import load_task_gait
+from conftest import three_human_steps
 
 WALK = Path(__file__).parent.parent / "diagrams" / "human_walking.yaml"
 
 
 @pytest.mark.slow
 def test_three_steps_from_the_periodic_orbit():
-    scenario = load_scenario(WALK)
-    gait = load_task_gait(scenario.task, scenario.model)
-    # three touchdowns and a little more (the steps take ~6 % longer than the gait's)
-    scenario = dataclasses.replace(scenario, duration=3.3 * gait.step_time * 1.1)
-    simulation = simulate(scenario, progress=False)
-    record = judge_human_walking(simulation.log, gait, simulation.run)
-    s = record.summary
-    assert not s["fell"] and s["qp_failures"] == 0
-    assert s["steps"] >= 3
+    _, gait, simulation, s = three_human_steps(WALK)
     assert s["slip_max"] < 0.005 and s["tilt_max"] < 0.01
     # every step is a real step: its length is near the gait's
     x = simulation.log.q[:, 0]
