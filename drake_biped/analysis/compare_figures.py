@@ -19,17 +19,12 @@ from pydrake.multibody.plant import MultibodyPlant  # noqa: E402
 
 from drake_biped.analysis import metrics  # noqa: E402
 from drake_biped.analysis.compare import ComparedRun  # noqa: E402
+from drake_biped.analysis.figures import save_figure  # noqa: E402
 from drake_biped.analysis.records import sole_trajectories  # noqa: E402
 from drake_biped.control.controller_io import DIAGNOSTICS  # noqa: E402
 from drake_biped.model_params import LEGS  # noqa: E402
 
 ZOOM_LENGTH = 1.5  # [s] of the torque zoom, around a lift-off in the middle of the walk
-
-
-def _save(fig, path: Path) -> None:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def zoom_window(run: ComparedRun, length: float = ZOOM_LENGTH) -> tuple[float, float]:
@@ -61,7 +56,7 @@ def plot_zmp(runs: list[ComparedRun], plant: MultibodyPlant, path: Path) -> None
     np.atleast_1d(axes)[0].legend(fontsize=8, loc="upper left")
     np.atleast_1d(axes)[-1].set_xlabel("t [s]")
     fig.suptitle("ZMP trajectories (chapter Fig. 1, left)")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_joints(runs: list[ComparedRun], path: Path) -> None:
@@ -75,7 +70,7 @@ def plot_joints(runs: list[ComparedRun], path: Path) -> None:
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=7)
     fig.suptitle("Joint angles (chapter Fig. 1, right)")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_tracking(runs: list[ComparedRun], path: Path) -> None:
@@ -96,7 +91,7 @@ def plot_tracking(runs: list[ComparedRun], path: Path) -> None:
     axes[0].legend(fontsize=7)
     axes[-1].set_xlabel("t [s]")
     fig.suptitle("Output errors, actual - desired [m, rad] (only while tracked)")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_torques(runs: list[ComparedRun], path: Path, limit: float | None = None) -> None:
@@ -120,7 +115,7 @@ def plot_torques(runs: list[ComparedRun], path: Path, limit: float | None = None
     axes[1, 0].set_ylabel("torque [N m]")
     axes[0, 0].legend(ncol=2, fontsize=7)
     fig.suptitle("Joint torques (chapter Fig. 2)")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_grf(runs: list[ComparedRun], path: Path) -> None:
@@ -136,7 +131,7 @@ def plot_grf(runs: list[ComparedRun], path: Path) -> None:
         axes[1, col].set_xlabel("t [s]")
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("Ground reaction forces from the plant's contact results (chapter Fig. 3)")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def save_comparison_figures(

@@ -73,7 +73,8 @@ def _line(ax, t: np.ndarray, y: np.ndarray, *args, **kwargs):
     return ax.plot(*decimate(np.asarray(t), np.asarray(y)), *args, **kwargs)
 
 
-def _save(fig, path: Path) -> None:
+def save_figure(fig, path: Path) -> None:
+    """`fig` laid out, written to `path` (PNG, 110 dpi: the records' figures) and closed."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -87,7 +88,7 @@ def plot_com(t: np.ndarray, com: np.ndarray, path: Path, title: str) -> None:
         ax.grid(True, alpha=0.3)
     axes[0].set_title(title)
     axes[-1].set_xlabel("t [s]")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_torques(log: RunLog, path: Path, limit: float | None = None) -> None:
@@ -102,7 +103,7 @@ def plot_torques(log: RunLog, path: Path, limit: float | None = None) -> None:
     ax.set_title("Joint torques (chapter Fig. 2)")
     ax.legend(ncol=3, fontsize=8)
     ax.grid(True, alpha=0.3)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_ground_reaction(log: RunLog, path: Path) -> None:
@@ -115,7 +116,7 @@ def plot_ground_reaction(log: RunLog, path: Path) -> None:
     axes[0].legend()
     axes[0].set_title("Ground reaction forces from the plant's contact results (chapter Fig. 3)")
     axes[-1].set_xlabel("t [s]")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_ticks(log: RunLog, path: Path) -> None:
@@ -130,7 +131,7 @@ def plot_ticks(log: RunLog, path: Path) -> None:
     ax.set_ylabel("ticks")
     ax.legend()
     ax.set_title("Controller timing")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_joint_angles(log: RunLog, path: Path, desired=None) -> None:
@@ -147,7 +148,7 @@ def plot_joint_angles(log: RunLog, path: Path, desired=None) -> None:
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("Joint angles (chapter Fig. 1, right)")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_zmp(
@@ -190,7 +191,7 @@ def plot_zmp(
     ax.set_title("ZMP and COM (chapter Fig. 1, left)")
     ax.legend(fontsize=8, loc="upper left")
     ax.grid(True, alpha=0.3)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_output_tracking(log: RunLog, path: Path) -> None:
@@ -213,7 +214,7 @@ def plot_output_tracking(log: RunLog, path: Path) -> None:
     axes[-1, 0].set_xlabel("t [s]")
     axes[-1, 1].set_xlabel("t [s]")
     fig.suptitle("Outputs: desired and actual (m, rad); swing entries in single support only")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def save_all(scenario, log: RunLog, output_dir: Path, geometry=None, kinematics=None) -> None:

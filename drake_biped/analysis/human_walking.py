@@ -22,7 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from drake_biped.analysis.figures import decimate  # noqa: E402
+from drake_biped.analysis.figures import decimate, save_figure  # noqa: E402
 from drake_biped.analysis.records import RunLog  # noqa: E402
 from drake_biped.control.robot_model import RobotModel  # noqa: E402
 from drake_biped.human_inspired.geometry import read_geometry  # noqa: E402
@@ -202,9 +202,7 @@ def human_walking_figures(log: RunLog, record: HumanWalkingRecord, folder, windo
     axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("t [s] (grey: touchdowns)")
     fig.suptitle("Human-inspired outputs: desired vs actual (cf. the chapter's Fig. 5)")
-    fig.tight_layout()
-    fig.savefig(folder / "fig5_outputs.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "fig5_outputs.png")
 
     fig, axes = plt.subplots(1, 3, figsize=(12, 4))
     steady = t >= (
@@ -216,9 +214,7 @@ def human_walking_figures(log: RunLog, record: HumanWalkingRecord, folder, windo
         ax.set_xlabel(f"{log.q_names[qi]} [rad]")
         ax.set_ylabel("rate [rad/s]")
     fig.suptitle("Joint phase portraits, left leg, after the first 5 steps (the limit cycle)")
-    fig.tight_layout()
-    fig.savefig(folder / "phase_portrait.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "phase_portrait.png")
 
     fig, ax = plt.subplots(figsize=(8, 3))
     a, d, _ = tracking["hip_velocity"]
@@ -228,9 +224,7 @@ def human_walking_figures(log: RunLog, record: HumanWalkingRecord, folder, windo
     ax.set_xlabel("t [s]")
     ax.set_ylabel("[m/s]")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(folder / "hip_velocity.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "hip_velocity.png")
 
     fig, ax = plt.subplots(figsize=(8, 4))
     for j, name in enumerate(log.u_names):
@@ -238,9 +232,7 @@ def human_walking_figures(log: RunLog, record: HumanWalkingRecord, folder, windo
     ax.set_xlabel("t [s]")
     ax.set_ylabel("torque [N m]")
     ax.legend(fontsize=7, ncol=3)
-    fig.tight_layout()
-    fig.savefig(folder / "torques.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "torques.png")
 
     fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     for k, leg in enumerate(LEGS):
@@ -251,9 +243,7 @@ def human_walking_figures(log: RunLog, record: HumanWalkingRecord, folder, windo
     axes[1].set_xlabel("t [s]")
     for ax in axes:
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(folder / "ground_forces.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "ground_forces.png")
 
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.semilogy(np.arange(1, len(record.cycle_k1) + 1), record.cycle_k1, "o-", label="k vs k+1")
@@ -263,6 +253,4 @@ def human_walking_figures(log: RunLog, record: HumanWalkingRecord, folder, windo
     ax.set_xlabel("touchdown k")
     ax.set_ylabel("|x_k+j - x_k| / |x_k|")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(folder / "limit_cycle.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, folder / "limit_cycle.png")
