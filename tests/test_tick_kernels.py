@@ -126,3 +126,77 @@ def test_a_torque_at_its_limit_is_found_within_the_margin():
         assert tick_kernels.any_at_limit(u, limits, AT_LIMIT) == numpy == expected
         assert relaxed_at_limit(1.0, u, limits) == expected
         assert not relaxed_at_limit(0.0, u, limits)  # not relaxed
+
+
+class _Port:
+    """A task input port stand-in: HasValue and Eval of a fixed value (None: not connected)."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def HasValue(self, context):  # noqa: N802 (Drake's name)
+        return self.value is not None
+
+    def Eval(self, context):  # noqa: N802
+        return np.array(self.value, dtype=float)
+
+
+class _Context:
+    def __init__(self, t):
+        self.t = t
+
+    def get_time(self):
+        return self.t
+
+
+@pytest.mark.parametrize("first_swing", ["right", "left"])
+def test_the_walk_plan_is_the_separate_calls_bit_for_bit(robot, first_swing):
+    """ZmpTrackingTask.plan (tick_kernels.walk_plan) against capture_com, ScheduledContact's
+    decide, swing_target and remember and OutputBuilder.com_torso_sole, as the task called
+    them: stance, swing, caps, late, the stack's arrays and the memory, to the bit, over every
+    phase with each foot loaded or no measurement, each memory of the last step, with and
+    without a COM reference, a first tick and a later one."""
+    from drake_biped.control.clf_qp import ClfQpConfig
+    from drake_biped.planning.gait import GaitConfig, GaitSchedule
+    from drake_biped.tasks.base import Tick
+    from drake_biped.tasks.stand import capture_com
+    from drake_biped.tasks.zmp_tracking import ScheduledContact, ZmpTrackingTask
+
+    schedule = GaitSchedule(GaitConfig(num_steps=2, first_swing=first_swing), 0.013, -0.021)
+    task = ZmpTrackingTask(schedule)
+    config = ClfQpConfig(torque_limit=30.0)
+    task.build(robot, config, 0.001)
+    contact = ScheduledContact(schedule, task.switching, robot, config)  # the oracle's
+    builder = OutputBuilder(robot)
+    rng = np.random.default_rng(3)
+    loads = [None, [0, 100, 0, 0, 0, 0], [0, 0, 0, 0, 100, 0], [0, 60, 0, 0, 60, 0]]
+    seen = set()
+    for k, t in enumerate(np.linspace(-0.05, schedule.end_time + 0.2, 400).tolist()):
+        snap = robot.evaluate(moving_state(robot, k % 5), reuse=True)
+        index = schedule.phase(t).index
+        for wrench in loads:
+            for confirmed in (-1, index - 1, index):
+                reference = None if k % 3 == 0 else rng.normal(size=3).tolist()
+                memory = np.array([np.nan, np.nan, confirmed, t - rng.uniform(0.0, 0.3)])
+                if k % 2:
+                    memory[:2] = rng.normal(size=2)
+                ports = {"foot_wrench": _Port(wrench), "com_reference": _Port(reference)}
+                want_memory = memory.copy()
+                tick = Tick(ports, _Context(t), snap, want_memory, {})
+                x0, z0 = capture_com(task, tick)
+                decision = contact.decide(task, tick)
+                com_x = reference if reference is not None else (x0, 0.0, 0.0)
+                target = contact.swing_target(t, decision)
+                want = builder.com_torso_sole(
+                    snap, com_x, (z0, 0.0, 0.0), (0.0, 0.0, 0.0), decision.swing, target
+                )
+                contact.remember(task, tick, decision)
+                plan = task.plan(Tick(ports, _Context(t), snap, memory, {}))
+                got = plan.problem
+                assert got.stance == decision.stance and plan.late == decision.late
+                assert got.fz_max == decision.fz_max and got.outputs.names == want.names
+                for field in ("y", "y_d", "eta", "J", "bias"):
+                    np.testing.assert_array_equal(getattr(got.outputs, field), getattr(want, field))
+                np.testing.assert_array_equal(memory, want_memory)
+                seen.add((decision.stance, decision.late))
+    assert len(seen) == 5  # supported, each stance on time and late

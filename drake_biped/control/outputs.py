@@ -112,6 +112,18 @@ class OutputBuilder:
             for leg in (None, *LEGS)
         }
 
+    @property
+    def workspace(self) -> np.ndarray:
+        """The one array the builder's arrays view (tick_kernels.output_workspace's layout),
+        what a compiled plan fills (tick_kernels.stand_plan, walk_plan)."""
+        return self._work
+
+    def standard_stack(self, with_com_x: bool, leg: str | None) -> OutputStack:
+        """The stack `com_torso_sole` returns for (with a COM x target, the swing leg or None):
+        views of `workspace`, for a compiled plan that fills it (the builder's own state, its
+        names for a later `add`, is left as it was)."""
+        return self._standard[with_com_x, leg]
+
     def reset(self, snapshot: RobotSnapshot) -> OutputBuilder:
         """Starts a new stack of `snapshot` in the same arrays (the last stack's are reused)."""
         self._snap, self._names, self._rd1 = snapshot, [], []

@@ -21,6 +21,15 @@ import numba
 import numpy as np
 
 from drake_biped.control.compiled import _NJIT, array, kernel
+from drake_biped.control.contact_mode import (
+    OUT_CONFIRMED,
+    OUT_LATE,
+    OUT_STANCE,
+    OUT_SWING,
+    OUT_TARGET,
+    OUT_TOUCHDOWN,
+    walk_contact,
+)
 
 _F8, _B, _I8 = numba.float64, numba.boolean, numba.int64
 _C1, _A1, _C2 = array(1), array(1, "A"), array(2)
@@ -198,3 +207,104 @@ def fill_tracking(values, y, y_d, start, num_tracked):
         values[start + i] = y[i]
         values[num_tracked + start + i] = y_d[i]
         values[2 * num_tracked + start + i] = 1.0
+
+
+# ---- the stand's and the ZMP walk's `plan` in one call ---------------------------------------
+# The tasks' memory (tasks/stand.COM_MEMORY, then zmp_tracking.CONTACT_MEMORY): its slots.
+MEM_COM_X, MEM_COM_Z, MEM_CONFIRMED, MEM_TOUCHDOWN = range(4)
+_SNAPSHOT = (_F8, _C1, _C2, _C1, _C1, _C1, _C1)  # pitch, v, J_soles, Jdot_v_soles, poses, work
+
+
+@_NJIT
+def _capture_com(memory, com):
+    """stand.capture_com: the COM at the first tick, kept in memory[MEM_COM_X, MEM_COM_Z]."""
+    if np.isnan(memory[MEM_COM_X]):
+        memory[MEM_COM_X], memory[MEM_COM_Z] = com[0], com[1]
+    return memory[MEM_COM_X], memory[MEM_COM_Z]
+
+
+@kernel(
+    *((com, J_com, _C1, _F8, _C1, _C1, _C1) for com in (_A1, _C1) for J_com in (array(2, "F"), _C2))
+)
+def stand_plan(com, J_com, com_Jdot_v, pitch, v, memory, work):
+    """StandTask.plan's numbers: capture_com, then OutputBuilder.com_torso_sole of the COM held
+    where it started and the torso upright (no sole), into `work`."""
+    x0, z0 = _capture_com(memory, com)
+    com_torso_sole(
+        com, J_com, com_Jdot_v, pitch, v, True, x0, 0.0, 0.0, z0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        False, com_Jdot_v, J_com, com_Jdot_v, com_Jdot_v, com_Jdot_v, com_Jdot_v, work,
+    )  # fmt: skip
+
+
+_WALK = (_F8, _C1, _B, _C1, _C1, _B, _C2, _C1, _C1)  # t ... out
+
+
+@kernel(
+    *((*_WALK, com, J_com, _C1, *_SNAPSHOT) for com in (_A1, _C1) for J_com in (array(2, "F"), _C2))
+)
+def walk_plan(
+    t, wrench, measured, memory, com_ref, with_ref, phases, params, out,
+    com, J_com, com_Jdot_v, pitch, v, J_soles, Jdot_v_soles, pose_left, pose_right, work,
+):  # fmt: skip
+    """ZmpTrackingTask.plan's numbers in one call: capture_com, the contact decision and swing
+    target (contact_mode.walk_contact into `out`, its confirmed step and touchdown time kept in
+    memory, ScheduledContact.remember's), then OutputBuilder.com_torso_sole of the COM at
+    com_ref (x, xdot, xddot) if `with_ref` else held at its start, COM z held, the torso
+    upright and the swing sole (if any) at its target, into `work`. Returns the plan's key:
+    0 supported (both soles), else the stance's code (contact_mode.STANCES) + 2 if late."""
+    x0, z0 = _capture_com(memory, com)
+    walk_contact(
+        t, wrench, measured, int(memory[MEM_CONFIRMED]), memory[MEM_TOUCHDOWN], phases, params,
+        out,
+    )  # fmt: skip
+    memory[MEM_CONFIRMED], memory[MEM_TOUCHDOWN] = out[OUT_CONFIRMED], out[OUT_TOUCHDOWN]
+    if with_ref:
+        x_d, x_rate, x_accel = com_ref[0], com_ref[1], com_ref[2]
+    else:
+        x_d, x_rate, x_accel = x0, 0.0, 0.0
+    swing = int(out[OUT_SWING])
+    leg = max(swing, 0)  # without a swing foot: the left sole's arrays, not read
+    pose = pose_left if leg == 0 else pose_right
+    target = out[OUT_TARGET:]
+    com_torso_sole(
+        com, J_com, com_Jdot_v, pitch, v, True, x_d, x_rate, x_accel, z0, 0.0, 0.0, 0.0, 0.0,
+        0.0, swing >= 0, pose, J_soles[3 * leg : 3 * leg + 3], Jdot_v_soles[3 * leg : 3 * leg + 3],
+        target[0:3], target[3:6], target[6:9], work,
+    )  # fmt: skip
+    if swing < 0:
+        return 0
+    return int(out[OUT_STANCE]) + (2 if out[OUT_LATE] > 0.0 else 0)
+
+
+# ---- the tick's end: the state's blocks in one call ------------------------------------------
+# finish_tick's `blocks`: where each block of the controller's state starts, and its length.
+U_START, WARM_START, TRACKING_START, DIAG_START, NUM_U, NUM_WARM, NUM_TRACKED, NUM_DIAG = range(8)
+
+
+@kernel(
+    (_C1, array(1, dtype=numba.int64), _C1, _C1, _I8, _C1, _C1, _C1, _B)
+    + (_F8,) * 3
+    + (_I8, _I8, _B, _F8, _F8)
+)
+def finish_tick(
+    x, blocks, y, y_d, start, u, z, limits, ok, solve_time, V, delta, mode, iterations, late,
+    relaxed, margin,
+):  # fmt: skip
+    """The tick's writes into the controller's state x (`blocks`: U_START ... NUM_TRACKED):
+    on a good solve the torques u and the warm start z; output_tracking of the stack's
+    outputs y, y_d at entries start.. of each block (fill_tracking; start < 0: left to the
+    caller); the diagnostics (write_diagnostics, with relaxed_at_torque_limit: delta above
+    `relaxed` with some |u_i| within `margin` of its limit, any_at_limit's test; tick_time
+    left to the caller)."""
+    if ok:
+        x[blocks[U_START] : blocks[U_START] + blocks[NUM_U]] = u
+        x[blocks[WARM_START] : blocks[WARM_START] + blocks[NUM_WARM]] = z
+    if start >= 0:
+        k = blocks[NUM_TRACKED]
+        t0 = blocks[TRACKING_START]
+        fill_tracking(x[t0 : t0 + 3 * k], y, y_d, start, k)
+    at_limit = ok and delta > relaxed and any_at_limit(u, limits, margin)
+    d = blocks[DIAG_START]
+    write_diagnostics(
+        x[d : d + blocks[NUM_DIAG]], ok, solve_time, V, delta, mode, iterations, late, 0.0, at_limit
+    )

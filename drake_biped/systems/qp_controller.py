@@ -17,15 +17,9 @@ from pydrake.systems.primitives import Demultiplexer
 
 from drake_biped.control import compiled
 from drake_biped.control.clf_qp import ClfQpConfig
-from drake_biped.control.controller_io import (
-    DIAG,
-    DIAGNOSTICS,
-    RELAXED,
-    relaxed_at_limit,
-    write_diagnostics,
-)
+from drake_biped.control.controller_io import AT_LIMIT, DIAG, DIAGNOSTICS, MODES, RELAXED
 from drake_biped.control.robot_model import RobotModel
-from drake_biped.control.tick_kernels import all_finite, fill_tracking
+from drake_biped.control.tick_kernels import all_finite, fill_tracking, finish_tick
 from drake_biped.tasks.base import Plan, Task, Tick
 
 # What every tick returns (Drake copies it: one object for all, not a pybind call a tick).
@@ -135,6 +129,15 @@ class QpController(LeafSystem):
             )
         self._state_output = self.DeclareStateOutputPort("state", self._x)
         self._tracked_indices: dict[tuple[str, ...], tuple] = {}
+        # finish_tick's blocks; _fill_start's (names list, start) by the list's id
+        b = self._blocks
+        self._finish_blocks = np.array(
+            [b[n].start for n in ("actuation", "warm_start", "output_tracking", "diagnostics")]
+            + [self.robot.indices.nu, num_vars, len(task.tracked), len(DIAGNOSTICS)],
+            dtype=np.int64,
+        )
+        self._tick_time = self._diag.start + DIAG["tick_time"]
+        self._fill_starts: dict[int, tuple[list, int]] = {}
         # A tick at initialization (no zero torques in the first step), then every period on
         # the plant's grid (offset 0: an offset of one period lands a rounding error off it,
         # and ticks then see the same plant state twice).
@@ -186,17 +189,15 @@ class QpController(LeafSystem):
         return _state(state)[self._blocks[name]].copy()
 
     # ---- one tick ---------------------------------------------------------------------------
-    def _prepare(self, context: Context, discrete_state=None) -> Tick | None:
+    def _prepare(self, context: Context, x: np.ndarray | None = None) -> Tick | None:
         """The tick's view, or None for a non-finite robot state. The task's memory and extra
-        outputs are the update's own vectors (which start as the current state) when given,
-        else copies of the Context's."""
+        outputs are views of x (the update's vector, which starts as the current state) when
+        given, else of a copy of the Context's."""
         state = self._state_port.Eval(context)
         if not all_finite(state):  # NaN or inf anywhere (compiled: a tenth of numpy's test)
             return None
-        if discrete_state is None:
+        if x is None:
             x = context.get_discrete_state(self._x).value().copy()
-        else:
-            x = discrete_state.get_mutable_value(self._x)
         extra = {n: x[block] for n, block in self._extra.items()}  # views of x
         snap = self.robot.evaluate(state, reuse=True)  # the tick's: overwritten by the next
         return Tick(self._task_ports, context, snap, x[self._memory], extra)
@@ -215,16 +216,19 @@ class QpController(LeafSystem):
     def _fill_tracking(self, plan: Plan, values: np.ndarray) -> None:
         """[actual, desired, active] of the task's `tracked` outputs into `values`."""
         outputs = plan.problem.outputs
-        names = tuple(outputs.names)
-        blocks = self._tracked_indices.get(names)
-        if blocks is None:
-            blocks = self._tracked_indices[names] = self._tracking_blocks(names)
-        actual, desired, active = blocks
+        actual, desired, active = self._tracked_blocks(tuple(outputs.names))
         if isinstance(actual, slice):  # consecutive in `tracked`: one compiled call
             fill_tracking(values, outputs.y, outputs.y_d, actual.start, len(self.task.tracked))
             return
         values[:] = 0.0
         values[actual], values[desired], values[active] = outputs.y, outputs.y_d, 1.0
+
+    def _tracked_blocks(self, names: tuple[str, ...]):
+        """_tracking_blocks(names), looked up once per names."""
+        blocks = self._tracked_indices.get(names)
+        if blocks is None:
+            blocks = self._tracked_indices[names] = self._tracking_blocks(names)
+        return blocks
 
     def _tracking_blocks(self, names: tuple[str, ...]):
         """Where the QP's outputs `names` go in `output_tracking`: (actual, desired, active)
@@ -239,43 +243,51 @@ class QpController(LeafSystem):
     def _tick(self, context: Context, discrete_state: DiscreteValues) -> EventStatus:
         start = time.perf_counter()
         # The update's vector starts as the current state (Drake copies it in): written in
-        # place, through views of its blocks.
+        # place, through views of its blocks and by one compiled call (finish_tick).
         x = discrete_state.get_mutable_value(self._x)
-        diag = x[self._diag]
-        tick = self._prepare(context, discrete_state)
+        tick = self._prepare(context, x)
         if tick is None:
             # The state has blown up or reads NaN (a sensor fault): no QP to solve. Hold the
             # torques, count the failure.
+            diag = x[self._diag]
             diag[DIAG["num_failures"]] += 1
             diag[DIAG["qp_ok"]] = 0.0
             return _SUCCEEDED
-        warm = x[self._warm]  # the last solution, until replaced
-        plan, sol = self._solve(tick, warm)
+        plan, sol = self._solve(tick, x[self._warm])  # warm: the last solution
         if self.solve_fault is not None:  # scenario faults: maybe a failed solve instead
             sol = self.solve_fault(context.get_time(), sol)
-        ok = sol.ok  # solved, every entry finite (and whatever the task's QP checks)
-        if ok:
-            x[self._u] = sol.u
-            warm[:] = sol.result.x
-        # else: hold the last good torques (already in the state); the failure is counted.
+        ok = bool(sol.ok)  # solved, every entry finite (and whatever the task's QP checks)
+        # On a good solve the torques and warm start, output_tracking, the diagnostics (on a
+        # failure the last good torques held, the failure counted): one compiled call.
+        outputs, result = plan.problem.outputs, sol.result
+        fill = self._fill_start(outputs)
+        finish_tick(
+            x, self._finish_blocks, outputs.y, outputs.y_d, fill, sol.u, result.x,
+            self.torque_limits, ok, float(result.solve_time), float(sol.V), float(sol.delta),
+            MODES[plan.problem.stance], int(result.iterations), bool(plan.late), RELAXED,
+            AT_LIMIT,
+        )  # fmt: skip
         tracking = x[self._tracking]
-        self._fill_tracking(plan, tracking)
+        if fill < 0:
+            self._fill_tracking(plan, tracking)
         self.task.update(tick, plan, sol, tracking)  # memory and extra outputs: in place
-        at_limit = (
-            ok and sol.delta > RELAXED and relaxed_at_limit(sol.delta, sol.u, self.torque_limits)
-        )
-        write_diagnostics(
-            diag,
-            ok,
-            sol.result,
-            sol.V,
-            sol.delta,
-            plan.problem.stance,
-            plan.late,
-            time.perf_counter() - start,
-            at_limit,
-        )
+        x[self._tick_time] = time.perf_counter() - start
         return _SUCCEEDED
+
+    def _fill_start(self, outputs) -> int:
+        """Where the stack's outputs start in `tracked` when they are consecutive there (as
+        every task's are: finish_tick fills output_tracking), else -1 (_fill_tracking)."""
+        names = outputs.names
+        cached = self._fill_starts.get(id(names))
+        if cached is None or cached[0] is not names:
+            actual = self._tracked_blocks(tuple(names))[0]
+            if len(self._fill_starts) > 64:  # a task making a new names list each tick
+                self._fill_starts.clear()
+            cached = self._fill_starts[id(names)] = (
+                names,
+                actual.start if isinstance(actual, slice) else -1,
+            )
+        return cached[1]
 
 
 def _state(state) -> np.ndarray:

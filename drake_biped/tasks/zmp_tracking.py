@@ -5,6 +5,7 @@ Also the pieces every task on the gait schedule shares: the contact decision kep
 """
 
 import dataclasses
+from math import inf
 
 import numpy as np
 
@@ -12,6 +13,7 @@ from drake_biped.control.clf_qp import ClfProblem, ClfQp, ClfQpConfig
 from drake_biped.control.contact_mode import (
     BOTH,
     NO_CONFIRMED_STEP,
+    OUT_CAPS,
     OUT_SIZE,
     OUT_TARGET,
     STANCES,
@@ -24,12 +26,13 @@ from drake_biped.control.contact_mode import (
 )
 from drake_biped.control.outputs import OutputBuilder
 from drake_biped.control.robot_model import RobotModel
+from drake_biped.control.tick_kernels import walk_plan
 from drake_biped.model_params import LEGS
 from drake_biped.planning.gait import GaitConfig, GaitSchedule
 from drake_biped.planning.lipm_mpc_problem import MpcConfig
 from drake_biped.systems.lipm_mpc_planner import plan_com_reference, plan_size
 from drake_biped.tasks.base import Plan, Task, Tick
-from drake_biped.tasks.stand import COM_MEMORY, capture_com
+from drake_biped.tasks.stand import COM_MEMORY, check_memory_slots
 
 ZMP_TRACKED = ("com_x", "com_z", "torso_pitch", "swing_x", "swing_z", "swing_pitch")
 CONTACT_MEMORY = (
@@ -114,6 +117,7 @@ class ScheduledContact:
             switching, self.weight, self.min_normal_force, schedule.config.stride_height
         )
         self._out, self._no_wrench = np.zeros(OUT_SIZE), np.zeros(3 * len(LEGS))
+        self._caps = self._out[OUT_CAPS : OUT_CAPS + 2]  # [left, right]
         p, v, a = (self._out[OUT_TARGET + 3 * i : OUT_TARGET + 3 * i + 3] for i in range(3))
         self._target = (p, v, a)
         self._decided = (None, None)  # (t, decision) of the last `decide` (its target: _out's)
@@ -204,33 +208,46 @@ class ZmpTrackingTask(Task):
         limits = robot.torque_limits(config.torque_limit)
         walk_zmp = (self.schedule.config.zmp_back, self.schedule.config.zmp_front)
         self.qp = ClfQp(config, robot.B, modes, torque_limits=limits, zmp_bounds=walk_zmp)
+        check_memory_slots(self, 4)
+        # The tick's plans, one per walk_plan key (supported; each stance, on time or late),
+        # made once: the tick refills the supported one's caps and the workspace the stacks
+        # view (a plan is valid until the next tick, as the builder's stacks).
+        stack = self.builder.standard_stack
+        self._plans = [Plan(ClfProblem(BOTH, stack(True, None), {LEFT: inf, RIGHT: inf}))]
+        for late in (False, True):
+            for stance in STANCES[1:]:
+                swing = RIGHT if stance == (LEFT,) else LEFT
+                self._plans.append(Plan(ClfProblem(stance, stack(True, swing), {}), late=late))
+        self._supported_caps = self._plans[0].problem.fz_max
+        self._com_ref = np.zeros(3)  # the plan port's COM x target
         return self.qp.layout.size
 
     def plan(self, tick: Tick) -> Plan:
-        x0, z0 = capture_com(self, tick)
-        decision = self.contact.decide(self, tick)
+        """capture_com, ScheduledContact's decide, swing_target and remember, and the outputs
+        (OutputBuilder.com_torso_sole) in one compiled call (tick_kernels.walk_plan: their
+        operations, the same bits), into plans made once."""
+        contact, s = self.contact, tick.snap
+        wrench = tick.input("foot_wrench")
         plan = tick.input("plan") if self.plan_config is not None else None
         if plan is not None:
-            com_x = plan_com_reference(plan, tick.t, *self._plan_args)
+            com_x = self._com_ref
+            com_x[0], com_x[1], com_x[2] = plan_com_reference(plan, tick.t, *self._plan_args)
         else:
             com_x = tick.input("com_reference")
-            com_x = com_x.tolist() if com_x is not None else (x0, 0.0, 0.0)  # floats: cheaper
-        outputs = self.builder.com_torso_sole(
-            tick.snap,
-            com_x,
-            (z0, 0.0, 0.0),
-            (0.0, 0.0, 0.0),
-            decision.swing,
-            self.contact.swing_target(tick.t, decision),
-        )
-        problem = ClfProblem(decision.stance, outputs, decision.fz_max)
-        return Plan(problem, late=decision.late, data={"decision": decision})
+        key = walk_plan(
+            tick.t, contact._no_wrench if wrench is None else wrench, wrench is not None,
+            tick.memory, self._com_ref if com_x is None else com_x, com_x is not None,
+            contact._phases, contact._parameters, contact._out, s.com, s.J_com, s.com_Jdot_v,
+            s.torso_pitch, s.v, s.J_soles, s.Jdot_v_soles, s.soles[LEFT].pose,
+            s.soles[RIGHT].pose, self.builder.workspace,
+        )  # fmt: skip
+        if key == 0:  # supported: the soles' caps (inf: none)
+            caps = self._supported_caps
+            caps[LEFT], caps[RIGHT] = contact._caps.tolist()
+        return self._plans[key]
 
     def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
         return self.qp.solve(tick.snap, plan.problem, warm)
-
-    def update(self, tick: Tick, plan: Plan, solution, tracking: np.ndarray) -> None:
-        self.contact.remember(self, tick, plan.data["decision"])
 
     def tracked_name(self, output_name: str) -> str:
         return swing_tracked_name(output_name)
