@@ -14,6 +14,11 @@ then each round runs, in a rotated order, the scenario's first `seconds` as:
 - replayed tick, no loggers: the same, every logger sampling once (bench.loop's loggers="none");
 - plant + Python hold: the plant alone with a Python LeafSystem that holds the replayed
   torques in its one state group (a controller that does nothing: one Python update a tick);
+- plant + Python hold, foot wrench inside: the same hold also measures the foot wrench in its
+  update (FootWrenchSensor.measure on the plant's contact results, into a second state group):
+  one Python system a tick doing the sensor's work, as a single-system controller would;
+- plant + Python hold + sensor: the hold and the FootWrenchSensor beside it (two Python
+  systems a tick, as the diagram has them);
 - bare plant: the plant alone, the torques from a C++ TrajectorySource (bench.tick
   .bare_plant_step: no Python in the loop).
 
@@ -28,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import os
 import sys
 import time
@@ -41,6 +47,7 @@ from drake_biped.bench.loop import closed_loop_run, loop_breakdown
 from drake_biped.bench.tick import bare_plant_step
 from drake_biped.plant import add_simulation_plant
 from drake_biped.scenario import load_scenario
+from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
 from drake_biped.systems.qp_controller import QpController
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -49,6 +56,8 @@ CONFIGS = (
     "replayed tick",
     "replayed tick, no loggers",
     "plant + Python hold",
+    "plant + Python hold, foot wrench inside",
+    "plant + Python hold + sensor",
     "bare plant",
 )
 _SUCCEEDED = EventStatus.Succeeded()
@@ -90,26 +99,51 @@ def replayed_tick(replay: _Replay):
 
 
 class _Hold(LeafSystem):
-    """A controller that does nothing: the replayed torques held in one state group."""
+    """A controller that does nothing: the replayed torques held in one state group; with a
+    `sensor` (a FootWrenchSensor of the plant, not in the diagram) it also measures the foot
+    wrench in its update, from its own contact_results and robot_state inputs."""
 
-    def __init__(self, replay: _Replay, period: float):
+    def __init__(self, replay: _Replay, period: float, sensor=None, nx: int = 0):
         super().__init__()
-        self._replay = replay
+        self._replay, self._sensor = replay, sensor
         self._u = self.DeclareDiscreteState(replay.u[0].copy())
         self.DeclareStateOutputPort("actuation", self._u)
+        if sensor is not None:
+            contacts = sensor.GetInputPort("contact_results").Allocate()
+            self._contacts = self.DeclareAbstractInputPort("contact_results", contacts)
+            self._state = self.DeclareVectorInputPort("robot_state", nx)
+            self._wrench = self.DeclareDiscreteState(7)  # foot_wrench, other_contacts
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._tick)
 
     def _tick(self, context, discrete_state):
         discrete_state.set_value(0, self._replay.next(context.get_time()))
+        if self._sensor is not None:
+            results = self._contacts.EvalAbstract(context).get_value()
+            state = functools.partial(self._state.Eval, context)
+            wrench, others = self._sensor.measure(results, state)
+            discrete_state.set_value(self._wrench, wrench + [float(others)])
         return _SUCCEEDED
 
 
-def plant_with_hold(scenario, log, replay: _Replay, seconds: float) -> tuple[float, float]:
-    """CPU us per plant step and the real-time factor of the plant with a Python hold."""
+def plant_with_hold(
+    scenario, log, replay: _Replay, seconds: float, sensor: str = "none"
+) -> tuple[float, float]:
+    """CPU us per plant step and the real-time factor of the plant with a Python hold
+    (`sensor`: "none", "inside" the hold, or "beside" it: a FootWrenchSensor system)."""
     builder = DiagramBuilder()
     plant, _, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
-    hold = builder.AddSystem(_Hold(replay, scenario.controller.period))
+    period = scenario.controller.period
+    inside = FootWrenchSensor(plant, period) if sensor == "inside" else None
+    nx = plant.num_positions() + plant.num_velocities()
+    hold = builder.AddSystem(_Hold(replay, period, inside, nx))
     builder.Connect(hold.get_output_port(), plant.get_actuation_input_port())
+    measuring = hold if inside is not None else None
+    if sensor == "beside":
+        measuring = builder.AddSystem(FootWrenchSensor(plant, period))
+    if measuring is not None:
+        contacts = plant.get_contact_results_output_port()
+        builder.Connect(contacts, measuring.GetInputPort("contact_results"))
+        builder.Connect(plant.get_state_output_port(), measuring.GetInputPort("robot_state"))
     simulator = Simulator(builder.Build())
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     context = simulator.get_mutable_context()
@@ -157,8 +191,10 @@ def measure(scenario, seconds: float, rounds: int) -> dict:
                 with replayed_tick(replay):
                     row = loop_breakdown(scenario, seconds, loggers=loggers, bare=False)
                 rows[name].append(_cells(row))
-            elif name == "plant + Python hold":
-                rows[name].append(_cells(None, *plant_with_hold(scenario, log, replay, seconds)))
+            elif name.startswith("plant + Python hold"):
+                sensor = {"inside": "inside", "sensor": "beside"}.get(name.split()[-1], "none")
+                cells = _cells(None, *plant_with_hold(scenario, log, replay, seconds, sensor))
+                rows[name].append(cells)
             else:
                 wall = bare_plant_step(scenario, log, seconds)
                 cpu = bare_plant_step(scenario, log, seconds, time.process_time)

@@ -23,7 +23,9 @@ a shell with QpController's one discrete state group, its state output port and 
 Demultiplexer the loggers read, that writes the group as the tick does (the dispatch outside
 TickProfiler's "tick"); a Python update that sweeps a buffer
 (the cold-cache effect on the plant's step: its own time is timed and subtracted); the real COM
-and foot wrench sensors with their loggers; and all the diagram's pieces at once.
+and foot wrench sensors with their loggers; all the diagram's pieces at once (as they were when
+the COM was logged in the loop); and the bench's ZMP walk's pieces as its diagram has them
+today (`_bench`).
 
 --probe times the plant's step itself (PlantStepProbe: a twin plant's contact solve on the
 simulated plant's state and actuation, every step) in the closed loop and in the replays. The
@@ -60,6 +62,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import (
     ConstantValueSource,
+    ConstantVectorSource,
     Demultiplexer,
     LogVectorOutput,
     ZeroOrderHold,
@@ -181,10 +184,11 @@ def _zohs(count: int):
     return add
 
 
-def _python_update(read_state: bool, count: int = 1):
+def _python_update(read_state: bool, count: int = 1, period: float | None = None):
     def add(bare: Bare):
         for _ in range(count):
-            system = bare.builder.AddSystem(_NoOpUpdate(bare.state.size(), bare.period, read_state))
+            system = _NoOpUpdate(bare.state.size(), period or bare.period, read_state)
+            system = bare.builder.AddSystem(system)
             bare.builder.Connect(bare.state, system.get_input_port())
 
     return add
@@ -246,6 +250,27 @@ def _all(bare: Bare):
     _monitor("state")(bare)
 
 
+def _bench(bare: Bare):
+    """What the bench's ZMP walk (apps/bench.py --ticks: zmp_walking, every signal logged)
+    adds to the plant today, the controller and planner as shells: the foot wrench sensor and
+    its two loggers, the controller's state through its demultiplexer (three blocks logged),
+    the state logger, the planner's re-plan (a Python update every 0.1 s reading the state;
+    the COM sensor it reads, at re-plans only, left out), its `references` (one Python output
+    split in C++ for the two reference loggers) and its failure count's logger (a value
+    computed at re-plans: a C++ source here), the monitor reading the state."""
+    _foot_wrench_sensor(bare)
+    _shell(bare)
+    bare.log(bare.state)
+    _python_update(True, 1, 0.1)(bare)
+    references = bare.builder.AddSystem(_ConstantOutput(6)).get_output_port()
+    split = bare.builder.AddSystem(Demultiplexer([3, 3]))
+    bare.builder.Connect(references, split.get_input_port())
+    bare.log(split.get_output_port(0))
+    bare.log(split.get_output_port(1))
+    bare.log(bare.builder.AddSystem(ConstantVectorSource([0.0])).get_output_port())
+    _monitor("state")(bare)
+
+
 # (label, what it adds to the bare plant)
 CONFIGS = (
     ("bare", lambda bare: None),
@@ -268,11 +293,12 @@ CONFIGS = (
     ("COM sensor + logger", _com_sensor),
     ("foot wrench sensor + loggers", _foot_wrench_sensor),
     ("all pieces (shells)", _all),
+    ("the bench's pieces (shells)", _bench),
 )
 
 
 # --probe's configurations by default (beside the closed loop).
-PROBED = ("bare", "cache sweep 1 MB", "all pieces (shells)")
+PROBED = ("bare", "cache sweep 1 MB", "all pieces (shells)", "the bench's pieces (shells)")
 
 
 def closed_loop_log(scenario, seconds: float):

@@ -1,5 +1,6 @@
 """Measured ground reaction wrench of each foot, from the plant's ContactResults."""
 
+import functools
 import math
 
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
@@ -107,7 +108,11 @@ class FootWrenchSensor(LeafSystem):
         if results.num_hydroelastic_contacts():
             yield from self._hydroelastic_forces(results)
 
-    def _update(self, context, discrete_state):
+    def measure(self, results: ContactResults, state) -> tuple[list[float], int]:
+        """(foot_wrench's entries, other_contacts) of `results`; `state()` gives the plant's
+        state (q, v) for the sole points, called at most once (only with `moments`). The
+        update's work, for a system that would measure inside its own update (a single
+        Python system per tick: diagrams/studies/loop_floor.py)."""
         # Python floats throughout (numpy scalars and small arrays cost a microsecond an
         # operation): the same IEEE operations in the same order as numpy's, so the same bits.
         wrench = [0.0] * (3 * len(LEGS))
@@ -117,9 +122,7 @@ class FootWrenchSensor(LeafSystem):
         others = 0
         feet, world = self._foot_index, self._world_index
         soles = [None] * len(LEGS)  # (x, z) of a sole point in world: on its foot's first contact
-        kinematics = False  # the sensor's plant context set to robot_state
-        # (through EvalAbstract: half a microsecond less than Eval)
-        results = self._contacts.EvalAbstract(context).get_value()
+        kinematics = False  # the sensor's plant context set to the state
         for body, fx, fz, x, z, my in self._forces(results):
             k = feet.get(body)
             if k is None:
@@ -132,9 +135,7 @@ class FootWrenchSensor(LeafSystem):
             sole = soles[k]
             if sole is None:
                 if not kinematics:
-                    self._plant.SetPositionsAndVelocities(
-                        self._plant_context, self._state.Eval(context)
-                    )
+                    self._plant.SetPositionsAndVelocities(self._plant_context, state())
                     kinematics = True
                 pose = self._soles[k].CalcPoseInWorld(self._plant_context)
                 x_s, _, z_s = pose.translation().tolist()
@@ -143,5 +144,11 @@ class FootWrenchSensor(LeafSystem):
             if my:
                 moment_y += my
             wrench[3 * k + 2] += moment_y
+        return wrench, others
+
+    def _update(self, context, discrete_state):
+        # (the contact results through EvalAbstract: half a microsecond less than Eval)
+        results = self._contacts.EvalAbstract(context).get_value()
+        wrench, others = self.measure(results, functools.partial(self._state.Eval, context))
         discrete_state.set_value(self._wrench, wrench)  # (one call: a microsecond less each)
         discrete_state.get_mutable_vector(self._other).SetAtIndex(0, float(others))
