@@ -37,6 +37,20 @@ NO_REFINEMENT = {"iterative_refinement_enable": 0}  # the CLF-QP's (clf_qp.solve
 # qp.CLARABEL_SCALED); the first is the project's.
 CLARABEL = {
     "unscaled, Clarabel's scaling (project)": (False, NO_REFINEMENT),
+    # The project's program under settings that might cut Clarabel's setup or iterations: the
+    # first two solve to the same bits, none saves time beyond the noise (README "Timing",
+    # "Clarabel's tick through MathematicalProgram")
+    "unscaled, presolve off": (False, {**NO_REFINEMENT, "presolve_enable": 0}),
+    "unscaled, no dynamic regularization": (
+        False,
+        {**NO_REFINEMENT, "dynamic_regularization_enable": 0},
+    ),
+    "unscaled, one equilibration pass": (False, {**NO_REFINEMENT, "equilibrate_max_iter": 1}),
+    "unscaled, no static regularization": (
+        False,
+        {**NO_REFINEMENT, "static_regularization_enable": 0},
+    ),
+    "unscaled, max_iter 0 (the fixed cost)": (False, {**NO_REFINEMENT, "max_iter": 0}),
     "scaled (opt-in: scale=True, Clarabel's scaling off)": (True, NO_REFINEMENT),
     "scaled + Clarabel's scaling": (True, {**NO_REFINEMENT, "equilibrate_enable": 1}),
     "scaled, refinement on": (True, {}),
