@@ -120,14 +120,10 @@ def run(variants: Variants, stem: str, seconds: float, first: int) -> dict:
         flags.append(variants.current)
         return tick(controller, context, discrete_state)
 
-    saved = clf_qp.ParametricQp
-    clf_qp.ParametricQp = variants.factory
-    try:
-        with profiled((QpController, "_tick", alternating)) as profiler:
-            variants.profiler = profiler
-            simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
-    finally:
-        clf_qp.ParametricQp = saved
+    patches = ((clf_qp, "ParametricQp", variants.factory), (QpController, "_tick", alternating))
+    with profiled(*patches) as profiler:
+        variants.profiler = profiler
+        simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
     rows = list(zip(flags, profiler.ticks, strict=True))[2:]  # past the initialization's
     return {
         version: tick_stats([r for f, r in rows if f == index])
@@ -168,8 +164,9 @@ def main(argv=None) -> int:
         f" / new (today's) [us], the median over {args.rounds} rounds of each variant's median"
         " (and 10th percentile)"
     )
-    if variants.checked:
+    if args.check:  # the other variant's solves warmed the caches: no timing
         print(f"same bits on {variants.same} of {variants.checked} QPs")
+        return 0
     print()
     print(ab_markdown(results))
     return 0

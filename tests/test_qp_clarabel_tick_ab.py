@@ -1,0 +1,38 @@
+"""diagrams/studies/clarabel_tick_ab.py: the two variants' programs take the ticks in turns, and
+an A/A run (today's against today's) solves every QP to the same bits; no timing assertions."""
+
+import importlib.util
+from pathlib import Path
+
+from drake_biped.control.qp import ParametricQp
+
+STUDY = Path(__file__).resolve().parents[1] / "diagrams" / "studies" / "clarabel_tick_ab.py"
+
+
+def _study():
+    spec = importlib.util.spec_from_file_location("clarabel_tick_ab", STUDY)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_variants_take_the_ticks_in_turns_and_an_a_a_run_gives_the_same_bits():
+    study = _study()
+    solves = [0, 0]
+
+    def counting(index):
+        class Counting(ParametricQp):
+            def solve(self, initial_guess=None):
+                solves[index] += 1
+                return super().solve(initial_guess)
+
+        return Counting
+
+    variants = study.Variants((counting(0), counting(1)))
+    row = study.run(variants, "stand", 0.05, first=1)
+    assert set(row) == {"old", "new"} and row["old"]["solve"]["median"] > 0
+    assert min(solves) > 10 and abs(solves[0] - solves[1]) <= 1  # every other tick each
+    assert variants.checked == 0
+    variants.check = True
+    study.run(variants, "stand", 0.05, first=0)
+    assert variants.checked > 10 and variants.same == variants.checked
