@@ -1,8 +1,11 @@
 """bench/tick.py's helpers of the A/B studies (diagrams/studies/human_tick_ab.py,
 zmp_tick_ab.py): the patches set and put back, the profiler around a patched tick, the figures
-and their table; no timing assertions."""
+and their table; zmp_tick_ab's two versions dispatched alike; no timing assertions."""
 
+import importlib.util
+import sys
 import types
+from pathlib import Path
 
 import pytest
 
@@ -67,3 +70,97 @@ def test_the_ab_table_gives_the_median_over_rounds_old_against_new():
         "| stand | median | " + " | ".join(["3 / 7"] * cells) + " |",
         "| stand | p10 | " + " | ".join(["2 / 6"] * cells) + " |",
     ]
+
+
+def _zmp_tick_ab():
+    """diagrams/studies/zmp_tick_ab.py as a module (it imports no copy until main runs)."""
+    if "zmp_tick_ab" not in sys.modules:
+        path = Path(__file__).resolve().parents[1] / "diagrams" / "studies" / "zmp_tick_ab.py"
+        spec = importlib.util.spec_from_file_location("zmp_tick_ab", path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules["zmp_tick_ab"] = module
+        spec.loader.exec_module(module)
+    return sys.modules["zmp_tick_ab"]
+
+
+def _stub_version(calls: list, reuse_flag: bool = True) -> dict:
+    """A version's modules as zmp_tick_ab.load_version gives them, each piece logging
+    (its class, its arguments) to `calls` (no copy loaded: nothing compiled)."""
+
+    class RobotModel:
+        def __init__(self, model_file):
+            self.model_file = model_file
+
+        if reuse_flag:
+
+            def evaluate(self, state, reuse=False):
+                calls.append(("evaluate", self.model_file, state, reuse))
+                return "snap"
+
+        else:
+
+            def evaluate(self, state):
+                calls.append(("evaluate", self.model_file, state, "no flag"))
+                return "snap"
+
+    def piece(name):
+        def method(self, *args):
+            calls.append((name, *args))
+
+        return type(name, (), {"assemble": method, "solve": method, "write": method})
+
+    class ScheduledContact:
+        def __init__(self, schedule, switching, robot, config):
+            calls.append(("contact", schedule, switching, robot, config))
+
+    clf = types.SimpleNamespace(
+        ClfQp=piece("ClfQp"), _KktWorkspace=piece("_KktWorkspace"), OutputClf=piece("OutputClf")
+    )
+    return {
+        "robot_model": types.SimpleNamespace(RobotModel=RobotModel),
+        "clf_qp": clf,
+        "zmp_tracking": types.SimpleNamespace(ScheduledContact=ScheduledContact),
+    }
+
+
+def _one_tick(versions, old: bool, controller, robot):
+    """The dispatched pieces of a tick as the controller's code calls them."""
+    from drake_biped.control import clf_qp, robot_model
+
+    versions.use(old, controller)
+    robot_model.RobotModel.evaluate(robot, "x", reuse=True)
+    clf_qp.ClfQp.assemble(None, "snap", "problem")
+    clf_qp._KktWorkspace.solve(None, "snap", ("left",), 0.1)
+    clf_qp.OutputClf.write(None, "dyn", "problem", 1, 2, 3, 4)
+
+
+def test_zmp_tick_ab_both_sides_take_the_same_path_in_an_a_a_run():
+    # Two copies of one version: each side its own twin and contact, evaluate with the
+    # controller's reuse, the same calls in the same order (the old side once took a twin
+    # without reuse, the new one the controller's own model).
+    study = _zmp_tick_ab()
+    old_calls, new_calls = [], []
+    versions = study.Versions(
+        study.Version(_stub_version(old_calls)), study.Version(_stub_version(new_calls))
+    )
+    contact = types.SimpleNamespace(schedule="schedule", switching="switching")
+    task = types.SimpleNamespace(contact=contact)
+    controller = types.SimpleNamespace(task=task, robot="robot", config="config")
+    versions.start("model.urdf")
+    with tick.patched(*versions.patches()):
+        for k in range(4):
+            _one_tick(versions, k % 2 == 0, controller, "robot")
+            assert task.contact is not contact  # the side's twin
+    assert old_calls == new_calls
+    assert old_calls[0] == ("contact", "schedule", "switching", "robot", "config")
+    assert ("evaluate", "model.urdf", "x", True) in old_calls
+    assert [c[0] for c in old_calls[1:5]] == ["evaluate", "ClfQp", "_KktWorkspace", "OutputClf"]
+
+
+def test_zmp_tick_ab_calls_a_version_without_reuse_as_its_controller_did():
+    study = _zmp_tick_ab()
+    calls = []
+    version = study.Version(_stub_version(calls, reuse_flag=False))
+    version.start("model.urdf")
+    version.evaluate("robot", "x", reuse=True)
+    assert calls == [("evaluate", "model.urdf", "x", "no flag")]

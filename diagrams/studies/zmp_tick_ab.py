@@ -1,20 +1,27 @@
-"""The CLF-QP tick's compute of another commit against today's, A/B in one process, tick by tick:
-the robot's evaluation, the walk's contact decision and swing target, and the QP's assembly.
+"""The CLF-QP tick's compute of two versions (another commit's and today's, or two commits'),
+A/B in one process, tick by tick: the robot's evaluation, the walk's contact decision and
+swing target, and the QP's assembly.
 
-    python diagrams/studies/zmp_tick_ab.py OLD_COMMIT [--rounds 3] [--seconds 3]
-        [--scenarios zmp_walking stand] [--per-run]
+    python diagrams/studies/zmp_tick_ab.py OLD_COMMIT [--new NEW_COMMIT] [--rounds 3]
+        [--seconds 3] [--scenarios zmp_walking stand] [--per-run]
 
-OLD_COMMIT's control/planar_dynamics.py, control/robot_model.py, control/clf_qp.py and
-tasks/zmp_tracking.py (`git show`) are loaded as modules of their own beside today's; one
-controller runs the closed loop (DAQP) and takes the old pieces on every other tick: the old
-RobotModel's `evaluate` (a twin of the controller's model), the old ScheduledContact (the walk's
-`decide` and `swing_target`), the old `ClfQp.assemble` with the old KKT solve and output-CLF
-row. The rest (the controller shell, the outputs, the QP solve) is today's for both. Both
-versions give the same numbers (their records are the same bits), so the walk is one walk and
-both versions see the same states and the same moments of the machine's load; which version
-takes the even ticks (the first of each pair) alternates by round. Prints per
-scenario the medians over rounds of each version's tick median and 10th percentile and of its
-pieces (bench/tick.TickProfiler) [us], with the 1-minute load average.
+Each version's control/planar_dynamics.py, control/robot_model.py, control/clf_qp.py and
+tasks/zmp_tracking.py (OLD_COMMIT's and NEW_COMMIT's by `git show`, NEW by default this
+checkout's files) are loaded as modules of their own (`h_old_*`, `h_new_*`); one controller
+runs the closed loop (DAQP) and takes one version's pieces on every other tick, the other's on
+the rest: that version's RobotModel `evaluate` (on a twin of the controller's model, called as
+that version's controller calls it: with `reuse` where it has the flag), its ScheduledContact
+(the walk's `decide` and `swing_target`), its `ClfQp.assemble` with its KKT solve and
+output-CLF row. Both versions take the same path: each a loaded copy, its own twin model and
+contact, through the same dispatch; the rest (the controller shell, the outputs, the QP solve)
+is this checkout's for both. An A/A run (the same source both sides; the tool says so) is flat
+within noise; before this layout only the old version went through a twin, and without `reuse`
+(a new snapshot a tick, ~35 us more evaluate: README "Timing"). Both versions give the same
+numbers (their records are the same bits), so the walk is one walk and both versions see the
+same states and the same moments of the machine's load; which version takes the even ticks
+(the first of each pair) alternates by round. Prints per scenario the medians over rounds of
+each version's tick median and 10th percentile and of its pieces (bench/tick.TickProfiler)
+[us], with the 1-minute load average.
 
 --per-run: each version for a whole run instead (the two runs of a round in turns, in this
 process): its ticks follow its own, as in a plain run (tick by tick, each version's working set
@@ -23,6 +30,7 @@ also pays for the other's).
 
 import argparse
 import dataclasses
+import inspect
 import os
 import sys
 import tempfile
@@ -37,7 +45,7 @@ from drake_biped.systems.qp_controller import QpController
 
 ROOT = Path(__file__).resolve().parents[2]
 # (module name of the copy, path, its imports of the other copies)
-OLD_MODULES = (
+MODULES = (
     ("planar_dynamics", "drake_biped/control/planar_dynamics.py", ()),
     ("robot_model", "drake_biped/control/robot_model.py", ("planar_dynamics",)),
     ("clf_qp", "drake_biped/control/clf_qp.py", ("robot_model",)),
@@ -48,80 +56,107 @@ _PACKAGE = {
     "robot_model": "drake_biped.control",
     "clf_qp": "drake_biped.control",
 }
+# The pieces a version brings: (owner in this checkout, attribute, where in the version's copy)
+_METHODS = (
+    (clf_qp.ClfQp, "assemble", ("clf_qp", "ClfQp")),
+    (clf_qp._KktWorkspace, "solve", ("clf_qp", "_KktWorkspace")),
+    (clf_qp.OutputClf, "write", ("clf_qp", "OutputClf")),
+)
 
 
-def load_old(commit: str, folder: Path) -> dict:
-    """OLD_MODULES of `commit` as modules `h_old_<name>`, each importing the old copies."""
+def sources(commit: str | None) -> dict[str, str]:
+    """MODULES' texts at `commit` (None: this checkout's files), by module name."""
+    if commit is None:
+        return {name: (ROOT / path).read_text() for name, path, _ in MODULES}
+    return {name: source_at(commit, path) for name, path, _ in MODULES}
+
+
+def load_version(texts: dict[str, str], role: str, folder: Path) -> dict:
+    """`texts` (`sources`) as modules `h_<role>_<name>`, each importing the same role's copies."""
     modules = {}
-    for name, path, imports in OLD_MODULES:
-        text = source_at(commit, path)
+    for name, _, imports in MODULES:
+        text = texts[name]
         for other in imports:
             text = text.replace(
-                f"from {_PACKAGE[other]}.{other} import", f"from h_old_{other} import"
+                f"from {_PACKAGE[other]}.{other} import", f"from h_{role}_{other} import"
             )
-        modules[name] = import_source(text, f"h_old_{name}", folder)
+        modules[name] = import_source(text, f"h_{role}_{name}", folder)
     return modules
 
 
-class Versions:
-    """Today's pieces and the old ones, switched tick by tick (`use`)."""
+class Version:
+    """One version's pieces (`load_version`'s modules): its methods for `_METHODS`, and its
+    twins of a controller's model and contact (made on first use, per run)."""
 
-    def __init__(self, old: dict):
-        self.old_mod, self.use_old, self._twins = old, False, {}
-        self.model = None  # the scenario's model file (the old twin's)
-        self.new = {
-            "evaluate": robot_model.RobotModel.evaluate,
-            "assemble": clf_qp.ClfQp.assemble,
-            "kkt": clf_qp._KktWorkspace.solve,
-            "write": clf_qp.OutputClf.write,
+    def __init__(self, modules: dict):
+        self.modules = modules
+        self.methods = {
+            (owner, name): getattr(getattr(modules[module], cls), name)
+            for owner, name, (module, cls) in _METHODS
         }
-        self.old = {
-            "assemble": old["clf_qp"].ClfQp.assemble,
-            "kkt": old["clf_qp"]._KktWorkspace.solve,
-            "write": old["clf_qp"].OutputClf.write,
-        }
+        model_class = modules["robot_model"].RobotModel
+        self.reuse = "reuse" in inspect.signature(model_class.evaluate).parameters
+        self.model_file, self.twins, self.contacts = None, {}, {}
+
+    def start(self, model_file: str) -> None:
+        """A new run's: twins of `model_file`."""
+        self.model_file, self.twins, self.contacts = model_file, {}, {}
+
+    def evaluate(self, robot, state, reuse: bool):
+        """`robot`'s evaluate by this version: on its twin, as this version's controller
+        calls it (`reuse` where the version has the flag)."""
+        twin = self.twins.get(id(robot))
+        if twin is None:
+            twin = self.twins[id(robot)] = self.modules["robot_model"].RobotModel(self.model_file)
+        return twin.evaluate(state, reuse) if self.reuse else twin.evaluate(state)
+
+    def contact(self, controller, contact):
+        """This version's twin of the task's ScheduledContact `contact`."""
+        twin = self.contacts.get(id(contact))
+        if twin is None:
+            twin = self.contacts[id(contact)] = self.modules["zmp_tracking"].ScheduledContact(
+                contact.schedule, contact.switching, controller.robot, controller.config
+            )
+        return twin
+
+
+class Versions:
+    """Two `Version`s switched tick by tick (`use`), through the same dispatch: `patches` (for
+    bench.tick.patched) point this checkout's RobotModel.evaluate and `_METHODS` at the
+    current version's."""
+
+    def __init__(self, old: Version, new: Version):
+        self.old, self.new = old, new
+        self.current = new
+        self._contacts = {}  # per task: the task's own ScheduledContact
+
+    def patches(self) -> list[tuple]:
         versions = self
 
         def evaluate(robot, state, reuse=False):
-            if versions.use_old:
-                return versions._twin(robot).evaluate(state)
-            return versions.new["evaluate"](robot, state, reuse)
+            return versions.current.evaluate(robot, state, reuse)
 
-        def assemble(qp, snap, problem):
-            table = versions.old if versions.use_old else versions.new
-            return table["assemble"](qp, snap, problem)
+        def dispatch(key):
+            def method(*args):
+                return versions.current.methods[key](*args)
 
-        robot_model.RobotModel.evaluate = evaluate
-        clf_qp.ClfQp.assemble = assemble
+            return method
 
-    def _twin(self, robot):
-        twin = self._twins.get(id(robot))
-        if twin is None:
-            twin = self.old_mod["robot_model"].RobotModel(self.model)
-            self._twins[id(robot)] = twin
-        return twin
+        return [(robot_model.RobotModel, "evaluate", evaluate)] + [
+            (owner, name, dispatch((owner, name))) for owner, name, _ in _METHODS
+        ]
+
+    def start(self, model_file: str) -> None:
+        self.old.start(model_file)
+        self.new.start(model_file)
+        self._contacts = {}
 
     def use(self, old: bool, controller) -> None:
-        self.use_old = old
-        table = self.old if old else self.new
-        clf_qp._KktWorkspace.solve = table["kkt"]
-        clf_qp.OutputClf.write = table["write"]
+        self.current = self.old if old else self.new
         task = controller.task
-        contacts = getattr(task, "_h_contacts", None)
-        if contacts is None and hasattr(task, "contact"):
-            c = task.contact
-            twin = self.old_mod["zmp_tracking"].ScheduledContact(
-                c.schedule, c.switching, controller.robot, controller.config
-            )
-            contacts = task._h_contacts = (twin, c)
-        if contacts is not None:
-            task.contact = contacts[0 if old else 1]
-
-    def restore(self) -> None:
-        robot_model.RobotModel.evaluate = self.new["evaluate"]
-        clf_qp.ClfQp.assemble = self.new["assemble"]
-        clf_qp._KktWorkspace.solve = self.new["kkt"]
-        clf_qp.OutputClf.write = self.new["write"]
+        if hasattr(task, "contact"):
+            own = self._contacts.setdefault(id(task), task.contact)
+            task.contact = self.current.contact(controller, own)
 
 
 def run(versions: Versions, stem: str, seconds: float, only=None, old_first=True) -> dict:
@@ -130,7 +165,7 @@ def run(versions: Versions, stem: str, seconds: float, only=None, old_first=True
     version (present) its ticks' `tick_stats`."""
     scenario = with_solver(load_scenario(ROOT / "diagrams" / f"{stem}.yaml"), "daqp")
     tick, flags = QpController._tick, []
-    versions.model, versions._twins = scenario.model, {}
+    versions.start(scenario.model)
 
     def alternating(controller, context, discrete_state):
         old = (len(flags) % 2 == 0) == old_first if only is None else only
@@ -138,7 +173,7 @@ def run(versions: Versions, stem: str, seconds: float, only=None, old_first=True
         flags.append(old)
         return tick(controller, context, discrete_state)
 
-    with profiled((QpController, "_tick", alternating)) as profiler:
+    with profiled(*versions.patches(), (QpController, "_tick", alternating)) as profiler:
         simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
     rows = list(zip(flags, profiler.ticks, strict=True))[2:]  # past the initialization's
     out = {}
@@ -152,37 +187,42 @@ def run(versions: Versions, stem: str, seconds: float, only=None, old_first=True
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old")
+    parser.add_argument("--new", default=None, help="a commit (default: this checkout's files)")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--scenarios", nargs="+", default=["zmp_walking", "stand"])
     parser.add_argument("--per-run", action="store_true", help="a version per run, not per tick")
     args = parser.parse_args(argv)
+    texts = {"old": sources(args.old), "new": sources(args.new)}
+    if texts["old"] == texts["new"]:
+        print("A/A: both versions the same source (any difference is noise)", flush=True)
     with tempfile.TemporaryDirectory() as folder:
-        versions = Versions(load_old(args.old, Path(folder)))
+        versions = Versions(
+            *(Version(load_version(texts[role], role, Path(folder))) for role in ("old", "new"))
+        )
         results, loads = {s: {"old": [], "new": []} for s in args.scenarios}, []
-        try:
-            for k in range(args.rounds):
-                for stem in args.scenarios:
-                    loads.append(os.getloadavg()[0])
-                    if args.per_run:  # one run each, in turns
-                        order = (True, False) if k % 2 == 0 else (False, True)
-                        row = {}
-                        for only in order:
-                            row |= run(versions, stem, args.seconds, only)
-                    else:  # the version on the even ticks (first in each pair) by turns
-                        row = run(versions, stem, args.seconds, old_first=k % 2 == 0)
-                    for version in ("old", "new"):
-                        results[stem][version].append(row[version])
-                    print(
-                        f"round {k} {stem}: tick median old {row['old']['tick']['median']:.0f}"
-                        f" new {row['new']['tick']['median']:.0f} us",
-                        flush=True,
-                    )
-        finally:
-            versions.restore()
+        for k in range(args.rounds):
+            for stem in args.scenarios:
+                loads.append(os.getloadavg()[0])
+                if args.per_run:  # one run each, in turns
+                    order = (True, False) if k % 2 == 0 else (False, True)
+                    row = {}
+                    for only in order:
+                        row |= run(versions, stem, args.seconds, only)
+                else:  # the version on the even ticks (first in each pair) by turns
+                    row = run(versions, stem, args.seconds, old_first=k % 2 == 0)
+                for version in ("old", "new"):
+                    results[stem][version].append(row[version])
+                print(
+                    f"round {k} {stem}: tick median old {row['old']['tick']['median']:.0f}"
+                    f" new {row['new']['tick']['median']:.0f} us",
+                    flush=True,
+                )
+    new = args.new or "this checkout"
     print(
-        f"\n1-minute load average {min(loads):.1f} to {max(loads):.1f}; DAQP; old / new [us], the "
-        f"median over {args.rounds} rounds of each version's median (and 10th percentile)\n"
+        f"\n{args.old} (old) / {new} (new); 1-minute load average {min(loads):.1f} to "
+        f"{max(loads):.1f}; DAQP; old / new [us], the median over {args.rounds} rounds of each "
+        f"version's median (and 10th percentile)\n"
     )
     print(ab_markdown(results))
     return 0
