@@ -11,17 +11,21 @@ checkout's files) are loaded as modules of their own (`h_old_*`, `h_new_*`); one
 runs the closed loop (DAQP) and takes one version's pieces on every other tick, the other's on
 the rest: that version's RobotModel `evaluate` (on a twin of the controller's model, called as
 that version's controller calls it: with `reuse` where it has the flag), its ScheduledContact
-(the walk's `decide` and `swing_target`), its `ClfQp.assemble` with its KKT solve and
-output-CLF row. Both versions take the same path: each a loaded copy, its own twin model and
-contact, through the same dispatch; the rest (the controller shell, the outputs, the QP solve)
-is this checkout's for both. An A/A run (the same source both sides; the tool says so) is flat
-within noise; before this layout only the old version went through a twin, and without `reuse`
-(a new snapshot a tick, ~35 us more evaluate: README "Timing"). Both versions give the same
-numbers (their records are the same bits), so the walk is one walk and both versions see the
-same states and the same moments of the machine's load; which version takes the even ticks
-(the first of each pair) alternates by round. Prints per scenario the medians over rounds of
-each version's tick median and 10th percentile and of its pieces (bench/tick.TickProfiler)
-[us], with the 1-minute load average.
+(the walk's `decide` and `swing_target`; since 6222b19 the ZMP task's plan is one compiled
+call, tick_kernels.walk_plan, on the contact's tables), its `ClfQp.assemble` with its KKT
+solve and output-CLF row. Both versions take the same path: each a loaded copy with its own
+twin model and contact, through the same dispatch; the rest (the controller shell, the
+outputs, the QP solve) is this checkout's for both. An A/A run (the same source both sides:
+the tool says so) is flat within noise; before, only the old version went through a twin, and
+without `reuse` (a new snapshot a tick: 35-65 us more evaluate, README "Timing"). The shell
+must call the pieces as the versions expect: a ScheduledContact from before bf19979 has no
+tables for walk_plan, so compare such commits from a worktree of their time (54dd65b is
+5f93a78 with this tool's helpers: copy the tool there). Both versions give the same numbers
+(their records are the same bits), so the walk is one walk and both versions see the same
+states and the same moments of the machine's load; which version takes the even ticks (the
+first of each pair) alternates by round. Prints per scenario the medians over rounds of each
+version's tick median and 10th percentile and of its pieces (bench/tick.TickProfiler) [us],
+with the 1-minute load average.
 
 --per-run: each version for a whole run instead (the two runs of a round in turns, in this
 process): its ticks follow its own, as in a plain run (tick by tick, each version's working set
