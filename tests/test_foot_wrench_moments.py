@@ -7,6 +7,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+from loop_before import foot_wrench_sensor as frozen
+from pydrake.multibody.plant import ContactModel
 from pydrake.systems.analysis import Simulator
 from test_sensors import feet_apart  # noqa: F401 (the fixture: both feet on the ground)
 
@@ -53,3 +55,33 @@ def test_a_walk_not_logging_the_wrench_takes_the_same_steps_to_the_bit():
     assert states[True]["state"].shape == states[False]["state"].shape
     for name in ("state", "actuation"):
         assert np.array_equal(states[True][name], states[False][name]), name
+
+
+@pytest.mark.parametrize("moments", [True, False])
+def test_measure_gives_the_frozen_sensors_wrench_reading_the_state_once(feet_apart, moments):  # noqa: F811
+    # Against the sensor frozen before the loop's changes (tests/loop_before: always moments).
+    plant, _, sensor, context = feet_apart
+    if plant.get_contact_model() != ContactModel.kPoint:
+        pytest.skip("the frozen sensor's hydroelastic path predates its GeometryId lookup")
+    own = sensor.GetMyContextFromRoot(context)
+    old = frozen.FootWrenchSensor(plant)
+    old_context = old.CreateDefaultContext()
+    for name in ("contact_results", "robot_state"):
+        old.GetInputPort(name).FixValue(old_context, sensor.GetInputPort(name).Eval(own))
+    expected = old.EvalUniquePeriodicDiscreteUpdate(old_context)
+    reads = []
+
+    def state():
+        reads.append(1)
+        return sensor.GetInputPort("robot_state").Eval(own)
+
+    results = sensor.GetInputPort("contact_results").Eval(own)
+    wrench, others = FootWrenchSensor(plant, moments=moments).measure(results, state)
+    full = expected.get_vector(0).value()
+    assert np.all(full[1::3] > 1.0) and np.all(full[2::3] != 0.0)  # both feet, moments matter
+    if not moments:
+        full = full.copy()
+        full[2::3] = np.nan
+    assert np.array_equal(wrench, full, equal_nan=True)
+    assert others == expected.get_vector(1).value()[0] == 0
+    assert len(reads) == (1 if moments else 0)  # both feet in contact: one state read

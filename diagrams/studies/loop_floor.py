@@ -125,11 +125,10 @@ class _Hold(LeafSystem):
         return _SUCCEEDED
 
 
-def plant_with_hold(
-    scenario, log, replay: _Replay, seconds: float, sensor: str = "none"
-) -> tuple[float, float]:
-    """CPU us per plant step and the real-time factor of the plant with a Python hold
-    (`sensor`: "none", "inside" the hold, or "beside" it: a FootWrenchSensor system)."""
+def hold_diagram(scenario, log, replay: _Replay, sensor: str = "none"):
+    """(simulator initialized at the log's first state, the hold, the system measuring the foot
+    wrench: the hold, a FootWrenchSensor or None) of the plant with a Python hold (`sensor`:
+    "none", "inside" the hold, or "beside" it: a FootWrenchSensor system)."""
     builder = DiagramBuilder()
     plant, _, _ = add_simulation_plant(builder, scenario.model, scenario.plant_config)
     period = scenario.controller.period
@@ -152,6 +151,14 @@ def plant_with_hold(
     plant.SetPositions(plant_context, log.q[0])
     plant.SetVelocities(plant_context, log.v[0])
     simulator.Initialize()
+    return simulator, hold, measuring
+
+
+def plant_with_hold(
+    scenario, log, replay: _Replay, seconds: float, sensor: str = "none"
+) -> tuple[float, float]:
+    """CPU us per plant step and the real-time factor of hold_diagram's run for `seconds`."""
+    simulator, _, _ = hold_diagram(scenario, log, replay, sensor)
     cpu, wall = time.process_time(), time.perf_counter()
     simulator.AdvanceTo(float(log.t[0]) + seconds)
     cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
