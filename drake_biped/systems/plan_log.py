@@ -18,9 +18,14 @@ held at the run's end (the final context's).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from pydrake.systems.framework import Context, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import LogVectorOutput, VectorLog, VectorLogSink
+
+if TYPE_CHECKING:
+    from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
 
 # The references output's columns: com_reference then zmp_reference (LipmMpcPlanner).
 COLUMNS = {"com_reference": slice(0, 3), "zmp_reference": slice(3, 6)}
@@ -30,7 +35,7 @@ class PlanLog:
     """The plan of `planner` (its `plan` port: lipm_mpc_planner.plan_output) logged at its
     re-plans, added to `builder` on the first logged reference (`logger`): one log for both."""
 
-    def __init__(self, planner, plan: OutputPort):
+    def __init__(self, planner: LipmMpcPlanner, plan: OutputPort):
         self.planner = planner
         self._plan = plan
         self.sink: VectorLogSink | None = None
@@ -70,7 +75,8 @@ class PlanLog:
 class ReferenceLog:
     """Stands in BuiltDiagram.loggers for the VectorLogSink of one planner reference:
     `FindLog` is the VectorLog that logger would hold (its sample times the clock's), computed
-    from the plan log; `FindMutableLog` is the plan log's (a reset's Clear empties both)."""
+    from the plan log; `FindMutableLog` is the plan log's (a reset's Clear empties the log the
+    references come from)."""
 
     def __init__(self, plan_log: PlanLog, columns: slice, clock: VectorLogSink):
         self._plan_log, self._columns, self._clock = plan_log, columns, clock
