@@ -9,8 +9,9 @@ project's Clarabel (ParametricQp, its CLF-QP options): a bare Solve, one with th
 by the program instead of passed, then Solve and get_x_val followed by each piece
 `ParametricQp.solve` adds (the finite check as np.add.reduce, as the sum of the vector's
 list, as the compiled kernel; the solver details), each binding's UpdateCoefficients from C-
-and Fortran-ordered arrays, and `ParametricQp.update` and `solve` whole. Prints per variant the median and 10th percentile
-[us] over `--rounds` blocks of 10 calls, with the 1-minute load average.
+and Fortran-ordered arrays, and `ParametricQp.update` and `solve` whole. Prints per variant
+the median and 10th percentile [us] over `--rounds` blocks of 10 calls, with the 1-minute load
+average.
 """
 
 import argparse
