@@ -2,6 +2,7 @@
 
     python apps/bench.py [--duration S] [--output DIR] [--skip-mpc] [--skip-unified]
     python apps/bench.py --ticks [--scale F] [--readme README.md]
+        [--controllers stand zmp_walking ...] [--backends daqp clarabel ...]
     python apps/bench.py --loop [--duration S]
 
 Prints tables and writes bench.json. Timing lives here, never in tests. --ticks: every
@@ -31,6 +32,18 @@ def print_table(title: str, rows: list[dict]) -> None:
         print(" | ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in row.values()))
 
 
+def _chosen(parser, option: str, names, choices, name_of) -> tuple:
+    """The `choices` whose name is in `names` (all for None), in the bench's order; an unknown
+    name is a usage error naming the valid ones."""
+    if names is None:
+        return tuple(choices)
+    valid = [name_of(c) for c in choices]
+    unknown = [n for n in names if n not in valid]
+    if unknown:
+        parser.error(f"{option}: unknown {', '.join(unknown)} (choose from {', '.join(valid)})")
+    return tuple(c for c in choices if name_of(c) in names)
+
+
 def main(argv=None) -> int:
     parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=5.0, help="simulated seconds per run")
@@ -41,6 +54,10 @@ def main(argv=None) -> int:
     parser.add_argument("--scale", type=float, default=1.0, help="--ticks: simulated time x F")
     parser.add_argument("--readme", type=Path, help="--ticks: write the README's timing section")
     parser.add_argument("--loop", action="store_true", help="the loop outside the tick, per step")
+    parser.add_argument(
+        "--controllers", nargs="+", metavar="SCENARIO", help="--ticks: these runs only (stems)"
+    )
+    parser.add_argument("--backends", nargs="+", metavar="SOLVER", help="--ticks: these only")
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
     if args.loop:
@@ -52,10 +69,20 @@ def main(argv=None) -> int:
         return 0
     if args.ticks:
         from drake_biped.bench.qp_backends import SNAPSHOT_FILE, compare_backends, load_qps
-        from drake_biped.bench.tick import bench_ticks, replace_section, timing_markdown
+        from drake_biped.bench.tick import (
+            BACKENDS,
+            TICK_BENCH,
+            bench_ticks,
+            replace_section,
+            timing_markdown,
+        )
 
+        runs = _chosen(parser, "--controllers", args.controllers, TICK_BENCH, lambda r: r[1])
+        backends = _chosen(parser, "--backends", args.backends, BACKENDS, lambda b: b)
+        if args.readme is not None and (args.controllers or args.backends):
+            parser.error("--readme writes the whole table: drop --controllers/--backends")
         backend_rows = compare_backends(load_qps(SNAPSHOT_FILE))
-        rows = bench_ticks(output=args.output / "ticks", scale=args.scale)
+        rows = bench_ticks(runs, backends, output=args.output / "ticks", scale=args.scale)
         report = {"backends": backend_rows, "ticks": rows}
         (args.output / "ticks.json").write_text(json.dumps(report, indent=2) + "\n")
         scale = f" --scale {args.scale:g}" if args.scale != 1.0 else ""
