@@ -1726,3 +1726,414 @@ SESSION2_MUTANTS = [
         "the run monitor reads the step count at its output block's first entry, not its own",
     ),
 ]
+
+# ---- session 2026-12-25 (second): this session's new code (helper M2) -----------------------
+PL = D + "systems/plan_log.py"
+BT = D + "bench/tick.py"
+ZT = D + "tasks/zmp_tracking.py"
+SESSION3_MUTANTS = [
+    # ---- plan_log: the references computed after the run from the plan logged at re-plans
+    (
+        "pl_searchsorted_right",
+        PL,
+        [('side="left"', 'side="right"')],
+        "a logged re-plan time reads the plan made at it (the publish is before the update)",
+    ),
+    (
+        "pl_final_plan_last_logged",
+        PL,
+        [
+            (
+                "plans.append(self._plan.Eval(self._plan.get_system().GetMyContextFromRoot(context)))",
+                "plans.append(plans[-1])",
+            )
+        ],
+        "the times past the last logged re-plan read the last logged plan, not the final one",
+    ),
+    (
+        "pl_cache_key_times_only",
+        PL,
+        [
+            (
+                "key = (times.tobytes(), log.sample_times().tobytes(), "
+                "*(p.tobytes() for p in plans))",
+                "key = (times.tobytes(),)",
+            )
+        ],
+        "the references' cache keyed by the times alone: a second run's record gets the first's",
+    ),
+    (
+        "pl_zmp_columns_off_by_one",
+        PL,
+        [('"zmp_reference": slice(3, 6)', '"zmp_reference": slice(2, 5)')],
+        "zmp_reference's columns one early (the COM acceleration as the ZMP)",
+    ),
+    (
+        "pl_mutable_log_clock",
+        PL,
+        [
+            (
+                "return self._plan_log.sink.FindMutableLog(context)",
+                "return self._clock.FindMutableLog(context)",
+            )
+        ],
+        "a reset's Clear empties the state log, not the plan log (a rerun reads stale plans)",
+    ),
+    (
+        "pl_reference_at_plan_time",
+        PL,
+        [
+            (
+                "values[i] = self.planner.references_at(t, plan)",
+                "values[i] = self.planner.references_at(plan[0], plan)",
+            )
+        ],
+        "each reference evaluated at its plan's start time, not at the record's time",
+    ),
+    # ---- LipmMpcPlanner.references_at / plan_floats
+    (
+        "lp_plan_floats_inputs_early",
+        LP,
+        [("            plan[4 + 3 * n :].tolist(),", "            plan[3 + 3 * n :].tolist(),")],
+        "plan_floats' inputs start one entry early (the last sample's ZMP as u_0)",
+    ),
+    (
+        "lp_bounds_at_plan_time",
+        LP,
+        [
+            (
+                "lo, hi = self.mpc.schedule.zmp_bounds(t)",
+                "lo, hi = self.mpc.schedule.zmp_bounds(t_plan)",
+            )
+        ],
+        "the references' ZMP bounds at the plan's start, not at t",
+    ),
+    (
+        "lp_references_accel_sign",
+        LP,
+        [
+            (
+                "return [xc, vc, self._omega**2 * (xc - xz), xz, lo, hi]",
+                "return [xc, vc, self._omega**2 * (xz - xc), xz, lo, hi]",
+            )
+        ],
+        "the COM reference's acceleration with the wrong sign (eq. 25)",
+    ),
+    # ---- diagram.build_diagram: the plan log's stand-ins
+    (
+        "dg_plan_log_needs_no_state",
+        D + "diagram.py",
+        [
+            (
+                "        if name in from_state_log or name in from_plan_log:\n"
+                '            if "state" not in logged:',
+                "        if name in from_state_log or name in from_plan_log:\n"
+                '            if "state" not in logged and name in from_state_log:',
+            )
+        ],
+        "a reference logged without the state is not refused (its stand-in has no clock)",
+    ),
+    # ---- qp.ParametricQp's MathematicalProgram path
+    (
+        "qd_direct_with_equalities",
+        QPF,
+        [
+            (
+                'self._direct = solver != "daqp" and not scale and not num_eq',
+                'self._direct = solver != "daqp" and not scale',
+            )
+        ],
+        "the direct path taken with equalities too: their binding never updated",
+    ),
+    (
+        "qd_direct_with_scale",
+        QPF,
+        [
+            (
+                'self._direct = solver != "daqp" and not scale and not num_eq',
+                'self._direct = solver != "daqp" and not num_eq',
+            )
+        ],
+        "the direct path taken on a scaled QP: the unscaled data solved, x then multiplied by d",
+    ),
+    (
+        "qd_direct_ineq_skipped",
+        QPF,
+        [
+            (
+                "            if m:\n                self._ineq.UpdateCoefficients(A, lb, ub)\n"
+                "            return",
+                "            return",
+            )
+        ],
+        "the direct path updates the cost only: the inequality rows stay the first tick's",
+    ),
+    (
+        "qs_guess_stored_on_failure",
+        QPF,
+        [
+            (
+                "        if ok:\n            self._guess = x\n",
+                "        self._guess = x\n",
+            )
+        ],
+        "a failed MathematicalProgram solve's x kept as the next warm start",
+    ),
+    (
+        "qs_status_always_found",
+        QPF,
+        [
+            (
+                "_FOUND if found else _status_name(result.get_solution_result()),",
+                "_FOUND,",
+            )
+        ],
+        "a failed MathematicalProgram solve reports the status kSolutionFound",
+    ),
+    (
+        "qs_ok_without_finite_check",
+        QPF,
+        [("        ok = found and all_finite(x)\n", "        ok = found\n")],
+        "a MathematicalProgram solution with a NaN counted as good",
+    ),
+    (
+        "qs_osqp_details_swapped",
+        QPF,
+        [('"osqp": ("status_val", "iter")', '"osqp": ("iter", "status_val")')],
+        "OSQP's solver_status and iteration count read from each other's fields",
+    ),
+    (
+        "qs_all_finite_skips_first",
+        QPF,
+        [("return math.isfinite(sum(x.tolist()))", "return math.isfinite(sum(x.tolist()[1:]))")],
+        "all_finite skips the vector's first entry",
+    ),
+    # ---- bench/tick.py: the A/B studies' helpers
+    (
+        "bt_patched_restored_in_order",
+        BT,
+        [
+            (
+                "for owner, name, value in reversed(saved):",
+                "for owner, name, value in saved:",
+            )
+        ],
+        "patched restores in order, not in reverse (equivalent: the saved values are all read "
+        "before any is set, so an attribute patched twice gets its original back either way)",
+    ),
+    (
+        "bt_bookkeeping_without_evaluate",
+        BT,
+        [
+            (
+                'times["tick"] - sum(times[piece] for piece in PIECES)',
+                'times["tick"] - sum(times[piece] for piece in PIECES[1:])',
+            )
+        ],
+        "tick_stats' bookkeeping keeps the evaluate piece",
+    ),
+    (
+        "bt_p10_is_p90",
+        BT,
+        [("np.percentile(v, 10)", "np.percentile(v, 90)")],
+        "tick_stats' p10 is the 90th percentile",
+    ),
+    (
+        "bt_ab_new_old",
+        BT,
+        [('for v in ("old", "new")', 'for v in ("new", "old")')],
+        "ab_markdown's cells new / old under an old / new header",
+    ),
+    # ---- tick_kernels.walk_plan / stand_plan / finish_tick (the tick's plan and end, compiled)
+    (
+        "tk_walk_key_late_plus_one",
+        TK,
+        [
+            (
+                "return int(out[OUT_STANCE]) + (2 if out[OUT_LATE] > 0.0 else 0)",
+                "return int(out[OUT_STANCE]) + (1 if out[OUT_LATE] > 0.0 else 0)",
+            )
+        ],
+        "a late stance's plan key one off (the late left stance takes the on-time right's plan)",
+    ),
+    (
+        "tk_walk_memory_not_kept",
+        TK,
+        [
+            (
+                "    memory[MEM_CONFIRMED], memory[MEM_TOUCHDOWN] = out[",
+                "    _, _ = out[",
+            )
+        ],
+        "walk_plan does not remember the confirmed step and touchdown time (remember dropped)",
+    ),
+    (
+        "tk_walk_pose_swapped",
+        TK,
+        [
+            (
+                "pose = pose_left if leg == 0 else pose_right",
+                "pose = pose_right if leg == 0 else pose_left",
+            )
+        ],
+        "the swing sole's pose taken from the stance foot",
+    ),
+    (
+        "tk_walk_jdot_left_always",
+        TK,
+        [
+            (
+                "Jdot_v_soles[3 * leg : 3 * leg + 3],",
+                "Jdot_v_soles[0:3],",
+            )
+        ],
+        "the swing sole's Jdot v always the left sole's",
+    ),
+    (
+        "tk_walk_rate_dropped",
+        TK,
+        [
+            (
+                "x_d, x_rate, x_accel = com_ref[0], com_ref[1], com_ref[2]",
+                "x_d, x_rate, x_accel = com_ref[0], 0.0, com_ref[2]",
+            )
+        ],
+        "the COM x target's velocity dropped (the planner's xdot_c)",
+    ),
+    (
+        "tk_walk_touchdown_from_com_z",
+        TK,
+        [
+            (
+                "int(memory[MEM_CONFIRMED]), memory[MEM_TOUCHDOWN],",
+                "int(memory[MEM_CONFIRMED]), memory[MEM_COM_Z],",
+            )
+        ],
+        "walk_contact reads the touchdown time from the COM z slot (a memory offset)",
+    ),
+    (
+        "tk_stand_z_for_x",
+        TK,
+        [
+            (
+                "pitch, v, True, x0, 0.0, 0.0, z0,",
+                "pitch, v, True, z0, 0.0, 0.0, x0,",
+            )
+        ],
+        "the stand holds the COM x at z0 and z at x0 (the captured COM's entries swapped)",
+    ),
+    (
+        "tk_finish_warm_on_failure",
+        TK,
+        [
+            (
+                "    if ok:\n        x[blocks[U_START] : blocks[U_START] + blocks[NUM_U]] = u\n"
+                "        x[blocks[WARM_START]",
+                "    x[blocks[WARM_START] : blocks[WARM_START] + blocks[NUM_WARM]] = z\n"
+                "    if ok:\n        x[blocks[U_START] : blocks[U_START] + blocks[NUM_U]] = u\n"
+                "        x[blocks[WARM_START]",
+            )
+        ],
+        "a failed solve's x written as the warm start (the torques held as they should)",
+    ),
+    (
+        "tk_finish_at_limit_unrelaxed",
+        TK,
+        [
+            (
+                "at_limit = ok and delta > relaxed and any_at_limit(u, limits, margin)",
+                "at_limit = ok and any_at_limit(u, limits, margin)",
+            )
+        ],
+        "relaxed_at_torque_limit flagged at a torque limit without any relaxation (delta)",
+    ),
+    (
+        "tk_finish_tracking_unfilled",
+        TK,
+        [
+            (
+                "    if start >= 0:\n        k = blocks[NUM_TRACKED]",
+                "    if start > 0:\n        k = blocks[NUM_TRACKED]",
+            )
+        ],
+        "output_tracking left unfilled when the stack starts at `tracked`'s first entry",
+    ),
+    # ---- the tasks' plans made once, QpController's bookkeeping
+    (
+        "zt_supported_caps_swapped",
+        ZT,
+        [
+            (
+                "caps[LEFT], caps[RIGHT] = contact._caps.tolist()",
+                "caps[RIGHT], caps[LEFT] = contact._caps.tolist()",
+            )
+        ],
+        "double support's Fz caps on the wrong feet (the unloading foot's cap on the other)",
+    ),
+    (
+        "zt_plans_late_order",
+        ZT,
+        [("        for late in (False, True):", "        for late in (True, False):")],
+        "the plans made once in the wrong order: on time flagged late and back",
+    ),
+    (
+        "zt_wrench_always_measured",
+        ZT,
+        [
+            (
+                "contact._no_wrench if wrench is None else wrench, wrench is not None,",
+                "contact._no_wrench if wrench is None else wrench, True,",
+            )
+        ],
+        "no foot wrench read as a measured zero wrench (a late touchdown never confirmed)",
+    ),
+    (
+        "qc_fill_start_scattered_as_consecutive",
+        QC,
+        [
+            (
+                "actual.start if isinstance(actual, slice) else -1,",
+                "actual.start if isinstance(actual, slice) else 0,",
+            )
+        ],
+        "a stack whose outputs are not consecutive in `tracked` filled as if they were, from 0",
+    ),
+    (
+        "qc_tick_time_over_solve_time",
+        QC,
+        [
+            (
+                'self._tick_time = self._diag.start + DIAG["tick_time"]',
+                'self._tick_time = self._diag.start + DIAG["solve_time"]',
+            )
+        ],
+        "the tick's wall time written over the solve time's diagnostics entry",
+    ),
+    (
+        "qc_finish_blocks_nu_for_warm",
+        QC,
+        [
+            (
+                "[self.robot.indices.nu, num_vars,",
+                "[self.robot.indices.nu, self.robot.indices.nu,",
+            )
+        ],
+        "finish_tick's warm-start block only nu long (the rest of the warm start stale)",
+    ),
+    # ---- FootWrenchSensor.measure
+    (
+        "fw_plant_context_never_set",
+        D + "systems/foot_wrench_sensor.py",
+        [
+            (
+                "kinematics = False  # the sensor's plant context set to the state",
+                "kinematics = True  # the sensor's plant context set to the state",
+            ),
+            (
+                "kinematics = False  # the sensor's plant context set to robot_state",
+                "kinematics = True  # the sensor's plant context set to robot_state",
+            ),
+        ],
+        "the sole points from the sensor's plant context as it was (never set to the state)",
+    ),
+]

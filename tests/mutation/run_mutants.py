@@ -2,7 +2,7 @@
 repository and runs the fast test suite there; a mutant is killed when a test fails.
 
     python tests/mutation/run_mutants.py --copy /tmp/mut-x [--rev HEAD]
-        [--set issue|new|session|compiled|kernels|session2] [--only id ...] [--first-only]
+        [--set issue|new|session|compiled|kernels|session2|session3] [--only id ...] [--first-only]
 
 --copy is a folder for a git worktree of --rev (created if missing; the shared checkout is never
 mutated). Per mutant the test files most likely to kill it run first (stop at the first failure),
@@ -25,6 +25,7 @@ from mutants import (  # noqa: E402
     MUTANTS,
     NEW_MUTANTS,
     SESSION2_MUTANTS,
+    SESSION3_MUTANTS,
     SESSION_MUTANTS,
 )
 
@@ -108,6 +109,33 @@ FIRST["clf_qp.py"] = FIRST["clf_qp.py"] + FIRST["compiled.py"][:3]
 # session2's survivors' tests (tests/test_session_mutants_2.py) after the files' own, by path
 for _path in ("control/qp.py", "control/clf_qp.py", "run.py"):
     FIRST["drake_biped/" + _path] = FIRST[Path(_path).name] + ["tests/test_session_mutants_2.py"]
+# session3's files (this session's new code): their tests, then tests/test_session_mutants_3.py
+_S3 = "tests/test_session_mutants_3.py"
+FIRST["drake_biped/systems/plan_log.py"] = [
+    "tests/test_lipm_mpc_planner.py",
+    "tests/test_planner_plan_port.py",
+    "tests/test_loop_logging.py",
+    _S3,
+]
+FIRST["drake_biped/systems/lipm_mpc_planner.py"] += ["tests/test_planner_plan_port.py", _S3]
+FIRST["drake_biped/diagram.py"] = ["tests/test_diagram.py", "tests/test_loop_logging.py", _S3]
+FIRST["drake_biped/control/qp.py"] = FIRST["drake_biped/control/qp.py"] + [_S3]
+FIRST["drake_biped/bench/tick.py"] = [
+    "tests/test_bench_tick_ab.py",
+    "tests/test_bench_tick.py",
+    _S3,
+]
+_TICK = ["tests/test_tick_reference.py", "tests/test_qp_controller.py", "tests/test_standing.py"]
+FIRST["drake_biped/control/tick_kernels.py"] = ["tests/test_tick_kernels.py", *_TICK, _S3]
+FIRST["drake_biped/tasks/zmp_tracking.py"] = [*_TICK, "tests/test_contact_mode.py", _S3]
+FIRST["drake_biped/tasks/stand.py"] = [*_TICK, _S3]
+FIRST["drake_biped/systems/qp_controller.py"] = FIRST["qp_controller.py"] + [*_TICK, _S3]
+FIRST["drake_biped/systems/foot_wrench_sensor.py"] = [
+    "tests/test_foot_wrench_moments.py",
+    "tests/test_sensors.py",
+    "tests/test_diagram.py",
+    _S3,
+]
 SETS = {
     "issue": MUTANTS,
     "new": NEW_MUTANTS,
@@ -115,6 +143,7 @@ SETS = {
     "compiled": COMPILED_MUTANTS,
     "kernels": KERNEL_MUTANTS,
     "session2": SESSION2_MUTANTS,
+    "session3": SESSION3_MUTANTS,
 }
 
 
