@@ -38,7 +38,56 @@ VARIANTS = {
     "eps_1e-5": {"eps_abs": 1e-5, "eps_rel": 1e-5},
     "no_osqp_scaling": {"scaling": 0},  # the QP is scaled already
     "max_iter_10000": {"max_iter": 10000},
+    # ADMM's proximal term below the scaled Hessian's smallest eigenvalues (~1e-7..1e-4: the
+    # double-support squeeze, the human walk's torques): polishing then succeeds in the human walk
+    "sigma_1e-8": {"sigma": 1e-8},
+    "sigma_1e-8_rho_10": {"sigma": 1e-8, "rho": 10.0},
+    "eps_1e-7_sigma_1e-8": {"eps_abs": 1e-7, "eps_rel": 1e-7, "sigma": 1e-8},
+    # (study only, `_slack_scaling`) the slack columns' scale d x 0.01
+    "slack_0.01": {},
+    "slack_0.01_sigma_1e-8": {"sigma": 1e-8},
 }
+# Variants that also scale the slack columns (Hessian diagonal above SLACK_DIAGONAL: the CLF
+# slacks, p lambda_max^2 ~ 2e8) by SLACK_FACTOR beyond `equilibrate`: in the scaled QP the CLF
+# row is then no longer nearly parallel to delta >= 0 (cos -0.9999 at the exact penalty's
+# delta = 0), where OSQP's ADMM crawls to its iteration limit.
+SLACK_VARIANTS = {"slack_0.01": 0.01, "slack_0.01_sigma_1e-8": 0.01}
+SLACK_DIAGONAL = 1e6
+
+
+class _SlackEquilibrator(qp_module._Equilibrator):
+    """`equilibrate` with d times `factor` on the slack columns, the rows normalized again
+    (numpy; the study's only)."""
+
+    def __init__(self, n: int, m: int, factor: float):
+        super().__init__(n, m)
+        self.factor = factor
+
+    def __call__(self, H, f, A, lb, ub):
+        diagonal = np.diagonal(H)
+        d = np.where(diagonal > 0, 1.0 / np.sqrt(np.abs(diagonal)), 1.0)
+        d[diagonal > SLACK_DIAGONAL] *= self.factor
+        A_z = A * d
+        norms = np.sqrt(np.einsum("ij,ij->i", A_z, A_z))
+        norms[norms == 0.0] = 1.0
+        self.H[:], self.f[:], self.d[:] = H * np.outer(d, d), f * d, d
+        self.A[:], self.lb[:], self.ub[:] = A_z / norms[:, None], lb / norms, ub / norms
+        return self.scaled
+
+
+def _slack_scaling(factor: float):
+    """A ParametricQp.__init__ that gives each scaled OSQP program a _SlackEquilibrator."""
+    init = qp_module.ParametricQp.__init__
+
+    def patched(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        if self.solver_name == "osqp" and self._equilibrate is not None:
+            self._equilibrate = _SlackEquilibrator(self.num_vars, len(self._lb), factor)
+            self._scaled = self._equilibrate.scaled
+
+    return patched
+
+
 COLUMNS = (
     "distance_m",
     "steps",
@@ -50,8 +99,13 @@ COLUMNS = (
 )
 
 
-def run(stem: str, duration: float, solver: str, options: dict, folder: Path) -> dict:
+def run(
+    stem: str, duration: float, solver: str, options: dict, folder: Path, slack: float = 1.0
+) -> dict:
     qp_module.SOLVER_DEFAULTS["osqp"] = {**PROJECT, **options}  # read when each QP is built
+    init = qp_module.ParametricQp.__init__
+    if slack != 1.0:
+        qp_module.ParametricQp.__init__ = _slack_scaling(slack)
     try:
         scenario = with_solver(load_scenario(DIAGRAMS / f"{stem}.yaml"), solver)
         scenario = dataclasses.replace(scenario, duration=min(duration, scenario.duration))
@@ -59,6 +113,7 @@ def run(stem: str, duration: float, solver: str, options: dict, folder: Path) ->
         save_record(scenario, simulation, folder, save_figures=False)
     finally:
         qp_module.SOLVER_DEFAULTS["osqp"] = PROJECT
+        qp_module.ParametricQp.__init__ = init
     log = simulation.log
     limit = {**PROJECT, **options}["max_iter"] if solver == "osqp" else None
     ok = log.diagnostic("qp_ok")
@@ -98,7 +153,8 @@ def main(argv=None) -> int:
         cases = [("clarabel", "project", {})]
         cases += [("osqp", name, VARIANTS[name]) for name in args.variants]
         for solver, name, options in cases:
-            result = run(stem, seconds, solver, options, args.output / f"{stem}_{solver}_{name}")
+            folder = args.output / f"{stem}_{solver}_{name}"
+            result = run(stem, seconds, solver, options, folder, SLACK_VARIANTS.get(name, 1.0))
             row = result["row"]
             values = " | ".join(_cell(row.get(c)) for c in COLUMNS)
             print(
