@@ -38,6 +38,10 @@ VARIANTS = {
     "eps_1e-5": {"eps_abs": 1e-5, "eps_rel": 1e-5},
     "no_osqp_scaling": {"scaling": 0},  # the QP is scaled already
     "max_iter_10000": {"max_iter": 10000},
+    "rho_10": {"rho": 10.0},
+    "adaptive_rho_off": {"adaptive_rho": 0},
+    "alpha_1.8": {"alpha": 1.8},
+    "polishing_off": {"polishing": 0},
     # ADMM's proximal term below the scaled Hessian's smallest eigenvalues (~1e-7..1e-4: the
     # double-support squeeze, the human walk's torques): polishing then succeeds in the human walk
     "sigma_1e-8": {"sigma": 1e-8},
