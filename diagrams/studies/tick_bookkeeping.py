@@ -140,7 +140,7 @@ def tick(self, context, discrete_state):
     m("prepare.extra views")
     snap = self.robot.evaluate(state, reuse=True)
     _flush("prepare.evaluate call")
-    tick = Tick(self._task_ports, context, snap, x[self._memory], extra)
+    tick = Tick(self._task_ports, context, snap, x[self._memory], extra, self._valued)
     m("prepare.Tick")
     warm = x[self._warm]
     m("warm view")
