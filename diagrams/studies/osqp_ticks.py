@@ -99,10 +99,22 @@ def active_rows(qp: RecordedQp, x: np.ndarray, tol: float = 1e-9) -> list[int]:
     return [int(i) for i in np.flatnonzero(lower | upper)]
 
 
-def clf_row_angle(qp: RecordedQp) -> float:
-    """cos between the CLF row (row 0) and delta >= 0 (row 1) in the scaled QP OSQP gets."""
-    A_z = equilibrate(qp.H, qp.f, qp.A, qp.lb, qp.ub)[2]
-    return float(A_z[0] @ A_z[1])
+def clf_row_angle(qp: RecordedQp) -> tuple[float, float, float]:
+    """In the scaled QP OSQP gets: cos between the CLF row (row 0) and delta >= 0 (row 1), the
+    torques' share of the CLF row (the norm of its torque part) and the slack's scale d."""
+    _, _, A_z, _, _, d = equilibrate(qp.H, qp.f, qp.A, qp.lb, qp.ub)
+    return float(A_z[0] @ A_z[1]), float(np.linalg.norm(A_z[0, :-1])), float(d[-1])
+
+
+def smallest_eigenvalues(solves: list[dict], count: int = 3) -> dict:
+    """The scaled Hessian's `count` smallest eigenvalues, median over the ticks of each shape
+    (rows: 14 single support, 20 double)."""
+    by_rows = {}
+    for s in solves:
+        qp = s["qp"]
+        H_z = equilibrate(qp.H, qp.f, qp.A, qp.lb, qp.ub)[0]
+        by_rows.setdefault(len(qp.lb), []).append(np.linalg.eigvalsh(H_z)[:count])
+    return {rows: np.median(values, axis=0) for rows, values in sorted(by_rows.items())}
 
 
 def replay(solves: list[dict], options: dict) -> list[tuple]:
@@ -145,12 +157,16 @@ def tick_table(solves: list[dict]) -> str:
     lines.append(f"\nfailed ticks ({len(failed)}): {failed}")
     if failed:
         rows = Counter(tuple(active_rows(solves[i]["qp"], solves[i]["x_exact"])) for i in failed)
-        cosines = [clf_row_angle(solves[i]["qp"]) for i in failed]
+        angles = np.array([clf_row_angle(solves[i]["qp"]) for i in failed])
         lines.append(f"their exact active rows: {dict(rows)}")
         lines.append(
-            "cos(CLF row, delta >= 0) in the scaled QP there: "
-            f"{min(cosines):.5f} .. {max(cosines):.5f}"
+            "in the scaled QP there: cos(CLF row, delta >= 0) "
+            f"{angles[:, 0].min():.5f} .. {angles[:, 0].max():.5f}, the torques' share of the "
+            f"CLF row {angles[:, 1].min():.1e} .. {angles[:, 1].max():.1e}, the slack's scale "
+            f"{np.median(angles[:, 2]):.1e}"
         )
+    for rows, values in smallest_eigenvalues(solves).items():
+        lines.append(f"scaled Hessian's smallest eigenvalues, {rows} rows (median): {values}")
     return "\n".join(lines)
 
 
