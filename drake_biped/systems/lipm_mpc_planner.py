@@ -19,6 +19,7 @@ from pydrake.systems.framework import (
 )
 from pydrake.systems.primitives import Demultiplexer, Multiplexer
 
+from drake_biped.planning.lipm import lipm_state_at
 from drake_biped.planning.lipm_mpc import InfeasiblePlanError, LipmMpc, interpolate_plan
 
 
@@ -341,9 +342,16 @@ def plan_com_reference(
     plan: np.ndarray, t: float, horizon_steps: int, dt: float, omega: float
 ) -> list[float]:
     """The planner's com_reference at time t [s] from its plan (plan_output's vector), to the
-    bit: interpolate_plan on the vector's samples and inputs (as `_calc_references` on the
-    state's), then xddot_c = omega^2 (x_c - x_z)."""
+    bit: interpolate_plan's branches on the vector's entries as Python floats (samples X_k at
+    1 + 3 k, inputs U_k at 4 + 3 n + k; lipm_state_at between samples: the same operations as
+    `_calc_references` on the state's arrays), then xddot_c = omega^2 (x_c - x_z). Floats, not
+    reshaped arrays and numpy scalars: the tick calls it every step (6-11 us -> ~3)."""
     n = horizon_steps
-    X, U = plan[1 : 4 + 3 * n].reshape(n + 1, 3), plan[4 + 3 * n :]
-    xc, vc, xz = interpolate_plan(X, U, t - float(plan[0]), dt, omega).tolist()
+    t_rel = t - plan.item(0)
+    k = 0 if t_rel <= 0.0 else min(int(t_rel / dt), n)  # interpolate_plan's sample
+    i = 1 + 3 * k
+    x = [plan.item(i), plan.item(i + 1), plan.item(i + 2)]
+    if 0.0 < t_rel and k < n:  # between samples k and k + 1
+        x = lipm_state_at(x, plan.item(4 + 3 * n + k), t_rel - k * dt, omega).tolist()
+    xc, vc, xz = x
     return [xc, vc, omega**2 * (xc - xz)]
