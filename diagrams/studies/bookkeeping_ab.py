@@ -6,7 +6,11 @@ as separate calls (two state writes, fill_tracking, relaxed_at_limit, write_diag
 asked HasValue every read) against finish_tick (and the `valued` inputs).
 
     python diagrams/studies/bookkeeping_ab.py [--rounds 3] [--seconds 3]
-        [--scenarios zmp_walking stand]
+        [--scenarios zmp_walking stand] [--piece all | inputs | plan_com_reference]
+
+--piece: `all` (default) the whole round's old pieces; `inputs` today's tick but every input
+read asking HasValue (a fresh `valued` set each tick); `plan_com_reference` today's tick with
+the old plan_com_reference (the plan's numpy rows through interpolate_plan, as at 5f93a78).
 
 The old pieces are written out here as they were at commit 5f93a78 (they call today's kernels
 and helpers, which those calls are); both versions give the same bits, so the walk is one walk
@@ -28,10 +32,11 @@ from drake_biped.control.clf_qp import ClfProblem
 from drake_biped.control.contact_mode import BOTH
 from drake_biped.control.controller_io import RELAXED, relaxed_at_limit, write_diagnostics
 from drake_biped.control.tick_kernels import all_finite
+from drake_biped.planning.lipm_mpc import interpolate_plan
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
-from drake_biped.systems.lipm_mpc_planner import plan_com_reference
 from drake_biped.systems.qp_controller import _SUCCEEDED, QpController
+from drake_biped.tasks import zmp_tracking
 from drake_biped.tasks.base import Plan, Tick
 from drake_biped.tasks.stand import StandTask, capture_com
 from drake_biped.tasks.zmp_tracking import ZmpTrackingTask
@@ -39,12 +44,19 @@ from drake_biped.tasks.zmp_tracking import ZmpTrackingTask
 ROOT = Path(__file__).resolve().parents[2]
 
 
+def old_plan_com_reference(plan, t, horizon_steps, dt, omega):
+    n = horizon_steps
+    X, U = plan[1 : 4 + 3 * n].reshape(n + 1, 3), plan[4 + 3 * n :]
+    xc, vc, xz = interpolate_plan(X, U, t - float(plan[0]), dt, omega).tolist()
+    return [xc, vc, omega**2 * (xc - xz)]
+
+
 def old_zmp_plan(self, tick: Tick) -> Plan:
     x0, z0 = capture_com(self, tick)
     decision = self.contact.decide(self, tick)
     plan = tick.input("plan") if self.plan_config is not None else None
     if plan is not None:
-        com_x = plan_com_reference(plan, tick.t, *self._plan_args)
+        com_x = old_plan_com_reference(plan, tick.t, *self._plan_args)
     else:
         com_x = tick.input("com_reference")
         com_x = com_x.tolist() if com_x is not None else (x0, 0.0, 0.0)
@@ -103,14 +115,21 @@ def old_tick(self, context, discrete_state):
 OLD = {ZmpTrackingTask: (old_zmp_plan, old_zmp_update), StandTask: (old_stand_plan, None)}
 
 
-def run(stem: str, seconds: float, old_first: bool) -> dict:
+def run(stem: str, seconds: float, old_first: bool, piece: str = "all") -> dict:
     scenario = with_solver(load_scenario(ROOT / "diagrams" / f"{stem}.yaml"), "daqp")
-    new_tick, flags = QpController._tick, []
+    new_tick, flags, valued = QpController._tick, [], set()
+    new_reference = zmp_tracking.plan_com_reference
 
     def alternating(controller, context, discrete_state):
         old = (len(flags) % 2 == 0) == old_first
         flags.append(old)
         task = controller.task
+        if piece == "inputs":
+            controller._valued = set() if old else valued
+            return new_tick(controller, context, discrete_state)
+        if piece == "plan_com_reference":
+            zmp_tracking.plan_com_reference = old_plan_com_reference if old else new_reference
+            return new_tick(controller, context, discrete_state)
         if old:
             plan, update = OLD[type(task)]
             task.plan = plan.__get__(task)
@@ -127,6 +146,7 @@ def run(stem: str, seconds: float, old_first: bool) -> dict:
             simulate(dataclasses.replace(scenario, duration=seconds), progress=False)
     finally:
         QpController._tick = new_tick
+        zmp_tracking.plan_com_reference = new_reference
     rows = list(zip(flags, profiler.ticks, strict=True))[2:]
     out = {}
     for version, old in (("old", True), ("new", False)):
@@ -143,12 +163,13 @@ def main(argv=None) -> int:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--scenarios", nargs="+", default=["zmp_walking", "stand"])
+    parser.add_argument("--piece", choices=("all", "inputs", "plan_com_reference"), default="all")
     args = parser.parse_args(argv)
     results, loads = {s: [] for s in args.scenarios}, []
     for k in range(args.rounds):
         for stem in args.scenarios:
             loads.append(os.getloadavg()[0])
-            results[stem].append(run(stem, args.seconds, old_first=k % 2 == 0))
+            results[stem].append(run(stem, args.seconds, k % 2 == 0, args.piece))
             row = results[stem][-1]
             print(
                 f"round {k} {stem:12s} tick old / new {row['old', 'tick', 'median']:.0f} / "
@@ -157,7 +178,10 @@ def main(argv=None) -> int:
                 f"{row['new', 'bookkeeping', 'median']:.0f} us",
                 flush=True,
             )
-    print(f"\nload {min(loads):.1f}-{max(loads):.1f}; DAQP; medians over {args.rounds} rounds [us]")
+    print(
+        f"\n{args.piece}: load {min(loads):.1f}-{max(loads):.1f}; DAQP; medians over "
+        f"{args.rounds} rounds [us], old / new"
+    )
     print("| scenario | tick median | tick p10 | bookkeeping median | bookkeeping p10 |")
     print("|---|---|---|---|---|")
     for stem, rows in results.items():
