@@ -127,9 +127,10 @@ FIRST["drake_biped/bench/tick.py"] = [
 ]
 _TICK = ["tests/test_tick_reference.py", "tests/test_qp_controller.py", "tests/test_standing.py"]
 FIRST["drake_biped/control/tick_kernels.py"] = ["tests/test_tick_kernels.py", *_TICK, _S3]
-FIRST["drake_biped/tasks/zmp_tracking.py"] = [*_TICK, "tests/test_contact_mode.py", _S3]
+FIRST["drake_biped/tasks/zmp_tracking.py"] = ["tests/test_tick_kernels.py", *_TICK, _S3]
 FIRST["drake_biped/tasks/stand.py"] = [*_TICK, _S3]
 FIRST["drake_biped/systems/qp_controller.py"] = FIRST["qp_controller.py"] + [*_TICK, _S3]
+FIRST["drake_biped/tasks/base.py"] = ["tests/test_qp_controller.py", *_TICK[:1], _S3]
 FIRST["drake_biped/systems/foot_wrench_sensor.py"] = [
     "tests/test_foot_wrench_moments.py",
     "tests/test_sensors.py",
