@@ -200,3 +200,40 @@ def test_the_walk_plan_is_the_separate_calls_bit_for_bit(robot, first_swing):
                 np.testing.assert_array_equal(memory, want_memory)
                 seen.add((decision.stance, decision.late))
     assert len(seen) == 5  # supported, each stance on time and late
+
+
+@pytest.mark.parametrize("ok", [True, False])
+@pytest.mark.parametrize("at_limit", [True, False])
+@pytest.mark.parametrize("start", [0, 1, -1])
+def test_finish_tick_is_the_shells_separate_writes(ok, at_limit, start):
+    """tick_kernels.finish_tick against the writes QpController._tick made one by one (the
+    torques and warm start on a good solve, fill_tracking, write_diagnostics with
+    relaxed_at_limit), to the bit; start < 0 leaves output_tracking as it was."""
+    from drake_biped.control.controller_io import RELAXED, write_diagnostics
+    from drake_biped.control.qp import QpResult
+
+    rng = np.random.default_rng(7 + start)
+    nu, nz, k, nd = 6, 8, 6, len(DIAGNOSTICS)
+    starts = {"u": 0, "diag": nu, "tracking": nu + nd, "warm": nu + nd + 3 * k + 2}
+    x = rng.normal(size=starts["warm"] + nz)
+    blocks = np.array([starts[n] for n in ("u", "warm", "tracking", "diag")] + [nu, nz, k, nd])
+    limits = np.full(nu, 30.0)
+    u, z = rng.normal(size=nu), rng.normal(size=nz)
+    if at_limit:
+        u[2] = -30.0 + 0.5 * AT_LIMIT
+    y, y_d = rng.normal(size=3), rng.normal(size=3)
+    delta, V = 0.25, 3.0
+    result = QpResult(z, ok, "s", 2.5e-5, 3e-5, 4)
+    want = x.copy()
+    if ok:
+        want[:nu], want[starts["warm"] :] = u, z
+    if start >= 0:
+        tick_kernels.fill_tracking(want[nu + nd : nu + nd + 3 * k], y, y_d, start, k)
+    limit = ok and delta > RELAXED and relaxed_at_limit(delta, u, limits)
+    write_diagnostics(want[nu : nu + nd], ok, result, V, delta, ("left",), True, 0.0, limit)
+    tick_kernels.finish_tick(
+        x, blocks, y, y_d, start, u, z, limits, ok, 2.5e-5, V, delta, MODES[("left",)], 4,
+        True, RELAXED, AT_LIMIT,
+    )  # fmt: skip
+    np.testing.assert_array_equal(x, want)
+    assert x[nu + DIAG["relaxed_at_torque_limit"]] == float(ok and at_limit)
