@@ -245,26 +245,3 @@ def test_a_fourth_task_plugs_in_through_the_registry(lean_registered, tmp_path, 
     assert np.max(np.abs(com_x - com_x0)) < 5e-3  # and the COM stays over the feet
     with pytest.raises(lean_registered.ScenarioError, match="unknown key 'task.gait'"):
         lean_registered.load_scenario_string("task: !Lean {gait: {}}")
-
-
-def test_an_input_read_without_hasvalue_still_sees_an_unconnected_port(stance_state):
-    """Tick.input asks HasValue only until a port has shown a value (the controller's
-    `valued` set); a port with a value in one context and none in another still reads as
-    None there, and as its value again in the first."""
-    from drake_biped.planning.gait import GaitConfig, GaitSchedule
-    from drake_biped.tasks.zmp_tracking import ZmpTrackingTask
-
-    task = ZmpTrackingTask(GaitSchedule(GaitConfig(num_steps=2), 0.0, 0.0))
-    controller = QpController(DEFAULT_MODEL, task, _config(solver="daqp"))
-    fixed, bare = _context(controller, stance_state), _context(controller, stance_state)
-    wrench = np.array([1.0, 200.0, 0.0, 2.0, 150.0, 0.0])
-    controller.GetInputPort("foot_wrench").FixValue(fixed, wrench)
-    for context, expected in ((fixed, wrench), (bare, None), (fixed, wrench), (fixed, wrench)):
-        tick = controller._prepare(context)
-        value = tick.input("foot_wrench")
-        if expected is None:
-            assert value is None
-        else:
-            np.testing.assert_array_equal(value, expected)
-        assert tick.input("com_reference") is None
-    assert controller._valued == {"foot_wrench"}

@@ -138,7 +138,6 @@ class QpController(LeafSystem):
         )
         self._tick_time = self._diag.start + DIAG["tick_time"]
         self._fill_starts: dict[int, tuple[list, int]] = {}
-        self._valued: set[str] = set()  # the task's inputs seen with a value (Tick.input)
         # A tick at initialization (no zero torques in the first step), then every period on
         # the plant's grid (offset 0: an offset of one period lands a rounding error off it,
         # and ticks then see the same plant state twice).
@@ -201,7 +200,7 @@ class QpController(LeafSystem):
             x = context.get_discrete_state(self._x).value().copy()
         extra = {n: x[block] for n, block in self._extra.items()}  # views of x
         snap = self.robot.evaluate(state, reuse=True)  # the tick's: overwritten by the next
-        return Tick(self._task_ports, context, snap, x[self._memory], extra, self._valued)
+        return Tick(self._task_ports, context, snap, x[self._memory], extra)
 
     def _solve(self, tick: Tick, warm: np.ndarray):
         plan = self.task.plan(tick)

@@ -46,11 +46,8 @@ class Tick:
         outputs: the task's extra outputs by name (copies; stored back after `update`).
     """
 
-    def __init__(
-        self, ports: dict, context, snap: RobotSnapshot, memory: np.ndarray, outputs, valued=None
-    ):
+    def __init__(self, ports: dict, context, snap: RobotSnapshot, memory: np.ndarray, outputs):
         self._ports, self._context = ports, context
-        self._valued = set() if valued is None else valued
         self._inputs: dict[str, np.ndarray | None] = {}
         self.t = context.get_time()
         self.snap = snap
@@ -59,27 +56,11 @@ class Tick:
 
     def input(self, name: str) -> np.ndarray | None:
         """The value at the task's input port `name`, or None when it is not connected (read
-        once per tick: a task may ask several times).
-
-        `valued` (the controller's, kept across ticks): the ports seen with a value, read
-        without asking HasValue first (a pybind call, 1-2 us in the closed loop): a connected
-        port stays connected. Should one have no value in another context (a port fixed in
-        one context, not in the next), its Eval raises and the port is asked again (once:
-        a raise costs ~0.4 ms)."""
+        once per tick: a task may ask several times)."""
         value = self._inputs.get(name, _UNREAD)  # (not try/except: a raise costs 1-2 us)
         if value is _UNREAD:
-            port, context = self._ports[name], self._context
-            if name in self._valued:
-                try:
-                    value = port.Eval(context)
-                except RuntimeError:  # "... is not connected": not valued in this context
-                    self._valued.discard(name)
-                    value = port.Eval(context) if port.HasValue(context) else None
-            elif port.HasValue(context):
-                value = port.Eval(context)
-                self._valued.add(name)
-            else:
-                value = None
+            port = self._ports[name]
+            value = port.Eval(self._context) if port.HasValue(self._context) else None
             self._inputs[name] = value
         return value
 
