@@ -1,7 +1,7 @@
 """The compiled bookkeeping (control/tick_kernels.py) gives the bits of the numpy code it
 replaces: the standard stack (COM, torso pitch, swing sole) against the builder's calls one by
 one, the outputs' rates against np.matmul, the finite check, the diagnostics' entries against
-controller_io's and the tracked outputs against the controller's blocks."""
+DIAGNOSTICS' definitions and the tracked outputs against the controller's blocks."""
 
 import math
 
@@ -10,7 +10,7 @@ import pytest
 from conftest import moving_state
 
 from drake_biped.control import tick_kernels
-from drake_biped.control.controller_io import AT_LIMIT, DIAG, DIAGNOSTICS, MODES, relaxed_at_limit
+from drake_biped.control.controller_io import AT_LIMIT, DIAG, DIAGNOSTICS, MODES, RELAXED
 from drake_biped.control.outputs import OutputBuilder
 from drake_biped.model_params import LEGS
 
@@ -124,8 +124,6 @@ def test_a_torque_at_its_limit_is_found_within_the_margin():
         u = np.array(u)
         numpy = bool(np.max(np.abs(u) - (limits - AT_LIMIT)) >= 0.0)
         assert tick_kernels.any_at_limit(u, limits, AT_LIMIT) == numpy == expected
-        assert relaxed_at_limit(1.0, u, limits) == expected
-        assert not relaxed_at_limit(0.0, u, limits)  # not relaxed
 
 
 class _Port:
@@ -207,11 +205,9 @@ def test_the_walk_plan_is_the_separate_calls_bit_for_bit(robot, first_swing):
 @pytest.mark.parametrize("start", [0, 1, -1])
 def test_finish_tick_is_the_shells_separate_writes(ok, at_limit, start):
     """tick_kernels.finish_tick against the writes QpController._tick made one by one (the
-    torques and warm start on a good solve, fill_tracking, write_diagnostics with
-    relaxed_at_limit), to the bit; start < 0 leaves output_tracking as it was."""
-    from drake_biped.control.controller_io import RELAXED, write_diagnostics
-    from drake_biped.control.qp import QpResult
-
+    torques and warm start on a good solve, fill_tracking, the diagnostics as DIAGNOSTICS
+    defines them, relaxed_at_torque_limit: delta above RELAXED with a torque within AT_LIMIT of
+    its limit), to the bit; start < 0 leaves output_tracking as it was."""
     rng = np.random.default_rng(7 + start)
     nu, nz, k, nd = 6, 8, 6, len(DIAGNOSTICS)
     starts = {"u": 0, "diag": nu, "tracking": nu + nd, "warm": nu + nd + 3 * k + 2}
@@ -223,14 +219,29 @@ def test_finish_tick_is_the_shells_separate_writes(ok, at_limit, start):
         u[2] = -30.0 + 0.5 * AT_LIMIT
     y, y_d = rng.normal(size=3), rng.normal(size=3)
     delta, V = 0.25, 3.0
-    result = QpResult(z, ok, "s", 2.5e-5, 3e-5, 4)
     want = x.copy()
     if ok:
         want[:nu], want[starts["warm"] :] = u, z
     if start >= 0:
-        tick_kernels.fill_tracking(want[nu + nd : nu + nd + 3 * k], y, y_d, start, k)
-    limit = ok and delta > RELAXED and relaxed_at_limit(delta, u, limits)
-    write_diagnostics(want[nu : nu + nd], ok, result, V, delta, ("left",), True, 0.0, limit)
+        want[nu + nd : nu + nd + 3 * k] = 0.0
+        for b, values in enumerate((y, y_d, np.ones(3))):
+            want[nu + nd + b * k + start : nu + nd + b * k + start + 3] = values
+    limit = ok and delta > RELAXED and bool(np.any(np.abs(u) >= limits - AT_LIMIT))
+    diag = want[nu : nu + nd]
+    entries = {
+        "qp_ok": float(ok),
+        "qp_solve_time": 2.5e-5,
+        "tick_time": 0.0,  # the caller's
+        "clf_value": V,
+        "clf_relaxation": delta if ok else 0.0,
+        "num_failures": diag[DIAG["num_failures"]] + (not ok),
+        "mode": MODES[("left",)],
+        "qp_iterations": 4.0,
+        "late_touchdown": 1.0,
+        "relaxed_at_torque_limit": float(limit),
+    }
+    for name, value in entries.items():
+        diag[DIAG[name]] = value
     tick_kernels.finish_tick(
         x, blocks, y, y_d, start, u, z, limits, ok, 2.5e-5, V, delta, MODES[("left",)], 4,
         True, RELAXED, AT_LIMIT,

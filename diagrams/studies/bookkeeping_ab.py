@@ -28,10 +28,11 @@ from pathlib import Path
 import numpy as np
 
 from drake_biped.bench.tick import PIECES, TickProfiler, with_solver
+from drake_biped.control import tick_kernels
 from drake_biped.control.clf_qp import ClfProblem
 from drake_biped.control.contact_mode import BOTH
-from drake_biped.control.controller_io import RELAXED, relaxed_at_limit, write_diagnostics
-from drake_biped.control.tick_kernels import all_finite
+from drake_biped.control.controller_io import AT_LIMIT, MODES, RELAXED
+from drake_biped.control.tick_kernels import all_finite, fill_tracking
 from drake_biped.planning.lipm_mpc import interpolate_plan
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
@@ -84,6 +85,27 @@ def old_stand_plan(self, tick: Tick) -> Plan:
     return Plan(ClfProblem(BOTH, outputs))
 
 
+def relaxed_at_limit(delta, u, limits) -> bool:
+    return delta > RELAXED and tick_kernels.any_at_limit(u, limits, AT_LIMIT)
+
+
+def write_diagnostics(diag, ok, result, V, delta, stance, late, tick_time, at_limit) -> None:
+    tick_kernels.write_diagnostics(
+        diag, bool(ok), float(result.solve_time), float(V), float(delta), MODES[stance],
+        int(result.iterations), bool(late), tick_time, bool(at_limit),
+    )  # fmt: skip
+
+
+def old_fill_tracking(self, plan: Plan, values) -> None:
+    outputs = plan.problem.outputs
+    actual, desired, active = self._tracked_blocks(tuple(outputs.names))
+    if isinstance(actual, slice):  # consecutive in `tracked`: one compiled call
+        fill_tracking(values, outputs.y, outputs.y_d, actual.start, len(self.task.tracked))
+        return
+    values[:] = 0.0
+    values[actual], values[desired], values[active] = outputs.y, outputs.y_d, 1.0
+
+
 def old_tick(self, context, discrete_state):
     start = time.perf_counter()
     x = discrete_state.get_mutable_value(self._x)
@@ -102,7 +124,7 @@ def old_tick(self, context, discrete_state):
         x[self._u] = sol.u
         warm[:] = sol.result.x
     tracking = x[self._tracking]
-    self._fill_tracking(plan, tracking)
+    old_fill_tracking(self, plan, tracking)
     self.task.update(tick, plan, sol, tracking)
     at_limit = ok and sol.delta > RELAXED and relaxed_at_limit(sol.delta, sol.u, self.torque_limits)
     write_diagnostics(

@@ -2,11 +2,7 @@
 controller (which writes it) and the records, metrics and figures (which read it). The
 `output_tracking` layout is the task's (`Task.tracked`), saved in the log with it."""
 
-import numpy as np
-
-from drake_biped.control import tick_kernels
 from drake_biped.control.contact_mode import BOTH
-from drake_biped.control.qp import QpResult
 
 MODES = {BOTH: 0, ("left",): 1, ("right",): 2}
 # The `diagnostics` output, one entry per name.
@@ -27,32 +23,6 @@ DIAGNOSTICS = (
 DIAG = {name: i for i, name in enumerate(DIAGNOSTICS)}
 RELAXED = 1e-6  # a relaxation delta above this counts as relaxed
 AT_LIMIT = 1e-3  # a torque within this of its limit counts as at the limit [N m]
-
-
-def relaxed_at_limit(delta: float, u: np.ndarray, limits: np.ndarray) -> bool:
-    """Whether the CLF was relaxed with some torque at its limit."""
-    return delta > RELAXED and tick_kernels.any_at_limit(u, limits, AT_LIMIT)
-
-
-def write_diagnostics(
-    diag: np.ndarray,
-    ok: bool,
-    result: QpResult,
-    V: float,
-    delta: float,
-    stance: tuple[str, ...],
-    late: bool,
-    tick_time: float,
-    at_limit: bool = False,
-) -> None:
-    """Fills `diag` (the previous tick's, for the failure count) with this tick's entries:
-    qp_ok, the solver's time and iterations, V, delta (0 on a failure), the mode, the late
-    touchdown, the tick's time, relaxed_at_torque_limit (on a good solve only), and one more
-    failure if not ok (one compiled call: tick_kernels.write_diagnostics)."""
-    tick_kernels.write_diagnostics(
-        diag, bool(ok), float(result.solve_time), float(V), float(delta), MODES[stance],
-        int(result.iterations), bool(late), tick_time, bool(at_limit),
-    )  # fmt: skip
 
 
 def tracking_layout(tracked: tuple[str, ...]) -> dict[str, slice]:

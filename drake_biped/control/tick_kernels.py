@@ -174,7 +174,7 @@ def com_torso_sole(
 
 @kernel((_C1, _C1, _F8))
 def any_at_limit(u, limits, margin):
-    """Whether some |u_i| >= limits_i - margin (controller_io.relaxed_at_limit's test)."""
+    """Whether some |u_i| >= limits_i - margin (a torque at its limit: finish_tick's test)."""
     for i in range(u.shape[0]):
         if abs(u[i]) - (limits[i] - margin) >= 0.0:
             return True
@@ -183,7 +183,10 @@ def any_at_limit(u, limits, margin):
 
 @kernel((_C1, _B, _F8, _F8, _F8, _I8, _I8, _B, _F8, _B))
 def write_diagnostics(diag, ok, solve_time, V, delta, mode, iterations, late, tick_time, at_limit):
-    """controller_io.write_diagnostics's entries into diag (DIAGNOSTICS' order)."""
+    """This tick's entries into diag (controller_io.DIAGNOSTICS' order; diag holds the
+    previous tick's, for the failure count): qp_ok, the solver's time and iterations, V, delta
+    (0 on a failure), the mode, the late touchdown, the tick's time, relaxed_at_torque_limit
+    (on a good solve only), and one more failure if not ok."""
     if not ok:
         diag[5] += 1
     diag[0] = 1.0 if ok else 0.0
