@@ -19,7 +19,7 @@ from drake_biped.control import compiled
 from drake_biped.control.clf_qp import ClfQpConfig
 from drake_biped.control.controller_io import AT_LIMIT, DIAG, DIAGNOSTICS, MODES, RELAXED
 from drake_biped.control.robot_model import RobotModel
-from drake_biped.control.tick_kernels import all_finite, fill_tracking, finish_tick
+from drake_biped.control.tick_kernels import all_finite, finish_tick
 from drake_biped.tasks.base import Plan, Task, Tick
 
 # What every tick returns (Drake copies it: one object for all, not a pybind call a tick).
@@ -214,12 +214,10 @@ class QpController(LeafSystem):
         return self._solve(tick, context.get_discrete_state(self._x).value()[self._warm])[-1]
 
     def _fill_tracking(self, plan: Plan, values: np.ndarray) -> None:
-        """[actual, desired, active] of the task's `tracked` outputs into `values`."""
+        """[actual, desired, active] of the task's `tracked` outputs into `values`: the scatter
+        for a stack not consecutive in `tracked` (a consecutive one: finish_tick fills it)."""
         outputs = plan.problem.outputs
         actual, desired, active = self._tracked_blocks(tuple(outputs.names))
-        if isinstance(actual, slice):  # consecutive in `tracked`: one compiled call
-            fill_tracking(values, outputs.y, outputs.y_d, actual.start, len(self.task.tracked))
-            return
         values[:] = 0.0
         values[actual], values[desired], values[active] = outputs.y, outputs.y_d, 1.0
 
