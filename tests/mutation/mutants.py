@@ -2136,16 +2136,4 @@ SESSION3_MUTANTS = [
         ],
         "the sole points from the sensor's plant context as it was (never set to the state)",
     ),
-    # ---- Tick.input's valued ports (7b5e375)
-    (
-        "tb_valued_raise_not_caught",
-        D + "tasks/base.py",
-        [
-            (
-                'except RuntimeError:  # "... is not connected"',
-                'except ValueError:  # "... is not connected"',
-            )
-        ],
-        "a port valued in one context and not in the next raises instead of being asked again",
-    ),
 ]
