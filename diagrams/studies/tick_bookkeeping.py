@@ -25,7 +25,7 @@ from drake_biped.control.clf_qp import ClfQp
 from drake_biped.control.controller_io import AT_LIMIT, MODES, RELAXED
 from drake_biped.control.qp import ParametricQp
 from drake_biped.control.robot_model import RobotModel
-from drake_biped.control.tick_kernels import all_finite, finish_tick, walk_plan
+from drake_biped.control.tick_kernels import all_finite, finish_tick
 from drake_biped.control.tick_kernels import stand_plan as compiled_stand_plan
 from drake_biped.diagram import build_diagram
 from drake_biped.run import simulate
@@ -90,7 +90,6 @@ def _flush(name):
 
 def zmp_plan(self, tick: Tick) -> Plan:
     m = MARKS.mark
-    contact, s = self.contact, tick.snap
     wrench = tick.input("foot_wrench")
     m("plan.input foot_wrench")
     plan = tick.input("plan") if self.plan_config is not None else None
@@ -101,17 +100,14 @@ def zmp_plan(self, tick: Tick) -> Plan:
     else:
         com_x = tick.input("com_reference")
         m("plan.input com_reference")
-    key = walk_plan(
-        tick.t, contact._no_wrench if wrench is None else wrench, wrench is not None,
-        tick.memory, self._com_ref if com_x is None else com_x, com_x is not None,
-        contact._phases, contact._parameters, contact._out, s.com, s.J_com, s.com_Jdot_v,
-        s.torso_pitch, s.v, s.J_soles, s.Jdot_v_soles, s.soles["left"].pose,
-        s.soles["right"].pose, self.builder.workspace,
+    key = self.contact.walk_plan(
+        tick, wrench, self._com_ref if com_x is None else com_x, com_x is not None,
+        self.builder.workspace,
     )  # fmt: skip
     m("plan.walk_plan (compiled)")
     if key == 0:
         caps = self._supported_caps
-        caps["left"], caps["right"] = contact._caps.tolist()
+        caps["left"], caps["right"] = self.contact.supported_caps()
     m("plan.caps")
     return self._plans[key]
 
@@ -140,7 +136,7 @@ def tick(self, context, discrete_state):
     m("prepare.extra views")
     snap = self.robot.evaluate(state, reuse=True)
     _flush("prepare.evaluate call")
-    tick = Tick(self._task_ports, context, snap, x[self._memory], extra, self._valued)
+    tick = Tick(self._task_ports, context, snap, x[self._memory], extra)
     m("prepare.Tick")
     warm = x[self._warm]
     m("warm view")

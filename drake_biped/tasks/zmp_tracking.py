@@ -104,7 +104,11 @@ def swing_tracked_name(output_name: str) -> str:
 class ScheduledContact:
     """The gait schedule's contact decision, confirmed by the measured foot wrench, with its
     memory in a task's (CONTACT_MEMORY): contact_mode's `decide` and `swing_target` in one
-    compiled call (`walk_contact`, the same numbers)."""
+    compiled call (`walk_contact`, the same numbers).
+
+    Two paths over the one walk_contact: ZmpTrackingTask calls `walk_plan` (the decision, its
+    memory and the outputs in one compiled call) and `supported_caps`; UnifiedZmpTask calls
+    `decide`, `swing_target` and, in its update, `remember`."""
 
     def __init__(
         self, schedule: GaitSchedule, switching: ContactSwitchConfig, robot: RobotModel, config
@@ -121,6 +125,23 @@ class ScheduledContact:
         p, v, a = (self._out[OUT_TARGET + 3 * i : OUT_TARGET + 3 * i + 3] for i in range(3))
         self._target = (p, v, a)
         self._decided = (None, None)  # (t, decision) of the last `decide` (its target: _out's)
+
+    def walk_plan(self, tick: Tick, wrench, com_ref: np.ndarray, with_ref: bool, work) -> int:
+        """tick_kernels.walk_plan on this schedule's tables: capture_com, the decision and
+        swing target (`decide`'s, into its buffer) with the confirmed step and touchdown time
+        kept in tick.memory (`remember`'s), and the outputs into `work` (COM x at com_ref if
+        with_ref; `wrench`: the foot_wrench input, None if not connected). Returns its key."""
+        s = tick.snap
+        return walk_plan(
+            tick.t, self._no_wrench if wrench is None else wrench, wrench is not None,
+            tick.memory, com_ref, with_ref, self._phases, self._parameters, self._out, s.com,
+            s.J_com, s.com_Jdot_v, s.torso_pitch, s.v, s.J_soles, s.Jdot_v_soles,
+            s.soles[LEFT].pose, s.soles[RIGHT].pose, work,
+        )  # fmt: skip
+
+    def supported_caps(self) -> list[float]:
+        """The last decision's caps of the left and right soles' normal force [N] (inf: none)."""
+        return self._caps.tolist()
 
     def decide(self, task: Task, tick: Tick) -> ContactDecision:
         wrench = tick.input("foot_wrench")
@@ -224,9 +245,8 @@ class ZmpTrackingTask(Task):
 
     def plan(self, tick: Tick) -> Plan:
         """capture_com, ScheduledContact's decide, swing_target and remember, and the outputs
-        (OutputBuilder.com_torso_sole) in one compiled call (tick_kernels.walk_plan: their
-        operations, the same bits), into plans made once."""
-        contact, s = self.contact, tick.snap
+        (OutputBuilder.com_torso_sole) in one compiled call (ScheduledContact.walk_plan:
+        tick_kernels.walk_plan, their operations, the same bits), into plans made once."""
         wrench = tick.input("foot_wrench")
         plan = tick.input("plan") if self.plan_config is not None else None
         if plan is not None:
@@ -234,16 +254,13 @@ class ZmpTrackingTask(Task):
             com_x[0], com_x[1], com_x[2] = plan_com_reference(plan, tick.t, *self._plan_args)
         else:
             com_x = tick.input("com_reference")
-        key = walk_plan(
-            tick.t, contact._no_wrench if wrench is None else wrench, wrench is not None,
-            tick.memory, self._com_ref if com_x is None else com_x, com_x is not None,
-            contact._phases, contact._parameters, contact._out, s.com, s.J_com, s.com_Jdot_v,
-            s.torso_pitch, s.v, s.J_soles, s.Jdot_v_soles, s.soles[LEFT].pose,
-            s.soles[RIGHT].pose, self.builder.workspace,
+        key = self.contact.walk_plan(
+            tick, wrench, self._com_ref if com_x is None else com_x, com_x is not None,
+            self.builder.workspace,
         )  # fmt: skip
         if key == 0:  # supported: the soles' caps (inf: none)
             caps = self._supported_caps
-            caps[LEFT], caps[RIGHT] = contact._caps.tolist()
+            caps[LEFT], caps[RIGHT] = self.contact.supported_caps()
         return self._plans[key]
 
     def solve(self, tick: Tick, plan: Plan, warm: np.ndarray):
