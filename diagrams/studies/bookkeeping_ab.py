@@ -2,14 +2,14 @@
 closed loop: the stand's and the ZMP walk's `plan` as separate calls (capture_com,
 ScheduledContact's decide and swing_target, com_torso_sole, new ClfProblem and Plan, remember
 in `update`) against one compiled call (tick_kernels.stand_plan, walk_plan), and the shell's end
-as separate calls (two state writes, fill_tracking, relaxed_at_limit, write_diagnostics; inputs
-asked HasValue every read) against finish_tick (and the `valued` inputs).
+as separate calls (two state writes, fill_tracking, relaxed_at_limit, write_diagnostics)
+against finish_tick (the `valued` inputs, 7b5e375, were reverted in 12ab78b: both versions ask
+HasValue every read).
 
     python diagrams/studies/bookkeeping_ab.py [--rounds 3] [--seconds 3]
-        [--scenarios zmp_walking stand] [--piece all | inputs | plan_com_reference]
+        [--scenarios zmp_walking stand] [--piece all | plan_com_reference]
 
---piece: `all` (default) the whole round's old pieces; `inputs` today's tick but every input
-read asking HasValue (a fresh `valued` set each tick); `plan_com_reference` today's tick with
+--piece: `all` (default) the whole round's old pieces; `plan_com_reference` today's tick with
 the old plan_com_reference (the plan's numpy rows through interpolate_plan, as at 5f93a78).
 
 The old pieces are written out here as they were at commit 5f93a78 (they call today's kernels
@@ -116,7 +116,7 @@ def old_tick(self, context, discrete_state):
     x = discrete_state.get_mutable_value(self._x)
     extra = {n: x[block] for n, block in self._extra.items()}
     snap = self.robot.evaluate(state, reuse=True)
-    tick = Tick(self._task_ports, context, snap, x[self._memory], extra, set())  # HasValue
+    tick = Tick(self._task_ports, context, snap, x[self._memory], extra)
     warm = x[self._warm]
     plan, sol = self._solve(tick, warm)
     ok = sol.ok
@@ -139,16 +139,13 @@ OLD = {ZmpTrackingTask: (old_zmp_plan, old_zmp_update), StandTask: (old_stand_pl
 
 def run(stem: str, seconds: float, old_first: bool, piece: str = "all") -> dict:
     scenario = with_solver(load_scenario(ROOT / "diagrams" / f"{stem}.yaml"), "daqp")
-    new_tick, flags, valued = QpController._tick, [], set()
+    new_tick, flags = QpController._tick, []
     new_reference = zmp_tracking.plan_com_reference
 
     def alternating(controller, context, discrete_state):
         old = (len(flags) % 2 == 0) == old_first
         flags.append(old)
         task = controller.task
-        if piece == "inputs":
-            controller._valued = set() if old else valued
-            return new_tick(controller, context, discrete_state)
         if piece == "plan_com_reference":
             zmp_tracking.plan_com_reference = old_plan_com_reference if old else new_reference
             return new_tick(controller, context, discrete_state)
@@ -185,7 +182,7 @@ def main(argv=None) -> int:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--scenarios", nargs="+", default=["zmp_walking", "stand"])
-    parser.add_argument("--piece", choices=("all", "inputs", "plan_com_reference"), default="all")
+    parser.add_argument("--piece", choices=("all", "plan_com_reference"), default="all")
     args = parser.parse_args(argv)
     results, loads = {s: [] for s in args.scenarios}, []
     for k in range(args.rounds):
