@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from drake_biped.control import tick_kernels
 from drake_biped.control.qp import ParametricQp, QpDimensionError, all_finite
 
 
@@ -86,8 +87,13 @@ def test_without_equalities_each_update_is_solved_as_by_a_new_program(solver, sc
         assert kept.solver_status in (1, 2)  # OSQP's status_val: solved (inaccurate)
 
 
-def test_all_finite_flags_nan_inf_and_overflow():
+def test_all_finite_flags_nan_and_inf_anywhere():
+    """qp's finite check is the controller's compiled one (tick_kernels.all_finite)."""
+    assert all_finite is tick_kernels.all_finite
     assert all_finite(np.array([1.0, -2.0, 0.0]))
+    assert all_finite(np.array([1e308, 1e308]))  # finite entries: no sum to overflow
     for bad in (np.nan, np.inf, -np.inf):
-        assert not all_finite(np.array([1.0, bad, 2.0]))
-    assert not all_finite(np.array([1e308, 1e308]))  # the sum overflows
+        for i in range(3):
+            x = np.array([1.0, 2.0, 3.0])
+            x[i] = bad
+            assert not all_finite(x)

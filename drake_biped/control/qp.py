@@ -45,6 +45,7 @@ from pydrake.solvers import (
 )
 
 from drake_biped.control import compiled
+from drake_biped.control.tick_kernels import all_finite  # the controller's compiled check
 
 QP_SOLVERS: tuple[str, ...] = ("daqp", "osqp", "clarabel")
 MATHEMATICAL_PROGRAM_SOLVERS: tuple[str, ...] = ("osqp", "clarabel")
@@ -177,14 +178,6 @@ class _Equilibrator:
     def __call__(self, H, f, A, lb, ub):
         compiled.equilibrate(H, f, A, lb, ub, *self.scaled)
         return self.scaled
-
-
-def all_finite(x: np.ndarray) -> bool:
-    """Whether every entry of the vector x is finite: a NaN or inf anywhere makes the sum
-    non-finite (a sum that overflows is flagged too: no entry here comes near 1e308). The sum
-    of its list: for a QP's few entries, right after a solve, a third of np.add.reduce's time
-    (its ufunc machinery out of cache)."""
-    return math.isfinite(sum(x.tolist()))
 
 
 @functools.cache
