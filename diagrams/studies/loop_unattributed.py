@@ -25,7 +25,8 @@ TickProfiler's "tick"); a Python update that sweeps a buffer
 (the cold-cache effect on the plant's step: its own time is timed and subtracted); the real COM
 and foot wrench sensors with their loggers; all the diagram's pieces at once (as they were when
 the COM was logged in the loop); and the bench's ZMP walk's pieces as its diagram has them
-today (`_bench`).
+today (`_bench`: the plan logged every re-plan) and as it had them at 5f93a78 (the references'
+Python output for two loggers).
 
 --probe times the plant's step itself (PlantStepProbe: a twin plant's contact solve on the
 simulated plant's state and actuation, every step) in the closed loop and in the replays. The
@@ -75,6 +76,8 @@ from drake_biped.plant import add_simulation_plant
 from drake_biped.scenario import load_scenario
 from drake_biped.systems.com_sensor import CenterOfMassSensor
 from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
+from drake_biped.systems.lipm_mpc_planner import plan_size
+from drake_biped.tasks.zmp_tracking import PlannerConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -252,12 +255,29 @@ def _all(bare: Bare):
 
 def _bench(bare: Bare):
     """What the bench's ZMP walk (apps/bench.py --ticks: zmp_walking, every signal logged)
-    adds to the plant today, the controller and planner as shells: the foot wrench sensor and
-    its two loggers, the controller's state through its demultiplexer (three blocks logged),
-    the state logger, the planner's re-plan (a Python update every 0.1 s reading the state;
-    the COM sensor it reads, at re-plans only, left out), its `references` (one Python output
-    split in C++ for the two reference loggers) and its failure count's logger (a value
-    computed at re-plans: a C++ source here), the monitor reading the state."""
+    adds to the plant today (since 01611e1), the controller and planner as shells: the foot
+    wrench sensor and its two loggers, the controller's state through its demultiplexer (three
+    blocks logged), the state logger, the planner's re-plan (a Python update every
+    replan_period reading the state; the COM sensor it reads, at re-plans only, left out), its
+    plan logged by a C++ logger every replan_period (systems/plan_log.py; the plan's three
+    state outputs joined in C++: a C++ source here; the controller's read of it, in C++, left
+    out with the controller) and its failure count's logger (a value computed at re-plans: a
+    C++ source here), the monitor reading the state. No references output in the loop."""
+    planner = PlannerConfig()  # zmp_walking.yaml's horizon and replan period
+    _foot_wrench_sensor(bare)
+    _shell(bare)
+    bare.log(bare.state)
+    _python_update(True, 1, planner.replan_period)(bare)
+    plan = bare.builder.AddSystem(ConstantVectorSource(np.zeros(plan_size(planner.horizon_steps))))
+    LogVectorOutput(plan.get_output_port(), bare.builder, planner.replan_period)
+    bare.log(bare.builder.AddSystem(ConstantVectorSource([0.0])).get_output_port())
+    _monitor("state")(bare)
+
+
+def _bench_5f93a78(bare: Bare):
+    """_bench as the bench's diagram was at 5f93a78 (before 01611e1; README "Timing", the
+    loop's sixth round): the planner's `references` (one Python output split in C++ for the
+    two reference loggers, evaluated every step) in place of the plan's logger."""
     _foot_wrench_sensor(bare)
     _shell(bare)
     bare.log(bare.state)
@@ -294,6 +314,7 @@ CONFIGS = (
     ("foot wrench sensor + loggers", _foot_wrench_sensor),
     ("all pieces (shells)", _all),
     ("the bench's pieces (shells)", _bench),
+    ("the bench's pieces at 5f93a78", _bench_5f93a78),
 )
 
 
