@@ -36,7 +36,7 @@ from drake_biped.scenario import OnDemand, Scenario, ScenarioError
 from drake_biped.systems.com_sensor import CenterOfMassSensor
 from drake_biped.systems.foot_wrench_sensor import FootWrenchSensor
 from drake_biped.systems.lipm_mpc_planner import LipmMpcPlanner
-from drake_biped.systems.plan_log import PlanLog
+from drake_biped.systems.plan_log import PlanLog, ReferenceLog
 from drake_biped.systems.push_injector import PushInjector
 from drake_biped.systems.qp_controller import QpController
 from drake_biped.systems.sensor_faults import has_sensor_faults, make_sensor_faults
@@ -51,7 +51,7 @@ class BuiltDiagram:
     diagram: Diagram
     plant: MultibodyPlant
     controller: QpController
-    loggers: dict[str, VectorLogSink]
+    loggers: dict[str, VectorLogSink | ReferenceLog]  # FindLog(context) each (plan_log.py)
     scenario: Scenario
     initial_positions: np.ndarray
     support: SupportGeometry

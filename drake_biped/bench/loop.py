@@ -95,18 +95,23 @@ class LoopProfiler:
 
 @contextlib.contextmanager
 def _loggers_silenced(silence: bool):
-    """While active and `silence`, the diagram's loggers sample once a million seconds."""
+    """While active and `silence`, the diagram's loggers sample once a million seconds (the
+    signals' and the planner's plan log's)."""
     if not silence:
         yield
         return
     import drake_biped.diagram as diagram
+    import drake_biped.systems.plan_log as plan_log
 
     log_vector_output = diagram.LogVectorOutput
-    diagram.LogVectorOutput = lambda port, builder, period: log_vector_output(port, builder, 1e6)
+    modules = (diagram, plan_log)
+    for module in modules:
+        module.LogVectorOutput = lambda port, builder, period: log_vector_output(port, builder, 1e6)
     try:
         yield
     finally:
-        diagram.LogVectorOutput = log_vector_output
+        for module in modules:
+            module.LogVectorOutput = log_vector_output
 
 
 def loop_breakdown(
