@@ -1,5 +1,6 @@
 """diagrams/studies/clarabel_tick_ab.py: the two variants' programs take the ticks in turns, and
-an A/A run (today's against today's) solves every QP to the same bits; no timing assertions."""
+an A/A run (today's against today's) solves every QP to the same bits, and a variant that
+differs in the last bits is told apart; no timing assertions."""
 
 import importlib.util
 from pathlib import Path
@@ -36,3 +37,18 @@ def test_the_variants_take_the_ticks_in_turns_and_an_a_a_run_gives_the_same_bits
     variants.check = True
     study.run(variants, "stand", 0.05, first=0)
     assert variants.checked > 10 and variants.same == variants.checked
+
+
+def test_the_check_tells_a_variant_that_differs_in_the_last_bits():
+    study = _study()
+
+    class Nudged(ParametricQp):  # the same solve, x moved by one part in 1e15
+        def solve(self, initial_guess=None):
+            result = super().solve(initial_guess)
+            result.x = result.x * (1.0 + 1e-15) + 1e-300
+            return result
+
+    variants = study.Variants((ParametricQp, Nudged))
+    variants.check = True
+    study.run(variants, "stand", 0.05, first=0)
+    assert variants.checked > 10 and variants.same < variants.checked
