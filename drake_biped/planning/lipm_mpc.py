@@ -99,6 +99,9 @@ def interpolate_plan(
     Before the start it returns x_0; after the end of the horizon, the terminal state x_N.
     Between samples this is the continuous solution of eq. 25, not a linear interpolation (for a
     plan made with the Euler model it reaches the next sample off by Euler's one-step error).
+    Its float twin for one instant of the plan vector, the tick's: lipm_mpc_planner's
+    plan_com_reference (the same branches and operations; tests/test_lipm_mpc_planner.py keeps
+    the two equal to the bit).
     """
     n = len(U)
     if t_rel <= 0.0:

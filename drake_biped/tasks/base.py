@@ -37,13 +37,14 @@ class Plan:
 
 
 class Tick:
-    """One tick's view for a task: time, snapshot, inputs and writable copies of its state.
+    """One tick's view for a task: time, snapshot, inputs and writable views of its state.
 
     Attributes:
         t: the time [s].
         snap: the robot's state, evaluated.
-        memory: the task's memory (a copy; the shell stores it back after `update`).
-        outputs: the task's extra outputs by name (copies; stored back after `update`).
+        memory: the task's memory: a view of the tick's update vector (QpController's one state
+            group), written in place (outside a tick, by `solve_for`: of a copy).
+        outputs: the task's extra outputs by name: views of the same vector.
     """
 
     def __init__(self, ports: dict, context, snap: RobotSnapshot, memory: np.ndarray, outputs):
