@@ -1,10 +1,8 @@
 """apps/bench.py's run and backend selection (--controllers, --backends): the chosen subset in
 the bench's order, and a usage error for an unknown name or a partial table for the README."""
 
-import importlib.util
-from pathlib import Path
-
 import pytest
+from script_modules import load_script
 
 from drake_biped import cli
 from drake_biped.bench import tick
@@ -12,11 +10,7 @@ from drake_biped.bench import tick
 
 @pytest.fixture(scope="module")
 def bench_app():
-    path = Path(__file__).parent.parent / "apps" / "bench.py"
-    spec = importlib.util.spec_from_file_location("bench_app", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("apps/bench.py")
 
 
 def test_the_chosen_runs_and_backends_reach_bench_ticks(bench_app, monkeypatch, tmp_path):

@@ -2,12 +2,10 @@
 zmp_tick_ab.py): the patches set and put back, the profiler around a patched tick, the figures
 and their table; zmp_tick_ab's two versions dispatched alike; no timing assertions."""
 
-import importlib.util
-import sys
 import types
-from pathlib import Path
 
 import pytest
+from script_modules import load_script
 
 from drake_biped.bench import tick
 from drake_biped.bench.controllers import DIAGRAMS
@@ -74,13 +72,7 @@ def test_the_ab_table_gives_the_median_over_rounds_old_against_new():
 
 def _zmp_tick_ab():
     """diagrams/studies/zmp_tick_ab.py as a module (it imports no copy until main runs)."""
-    if "zmp_tick_ab" not in sys.modules:
-        path = Path(__file__).resolve().parents[1] / "diagrams" / "studies" / "zmp_tick_ab.py"
-        spec = importlib.util.spec_from_file_location("zmp_tick_ab", path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules["zmp_tick_ab"] = module
-        spec.loader.exec_module(module)
-    return sys.modules["zmp_tick_ab"]
+    return load_script("diagrams/studies/zmp_tick_ab.py")
 
 
 def _stub_version(calls: list, reuse_flag: bool = True) -> dict:

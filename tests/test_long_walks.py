@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 from pathlib import Path
 
 import pytest
 from pydrake.common.yaml import yaml_dump_typed
+from script_modules import load_script
 
 from drake_biped.scenario import Scenario, load_scenario
 
@@ -24,10 +24,7 @@ STEP_TIME = 0.58  # [s] the human-inspired walks' measured step (33 steps in 19 
 
 
 def _study():
-    spec = importlib.util.spec_from_file_location("long_walks", STUDIES / "long_walks.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("diagrams/studies/long_walks.py")
 
 
 def _dump(scenario: Scenario) -> str:

@@ -3,25 +3,18 @@ its own update (FootWrenchSensor.measure) holds the same wrench, to the bit, as 
 system beside the hold, on the same replayed torques (what makes its "inside" row the sensor's
 work without its own system). No timing assertion."""
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
+from script_modules import load_script
 
 from drake_biped.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
-STUDY = ROOT / "diagrams" / "studies" / "loop_floor.py"
 
 
 def _study():
-    if "loop_floor" not in sys.modules:
-        spec = importlib.util.spec_from_file_location("loop_floor", STUDY)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules["loop_floor"] = module
-        spec.loader.exec_module(module)
-    return sys.modules["loop_floor"]
+    return load_script("diagrams/studies/loop_floor.py")
 
 
 def test_the_hold_measures_the_wrench_the_sensor_system_samples():

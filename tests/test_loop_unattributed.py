@@ -2,25 +2,18 @@
 time replays the same torques to the same state (what makes its A/B differences the pieces'
 cost), and the plant-step probe runs in the closed loop and the replay. No timing assertion."""
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
+from script_modules import load_script
 
 from drake_biped.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
-STUDY = ROOT / "diagrams" / "studies" / "loop_unattributed.py"
 
 
 def _study():
-    if "loop_unattributed" not in sys.modules:  # LoopProfiler imports its classes by name
-        spec = importlib.util.spec_from_file_location("loop_unattributed", STUDY)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules["loop_unattributed"] = module
-        spec.loader.exec_module(module)
-    return sys.modules["loop_unattributed"]
+    return load_script("diagrams/studies/loop_unattributed.py")  # (LoopProfiler: by name)
 
 
 def _scenario():

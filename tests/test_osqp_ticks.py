@@ -2,26 +2,15 @@
 counted active, the replay of the recorded OSQP ticks (the project's settings give the closed
 loop's solutions again), and the slack equilibrator's scale."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
+from script_modules import load_script
 
 from drake_biped.bench.qp_backends import RecordedQp
 from drake_biped.control.qp import equilibrate
 
-ROOT = Path(__file__).resolve().parent.parent
-STUDIES = ROOT / "diagrams" / "studies"
-
 
 def _study(name: str):
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, STUDIES / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
+    return load_script(f"diagrams/studies/{name}.py")
 
 
 def test_active_rows_are_the_finite_bounds_that_hold_with_equality():

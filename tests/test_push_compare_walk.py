@@ -2,12 +2,12 @@
 rho = 0.21 s and unpushed, through apps/compare_push_controllers.py (slow: 4 contact
 simulations of 2.5 s)."""
 
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from script_modules import load_script
 
 from drake_biped.analysis.push_compare import centroidal_momenta
 from drake_biped.analysis.records import load_log
@@ -18,11 +18,7 @@ pytestmark = pytest.mark.slow
 
 
 def _app():
-    path = ROOT / "apps" / "compare_push_controllers.py"
-    spec = importlib.util.spec_from_file_location("compare_push_controllers", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("apps/compare_push_controllers.py")
 
 
 def short(path: Path, folder: Path) -> Path:

@@ -2,19 +2,13 @@
 an A/A run (today's against today's) solves every QP to the same bits, and a variant that
 differs in the last bits is told apart; no timing assertions."""
 
-import importlib.util
-from pathlib import Path
+from script_modules import load_script
 
 from drake_biped.control.qp import ParametricQp
 
-STUDY = Path(__file__).resolve().parents[1] / "diagrams" / "studies" / "clarabel_tick_ab.py"
-
 
 def _study():
-    spec = importlib.util.spec_from_file_location("clarabel_tick_ab", STUDY)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("diagrams/studies/clarabel_tick_ab.py")
 
 
 def test_the_variants_take_the_ticks_in_turns_and_an_a_a_run_gives_the_same_bits():

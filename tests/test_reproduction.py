@@ -2,12 +2,12 @@
 recorded outputs (fast), the runner going on past a failed piece, and --quick end to end (slow)."""
 
 import csv
-import importlib.util
 import json
 import re
 from pathlib import Path
 
 import pytest
+from script_modules import load_script
 
 from drake_biped.analysis import reproduction, reproduction_report
 from drake_biped.analysis.push_compare import CHAPTER_TABLE2
@@ -16,10 +16,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _app():
-    spec = importlib.util.spec_from_file_location("reproduce", ROOT / "apps" / "reproduce.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("apps/reproduce.py")
 
 
 def _write(path: Path, data) -> None:

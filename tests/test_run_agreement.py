@@ -1,11 +1,11 @@
 import dataclasses
-import importlib.util
 import json
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
+from script_modules import load_script
 
 from drake_biped.analysis.run_agreement import (
     Walk,
@@ -21,10 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _compare_runs_app():
-    spec = importlib.util.spec_from_file_location("compare_runs", ROOT / "apps" / "compare_runs.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("apps/compare_runs.py")
 
 
 def summary(fell=False, steps=11, distance=1.0, excursion=0.0, slip=5e-6) -> dict:

@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import pytest
+from script_modules import load_script
 
 from drake_biped.scenario import ScenarioError, load_scenario, load_scenario_string
 
@@ -154,12 +155,7 @@ def test_the_separate_planner_needs_a_positive_replan_period():
 def test_a_scenario_of_the_former_schema_migrates_to_task_variants():
     """apps/migrate_scenario.py: controller.kind and the top-level gait/planner become the
     task variant; the unified QP's mpc drops the planner-only fields."""
-    import importlib.util
-
-    path = Path(__file__).parent.parent / "apps" / "migrate_scenario.py"
-    spec = importlib.util.spec_from_file_location("migrate_scenario", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = load_script("apps/migrate_scenario.py")
     old = (
         "gait:\n  num_steps: 2\n  zmp_back: -0.035\nplanner:\n  horizon_steps: 20\n"
         "  replan_period: 0.1\ncontroller:\n  kind: unified_qp\n  synthesis_zmp: current\n"

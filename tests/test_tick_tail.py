@@ -2,12 +2,11 @@
 one known cause each), and its recorder on a short closed loop. No timing assertion."""
 
 import gc
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from script_modules import load_script
 
 import drake_biped.diagram
 import drake_biped.run
@@ -17,16 +16,10 @@ from drake_biped.scenario import load_scenario
 from drake_biped.systems.qp_controller import QpController
 
 ROOT = Path(__file__).resolve().parent.parent
-STUDY = ROOT / "diagrams" / "studies" / "tick_tail.py"
 
 
 def _study():
-    if "tick_tail" not in sys.modules:
-        spec = importlib.util.spec_from_file_location("tick_tail", STUDY)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules["tick_tail"] = module
-        spec.loader.exec_module(module)
-    return sys.modules["tick_tail"]
+    return load_script("diagrams/studies/tick_tail.py")
 
 
 def _ticks(n=200, period=1e-3, wall=300e-6):
