@@ -3,11 +3,14 @@
     python apps/bench.py [--duration S] [--output DIR] [--skip-mpc] [--skip-unified]
     python apps/bench.py --ticks [--scale F] [--readme README.md]
         [--controllers stand zmp_walking ...] [--backends daqp clarabel ...]
+    python apps/bench.py --ticks --from DIR/ticks.json [--readme README.md]
     python apps/bench.py --loop [--duration S]
 
 Prints tables and writes bench.json. Timing lives here, never in tests. --ticks: every
 controller with every QP backend, the tick's breakdown in the closed loop and a tight loop
-(drake_biped/bench/tick.py); --readme writes that table into the README's timing section.
+(drake_biped/bench/tick.py), saved as ticks.json and drawn as ticks.png (bench/timing_figure.py);
+--readme writes that table into the README's timing section and the figure to
+docs/figures/timing.png beside it; --from renders a saved run's ticks.json again, unmeasured.
 --loop: the loop outside the tick per plant step (the sensors, planner, push injector, run
 monitor, the rest), each walk with DAQP (drake_biped/bench/loop.py); the same before and after
 the loop was made cheaper, A/B: diagrams/studies/loop_ab.py.
@@ -44,6 +47,17 @@ def _chosen(parser, option: str, names, choices, name_of) -> tuple:
     return tuple(c for c in choices if name_of(c) in names)
 
 
+def _saved_report(parser, path: Path) -> dict:
+    """A saved --ticks run (its ticks.json), with the command that measured it."""
+    if not path.is_file():
+        parser.error(f"--from: no file {path}")
+    report = json.loads(path.read_text())
+    missing = {"command", "backends", "ticks"} - set(report)
+    if missing:
+        parser.error(f"--from: {path} is not a --ticks run's ticks.json (no {sorted(missing)})")
+    return report
+
+
 def main(argv=None) -> int:
     parser = cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=5.0, help="simulated seconds per run")
@@ -58,6 +72,9 @@ def main(argv=None) -> int:
         "--controllers", nargs="+", metavar="SCENARIO", help="--ticks: these runs only (stems)"
     )
     parser.add_argument("--backends", nargs="+", metavar="SOLVER", help="--ticks: these only")
+    parser.add_argument(
+        "--from", dest="saved", type=Path, metavar="JSON", help="--ticks: a saved run's ticks.json"
+    )
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
     if args.loop:
@@ -76,21 +93,29 @@ def main(argv=None) -> int:
             replace_section,
             timing_markdown,
         )
+        from drake_biped.bench.timing_figure import plot_ticks
 
         runs = _chosen(parser, "--controllers", args.controllers, TICK_BENCH, lambda r: r[1])
         backends = _chosen(parser, "--backends", args.backends, BACKENDS, lambda b: b)
         if args.readme is not None and (args.controllers or args.backends):
             parser.error("--readme writes the whole table: drop --controllers/--backends")
-        backend_rows = compare_backends(load_qps(SNAPSHOT_FILE))
-        rows = bench_ticks(runs, backends, output=args.output / "ticks", scale=args.scale)
-        report = {"backends": backend_rows, "ticks": rows}
-        (args.output / "ticks.json").write_text(json.dumps(report, indent=2) + "\n")
-        scale = f" --scale {args.scale:g}" if args.scale != 1.0 else ""
-        command = f"python apps/bench.py --ticks{scale} --readme README.md"
-        table = timing_markdown(rows, command, backend_rows)
+        if args.saved is not None:
+            report = _saved_report(parser, args.saved)
+        else:
+            scale = f" --scale {args.scale:g}" if args.scale != 1.0 else ""
+            report = {
+                "command": f"python apps/bench.py --ticks{scale} --readme README.md",
+                "backends": compare_backends(load_qps(SNAPSHOT_FILE)),
+                "ticks": bench_ticks(runs, backends, args.output / "ticks", scale=args.scale),
+            }
+            (args.output / "ticks.json").write_text(json.dumps(report, indent=2) + "\n")
+        rows, command = report["ticks"], report["command"]
+        table = timing_markdown(rows, command, report["backends"])
         print(table)
+        plot_ticks(rows, args.output / "ticks.png", title=command)
         if args.readme is not None:
             args.readme.write_text(replace_section(args.readme.read_text(), table))
+            plot_ticks(rows, args.readme.parent / "docs" / "figures" / "timing.png", command)
         return 0
     report = {"solvers": bench_solvers(duration=args.duration, output=args.output)}
     print_table("Controllers in the contact simulation, per QP solver", report["solvers"])
