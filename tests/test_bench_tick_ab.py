@@ -156,3 +156,15 @@ def test_zmp_tick_ab_calls_a_version_without_reuse_as_its_controller_did():
     version.start("model.urdf")
     version.evaluate("robot", "x", reuse=True)
     assert calls == [("evaluate", "model.urdf", "x", "no flag")]
+
+
+def test_a_round_is_appended_per_version_and_printed(capsys):
+    from collections import defaultdict
+
+    from drake_biped.bench.tick import add_round
+
+    rounds = defaultdict(lambda: {"old": [], "new": []})
+    row = {"old": {"tick": {"median": 150.4}}, "new": {"tick": {"median": 120.6}}}
+    add_round(rounds, 3, "stand", row)
+    assert rounds["stand"]["old"] == [row["old"]] and rounds["stand"]["new"] == [row["new"]]
+    assert capsys.readouterr().out == "round 3 stand: tick median old 150 new 121 us\n"

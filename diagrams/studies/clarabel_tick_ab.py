@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_biped.bench.commit_code import import_source, source_at
-from drake_biped.bench.tick import ab_markdown, profiled, tick_stats, with_solver
+from drake_biped.bench.tick import ab_markdown, add_round, profiled, tick_stats, with_solver
 from drake_biped.control import clf_qp, qp
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
@@ -151,13 +151,7 @@ def main(argv=None) -> int:
             for stem in args.scenarios:
                 loads.append(os.getloadavg()[0])
                 row = run(variants, stem, args.seconds, first=k % 2)
-                for version in ("old", "new"):
-                    results[stem][version].append(row[version])
-                print(
-                    f"round {k} {stem}: tick median old {row['old']['tick']['median']:.0f}"
-                    f" new {row['new']['tick']['median']:.0f} us",
-                    flush=True,
-                )
+                add_round(results, k, stem, row)
     other = f"{args.old}'s qp.py" if args.old else f"options {options}"
     print(
         f"\n1-minute load average {min(loads):.1f} to {max(loads):.1f}; Clarabel; old ({other})"

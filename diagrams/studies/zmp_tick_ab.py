@@ -41,7 +41,7 @@ import tempfile
 from pathlib import Path
 
 from drake_biped.bench.commit_code import import_source, source_at
-from drake_biped.bench.tick import ab_markdown, profiled, tick_stats, with_solver
+from drake_biped.bench.tick import ab_markdown, add_round, profiled, tick_stats, with_solver
 from drake_biped.control import clf_qp, robot_model
 from drake_biped.run import simulate
 from drake_biped.scenario import load_scenario
@@ -215,13 +215,7 @@ def main(argv=None) -> int:
                         row |= run(versions, stem, args.seconds, only)
                 else:  # the version on the even ticks (first in each pair) by turns
                     row = run(versions, stem, args.seconds, old_first=k % 2 == 0)
-                for version in ("old", "new"):
-                    results[stem][version].append(row[version])
-                print(
-                    f"round {k} {stem}: tick median old {row['old']['tick']['median']:.0f}"
-                    f" new {row['new']['tick']['median']:.0f} us",
-                    flush=True,
-                )
+                add_round(results, k, stem, row)
     new = args.new or "this checkout"
     print(
         f"\n{args.old} (old) / {new} (new); 1-minute load average {min(loads):.1f} to "

@@ -168,6 +168,18 @@ def tick_stats(ticks: list[dict[str, float]]) -> dict[str, dict[str, float]]:
     }
 
 
+def add_round(rounds: dict[str, dict[str, list[dict]]], k: int, stem: str, row: dict) -> None:
+    """Round `k`'s row ({"old": tick_stats, "new": tick_stats}) of scenario `stem` appended to
+    `rounds` (ab_markdown's input), its tick medians printed as the round ends."""
+    for version in ("old", "new"):
+        rounds[stem][version].append(row[version])
+    print(
+        f"round {k} {stem}: tick median old {row['old']['tick']['median']:.0f}"
+        f" new {row['new']['tick']['median']:.0f} us",
+        flush=True,
+    )
+
+
 def ab_markdown(rounds: dict[str, dict[str, list[dict]]]) -> str:
     """The A/B studies' table: per scenario (`rounds`' keys, each {"old": [...], "new": [...]},
     a `tick_stats` a round) and statistic, per TICK_COLUMNS the median over the rounds, old /
