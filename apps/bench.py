@@ -100,6 +100,8 @@ def main(argv=None) -> int:
         if args.readme is not None and (args.controllers or args.backends):
             parser.error("--readme writes the whole table: drop --controllers/--backends")
         if args.saved is not None:
+            if args.controllers or args.backends:
+                parser.error("--from renders the saved run whole: drop --controllers/--backends")
             report = _saved_report(parser, args.saved)
         else:
             scale = f" --scale {args.scale:g}" if args.scale != 1.0 else ""

@@ -107,3 +107,5 @@ def test_a_saved_run_renders_the_readme_section_and_the_figure_again(bench_app, 
         bench_app.main(["--ticks", "--from", str(wrong), "--output", str(tmp_path)])
     with pytest.raises(cli.ArgumentError, match="no file"):
         bench_app.main(["--ticks", "--from", str(tmp_path / "none.json")])
+    with pytest.raises(cli.ArgumentError, match="renders the saved run whole"):
+        bench_app.main(["--ticks", "--from", str(saved), "--backends", "daqp"])
